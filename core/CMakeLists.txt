@@ -1,0 +1,25 @@
+# The AnisoQuad core: one library for the CLI, the tests and the wasm module.
+add_library(aq_core STATIC
+  mesh.cpp
+  topology.cpp
+  io.cpp
+  io_obj.cpp
+  io_gltf.cpp
+  tinygltf_impl.cpp
+  clean.cpp
+  stats.cpp
+  pipeline.cpp
+  shapes.cpp
+)
+target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(aq_core PUBLIC aq_thirdparty)
+if(NOT EMSCRIPTEN)
+  target_compile_options(aq_core PRIVATE -Wall -Wextra)
+  find_package(Threads REQUIRED)
+  target_link_libraries(aq_core PUBLIC Threads::Threads)
+endif()
+# tinygltf's implementation is third-party code: no warnings from it.
+set_source_files_properties(tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
+# tinygltf configuration must be identical in every translation unit that includes it.
+target_compile_definitions(aq_core PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
+  TINYGLTF_NO_EXTERNAL_IMAGE TINYGLTF_USE_CPP14)

@@ -1,0 +1,357 @@
+#include "clean.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numeric>
+#include <string>
+#include <unordered_map>
+
+#include "errors.h"
+#include "topology.h"
+
+namespace aq {
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) { parent[find(a)] = find(b); }
+};
+
+uint64_t edgeKey(int a, int b) {
+  const uint64_t lo = static_cast<uint32_t>(std::min(a, b)), hi = static_cast<uint32_t>(std::max(a, b));
+  return lo << 32 | hi;
+}
+
+// Welds vertices closer than `tolerance` with a uniform grid; returns the
+// representative of every vertex.
+std::vector<int> weldVertices(const std::vector<Vec3>& points, double tolerance) {
+  const int n = static_cast<int>(points.size());
+  std::vector<int> rep(n);
+  if (!(tolerance > 0)) {
+    std::iota(rep.begin(), rep.end(), 0);
+    return rep;
+  }
+  const BoundingBox box = boundingBox(points);
+  const double cell = 2.0 * tolerance;
+  auto cellOf = [&](const Vec3& p) {
+    return Eigen::Array3d(((p - box.min) / cell).array().floor()).cast<int64_t>().eval();
+  };
+  auto hashKey = [](int64_t x, int64_t y, int64_t z) {
+    return static_cast<uint64_t>(x) * 73856093u ^ static_cast<uint64_t>(y) * 19349663u ^
+           static_cast<uint64_t>(z) * 83492791u;
+  };
+  std::unordered_multimap<uint64_t, int> grid;
+  grid.reserve(points.size());
+  const double tol2 = tolerance * tolerance;
+  for (int i = 0; i < n; ++i) {
+    const auto c = cellOf(points[i]);
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx)
+      for (int dy = -1; dy <= 1 && found < 0; ++dy)
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          auto range = grid.equal_range(hashKey(c[0] + dx, c[1] + dy, c[2] + dz));
+          for (auto it = range.first; it != range.second; ++it)
+            if ((points[it->second] - points[i]).squaredNorm() <= tol2) {
+              found = it->second;
+              break;
+            }
+        }
+    if (found >= 0) {
+      rep[i] = found;
+    } else {
+      rep[i] = i;
+      grid.emplace(hashKey(c[0], c[1], c[2]), i);
+    }
+  }
+  return rep;
+}
+
+struct EdgeUse {
+  uint64_t key;
+  int face;
+  int corner;  // edge runs from corner to corner+1
+};
+
+std::vector<EdgeUse> collectEdges(const std::vector<std::array<int, 3>>& tris) {
+  std::vector<EdgeUse> uses;
+  uses.reserve(tris.size() * 3);
+  for (int f = 0; f < static_cast<int>(tris.size()); ++f)
+    for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(tris[f][i], tris[f][(i + 1) % 3]), f, i});
+  std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
+    return a.key != b.key ? a.key < b.key : a.face < b.face;
+  });
+  return uses;
+}
+
+// Splits every vertex into one copy per fan of faces joined through `paired`
+// edges. pairs[i] = (face_a, corner_a, face_b, corner_b).
+struct Pair {
+  int fa, ca, fb, cb;
+};
+int splitFans(TriangleMesh* mesh, const std::vector<Pair>& pairs) {
+  const int nf = mesh->numFaces();
+  UnionFind corners(3 * nf);
+  for (const Pair& p : pairs) {
+    // Edge corner ca -> ca+1 in fa is the same edge as cb -> cb+1 (or reversed) in fb.
+    const int a0 = mesh->triangles[p.fa][p.ca];
+    const int b0 = mesh->triangles[p.fb][p.cb];
+    const int fa_c[2] = {p.ca, (p.ca + 1) % 3};
+    const int fb_c[2] = {p.cb, (p.cb + 1) % 3};
+    if (a0 == b0) {  // same direction
+      corners.unite(3 * p.fa + fa_c[0], 3 * p.fb + fb_c[0]);
+      corners.unite(3 * p.fa + fa_c[1], 3 * p.fb + fb_c[1]);
+    } else {  // opposite direction
+      corners.unite(3 * p.fa + fa_c[0], 3 * p.fb + fb_c[1]);
+      corners.unite(3 * p.fa + fa_c[1], 3 * p.fb + fb_c[0]);
+    }
+  }
+  std::vector<int> class_vertex(3 * nf, -1);
+  std::vector<char> vertex_used(mesh->positions.size(), 0);
+  int copies = 0;
+  for (int c = 0; c < 3 * nf; ++c) {
+    const int root = corners.find(c);
+    int& v = class_vertex[root];
+    if (v < 0) {
+      const int original = mesh->triangles[c / 3][c % 3];
+      if (!vertex_used[original]) {
+        vertex_used[original] = 1;
+        v = original;
+      } else {
+        v = static_cast<int>(mesh->positions.size());
+        mesh->positions.push_back(mesh->positions[original]);
+        vertex_used.push_back(1);
+        ++copies;
+      }
+    }
+  }
+  for (int c = 0; c < 3 * nf; ++c) mesh->triangles[c / 3][c % 3] = class_vertex[corners.find(c)];
+  return copies;
+}
+
+double signedVolume(const TriangleMesh& mesh, const std::vector<int>& faces) {
+  double volume = 0;
+  for (int f : faces) {
+    const auto& t = mesh.triangles[f];
+    volume += mesh.positions[t[0]].dot(mesh.positions[t[1]].cross(mesh.positions[t[2]]));
+  }
+  return volume / 6.0;
+}
+
+}  // namespace
+
+TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const CleanOptions& options) {
+  RepairReport report;
+  for (const Vec3& p : soup.positions)
+    if (!p.allFinite()) throw InvalidInputError("vertex coordinate is not finite");
+  for (const auto& t : soup.triangles)
+    for (int v : t)
+      if (v < 0 || v >= soup.numVertices()) throw InvalidInputError("face index out of range");
+  if (soup.triangles.empty()) throw InvalidInputError("no triangles");
+
+  // Work on the referenced vertices only, so the diagonal ignores stray points.
+  std::vector<char> used(soup.positions.size(), 0);
+  for (const auto& t : soup.triangles)
+    for (int v : t) used[v] = 1;
+  std::vector<Vec3> referenced;
+  for (size_t i = 0; i < used.size(); ++i)
+    if (used[i]) referenced.push_back(soup.positions[i]);
+  const double diagonal = boundingBox(referenced).diagonal();
+  if (!(diagonal > 0) || !std::isfinite(diagonal))
+    throw InvalidInputError(diagonal > 0 ? "coordinates too large (bounding box overflows)"
+                                         : "all vertices coincide (zero-size mesh)");
+
+  // 1. Weld.
+  const std::vector<int> rep = weldVertices(soup.positions, options.weld_tolerance * diagonal);
+  for (size_t i = 0; i < rep.size(); ++i) report.welded_vertices += used[i] && rep[i] != int(i);
+
+  // 2. Degenerate and duplicate faces.
+  TriangleMesh mesh;
+  mesh.positions = soup.positions;
+  const double min_area = options.min_area * diagonal * diagonal;
+  std::unordered_map<uint64_t, std::vector<int>> seen;  // hash of sorted corners -> faces
+  for (const auto& t : soup.triangles) {
+    const std::array<int, 3> w = {rep[t[0]], rep[t[1]], rep[t[2]]};
+    if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
+      ++report.degenerate_faces;
+      continue;
+    }
+    const Vec3& a = mesh.positions[w[0]];
+    const double area = 0.5 * (mesh.positions[w[1]] - a).cross(mesh.positions[w[2]] - a).norm();
+    if (!(area > min_area)) {
+      ++report.degenerate_faces;
+      continue;
+    }
+    std::array<int, 3> sorted = w;
+    std::sort(sorted.begin(), sorted.end());
+    const uint64_t h = (uint64_t(sorted[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(sorted[1]) * 0xC2B2AE3D27D4EB4Full) ^
+                       (uint64_t(sorted[2]) * 0x165667B19E3779F9ull);
+    auto& bucket = seen[h];
+    bool duplicate = false;
+    for (int f : bucket) {
+      std::array<int, 3> other = mesh.triangles[f];
+      std::sort(other.begin(), other.end());
+      if (other == sorted) duplicate = true;
+    }
+    if (duplicate) {
+      ++report.duplicate_faces;
+      continue;
+    }
+    bucket.push_back(mesh.numFaces());
+    mesh.triangles.push_back(w);
+  }
+  if (mesh.triangles.empty()) throw InvalidInputError("no triangles left after removing degenerate faces");
+
+  // 3. Manifold edges and vertices: keep at most one pair of faces per edge,
+  // then give every fan of faces around a vertex its own vertex copy. Faces
+  // that still end up on an over-full edge are dropped. 4. Orientation.
+  std::vector<char> drop(mesh.triangles.size(), 0);
+  std::vector<uint64_t> cut_edges;  // edges that must not join faces (orientation conflicts)
+  bool counted_nonmanifold = false;
+  for (int round = 0;; ++round) {
+    std::vector<EdgeUse> uses = collectEdges(mesh.triangles);
+    std::vector<Pair> pairs;
+    bool overfull = false;
+    int nonmanifold_edges = 0;
+    for (size_t i = 0; i < uses.size();) {
+      size_t j = i;
+      while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+      const size_t n = j - i;
+      const bool cut = std::binary_search(cut_edges.begin(), cut_edges.end(), uses[i].key);
+      if (n == 2 && !cut) {
+        pairs.push_back({uses[i].face, uses[i].corner, uses[i + 1].face, uses[i + 1].corner});
+      } else if (n > 2) {
+        ++nonmanifold_edges;
+        overfull = true;
+        if (round >= 2) {
+          // Splitting did not separate them: keep two faces, drop the rest.
+          for (size_t k = i + 2; k < j; ++k) drop[uses[k].face] = 1;
+        } else if (!cut) {
+          // Keep the first face with a partner of opposite direction (a consistent pair).
+          const EdgeUse& first = uses[i];
+          const int first_from = mesh.triangles[first.face][first.corner];
+          size_t partner = i + 1;
+          for (size_t k = i + 1; k < j; ++k)
+            if (mesh.triangles[uses[k].face][uses[k].corner] != first_from) {
+              partner = k;
+              break;
+            }
+          pairs.push_back({first.face, first.corner, uses[partner].face, uses[partner].corner});
+        }
+      }
+      i = j;
+    }
+    if (!counted_nonmanifold) {
+      report.nonmanifold_edges = nonmanifold_edges;
+      counted_nonmanifold = true;
+    }
+    if (round >= 2 && overfull) {
+      TriangleMesh kept;
+      kept.positions = mesh.positions;
+      for (int f = 0; f < mesh.numFaces(); ++f)
+        if (drop[f]) ++report.nonmanifold_faces_dropped;
+        else kept.triangles.push_back(mesh.triangles[f]);
+      mesh = std::move(kept);
+      drop.assign(mesh.triangles.size(), 0);
+      continue;
+    }
+    report.split_vertices += splitFans(&mesh, pairs);
+    if (overfull) continue;
+
+    // Orientation by breadth-first search over paired edges.
+    uses = collectEdges(mesh.triangles);
+    const int nf = mesh.numFaces();
+    std::vector<std::vector<std::pair<int, bool>>> adjacency(nf);  // (neighbour, same direction?)
+    std::vector<std::pair<int, int>> adjacency_edge_index;
+    std::vector<uint64_t> adjacency_keys;
+    for (size_t i = 0; i + 1 < uses.size(); ++i) {
+      if (uses[i].key != uses[i + 1].key) continue;
+      const int fa = uses[i].face, fb = uses[i + 1].face;
+      const bool same = mesh.triangles[fa][uses[i].corner] == mesh.triangles[fb][uses[i + 1].corner];
+      adjacency[fa].push_back({fb, same});
+      adjacency[fb].push_back({fa, same});
+      ++i;
+    }
+    std::vector<int> flip(nf, -1);
+    std::vector<uint64_t> conflicts;
+    std::vector<int> queue;
+    std::vector<std::vector<int>> components;
+    for (int seed = 0; seed < nf; ++seed) {
+      if (flip[seed] >= 0) continue;
+      flip[seed] = 0;
+      queue.assign(1, seed);
+      for (size_t q = 0; q < queue.size(); ++q) {
+        const int f = queue[q];
+        for (auto [g, same] : adjacency[f]) {
+          const int want = flip[f] ^ (same ? 1 : 0);
+          if (flip[g] < 0) {
+            flip[g] = want;
+            queue.push_back(g);
+          } else if (flip[g] != want) {
+            // Non-orientable: find the shared edge and cut it.
+            for (int a = 0; a < 3; ++a)
+              for (int b = 0; b < 3; ++b)
+                if (edgeKey(mesh.triangles[f][a], mesh.triangles[f][(a + 1) % 3]) ==
+                    edgeKey(mesh.triangles[g][b], mesh.triangles[g][(b + 1) % 3]))
+                  conflicts.push_back(edgeKey(mesh.triangles[f][a], mesh.triangles[f][(a + 1) % 3]));
+          }
+        }
+      }
+      components.push_back(queue);
+    }
+    if (!conflicts.empty() && round < 8) {
+      cut_edges.insert(cut_edges.end(), conflicts.begin(), conflicts.end());
+      std::sort(cut_edges.begin(), cut_edges.end());
+      cut_edges.erase(std::unique(cut_edges.begin(), cut_edges.end()), cut_edges.end());
+      continue;
+    }
+    for (int f = 0; f < nf; ++f)
+      if (flip[f]) std::swap(mesh.triangles[f][1], mesh.triangles[f][2]);
+    // Closed components face outwards; open ones keep the majority's orientation.
+    for (const std::vector<int>& comp : components) {
+      int flipped = 0;
+      for (int f : comp) flipped += flip[f];
+      bool closed = true;
+      for (int f : comp) closed &= adjacency[f].size() == 3;
+      const bool invert = closed ? signedVolume(mesh, comp) < 0 : 2 * flipped > int(comp.size());
+      if (invert) {
+        for (int f : comp) std::swap(mesh.triangles[f][1], mesh.triangles[f][2]);
+        flipped = static_cast<int>(comp.size()) - flipped;
+      }
+      report.flipped_faces += flipped;
+    }
+    break;
+  }
+
+  // 5. Unreferenced vertices.
+  // Keep the input's vertex order (split copies come last).
+  std::vector<int> remap(mesh.positions.size(), -1);
+  for (const auto& t : mesh.triangles)
+    for (int v : t) remap[v] = 0;
+  TriangleMesh result;
+  for (size_t v = 0; v < remap.size(); ++v)
+    if (remap[v] == 0) {
+      remap[v] = result.numVertices();
+      result.positions.push_back(mesh.positions[v]);
+    }
+  for (auto& t : mesh.triangles)
+    for (int& v : t) v = remap[v];
+  result.triangles = std::move(mesh.triangles);
+  // Vertices of the input that no face used, or that welding merged away, are gone.
+  int input_used = 0;
+  for (char u : used) input_used += u;
+  report.unreferenced_vertices = soup.numVertices() - input_used;
+
+  const Topology topology(result);  // also asserts the result is manifold and oriented
+  report.components = topology.numComponents();
+  report.boundary_loops = static_cast<int>(topology.boundaryLoops().size());
+  if (report_out) *report_out = report;
+  return result;
+}
+
+}  // namespace aq

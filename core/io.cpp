@@ -1,0 +1,128 @@
+#include "io.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+
+#include "errors.h"
+
+namespace aq {
+namespace {
+
+std::string lowerExtension(const std::string& name) {
+  const size_t dot = name.find_last_of('.');
+  const size_t slash = name.find_last_of("/\\");
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = name.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+std::string directoryOf(const std::string& path) {
+  const size_t slash = path.find_last_of("/\\");
+  return slash == std::string::npos ? std::string() : path.substr(0, slash + 1);
+}
+
+}  // namespace
+
+MeshFormat formatFromName(const std::string& name) {
+  const std::string ext = lowerExtension(name);
+  if (ext == "obj") return MeshFormat::Obj;
+  if (ext == "gltf") return MeshFormat::Gltf;
+  if (ext == "glb") return MeshFormat::Glb;
+  return MeshFormat::Unknown;
+}
+
+MeshFormat sniffFormat(const std::vector<uint8_t>& bytes) {
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) return MeshFormat::Glb;
+  for (uint8_t c : bytes) {
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') continue;
+    if (c == 0xEF) continue;  // UTF-8 byte-order mark
+    return c == '{' ? MeshFormat::Gltf : MeshFormat::Obj;
+  }
+  return MeshFormat::Obj;
+}
+
+TriangleMesh readMesh(const std::vector<uint8_t>& bytes, MeshFormat format, const std::string& name,
+                      const ResourceResolver& resolver, LoadInfo* info, const LoadLimits& limits) {
+  if (format == MeshFormat::Unknown) format = sniffFormat(bytes);
+  switch (format) {
+    case MeshFormat::Obj:
+      return readObj(bytes, name, info, limits);
+    case MeshFormat::Gltf:
+      return readGltf(bytes, false, name, resolver, info, limits);
+    case MeshFormat::Glb:
+      return readGltf(bytes, true, name, resolver, info, limits);
+    default:
+      break;
+  }
+  throw InvalidInputError(name + ": unknown format");
+}
+
+std::vector<uint8_t> readFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw IOError(path + ": cannot open file: " + std::strerror(errno));
+  in.seekg(0, std::ios::end);
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw IOError(path + ": cannot read file (is it a directory?)");
+  in.seekg(0, std::ios::beg);
+  std::vector<uint8_t> bytes(static_cast<size_t>(size));
+  if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size))
+    throw IOError(path + ": cannot read file");
+  return bytes;
+}
+
+TriangleMesh readMeshFile(const std::string& path, LoadInfo* info, const LoadLimits& limits) {
+  const MeshFormat format = formatFromName(path);
+  if (format == MeshFormat::Unknown)
+    throw InvalidInputError(path + ": unsupported file type (expected .obj, .gltf or .glb)");
+  {
+    std::ifstream probe(path, std::ios::binary | std::ios::ate);
+    if (probe && probe.tellg() > 0 && static_cast<size_t>(probe.tellg()) > limits.max_bytes)
+      throw ResourceLimitError(path + ": file is larger than the limit of " +
+                               std::to_string(limits.max_bytes >> 20) + " MiB");
+  }
+  const std::vector<uint8_t> bytes = readFileBytes(path);
+  const std::string dir = directoryOf(path);
+  ResourceResolver resolver = [dir](const std::string& uri, std::vector<uint8_t>* out) {
+    std::ifstream in(dir + uri, std::ios::binary);
+    if (!in) return false;
+    out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    return true;
+  };
+  return readMesh(bytes, format, path, resolver, info, limits);
+}
+
+std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format) {
+  switch (format) {
+    case MeshFormat::Obj:
+      return writeObj(mesh);
+    case MeshFormat::Gltf:
+      return writeGltf(mesh, false);
+    case MeshFormat::Glb:
+      return writeGltf(mesh, true);
+    default:
+      throw InvalidInputError("unsupported output format (expected .obj, .gltf or .glb)");
+  }
+}
+
+void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
+  const std::string temp = path + ".partial";
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw IOError(path + ": cannot write file: " + std::strerror(errno));
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) {
+      std::remove(temp.c_str());
+      throw IOError(path + ": write failed");
+    }
+  }
+  if (std::rename(temp.c_str(), path.c_str()) != 0) {
+    std::remove(temp.c_str());
+    throw IOError(path + ": cannot write file: " + std::strerror(errno));
+  }
+}
+
+}  // namespace aq

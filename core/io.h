@@ -1,0 +1,77 @@
+// Mesh file input/output: OBJ, glTF 2.0 (.gltf with embedded, data-URI or
+// external buffers) and GLB. Readers work on bytes so the same code serves the
+// command line and the browser; every failure is an InvalidInputError or
+// IOError whose message names the file and the problem.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "mesh.h"
+
+namespace aq {
+
+enum class MeshFormat { Obj, Gltf, Glb, Unknown };
+
+/// Format from a file name's extension (case-insensitive).
+MeshFormat formatFromName(const std::string& name);
+/// Format from the first bytes (GLB magic, '{' for glTF JSON, else OBJ text).
+MeshFormat sniffFormat(const std::vector<uint8_t>& bytes);
+
+/// Supplies the bytes of a resource referenced by a .gltf (an external .bin):
+/// returns false when it is not available.
+using ResourceResolver = std::function<bool(const std::string& uri, std::vector<uint8_t>* bytes)>;
+
+struct LoadLimits {
+  size_t max_bytes = size_t(2) << 30;     // refuse inputs larger than 2 GiB
+  size_t max_triangles = 50'000'000;     // refuse more triangles than this
+};
+
+/// What a reader saw besides the triangles (reported in statistics).
+struct LoadInfo {
+  int polygons_triangulated = 0;  // OBJ faces with more than 3 corners
+  int primitives = 0;             // glTF triangle primitives merged
+  int skipped_primitives = 0;     // glTF points/lines primitives ignored
+};
+
+/// Parses bytes in the given format into a triangle soup. `name` is used in
+/// error messages. Throws InvalidInputError / IOError.
+TriangleMesh readMesh(const std::vector<uint8_t>& bytes, MeshFormat format, const std::string& name,
+                      const ResourceResolver& resolver = {}, LoadInfo* info = nullptr,
+                      const LoadLimits& limits = {});
+
+TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
+                     LoadInfo* info = nullptr, const LoadLimits& limits = {});
+TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std::string& name,
+                      const ResourceResolver& resolver, LoadInfo* info = nullptr,
+                      const LoadLimits& limits = {});
+
+/// Reads a whole file (IOError when it cannot be read).
+std::vector<uint8_t> readFileBytes(const std::string& path);
+/// Reads a mesh file from disk; external glTF buffers are resolved next to it.
+TriangleMesh readMeshFile(const std::string& path, LoadInfo* info = nullptr,
+                          const LoadLimits& limits = {});
+
+/// Polygon OBJ (faces of any size kept).
+std::vector<uint8_t> writeObj(const PolygonMesh& mesh);
+/// glTF 2.0: a triangulated TRIANGLES primitive plus the polygon edges as a
+/// LINES primitive. `binary` selects GLB, otherwise a self-contained .gltf
+/// with the buffer as a data URI.
+std::vector<uint8_t> writeGltf(const PolygonMesh& mesh, bool binary);
+/// Writes by extension (.obj, .gltf, .glb).
+std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format);
+
+/// Polylines as OBJ `l` elements, grouped: groups[g] is a name and its polylines.
+struct PolylineGroup {
+  std::string name;
+  std::vector<std::vector<Vec3>> polylines;
+};
+std::vector<uint8_t> writeObjPolylines(const std::vector<PolylineGroup>& groups);
+
+/// Writes bytes to path atomically (temporary file then rename): a failure
+/// never leaves a partial file behind.
+void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes);
+
+}  // namespace aq

@@ -1,0 +1,172 @@
+// Wavefront OBJ reader and writers.
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <sstream>
+#include <string>
+
+#include "errors.h"
+#include "io.h"
+
+namespace aq {
+namespace {
+
+bool isSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+class LineCursor {
+ public:
+  LineCursor(const char* begin, const char* end) : p_(begin), end_(end) {}
+  void skipSpace() {
+    while (p_ < end_ && isSpace(*p_)) ++p_;
+  }
+  bool atEnd() {
+    skipSpace();
+    return p_ >= end_;
+  }
+  // Next whitespace-delimited token.
+  std::string token() {
+    skipSpace();
+    const char* s = p_;
+    while (p_ < end_ && !isSpace(*p_)) ++p_;
+    return std::string(s, p_);
+  }
+  bool number(double* value) {
+    skipSpace();
+    if (p_ >= end_) return false;
+    char* stop = nullptr;
+    // The buffer is NUL-terminated (see readObj), so strtod cannot run past it;
+    // it also stops at the '\n' that ends the line.
+    *value = std::strtod(p_, &stop);
+    if (stop == p_ || stop > end_) return false;
+    p_ = stop;
+    return true;
+  }
+
+ private:
+  const char* p_;
+  const char* end_;
+};
+
+std::string where(const std::string& name, int line) {
+  return name + ":" + std::to_string(line) + ": ";
+}
+
+// Parses the vertex part of a face corner ("7", "7/1", "7//3", "-2/4/5").
+bool parseCornerIndex(const std::string& token, long* index) {
+  const char* s = token.c_str();
+  char* stop = nullptr;
+  *index = std::strtol(s, &stop, 10);
+  if (stop == s) return false;
+  return *stop == '\0' || *stop == '/';
+}
+
+}  // namespace
+
+TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name, LoadInfo* info,
+                     const LoadLimits& limits) {
+  if (bytes.empty()) throw InvalidInputError(name + ": empty file");
+  if (bytes.size() > limits.max_bytes)
+    throw ResourceLimitError(name + ": file is larger than the limit of " +
+                             std::to_string(limits.max_bytes >> 20) + " MiB");
+  const size_t probe = std::min<size_t>(bytes.size(), 1 << 16);
+  for (size_t i = 0; i < probe; ++i)
+    if (bytes[i] == 0) throw InvalidInputError(name + ": binary data, not an OBJ text file");
+
+  std::string text(bytes.begin(), bytes.end());  // NUL-terminated copy for strtod
+  TriangleMesh mesh;
+  LoadInfo local_info;
+  std::vector<int> corners;
+  int line_number = 0;
+  const char* p = text.data();
+  const char* end = p + text.size();
+  while (p < end) {
+    const char* line_end = static_cast<const char*>(std::memchr(p, '\n', end - p));
+    if (!line_end) line_end = end;
+    ++line_number;
+    LineCursor cursor(p, line_end);
+    p = line_end + 1;
+    if (cursor.atEnd()) continue;
+    const std::string keyword = cursor.token();
+    if (keyword.empty() || keyword[0] == '#') continue;
+    if (keyword == "v") {
+      double xyz[3];
+      for (double& c : xyz)
+        if (!cursor.number(&c))
+          throw InvalidInputError(where(name, line_number) + "malformed vertex (expected 3 numbers)");
+      for (double c : xyz)
+        if (!std::isfinite(c))
+          throw InvalidInputError(where(name, line_number) + "vertex coordinate is not finite");
+      mesh.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
+    } else if (keyword == "f") {
+      corners.clear();
+      while (!cursor.atEnd()) {
+        const std::string token = cursor.token();
+        long index = 0;
+        if (!parseCornerIndex(token, &index) || index == 0)
+          throw InvalidInputError(where(name, line_number) + "malformed face corner '" + token + "'");
+        const long count = static_cast<long>(mesh.positions.size());
+        const long resolved = index > 0 ? index - 1 : count + index;
+        if (resolved < 0 || resolved >= count)
+          throw InvalidInputError(where(name, line_number) + "face index " + std::to_string(index) +
+                                  " out of range (" + std::to_string(count) +
+                                  " vertices defined so far)");
+        corners.push_back(static_cast<int>(resolved));
+      }
+      if (corners.size() < 3)
+        throw InvalidInputError(where(name, line_number) + "face with fewer than 3 corners");
+      if (corners.size() > 3) ++local_info.polygons_triangulated;
+      for (size_t i = 1; i + 1 < corners.size(); ++i)
+        mesh.triangles.push_back({corners[0], corners[i], corners[i + 1]});
+      if (mesh.triangles.size() > limits.max_triangles)
+        throw ResourceLimitError(name + ": more than " + std::to_string(limits.max_triangles) +
+                                 " triangles (the limit)");
+    }
+    // vt, vn, vp, l, p, o, g, s, usemtl, mtllib and unknown keywords carry no surface.
+  }
+  if (mesh.triangles.empty()) throw InvalidInputError(name + ": no triangles (no 'f' faces found)");
+  if (info) *info = local_info;
+  return mesh;
+}
+
+std::vector<uint8_t> writeObj(const PolygonMesh& mesh) {
+  std::string out;
+  out.reserve(mesh.positions.size() * 40 + mesh.indices.size() * 8);
+  out += "# AnisoQuad quad-dominant mesh\n";
+  char buf[128];
+  for (const Vec3& p : mesh.positions) {
+    std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p.x(), p.y(), p.z());
+    out += buf;
+  }
+  for (int f = 0; f < mesh.numFaces(); ++f) {
+    out += 'f';
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      out += ' ';
+      out += std::to_string(mesh.face(f)[i] + 1);
+    }
+    out += '\n';
+  }
+  return std::vector<uint8_t>(out.begin(), out.end());
+}
+
+std::vector<uint8_t> writeObjPolylines(const std::vector<PolylineGroup>& groups) {
+  std::string out = "# AnisoQuad polylines\n";
+  char buf[128];
+  long base = 1;
+  for (const PolylineGroup& group : groups) {
+    out += "g " + group.name + "\n";
+    for (const auto& line : group.polylines) {
+      if (line.size() < 2) continue;
+      for (const Vec3& p : line) {
+        std::snprintf(buf, sizeof buf, "v %.9g %.9g %.9g\n", p.x(), p.y(), p.z());
+        out += buf;
+      }
+      out += 'l';
+      for (size_t i = 0; i < line.size(); ++i) out += ' ' + std::to_string(base + long(i));
+      out += '\n';
+      base += static_cast<long>(line.size());
+    }
+  }
+  return std::vector<uint8_t>(out.begin(), out.end());
+}
+
+}  // namespace aq

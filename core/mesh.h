@@ -1,0 +1,56 @@
+// Plain mesh containers shared by every stage. Connectivity lives in
+// topology.h; algorithms are free functions in their own modules.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <vector>
+
+namespace aq {
+
+using Vec3 = Eigen::Vector3d;
+using Vec2 = Eigen::Vector2d;
+
+/// Indexed triangle mesh (may be a soup before clean()).
+struct TriangleMesh {
+  std::vector<Vec3> positions;
+  std::vector<std::array<int, 3>> triangles;
+
+  int numVertices() const { return static_cast<int>(positions.size()); }
+  int numFaces() const { return static_cast<int>(triangles.size()); }
+};
+
+/// Polygon mesh: faces of any size, stored flat (face f is
+/// indices[offsets[f] .. offsets[f+1])).
+struct PolygonMesh {
+  std::vector<Vec3> positions;
+  std::vector<int> offsets{0};
+  std::vector<int> indices;
+
+  int numVertices() const { return static_cast<int>(positions.size()); }
+  int numFaces() const { return static_cast<int>(offsets.size()) - 1; }
+  int faceSize(int f) const { return offsets[f + 1] - offsets[f]; }
+  const int* face(int f) const { return indices.data() + offsets[f]; }
+  void addFace(const std::vector<int>& face) {
+    indices.insert(indices.end(), face.begin(), face.end());
+    offsets.push_back(static_cast<int>(indices.size()));
+  }
+};
+
+/// Axis-aligned bounding box.
+struct BoundingBox {
+  Vec3 min = Vec3::Constant(0.0);
+  Vec3 max = Vec3::Constant(0.0);
+  double diagonal() const { return (max - min).norm(); }
+  Vec3 center() const { return 0.5 * (min + max); }
+};
+
+BoundingBox boundingBox(const std::vector<Vec3>& points);
+
+/// Fan-triangulates every polygon (used for viewers and error metrics).
+TriangleMesh triangulate(const PolygonMesh& mesh);
+
+/// Converts a triangle mesh to a polygon mesh (all faces of size 3).
+PolygonMesh toPolygonMesh(const TriangleMesh& mesh);
+
+}  // namespace aq

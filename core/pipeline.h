@@ -1,0 +1,91 @@
+// The staged remeshing pipeline (DESIGN.md §1) shared by the command-line
+// tool and the WASM module. Each stage keeps its result so a caller can show
+// it, and later stages can be re-run without the earlier ones (retargeting).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "clean.h"
+#include "io.h"
+#include "mesh.h"
+#include "stats.h"
+
+namespace aq {
+
+enum class RemeshMode { Anisotropic, Uniform };
+
+struct RemeshOptions {
+  int target_vertices = 2000;               // output vertex budget
+  double spacing = 0.0;                     // dense line spacing / diagonal; 0 = automatic
+  RemeshMode mode = RemeshMode::Anisotropic;
+  double alpha_n = 0.8;                     // weight of the normal-variation term (paper §III)
+  double alpha_v = 0.2;                     // weight of the volume term
+  CleanOptions clean;                       // repair tolerances
+  LoadLimits limits;                        // input size limits
+};
+
+/// Called with a stage name and a fraction in [0, 1]; return false to cancel.
+using ProgressCallback = std::function<bool(const std::string& stage, double fraction)>;
+
+class Pipeline {
+ public:
+  explicit Pipeline(ProgressCallback progress = {});
+
+  /// load + clean + normalize from file bytes. Throws InvalidInputError etc.
+  void load(const std::vector<uint8_t>& bytes, MeshFormat format, const std::string& name,
+            const ResourceResolver& resolver = {}, const LoadLimits& limits = {},
+            const CleanOptions& clean_options = {});
+  /// load + clean + normalize from a file on disk.
+  void loadFile(const std::string& path, const LoadLimits& limits = {},
+                const CleanOptions& clean_options = {});
+  /// clean + normalize an in-memory soup.
+  void loadSoup(const TriangleMesh& soup, const std::string& name,
+                const CleanOptions& clean_options = {});
+
+  /// Runs every stage after load for these options.
+  void remesh(const RemeshOptions& options);
+
+  bool loaded() const { return !mesh_.triangles.empty(); }
+  /// The repaired input in its original units.
+  const TriangleMesh& inputMesh() const { return mesh_; }
+  /// The repaired input scaled to unit bounding-box diagonal, centred at the origin.
+  const TriangleMesh& normalizedMesh() const { return normalized_; }
+  /// The result in the input's original units.
+  const PolygonMesh& result() const { return result_; }
+  const Statistics& statistics() const { return stats_; }
+
+  /// Dense curvature lines for inspection, in input units: one group per
+  /// family and kept/removed state (empty before the tracing stage).
+  std::vector<PolylineGroup> linePolylines() const;
+  /// The cross field as short segments per vertex, in input units (empty
+  /// before the cross-field stage).
+  std::vector<PolylineGroup> fieldPolylines() const;
+
+  /// Maps a normalized point back to input units.
+  Vec3 denormalize(const Vec3& p) const { return p * scale_ + center_; }
+
+ private:
+  void progress(const std::string& stage, double fraction);
+  void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
+  void fillOutputStatistics();
+
+  ProgressCallback progress_;
+  std::string name_;
+  TriangleMesh mesh_;
+  TriangleMesh normalized_;
+  Vec3 center_ = Vec3::Zero();
+  double scale_ = 1.0;
+  PolygonMesh result_;
+  Statistics stats_;
+};
+
+/// Milliseconds since `start`.
+inline double elapsedMs(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace aq

@@ -1,0 +1,60 @@
+// Statistics of a run (DESIGN.md §2 "Statistics JSON"), shared by the CLI
+// (--stats) and the WASM API.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "clean.h"
+
+namespace aq {
+
+struct Statistics {
+  struct Input {
+    int vertices = 0;  // after repair
+    int faces = 0;
+    int components = 0;
+    int boundary_loops = 0;
+    int euler_characteristic = 0;
+    int raw_vertices = 0;  // as read from the file
+    int raw_faces = 0;     // triangles as read (polygons triangulated)
+    RepairReport repairs;
+  } input;
+  struct Dense {
+    int lines = 0;
+    int nodes = 0;
+    double spacing = 0;  // relative to the bounding-box diagonal
+  } dense;
+  int eliminated_lines = 0;
+  int singularities = 0;
+  std::vector<double> singularity_indices;  // index of each singularity (±1/4, ...)
+  struct Output {
+    int vertices = 0;
+    int faces = 0;
+    int quads = 0;
+    int triangles = 0;
+    int other_polygons = 0;
+    int boundary_edges = 0;
+    int nonmanifold_edges = 0;
+    int components = 0;
+    int boundary_loops = 0;
+    int euler_characteristic = 0;
+    int target_vertices = 0;
+    bool target_reached = true;
+    std::string note;  // e.g. why the target could not be reached
+  } output;
+  struct Error {
+    double hausdorff = 0, mean = 0, rms = 0;
+  } error;
+  std::map<std::string, double> timings_ms;  // per stage + "total"
+  double peak_memory_mb = 0;
+  std::string mode = "anisotropic";
+
+  std::string toJson(int indent = 2) const;
+};
+
+/// Peak resident memory of the process in MiB (VmHWM natively, heap size in wasm).
+double peakMemoryMb();
+
+}  // namespace aq

@@ -1,0 +1,23 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Real models live outside the repository; tests that need them skip when absent.
+get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
+
+add_executable(aq_tests
+  test_obj.cpp
+  test_gltf.cpp
+  test_clean.cpp
+  test_topology.cpp
+  test_models.cpp
+  test_cli.cpp
+  test_util.cpp
+)
+target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
+target_compile_options(aq_tests PRIVATE -Wall -Wextra)
+target_compile_definitions(aq_tests PRIVATE
+  AQ_SHARED_MODELS="${AQ_SHARED_MODELS}"
+  AQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AQ_CLI_PATH="$<TARGET_FILE:anisoquad>")
+add_dependencies(aq_tests anisoquad)
+gtest_discover_tests(aq_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

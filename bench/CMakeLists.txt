@@ -1,1 +1,8 @@
-
+# Benchmarks (Google Benchmark): each prints numbers, none asserts on time.
+get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
+function(aq_add_benchmark name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE aq_core benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE AQ_SHARED_MODELS="${AQ_SHARED_MODELS}")
+endfunction()
+# aq_add_benchmark(bench_NAME bench_NAME.cpp)   <- one line per benchmark below

@@ -4,14 +4,9 @@ include(GoogleTest)
 # Real models live outside the repository; tests that need them skip when absent.
 get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models" ABSOLUTE)
 
+# One test binary; every suite adds its file here.
 add_executable(aq_tests
   test_obj.cpp
-  test_gltf.cpp
-  test_clean.cpp
-  test_topology.cpp
-  test_models.cpp
-  test_cli.cpp
-  test_util.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -10,6 +10,8 @@ add_library(aq_core STATIC
   stats.cpp
   pipeline.cpp
   shapes.cpp
+  curvature.cpp
+  cross_field.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

@@ -13,12 +13,23 @@
 namespace aq {
 
 struct CrossFieldOptions {
-  // (fields added by the implementation, each with a commented default)
+  // Weight λ of the alignment term λ Σ_v a_v |z_v − q_v|² against the
+  // smoothness term Σ_ij w_ij |z_i − r_ij z_j|² (both scale-free: w_ij are
+  // cotangent weights, a_v are dimensionless anisotropies times vertex areas
+  // divided by the mean edge length squared).
+  double alignment_weight = 0.1;  // default 0.1
+  // Anisotropy below which a vertex does not pull the field: a_v is
+  // ((k1 − k2) · L)² with L the mean edge length, clamped to [0, 1] after
+  // subtracting this threshold (umbilic / flat / noisy regions float).
+  double anisotropy_threshold = 0.0;  // default 0 (any anisotropy counts)
+  // Scale factor applied to ((k1 − k2) · L)² before clamping to 1, so that
+  // moderately curved regions already align fully.
+  double anisotropy_gain = 100.0;  // default 100
 };
 
 struct FieldSingularity {
-  int face = -1;          // triangle that holds the singularity
-  int index_quarters = 0; // index in quarter turns: +1 = +1/4, -1 = -1/4, +2 = +1/2 ...
+  int face = -1;           // triangle that holds the singularity
+  int index_quarters = 0;  // index in quarter turns: +1 = +1/4, -1 = -1/4, +2 = +1/2 ...
   double index() const { return index_quarters / 4.0; }
 };
 
@@ -30,7 +41,7 @@ struct FieldSingularity {
 /// * matching[h] for halfedge h from vertex i to vertex j: the integer
 ///   r in {0,1,2,3} such that the branch rotate(directions[j], r·90° about
 ///   normals[j]) is the one closest to directions[i] transported along the
-///   edge to j. matching[twin(h)] == (4 - matching[h]) % 4.
+///   edge to j (transportVector below). matching[twin(h)] == (4 - matching[h]) % 4.
 /// * singularities: the faces around which the matched cross does not close;
 ///   on a closed surface the indices sum to the Euler characteristic.
 struct CrossField {
@@ -42,6 +53,29 @@ struct CrossField {
 };
 
 CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
-                             const PrincipalCurvature& curvature, const CrossFieldOptions& options = {});
+                             const PrincipalCurvature& curvature,
+                             const CrossFieldOptions& options = {});
+
+/// Discrete Levi-Civita transport of a tangent vector v at a vertex with unit
+/// normal n_from to the tangent plane of unit normal n_to: the smallest
+/// rotation taking n_from to n_to (about n_from × n_to) applied to v (after
+/// projecting v onto the plane of n_from). Opposite normals rotate about an
+/// axis in the plane of n_from. The transport back is the exact inverse.
+Vec3 transportVector(const Vec3& v, const Vec3& n_from, const Vec3& n_to);
+
+/// Fills field->matching (per halfedge, convention above) and
+/// field->singularities from field->normals and field->directions.
+/// Per edge i→j let ρ be the angle at j from directions[j] to the transported
+/// directions[i], and k = round(ρ / 90°) (matching = k mod 4, twins get −k).
+/// Around a face, the index in quarter turns is Σk + 4m where 2πm wraps the
+/// face holonomy Σρ... into (−π, π] (the transport's holonomy ≈ the Gaussian
+/// curvature of the face); the k cancel over interior edges, so on a closed
+/// mesh the indices sum to Σ holonomy / 2π = the Euler characteristic.
+/// Throws InvalidInputError when the sizes do not match the mesh.
+void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& topology,
+                                      CrossField* field);
+
+/// Sum of the singularity indices (in quarter turns) of a field.
+int singularityIndexSumQuarters(const CrossField& field);
 
 }  // namespace aq

@@ -7,6 +7,9 @@ get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models"
 # One test binary; every suite adds its file here.
 add_executable(aq_tests
   test_obj.cpp
+  test_cross_field.cpp
+  test_curvature.cpp
+  test_gltf.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -1,10 +1,9 @@
-#include "cross_field.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
+#include "cross_field.h"
 #include "errors.h"
 #include "shapes.h"
 #include "test_util.h"
@@ -56,7 +55,9 @@ TEST(CrossFieldMatching, TorusRotatedBranchesStillClose) {
     const int i = topo.from(h), j = topo.to(h);
     // rotating d_j by r quarter turns undoes j's branch and applies i's.
     EXPECT_EQ(field.matching[h], ((branch[i] - branch[j]) % 4 + 4) % 4) << h;
-    if (topo.twin(h) >= 0) EXPECT_EQ(field.matching[topo.twin(h)], (4 - field.matching[h]) % 4);
+    if (topo.twin(h) >= 0) {
+      EXPECT_EQ(field.matching[topo.twin(h)], (4 - field.matching[h]) % 4);
+    }
   }
 }
 

@@ -1,0 +1,3 @@
+#include "curvature.h"
+
+#include <gtest/gtest.h>

@@ -10,6 +10,7 @@ add_executable(aq_tests
   test_cross_field.cpp
   test_curvature.cpp
   test_gltf.cpp
+  test_clean.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -11,6 +11,7 @@ add_executable(aq_tests
   test_curvature.cpp
   test_gltf.cpp
   test_clean.cpp
+  test_models.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -244,6 +244,12 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
                                     static_cast<unsigned int>(bytes.size()), "");
   }
   if (!ok) {
+    // Compressed primitives often have accessors without buffer views, which
+    // tinygltf rejects first: name the real reason.
+    const std::string text(bytes.begin(), bytes.begin() + std::min<size_t>(bytes.size(), 1 << 20));
+    if (text.find("KHR_draco_mesh_compression") != std::string::npos)
+      throw InvalidInputError(name + ": uses Draco mesh compression (KHR_draco_mesh_compression), "
+                              "which this reader cannot decode");
     std::string message = err.empty() ? "cannot parse glTF" : err;
     while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) message.pop_back();
     for (char& c : message)

@@ -12,6 +12,7 @@ add_executable(aq_tests
   test_gltf.cpp
   test_clean.cpp
   test_models.cpp
+  test_cli.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -1,0 +1,137 @@
+// The anisoquad command: exit codes, messages, outputs, statistics schema.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
+#include "io.h"
+#include "shapes.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int code;
+  std::string err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("aq_cli_" + std::to_string(::getpid()) + "_" +
+                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::string file(const std::string& name) const { return (dir_ / name).string(); }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(file(name)) << text; }
+
+  RunResult run(const std::string& args) const {
+    const std::string err = file("stderr.txt");
+    const std::string command = std::string(AQ_CLI_PATH) + " " + args + " >" + file("stdout.txt") + " 2>" + err;
+    const int status = std::system(command.c_str());
+    std::ifstream in(err);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, text};
+  }
+
+  fs::path dir_;
+};
+
+}  // namespace
+
+TEST_F(Cli, ConvertsAndWritesStatistics) {
+  const aq::PolygonMesh sphere = aq::toPolygonMesh(aq::shapes::icosphere(3));
+  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(sphere));
+  const RunResult r = run(file("sphere.obj") + " -o " + file("out.obj") + " --stats " + file("s.json") +
+                          " --target-vertices 300");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_TRUE(fs::exists(file("out.obj")));
+  std::ifstream in(file("s.json"));
+  const nlohmann::json s = nlohmann::json::parse(in);
+  for (const char* key : {"input", "dense", "eliminated_lines", "singularities", "output", "error", "timings_ms",
+                          "peak_memory_mb"})
+    EXPECT_TRUE(s.contains(key)) << key;
+  for (const char* key : {"vertices", "faces", "components", "boundary_loops", "repairs"})
+    EXPECT_TRUE(s["input"].contains(key)) << key;
+  for (const char* key : {"vertices", "faces", "quads", "triangles", "other_polygons", "boundary_edges",
+                          "nonmanifold_edges"})
+    EXPECT_TRUE(s["output"].contains(key)) << key;
+  for (const char* key : {"load", "clean", "curvature", "cross_field", "parameterization", "tracing",
+                          "elimination", "extraction", "metrics", "total"})
+    EXPECT_TRUE(s["timings_ms"].contains(key)) << key;
+  EXPECT_EQ(s["input"]["vertices"], sphere.numVertices());
+  EXPECT_EQ(s["input"]["components"], 1);
+  EXPECT_GT(s["peak_memory_mb"].get<double>(), 0.0);
+}
+
+TEST_F(Cli, WritesGltfAndGlb) {
+  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
+  for (const char* ext : {"glb", "gltf"}) {
+    const std::string out = file(std::string("out.") + ext);
+    ASSERT_EQ(run(file("sphere.obj") + " --quiet -o " + out).code, 0);
+    const aq::TriangleMesh back = aq::readMeshFile(out);
+    EXPECT_GT(back.numFaces(), 0);
+  }
+}
+
+TEST_F(Cli, BadUsageExitsTwo) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("a.obj --bogus").code, 2);
+  EXPECT_EQ(run("a.obj --target-vertices").code, 2);
+  EXPECT_EQ(run("a.obj --target-vertices abc").code, 2);
+  EXPECT_EQ(run("a.obj --mode sideways").code, 2);
+  EXPECT_EQ(run("a.obj -o out.stl").code, 2);
+  const RunResult r = run("a.obj --spacing 7");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--spacing"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, BadInputExitsOneWithOneLineAndNoOutput) {
+  write("empty.obj", "");
+  write("garbage.obj", std::string("\x7f" "ELF\x02\x01\x01", 7) + std::string(100, '\0'));
+  write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 5\n");
+  write("nan.obj", "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  write("lines.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n");
+  write("truncated.glb", "glTF\x02\x00\x00\x00\xff\xff\x00\x00");
+  write("missing_bin.gltf",
+        R"({"asset":{"version":"2.0"},"buffers":[{"uri":"nowhere.bin","byteLength":36}],)"
+        R"("bufferViews":[{"buffer":0,"byteLength":36}],)"
+        R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
+        R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})");
+  write("notes.txt", "hello");
+  for (const char* name : {"empty.obj", "garbage.obj", "range.obj", "nan.obj", "lines.obj", "truncated.glb",
+                           "missing_bin.gltf", "does_not_exist.obj", "notes.txt"}) {
+    const std::string out = file(std::string(name) + ".out.obj");
+    const RunResult r = run(file(name) + " --quiet -o " + out + " --stats " + out + ".json");
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(name), std::string::npos) << "message must name the file: " << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << name << ": partial output written";
+    EXPECT_FALSE(fs::exists(out + ".json")) << name << ": partial statistics written";
+    EXPECT_FALSE(fs::exists(out + ".partial")) << name;
+  }
+}
+
+TEST_F(Cli, UnwritableOutputIsAnError) {
+  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(1))));
+  const RunResult r = run(file("sphere.obj") + " --quiet -o " + file("no/such/dir/out.obj"));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("out.obj"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, ProgressGoesToStderrAndQuietSilencesIt) {
+  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
+  const RunResult loud = run(file("sphere.obj") + " -o " + file("o.obj"));
+  EXPECT_NE(loud.err.find("load"), std::string::npos) << loud.err;
+  EXPECT_NE(loud.err.find("clean"), std::string::npos) << loud.err;
+  const RunResult quiet = run(file("sphere.obj") + " --quiet -o " + file("o.obj"));
+  EXPECT_EQ(quiet.err, "");
+}

@@ -1,0 +1,223 @@
+// Node tests of the wasm module (web/wasm/aniso_quad.js): the embind API on
+// generated input, error handling, and the same results as the native
+// command-line tool on the real models of ../shared/models.
+//   node --test tests/node/
+// Environment: AQ_SHARED_MODELS (models folder, default ../shared/models),
+// ANISOQUAD (native CLI; default build-web/cli/anisoquad or build/cli/anisoquad),
+// AQ_WASM_DIR (default web/wasm).
+import { test, describe, before } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { execFileSync } from 'node:child_process';
+import { createRemesher, repoRoot, wasmAvailable } from './wasm_module.mjs';
+
+const modelsDir = process.env.AQ_SHARED_MODELS || path.resolve(repoRoot, '..', 'shared', 'models');
+const cliCandidates = [
+  process.env.ANISOQUAD,
+  path.join(repoRoot, 'build-web', 'cli', 'anisoquad'),
+  path.join(repoRoot, 'build', 'cli', 'anisoquad'),
+].filter(Boolean);
+const cli = cliCandidates.find((p) => fs.existsSync(p));
+// Small and medium real models: every stage runs in a few seconds each.
+const realModels = (process.env.AQ_NODE_MODELS || 'suzanne.obj,spot.obj,fandisk.obj,teapot.obj').split(',');
+const target = Number(process.env.AQ_NODE_TARGET || 1000);
+
+const noWasm = wasmAvailable() ? false : 'web/wasm/aniso_quad.{js,wasm} missing: run scripts/build_wasm.sh';
+
+// A closed octahedron as OBJ text.
+const octahedron = `v 1 0 0\nv -1 0 0\nv 0 1 0\nv 0 -1 0\nv 0 0 1\nv 0 0 -1
+f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n`;
+const bytes = (s) => new TextEncoder().encode(s);
+
+describe('wasm module', { skip: noWasm }, () => {
+  let r;
+  before(async () => {
+    r = await createRemesher();
+  });
+
+  test('loads an OBJ from bytes and reports a summary', () => {
+    const s = r.load(bytes(octahedron), 'octa.obj');
+    assert.equal(s.name, 'octa.obj');
+    assert.equal(s.vertices, 6);
+    assert.equal(s.faces, 8);
+    assert.equal(s.input.euler_characteristic, 2);
+    assert.equal(s.input.components, 1);
+    assert.ok(Math.abs(s.bbox.diagonal - Math.sqrt(12)) < 1e-9);
+    const input = r.input();
+    assert.ok(input.positions instanceof Float32Array);
+    assert.equal(input.positions.length, 18);
+    assert.ok(input.triangles instanceof Int32Array);
+    assert.equal(input.triangles.length, 24);
+  });
+
+  test('remesh returns statistics of the DESIGN.md shape and typed-array buffers', () => {
+    const progress = [];
+    r.onProgress((stage, fraction) => {
+      progress.push([stage, fraction]);
+      return true;
+    });
+    r.load(bytes(octahedron), 'octa.obj');
+    const stats = r.remesh({ targetVertices: 100 });
+    r.onProgress(null);
+    for (const key of ['input', 'dense', 'eliminated_lines', 'singularities', 'output', 'error', 'timings_ms', 'peak_memory_mb'])
+      assert.ok(key in stats, `stats has ${key}`);
+    for (const key of ['vertices', 'faces', 'quads', 'triangles', 'other_polygons', 'boundary_edges', 'nonmanifold_edges'])
+      assert.equal(typeof stats.output[key], 'number', `output.${key}`);
+    const res = r.result();
+    assert.equal(res.positions.length, stats.output.vertices * 3);
+    assert.equal(res.faceOffsets.length, stats.output.faces + 1);
+    assert.equal(res.faceOffsets[res.faceOffsets.length - 1], res.faceIndices.length);
+    // Fan triangulation: a polygon of n corners gives n-2 triangles.
+    let tris = 0;
+    for (let f = 0; f < stats.output.faces; ++f) tris += res.faceOffsets[f + 1] - res.faceOffsets[f] - 2;
+    assert.equal(res.triangles.length, tris * 3);
+    assert.equal(res.triangleFaceSizes.length, tris);
+    for (const i of res.faceIndices) assert.ok(i >= 0 && i < stats.output.vertices);
+    // Each edge once; a closed mesh has E = V + F - 2 (Euler 2).
+    if (stats.output.boundary_edges === 0 && stats.output.euler_characteristic === 2)
+      assert.equal(res.edges.length / 2, stats.output.vertices + stats.output.faces - 2);
+    const lines = r.lines();
+    assert.equal(lines.offsets.length, lines.family.length + 1);
+    assert.equal(lines.kept.length, lines.family.length);
+    assert.equal(lines.offsets[lines.offsets.length - 1] * 3, lines.positions.length);
+    assert.ok(progress.length > 0, 'progress callback called');
+    for (const [, f] of progress) assert.ok(f >= 0 && f <= 1);
+  });
+
+  test('a progress callback returning false cancels with CancelledError', () => {
+    r.onProgress(() => false);
+    try {
+      assert.throws(() => r.load(bytes(octahedron), 'octa.obj'), { name: 'CancelledError' });
+    } finally {
+      r.onProgress(null);
+    }
+    r.load(bytes(octahedron), 'octa.obj');
+    let calls = 0;
+    r.onProgress(() => ++calls < 2);
+    try {
+      assert.throws(() => r.load(bytes(octahedron), 'octa2.obj'), { name: 'CancelledError' });
+    } finally {
+      r.onProgress(null);
+    }
+    assert.equal(r.summary().name, 'octa.obj', 'a cancelled load keeps the previous mesh');
+  });
+
+  test('bad files throw named errors with the CLI message and keep the previous mesh', () => {
+    r.load(bytes(octahedron), 'octa.obj');
+    assert.throws(() => r.load(new Uint8Array([1, 2, 3, 4]), 'bad.glb'), (e) => {
+      assert.equal(e.name, 'InvalidInputError');
+      assert.match(e.message, /^bad\.glb: /);
+      return true;
+    });
+    assert.throws(() => r.load(bytes('v 0 0 0\nf 1 2 3\n'), 'broken.obj'), { name: 'InvalidInputError', message: /broken\.obj/ });
+    assert.throws(() => r.load(bytes('{"asset":{"version":"2.0"},"buffers":[{"uri":"missing.bin","byteLength":4}]}'), 'ext.gltf'), { name: /Error$/ });
+    assert.throws(() => r.remesh({ mode: 'bogus' }), { name: 'InvalidInputError' });
+    assert.equal(r.summary().name, 'octa.obj');
+    assert.equal(r.summary().vertices, 6);
+  });
+
+  test('an empty or triangle-free file is rejected, not a crash', () => {
+    assert.throws(() => r.load(new Uint8Array(0), 'empty.obj'), { name: 'InvalidInputError' });
+    assert.throws(() => r.load(bytes('# nothing\nv 0 0 0\n'), 'points.obj'), { name: 'InvalidInputError' });
+  });
+
+  test('export produces OBJ, glTF and GLB bytes', () => {
+    r.load(bytes(octahedron), 'octa.obj');
+    r.remesh({ targetVertices: 100 });
+    const obj = new TextDecoder().decode(r.exportMesh('obj'));
+    const v = obj.split('\n').filter((l) => l.startsWith('v ')).length;
+    const f = obj.split('\n').filter((l) => l.startsWith('f ')).length;
+    assert.equal(v, r.stats().output.vertices);
+    assert.equal(f, r.stats().output.faces);
+    const glb = r.exportMesh('glb');
+    assert.equal(new TextDecoder().decode(glb.subarray(0, 4)), 'glTF');
+    const gltf = JSON.parse(new TextDecoder().decode(r.exportMesh('gltf')));
+    assert.equal(gltf.asset.version, '2.0');
+    // Round trip: the exported OBJ loads again.
+    const again = r.load(r.exportMesh('obj'), 'again.obj');
+    assert.equal(again.input.raw_vertices, v);
+  });
+
+  test('a .gltf with an external .bin resolves through addResource', () => {
+    // One triangle: positions float32 x 9 = 36 bytes, indices uint16 x 3 = 6 (+2 pad).
+    const bin = new ArrayBuffer(44);
+    new Float32Array(bin, 0, 9).set([0, 0, 0, 1, 0, 0, 0, 1, 0]);
+    new Uint16Array(bin, 36, 3).set([0, 1, 2]);
+    const gltf = {
+      asset: { version: '2.0' },
+      scenes: [{ nodes: [0] }],
+      nodes: [{ mesh: 0 }],
+      meshes: [{ primitives: [{ attributes: { POSITION: 0 }, indices: 1 }] }],
+      buffers: [{ uri: 'tri.bin', byteLength: 44 }],
+      bufferViews: [
+        { buffer: 0, byteOffset: 0, byteLength: 36 },
+        { buffer: 0, byteOffset: 36, byteLength: 6 },
+      ],
+      accessors: [
+        { bufferView: 0, componentType: 5126, count: 3, type: 'VEC3', min: [0, 0, 0], max: [1, 1, 0] },
+        { bufferView: 1, componentType: 5123, count: 3, type: 'SCALAR' },
+      ],
+    };
+    r.clearResources();
+    assert.throws(() => r.load(bytes(JSON.stringify(gltf)), 'tri.gltf'), /tri\.bin|buffer/i);
+    r.addResource('tri.bin', new Uint8Array(bin));
+    const s = r.load(bytes(JSON.stringify(gltf)), 'tri.gltf');
+    assert.equal(s.faces, 1);
+    assert.equal(s.vertices, 3);
+    r.clearResources();
+  });
+});
+
+// Same input + options → the wasm build gives the native CLI's counts.
+describe('wasm matches the native CLI on real models', { skip: noWasm }, () => {
+  const missing = !fs.existsSync(modelsDir)
+    ? `models folder ${modelsDir} absent`
+    : !cli
+      ? 'native anisoquad not built (set ANISOQUAD or build build-web/cli/anisoquad)'
+      : false;
+  let r;
+  before(async () => {
+    if (!missing) r = await createRemesher();
+  });
+  for (const model of realModels) {
+    const file = path.join(modelsDir, model);
+    test(model, { skip: missing || (!fs.existsSync(file) && `${file} absent`) }, () => {
+      const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'aq-node-'));
+      const statsFile = path.join(tmp, 'stats.json');
+      const t0 = performance.now();
+      execFileSync(cli, [file, '--target-vertices', String(target), '--stats', statsFile, '--quiet']);
+      const nativeMs = performance.now() - t0;
+      const native = JSON.parse(fs.readFileSync(statsFile, 'utf8'));
+      fs.rmSync(tmp, { recursive: true, force: true });
+
+      const t1 = performance.now();
+      r.load(fs.readFileSync(file), model);
+      const wasm = r.remesh({ targetVertices: target });
+      const wasmMs = performance.now() - t1;
+
+      assert.deepEqual(wasm.input, native.input, 'input statistics (after repair) identical');
+      for (const key of ['faces', 'quads', 'triangles', 'other_polygons', 'boundary_edges', 'nonmanifold_edges', 'components', 'euler_characteristic'])
+        near(wasm.output[key], native.output[key], `output.${key}`);
+      near(wasm.output.vertices, native.output.vertices, 'output.vertices');
+      near(wasm.dense.lines, native.dense.lines, 'dense.lines');
+      assert.equal(wasm.singularities, native.singularities, 'singularities');
+      assert.equal(wasm.mode, native.mode);
+      const res = r.result();
+      assert.equal(res.positions.length, wasm.output.vertices * 3);
+      const stages = Object.keys(native.timings_ms)
+        .filter((k) => native.timings_ms[k] > 0 || wasm.timings_ms[k] > 0)
+        .map((k) => `${k} ${native.timings_ms[k].toFixed(0)}/${wasm.timings_ms[k].toFixed(0)}`);
+      console.log(`# ${model}: ${wasm.output.vertices} vertices, ${wasm.output.faces} faces; ` +
+        `native ${nativeMs.toFixed(0)} ms vs wasm ${wasmMs.toFixed(0)} ms (stage native/wasm ms: ${stages.join(', ')})`);
+    });
+  }
+});
+
+// Counts must agree; floating-point differences between x86-64 and wasm may
+// flip a rare rounding decision, so allow 0.5 % (at least 1) on the output.
+function near(actual, expected, what) {
+  const tol = Math.max(1, Math.ceil(Math.abs(expected) * 0.005));
+  assert.ok(Math.abs(actual - expected) <= tol, `${what}: wasm ${actual} vs native ${expected} (tolerance ${tol})`);
+}

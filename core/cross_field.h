@@ -14,17 +14,17 @@ namespace aq {
 
 struct CrossFieldOptions {
   // Weight λ of the alignment term λ Σ_v a_v |z_v − q_v|² against the
-  // smoothness term Σ_ij w_ij |z_i − r_ij z_j|² (both scale-free: w_ij are
-  // cotangent weights, a_v are dimensionless anisotropies times vertex areas
-  // divided by the mean edge length squared).
-  double alignment_weight = 0.1;  // default 0.1
-  // Anisotropy below which a vertex does not pull the field: a_v is
-  // ((k1 − k2) · L)² with L the mean edge length, clamped to [0, 1] after
-  // subtracting this threshold (umbilic / flat / noisy regions float).
-  double anisotropy_threshold = 0.0;  // default 0 (any anisotropy counts)
-  // Scale factor applied to ((k1 − k2) · L)² before clamping to 1, so that
-  // moderately curved regions already align fully.
-  double anisotropy_gain = 100.0;  // default 100
+  // smoothness term Σ_ij w_ij |z_i − r_ij z_j|² (w_ij cotangent weights,
+  // a_v = A_v (k1 − k2)² the vertex's integrated squared anisotropy): both
+  // terms are dimensionless, so the field does not depend on the units, and
+  // they converge under refinement, so it does not depend on the resolution.
+  double alignment_weight = 1.0;  // default 1
+  // Cap of a_v: a sharp crease or a noise spike must not dominate (a_v of a
+  // crease vertex of dihedral angle β is about β²).
+  double max_vertex_alignment = 1.0;  // default 1
+  // Inverse iterations for components without any anisotropy (flat, umbilic):
+  // they get the globally smoothest field.
+  int eigen_iterations = 20;  // default 20
 };
 
 struct FieldSingularity {

@@ -13,7 +13,9 @@
 namespace aq {
 
 struct CurvatureOptions {
-  // (fields added by the implementation, each with a commented default)
+  // Passes of 1-ring averaging of the per-vertex tensors (area weighted) after
+  // the estimate; 0 keeps the paper's smallest neighbourhood. Helps on noisy scans.
+  int smoothing_iterations = 0;  // default 0
 };
 
 struct PrincipalCurvature {
@@ -22,7 +24,13 @@ struct PrincipalCurvature {
   std::vector<double> k2;     // minimum principal curvature
   std::vector<Vec3> d1;       // unit tangent direction of k1
   std::vector<Vec3> d2;       // unit tangent direction of k2 (= normal x d1)
+  std::vector<double> areas;  // mixed (Voronoi) area of each vertex, the averaging weights
 };
+
+/// Unit vertex normals with Max's weights (face normal × sin of the corner
+/// angle / product of the corner's edge lengths; exact on a sphere), as
+/// Rusinkiewicz uses; isolated vertices get +z.
+std::vector<Vec3> vertexNormals(const TriangleMesh& mesh);
 
 /// Curvature of every vertex; isolated vertices get zero curvature and an
 /// arbitrary tangent frame. Lengths are those of `mesh` (curvature scales as 1/length).

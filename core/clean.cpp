@@ -5,8 +5,8 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 
+#include "edge_sort.h"
 #include "errors.h"
 #include "topology.h"
 
@@ -28,45 +28,49 @@ uint64_t edgeKey(int a, int b) {
   return lo << 32 | hi;
 }
 
-// Welds vertices closer than `tolerance` with a uniform grid; returns the
-// representative of every vertex.
+// Welds vertices closer than `tolerance` with a uniform grid of cells twice
+// the tolerance: a partner lies in one of the 8 cells nearest to the point.
+// Returns the representative of every vertex (the first of its cluster).
 std::vector<int> weldVertices(const std::vector<Vec3>& points, double tolerance) {
   const int n = static_cast<int>(points.size());
   std::vector<int> rep(n);
-  if (!(tolerance > 0)) {
-    std::iota(rep.begin(), rep.end(), 0);
-    return rep;
-  }
+  std::iota(rep.begin(), rep.end(), 0);
+  if (!(tolerance > 0) || n == 0) return rep;
   const BoundingBox box = boundingBox(points);
   const double cell = 2.0 * tolerance;
-  auto cellOf = [&](const Vec3& p) {
-    return Eigen::Array3d(((p - box.min) / cell).array().floor()).cast<int64_t>().eval();
-  };
   auto hashKey = [](int64_t x, int64_t y, int64_t z) {
-    return static_cast<uint64_t>(x) * 73856093u ^ static_cast<uint64_t>(y) * 19349663u ^
-           static_cast<uint64_t>(z) * 83492791u;
+    return (static_cast<uint64_t>(x) * 73856093ull) ^ (static_cast<uint64_t>(y) * 19349663ull) ^
+           (static_cast<uint64_t>(z) * 83492791ull);
   };
-  std::unordered_multimap<uint64_t, int> grid;
-  grid.reserve(points.size());
+  // Flat chained hash: head per bucket, next per representative.
+  size_t buckets = 1;
+  while (buckets < 2 * static_cast<size_t>(n)) buckets <<= 1;
+  std::vector<int> head(buckets, -1), next(n, -1);
+  std::vector<std::array<int64_t, 3>> cell_of(n);
   const double tol2 = tolerance * tolerance;
   for (int i = 0; i < n; ++i) {
-    const auto c = cellOf(points[i]);
+    const Eigen::Array3d g = (points[i] - box.min).array() / cell;
+    const Eigen::Array3d f = g.floor();
+    const std::array<int64_t, 3> c = {int64_t(f[0]), int64_t(f[1]), int64_t(f[2])};
+    cell_of[i] = c;
+    // Neighbour cells on the side of the point's half of its cell.
+    const int64_t s[3] = {g[0] - f[0] < 0.5 ? -1 : 1, g[1] - f[1] < 0.5 ? -1 : 1, g[2] - f[2] < 0.5 ? -1 : 1};
     int found = -1;
-    for (int dx = -1; dx <= 1 && found < 0; ++dx)
-      for (int dy = -1; dy <= 1 && found < 0; ++dy)
-        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
-          auto range = grid.equal_range(hashKey(c[0] + dx, c[1] + dy, c[2] + dz));
-          for (auto it = range.first; it != range.second; ++it)
-            if ((points[it->second] - points[i]).squaredNorm() <= tol2) {
-              found = it->second;
-              break;
-            }
+    for (int k = 0; k < 8 && found < 0; ++k) {
+      const std::array<int64_t, 3> q = {c[0] + ((k & 1) ? s[0] : 0), c[1] + ((k & 2) ? s[1] : 0),
+                                        c[2] + ((k & 4) ? s[2] : 0)};
+      for (int j = head[hashKey(q[0], q[1], q[2]) & (buckets - 1)]; j >= 0; j = next[j])
+        if (cell_of[j] == q && (points[j] - points[i]).squaredNorm() <= tol2) {
+          found = j;
+          break;
         }
+    }
     if (found >= 0) {
       rep[i] = found;
     } else {
-      rep[i] = i;
-      grid.emplace(hashKey(c[0], c[1], c[2]), i);
+      const size_t b = hashKey(c[0], c[1], c[2]) & (buckets - 1);
+      next[i] = head[b];
+      head[b] = i;
     }
   }
   return rep;
@@ -78,14 +82,12 @@ struct EdgeUse {
   int corner;  // edge runs from corner to corner+1
 };
 
-std::vector<EdgeUse> collectEdges(const std::vector<std::array<int, 3>>& tris) {
+std::vector<EdgeUse> collectEdges(const std::vector<std::array<int, 3>>& tris, int num_vertices) {
   std::vector<EdgeUse> uses;
   uses.reserve(tris.size() * 3);
   for (int f = 0; f < static_cast<int>(tris.size()); ++f)
     for (int i = 0; i < 3; ++i) uses.push_back({edgeKey(tris[f][i], tris[f][(i + 1) % 3]), f, i});
-  std::sort(uses.begin(), uses.end(), [](const EdgeUse& a, const EdgeUse& b) {
-    return a.key != b.key ? a.key < b.key : a.face < b.face;
-  });
+  detail::sortByEdgeKey(uses, num_vertices, [](const EdgeUse& u) { return u.key; });  // stable: by face
   return uses;
 }
 
@@ -174,7 +176,8 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
   TriangleMesh mesh;
   mesh.positions = soup.positions;
   const double min_area = options.min_area * diagonal * diagonal;
-  std::unordered_map<uint64_t, std::vector<int>> seen;  // hash of sorted corners -> faces
+  std::vector<std::array<int, 3>> kept;
+  kept.reserve(soup.triangles.size());
   for (const auto& t : soup.triangles) {
     const std::array<int, 3> w = {rep[t[0]], rep[t[1]], rep[t[2]]};
     if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2]) {
@@ -187,23 +190,22 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
       ++report.degenerate_faces;
       continue;
     }
-    std::array<int, 3> sorted = w;
+    kept.push_back(w);
+  }
+  // Duplicates: sort faces by their sorted corners, keep the first of each run.
+  std::vector<std::pair<std::array<int, 3>, int>> order(kept.size());
+  for (size_t f = 0; f < kept.size(); ++f) {
+    std::array<int, 3> sorted = kept[f];
     std::sort(sorted.begin(), sorted.end());
-    const uint64_t h = (uint64_t(sorted[0]) * 0x9E3779B97F4A7C15ull) ^ (uint64_t(sorted[1]) * 0xC2B2AE3D27D4EB4Full) ^
-                       (uint64_t(sorted[2]) * 0x165667B19E3779F9ull);
-    auto& bucket = seen[h];
-    bool duplicate = false;
-    for (int f : bucket) {
-      std::array<int, 3> other = mesh.triangles[f];
-      std::sort(other.begin(), other.end());
-      if (other == sorted) duplicate = true;
-    }
-    if (duplicate) {
-      ++report.duplicate_faces;
-      continue;
-    }
-    bucket.push_back(mesh.numFaces());
-    mesh.triangles.push_back(w);
+    order[f] = {sorted, static_cast<int>(f)};
+  }
+  std::sort(order.begin(), order.end());
+  std::vector<char> duplicate(kept.size(), 0);
+  for (size_t i = 1; i < order.size(); ++i)
+    if (order[i].first == order[i - 1].first) duplicate[order[i].second] = 1;
+  for (size_t f = 0; f < kept.size(); ++f) {
+    if (duplicate[f]) ++report.duplicate_faces;
+    else mesh.triangles.push_back(kept[f]);
   }
   if (mesh.triangles.empty()) throw InvalidInputError("no triangles left after removing degenerate faces");
 
@@ -214,7 +216,7 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
   std::vector<uint64_t> cut_edges;  // edges that must not join faces (orientation conflicts)
   bool counted_nonmanifold = false;
   for (int round = 0;; ++round) {
-    std::vector<EdgeUse> uses = collectEdges(mesh.triangles);
+    std::vector<EdgeUse> uses = collectEdges(mesh.triangles, mesh.numVertices());
     std::vector<Pair> pairs;
     bool overfull = false;
     int nonmanifold_edges = 0;
@@ -264,17 +266,18 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
     if (overfull) continue;
 
     // Orientation by breadth-first search over paired edges.
-    uses = collectEdges(mesh.triangles);
+    uses = collectEdges(mesh.triangles, mesh.numVertices());
     const int nf = mesh.numFaces();
-    std::vector<std::vector<std::pair<int, bool>>> adjacency(nf);  // (neighbour, same direction?)
-    std::vector<std::pair<int, int>> adjacency_edge_index;
-    std::vector<uint64_t> adjacency_keys;
+    // Flat adjacency: after splitting every face has at most 3 neighbours,
+    // (neighbour, same direction?) per side, -1 for none.
+    std::vector<std::array<std::pair<int, bool>, 3>> adjacency(nf);
+    for (auto& a : adjacency) a.fill({-1, false});
     for (size_t i = 0; i + 1 < uses.size(); ++i) {
       if (uses[i].key != uses[i + 1].key) continue;
       const int fa = uses[i].face, fb = uses[i + 1].face;
       const bool same = mesh.triangles[fa][uses[i].corner] == mesh.triangles[fb][uses[i + 1].corner];
-      adjacency[fa].push_back({fb, same});
-      adjacency[fb].push_back({fa, same});
+      adjacency[fa][uses[i].corner] = {fb, same};
+      adjacency[fb][uses[i + 1].corner] = {fa, same};
       ++i;
     }
     std::vector<int> flip(nf, -1);
@@ -288,6 +291,7 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
       for (size_t q = 0; q < queue.size(); ++q) {
         const int f = queue[q];
         for (auto [g, same] : adjacency[f]) {
+          if (g < 0) continue;
           const int want = flip[f] ^ (same ? 1 : 0);
           if (flip[g] < 0) {
             flip[g] = want;
@@ -317,7 +321,8 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
       int flipped = 0;
       for (int f : comp) flipped += flip[f];
       bool closed = true;
-      for (int f : comp) closed &= adjacency[f].size() == 3;
+      for (int f : comp)
+        for (const auto& side : adjacency[f]) closed &= side.first >= 0;
       const bool invert = closed ? signedVolume(mesh, comp) < 0 : 2 * flipped > int(comp.size());
       if (invert) {
         for (int f : comp) std::swap(mesh.triangles[f][1], mesh.triangles[f][2]);

@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <numeric>
 #include <string>
-#include <unordered_map>
 
+#include "edge_sort.h"
 #include "errors.h"
 
 namespace aq {
@@ -34,12 +34,8 @@ Topology::Topology(const TriangleMesh& mesh) : num_vertices_(mesh.numVertices())
 
   // Pair halfedges by sorting on their undirected key.
   std::vector<std::pair<uint64_t, int>> keys(nh);
-  for (int h = 0; h < nh; ++h) {
-    const uint64_t a = static_cast<uint32_t>(from_[h]);
-    const uint64_t b = static_cast<uint32_t>(to(h));
-    keys[h] = {std::min(a, b) << 32 | std::max(a, b), h};
-  }
-  std::sort(keys.begin(), keys.end());
+  for (int h = 0; h < nh; ++h) keys[h] = {detail::undirectedKey(from_[h], to(h)), h};
+  detail::sortByEdgeKey(keys, num_vertices_, [](const std::pair<uint64_t, int>& k) { return k.first; });
   for (size_t i = 0; i < keys.size();) {
     size_t j = i;
     while (j < keys.size() && keys[j].first == keys[i].first) ++j;
@@ -68,20 +64,28 @@ Topology::Topology(const TriangleMesh& mesh) : num_vertices_(mesh.numVertices())
   // Reject non-manifold vertices: the fan from vertexHalfedge must reach every face.
   std::vector<int> valence(num_vertices_, 0);
   for (int h = 0; h < nh; ++h) ++valence[from_[h]];
-  for (int v = 0; v < num_vertices_; ++v)
-    if (vertex_halfedge_[v] >= 0 && static_cast<int>(outgoing(v).size()) != valence[v])
-      throw InvalidInputError("vertex " + std::to_string(v) + " is not manifold");
+  for (int v = 0; v < num_vertices_; ++v) {
+    const int start = vertex_halfedge_[v];
+    if (start < 0) continue;
+    int count = 0;
+    for (int h = start; h >= 0 && count <= valence[v];) {
+      ++count;
+      h = twin_[prev(h)];
+      if (h == start) break;
+    }
+    if (count != valence[v]) throw InvalidInputError("vertex " + std::to_string(v) + " is not manifold");
+  }
 
   UnionFind uf(nf);
   for (int h = 0; h < nh; ++h)
     if (twin_[h] >= 0) uf.unite(face(h), face(twin_[h]));
   face_component_.assign(nf, -1);
-  std::unordered_map<int, int> root_id;
+  std::vector<int> root_id(nf, -1);
   for (int f = 0; f < nf; ++f) {
-    auto it = root_id.emplace(uf.find(f), static_cast<int>(root_id.size())).first;
-    face_component_[f] = it->second;
+    int& id = root_id[uf.find(f)];
+    if (id < 0) id = num_components_++;
+    face_component_[f] = id;
   }
-  num_components_ = static_cast<int>(root_id.size());
 
   // Boundary loops: follow boundary halfedges; the next boundary halfedge
   // leaving to(h) is found by rotating around to(h).
@@ -136,103 +140,97 @@ PolygonMeshCheck checkPolygonMesh(const PolygonMesh& mesh) {
   const int nv = mesh.numVertices();
   const int nf = mesh.numFaces();
   check.faces = nf;
-  std::vector<char> referenced(nv, 0);
-  // Directed edges: key (min,max) -> list of (face, forward?).
+  // One record per face side, sorted by undirected edge: no hashing.
   struct Use {
+    uint64_t key;
     int face;
-    bool forward;
+    int from_corner;  // index into mesh.indices of the side's first vertex
+    int to_corner;
   };
-  std::unordered_map<uint64_t, std::vector<Use>> edges;
-  edges.reserve(mesh.indices.size());
+  std::vector<Use> uses;
+  uses.reserve(mesh.indices.size());
+  std::vector<char> referenced(nv, 0);
   for (int f = 0; f < nf; ++f) {
     const int* v = mesh.face(f);
     const int n = mesh.faceSize(f);
     bool degenerate = n < 3;
-    for (int i = 0; i < n; ++i) {
-      if (v[i] < 0 || v[i] >= nv) {
-        degenerate = true;
-        continue;
-      }
-      referenced[v[i]] = 1;
-      for (int j = i + 1; j < n; ++j) degenerate |= v[i] == v[j];
+    for (int i = 0; i < n && !degenerate; ++i) {
+      degenerate |= v[i] < 0 || v[i] >= nv;
+      for (int j = i + 1; j < n && !degenerate; ++j) degenerate |= v[i] == v[j];
     }
     check.degenerate_faces += degenerate;
     if (degenerate) continue;
     for (int i = 0; i < n; ++i) {
+      referenced[v[i]] = 1;
       const uint64_t a = static_cast<uint32_t>(v[i]), b = static_cast<uint32_t>(v[(i + 1) % n]);
-      edges[std::min(a, b) << 32 | std::max(a, b)].push_back({f, a < b});
+      uses.push_back({std::min(a, b) << 32 | std::max(a, b), f, mesh.offsets[f] + i,
+                      mesh.offsets[f] + (i + 1) % n});
     }
   }
+  detail::sortByEdgeKey(uses, nv, [](const Use& u) { return u.key; });
   check.referenced_vertices = static_cast<int>(std::count(referenced.begin(), referenced.end(), 1));
-  check.edges = static_cast<int>(edges.size());
   UnionFind faces_uf(std::max(nf, 1));
-  // Per vertex, union the incident faces that are joined through a manifold edge
-  // at that vertex, to count fans.
-  std::unordered_map<uint64_t, int> corner_id;  // (vertex, face) -> corner index
-  std::vector<int> corner_vertex;
-  auto corner = [&](int vtx, int f) {
-    const uint64_t key = static_cast<uint64_t>(vtx) << 32 | static_cast<uint32_t>(f);
-    auto it = corner_id.emplace(key, static_cast<int>(corner_vertex.size()));
-    if (it.second) corner_vertex.push_back(vtx);
-    return it.first->second;
-  };
-  std::vector<std::pair<int, int>> corner_links;
-  for (const auto& [key, uses] : edges) {
-    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
-    for (const Use& u : uses) {
-      corner(a, u.face);
-      corner(b, u.face);
-    }
-    if (uses.size() == 1) {
+  UnionFind corners_uf(static_cast<int>(mesh.indices.size()) + 1);
+  UnionFind boundary_uf(nv + 1);
+  std::vector<char> on_boundary(nv, 0);
+  for (size_t i = 0; i < uses.size();) {
+    size_t j = i;
+    while (j < uses.size() && uses[j].key == uses[i].key) ++j;
+    ++check.edges;
+    const size_t count = j - i;
+    if (count == 1) {
       ++check.boundary_edges;
-    } else if (uses.size() == 2) {
-      if (uses[0].forward == uses[1].forward) ++check.inconsistent_edges;
-      faces_uf.unite(uses[0].face, uses[1].face);
-      corner_links.push_back({corner(a, uses[0].face), corner(a, uses[1].face)});
-      corner_links.push_back({corner(b, uses[0].face), corner(b, uses[1].face)});
+      const int a = mesh.indices[uses[i].from_corner], b = mesh.indices[uses[i].to_corner];
+      boundary_uf.unite(a, b);
+      on_boundary[a] = on_boundary[b] = 1;
+    } else if (count == 2) {
+      const Use& u = uses[i];
+      const Use& w = uses[i + 1];
+      faces_uf.unite(u.face, w.face);
+      if (mesh.indices[u.from_corner] == mesh.indices[w.from_corner]) {
+        ++check.inconsistent_edges;
+        corners_uf.unite(u.from_corner, w.from_corner);
+        corners_uf.unite(u.to_corner, w.to_corner);
+      } else {
+        corners_uf.unite(u.from_corner, w.to_corner);
+        corners_uf.unite(u.to_corner, w.from_corner);
+      }
     } else {
       ++check.nonmanifold_edges;
-      for (size_t i = 1; i < uses.size(); ++i) faces_uf.unite(uses[0].face, uses[i].face);
+      for (size_t k = i + 1; k < j; ++k) faces_uf.unite(uses[i].face, uses[k].face);
+    }
+    i = j;
+  }
+  // A vertex is manifold when all its corners form one fan (one union class).
+  std::vector<int> fan_root(nv, -1);
+  std::vector<char> counted(nv, 0);
+  for (int f = 0; f < nf; ++f) {
+    if (mesh.faceSize(f) < 3) continue;
+    for (int c = mesh.offsets[f]; c < mesh.offsets[f + 1]; ++c) {
+      const int v = mesh.indices[c];
+      if (v < 0 || v >= nv) continue;
+      const int root = corners_uf.find(c);
+      if (fan_root[v] < 0) fan_root[v] = root;
+      else if (fan_root[v] != root && !counted[v]) {
+        counted[v] = 1;
+        ++check.nonmanifold_vertices;
+      }
     }
   }
-  UnionFind corners_uf(static_cast<int>(corner_vertex.size()) + 1);
-  for (auto [c0, c1] : corner_links) corners_uf.unite(c0, c1);
-  std::vector<int> fans(nv, 0);
-  std::vector<char> root_seen(corner_vertex.size(), 0);
-  for (size_t c = 0; c < corner_vertex.size(); ++c) {
-    const int r = corners_uf.find(static_cast<int>(c));
-    if (!root_seen[r]) {
-      root_seen[r] = 1;
-      ++fans[corner_vertex[c]];
-    }
-  }
-  for (int v = 0; v < nv; ++v) check.nonmanifold_vertices += fans[v] > 1;
-  std::vector<char> comp_seen(std::max(nf, 1), 0);
+  std::vector<char> seen(std::max(nf, nv) + 1, 0);
   for (int f = 0; f < nf; ++f) {
     const int r = faces_uf.find(f);
-    if (!comp_seen[r]) {
-      comp_seen[r] = 1;
+    if (!seen[r]) {
+      seen[r] = 1;
       ++check.components;
     }
   }
-  // Boundary loops: boundary edges form cycles; count connected components of
-  // the boundary-edge graph split at vertices (one loop per cycle is exact when
-  // boundary vertices are manifold, which valid() requires).
-  std::unordered_map<int, std::vector<int>> boundary_adj;
-  for (const auto& [key, uses] : edges) {
-    if (uses.size() != 1) continue;
-    const int a = static_cast<int>(key >> 32), b = static_cast<int>(key & 0xffffffffu);
-    boundary_adj[a].push_back(b);
-    boundary_adj[b].push_back(a);
-  }
-  UnionFind bnd_uf(nv + 1);
-  for (const auto& [a, nbrs] : boundary_adj)
-    for (int b : nbrs) bnd_uf.unite(a, b);
-  std::vector<char> bnd_seen(nv + 1, 0);
-  for (const auto& [a, nbrs] : boundary_adj) {
-    const int r = bnd_uf.find(a);
-    if (!bnd_seen[r]) {
-      bnd_seen[r] = 1;
+  std::fill(seen.begin(), seen.end(), 0);
+  for (int v = 0; v < nv; ++v) {
+    if (!on_boundary[v]) continue;
+    const int r = boundary_uf.find(v);
+    if (!seen[r]) {
+      seen[r] = 1;
       ++check.boundary_loops;
     }
   }

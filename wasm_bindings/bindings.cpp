@@ -115,6 +115,7 @@ struct FlatLines {
   std::vector<int32_t> offsets{0};
   std::vector<int32_t> family;
   std::vector<int32_t> kept;
+  std::vector<int32_t> group;  // index into groups per line
   std::vector<std::string> groups;
 
   explicit FlatLines(const std::vector<aq::PolylineGroup>& in) {
@@ -129,6 +130,7 @@ struct FlatLines {
         offsets.push_back(static_cast<int32_t>(positions.size() / 3));
         family.push_back(fam);
         kept.push_back(k ? 1 : 0);
+        group.push_back(static_cast<int32_t>(g));
       }
     }
   }
@@ -139,6 +141,7 @@ struct FlatLines {
     out.set("offsets", ints(offsets));
     out.set("family", ints(family));
     out.set("kept", ints(kept));
+    out.set("group", ints(group));
     val names = val::array();
     for (const auto& n : groups) names.call<void>("push", n);
     out.set("groups", names);

@@ -1,0 +1,319 @@
+// The AnisoQuad page: drag-and-drop / file button → worker (wasm) → three.js
+// view, parameters, per-stage progress, statistics and export. It opens with
+// the Stanford bunny (npm `bunny`) already remeshed.
+import GUI from 'lil-gui';
+import bunny from 'bunny';
+import { Viewer } from './viewer.js';
+import { RemeshClient } from './client.js';
+
+const STAGES = ['load', 'clean', 'curvature', 'cross_field', 'parameterization', 'tracing', 'elimination', 'extraction', 'metrics'];
+const $ = (id) => document.getElementById(id);
+
+// State visible to the browser tests (window.__aq).
+const state = {
+  status: 'starting', // starting | busy | ready | error
+  model: null,
+  summary: null,
+  stats: null,
+  lastError: null,
+  results: 0,
+  errors: 0,
+  timings: {},
+};
+window.__aq = state;
+
+const viewer = new Viewer($('view'));
+const client = new RemeshClient(() => new Worker(new URL('./worker.js', import.meta.url), { type: 'module' }));
+state.viewer = viewer;
+state.client = client;
+
+const params = {
+  targetVertices: 2000,
+  spacing: 0,
+  alphaN: 0.8,
+  alphaV: 0.2,
+  mode: 'anisotropic',
+  remesh: () => runRemesh(),
+};
+const layers = { ...viewer.visible };
+
+// ---- parameters panel ----
+const gui = new GUI({ container: $('gui'), title: 'Parameters' });
+const targetCtl = gui.add(params, 'targetVertices', 50, 20000, 10).name('target vertices');
+targetCtl.onFinishChange(() => retarget());
+gui.add(params, 'spacing', 0, 0.1, 0.001).name('spacing (0 = auto)');
+gui.add(params, 'alphaN', 0, 1, 0.05).name('αn (normal)');
+gui.add(params, 'alphaV', 0, 1, 0.05).name('αv (volume)');
+gui.add(params, 'mode', ['anisotropic', 'uniform']);
+gui.add(params, 'remesh').name('Remesh');
+const layerGui = gui.addFolder('Layers');
+const layerNames = {
+  input: 'input mesh',
+  field: 'cross field',
+  singularities: 'singularities',
+  keptLines: 'kept lines',
+  removedLines: 'removed lines (dimmed)',
+  result: 'quad result',
+  edges: 'quad edges',
+};
+for (const [key, label] of Object.entries(layerNames))
+  layerGui.add(layers, key).name(label).onChange((v) => viewer.setVisible(key, v));
+
+// ---- messages ----
+function showMessage(text, kind = 'error') {
+  const el = $('message');
+  el.textContent = text;
+  el.className = kind;
+  el.hidden = false;
+  clearTimeout(showMessage.timer);
+  if (kind !== 'error') showMessage.timer = setTimeout(() => (el.hidden = true), 4000);
+}
+$('message').addEventListener('click', () => ($('message').hidden = true));
+
+function fail(err) {
+  state.lastError = { name: err.name, message: err.message };
+  state.errors++;
+  if (err.name === 'CancelledError') showMessage('Cancelled. The previous result is kept.', 'info');
+  else showMessage(err.message || String(err));
+}
+
+// ---- progress ----
+function resetProgress(title, stages) {
+  $('progress-title').textContent = title;
+  const list = $('stages');
+  list.innerHTML = '';
+  for (const s of stages) {
+    const li = document.createElement('li');
+    li.dataset.stage = s;
+    li.innerHTML = `<span>${s.replace('_', ' ')}</span><span class="bar"><span></span></span><span class="pct"></span>`;
+    list.appendChild(li);
+  }
+  $('progress').hidden = false;
+}
+function setProgress(stage, fraction) {
+  let li = $('stages').querySelector(`li[data-stage="${stage}"]`);
+  if (!li) {
+    resetProgress.extra = true;
+    li = document.createElement('li');
+    li.dataset.stage = stage;
+    li.innerHTML = `<span>${stage.replace('_', ' ')}</span><span class="bar"><span></span></span><span class="pct"></span>`;
+    $('stages').appendChild(li);
+  }
+  // Earlier stages are done once a later one reports.
+  for (const prev of $('stages').children) {
+    if (prev === li) break;
+    prev.classList.add('done');
+    prev.querySelector('.bar span').style.width = '100%';
+    prev.querySelector('.pct').textContent = '100%';
+  }
+  li.querySelector('.bar span').style.width = `${Math.round(fraction * 100)}%`;
+  li.querySelector('.pct').textContent = `${Math.round(fraction * 100)}%`;
+  if (fraction >= 1) li.classList.add('done');
+}
+client.addEventListener('progress', (e) => setProgress(e.detail.stage, e.detail.fraction));
+client.addEventListener('error', (e) => fail(e.detail));
+
+let busyCount = 0;
+function setBusy(on) {
+  busyCount += on ? 1 : -1;
+  const busy = busyCount > 0;
+  state.status = busy ? 'busy' : state.stats ? 'ready' : 'error';
+  $('progress').hidden = !busy;
+  for (const id of ['export-obj', 'export-glb']) $(id).disabled = busy || !state.stats;
+}
+$('cancel').addEventListener('click', () => {
+  client.cancel();
+  busyCount = 0;
+  setBusy(false);
+  state.status = state.stats ? 'ready' : 'error';
+});
+
+// ---- statistics ----
+const fmt = (v, digits = 0) =>
+  typeof v === 'number' ? (digits ? v.toFixed(digits) : Math.round(v).toLocaleString('en-US')) : v ?? '—';
+function renderStats(stats, summary) {
+  $('model-name').textContent = state.model ? `— ${state.model}` : '';
+  const rows = [];
+  const section = (t) => rows.push(`<tr><th colspan="2">${t}</th></tr>`);
+  const row = (k, v, id) => rows.push(`<tr${id ? ` data-stat="${id}"` : ''}><td>${k}</td><td>${v}</td></tr>`);
+  const input = (stats || summary)?.input;
+  if (input) {
+    section('Input (repaired)');
+    row('vertices', fmt(input.vertices), 'input.vertices');
+    row('faces', fmt(input.faces), 'input.faces');
+    row('components', fmt(input.components));
+    row('boundary loops', fmt(input.boundary_loops));
+    row('Euler characteristic', fmt(input.euler_characteristic));
+    const rep = Object.entries(input.repairs || {}).filter(([, v]) => v);
+    if (rep.length) row('repairs', rep.map(([k, v]) => `${k.replace(/_/g, ' ')} ${v}`).join(', '));
+  }
+  if (stats) {
+    const o = stats.output;
+    section(`Result (${stats.mode})`);
+    row('vertices', `${fmt(o.vertices)} <small>(target ${fmt(o.target_vertices)})</small>`, 'output.vertices');
+    row('faces', fmt(o.faces), 'output.faces');
+    const pct = o.faces ? ` (${((100 * o.quads) / o.faces).toFixed(1)} %)` : '';
+    row('quads', fmt(o.quads) + pct, 'output.quads');
+    row('triangles', fmt(o.triangles));
+    row('other polygons', fmt(o.other_polygons));
+    row('boundary edges', fmt(o.boundary_edges));
+    row('non-manifold edges', fmt(o.nonmanifold_edges));
+    row('components / Euler', `${fmt(o.components)} / ${fmt(o.euler_characteristic)}`);
+    if (o.note) row('note', o.note);
+    section('Lines');
+    row('dense lines', fmt(stats.dense.lines));
+    row('nodes', fmt(stats.dense.nodes));
+    row('spacing', fmt(stats.dense.spacing, 4));
+    row('eliminated lines', fmt(stats.eliminated_lines));
+    row('singularities', fmt(stats.singularities));
+    section('Error (/ diagonal)');
+    row('Hausdorff', fmt(stats.error.hausdorff, 5));
+    row('mean', fmt(stats.error.mean, 5));
+    row('RMS', fmt(stats.error.rms, 5));
+    section('Time (ms, WebAssembly)');
+    for (const s of [...STAGES, 'total']) if (stats.timings_ms[s] > 0 || s === 'total') row(s.replace('_', ' '), fmt(stats.timings_ms[s], 1));
+    if (state.timings.dropToResult) row('file → result (page)', fmt(state.timings.dropToResult, 0));
+    row('wasm heap (MB)', fmt(stats.peak_memory_mb, 0));
+  }
+  $('stats').innerHTML = rows.join('');
+}
+
+// ---- the pipeline ----
+function remeshOptions() {
+  return { targetVertices: params.targetVertices, spacing: params.spacing, alphaN: params.alphaN, alphaV: params.alphaV, mode: params.mode };
+}
+
+function showResult(msg) {
+  viewer.setResult(msg.buffers);
+  state.stats = msg.stats;
+  state.results++;
+  state.lastError = null;
+  renderStats(msg.stats, state.summary);
+  for (const id of ['export-obj', 'export-glb']) $(id).disabled = false;
+}
+
+async function openModel(name, bytes, resources = []) {
+  const t0 = performance.now();
+  resetProgress(`Remeshing ${name}`, STAGES);
+  setBusy(true);
+  try {
+    const loaded = await client.load(name, bytes, resources);
+    const previous = { model: state.model, summary: state.summary };
+    state.model = name;
+    state.summary = loaded.stats;
+    viewer.setInput(loaded.buffers.input);
+    try {
+      const msg = await client.remesh(remeshOptions());
+      state.timings.dropToResult = performance.now() - t0;
+      showResult(msg);
+    } catch (e) {
+      // Keep showing the previous result's statistics name if remeshing fails.
+      if (!state.stats) Object.assign(state, previous);
+      throw e;
+    }
+  } catch (e) {
+    fail(e);
+  } finally {
+    setBusy(false);
+  }
+}
+
+async function runRemesh() {
+  if (!state.summary) return;
+  const t0 = performance.now();
+  resetProgress('Remeshing', STAGES.slice(2));
+  setBusy(true);
+  try {
+    const msg = await client.remesh(remeshOptions());
+    state.timings.remesh = performance.now() - t0;
+    showResult(msg);
+  } catch (e) {
+    fail(e);
+  } finally {
+    setBusy(false);
+  }
+}
+
+async function retarget() {
+  if (!state.summary) return;
+  const t0 = performance.now();
+  resetProgress('Retargeting', ['elimination', 'extraction', 'metrics']);
+  setBusy(true);
+  try {
+    const msg = await client.retarget(params.targetVertices);
+    state.timings.retarget = performance.now() - t0;
+    showResult(msg);
+  } catch (e) {
+    fail(e);
+  } finally {
+    setBusy(false);
+  }
+}
+
+// ---- files: button and drag-and-drop ----
+const MESH = /\.(obj|gltf|glb)$/i;
+async function openFiles(fileList) {
+  const files = [...fileList];
+  const main = files.find((f) => MESH.test(f.name));
+  if (!main) {
+    fail({ name: 'InvalidInputError', message: `${files.map((f) => f.name).join(', ') || 'nothing'}: not a mesh file (expected .obj, .gltf or .glb)` });
+    return;
+  }
+  const resources = [];
+  for (const f of files) if (f !== main) resources.push({ name: f.name, bytes: await f.arrayBuffer() });
+  await openModel(main.name, await main.arrayBuffer(), resources);
+}
+$('file-input').addEventListener('change', async (e) => {
+  const files = e.target.files;
+  if (files && files.length) await openFiles(files);
+  e.target.value = '';
+});
+let dragDepth = 0;
+window.addEventListener('dragenter', (e) => {
+  e.preventDefault();
+  dragDepth++;
+  $('drop-overlay').hidden = false;
+});
+window.addEventListener('dragleave', () => {
+  if (--dragDepth <= 0) {
+    dragDepth = 0;
+    $('drop-overlay').hidden = true;
+  }
+});
+window.addEventListener('dragover', (e) => e.preventDefault());
+window.addEventListener('drop', (e) => {
+  e.preventDefault();
+  dragDepth = 0;
+  $('drop-overlay').hidden = true;
+  if (e.dataTransfer?.files?.length) openFiles(e.dataTransfer.files);
+});
+
+// ---- export ----
+async function download(format, ext, mime) {
+  try {
+    const bytes = await client.exportFile(format);
+    const base = (state.model || 'model').replace(/\.[^.]+$/, '');
+    const blob = new Blob([bytes], { type: mime });
+    const a = document.createElement('a');
+    a.href = URL.createObjectURL(blob);
+    a.download = `${base}-quad.${ext}`;
+    document.body.appendChild(a);
+    a.click();
+    a.remove();
+    setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+  } catch (e) {
+    fail(e);
+  }
+}
+$('export-obj').addEventListener('click', () => download('obj', 'obj', 'text/plain'));
+$('export-glb').addEventListener('click', () => download('glb', 'glb', 'model/gltf-binary'));
+
+// ---- the default model ----
+function bunnyObj() {
+  const lines = [];
+  for (const p of bunny.positions) lines.push(`v ${p[0]} ${p[1]} ${p[2]}`);
+  for (const c of bunny.cells) lines.push(`f ${c[0] + 1} ${c[1] + 1} ${c[2] + 1}`);
+  return new TextEncoder().encode(lines.join('\n') + '\n').buffer;
+}
+renderStats(null, null);
+openModel('bunny.obj', bunnyObj());

@@ -1,0 +1,269 @@
+// three.js view of a remeshing run: the input mesh, the cross field and its
+// singularities, the dense curvature lines (coloured by family, removed ones
+// dimmed) and the quad-dominant result with crisp polygon edges and
+// non-quads highlighted. Shared by the page and the web component.
+import * as THREE from 'three';
+import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
+
+export const LAYERS = ['input', 'field', 'singularities', 'keptLines', 'removedLines', 'result', 'edges'];
+
+const COLORS = {
+  background: 0xf4f5f7,
+  input: 0xb9bec7,
+  quad: 0xe9edf2,
+  triangle: 0xffc94d,
+  other: 0xff6b6b,
+  edge: 0x1d2430,
+  family: [0xd9480f, 0x1971c2],
+  removed: 0x9aa3ad,
+  field: 0x2b8a3e,
+  positive: 0xe03131,
+  negative: 0x364fc7,
+};
+
+export class Viewer {
+  constructor(container) {
+    this.container = container;
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio || 1, 2));
+    this.renderer.setClearColor(COLORS.background, 1);
+    container.appendChild(this.renderer.domElement);
+    this.renderer.domElement.style.display = 'block';
+    this.renderer.domElement.style.width = '100%';
+    this.renderer.domElement.style.height = '100%';
+
+    this.scene = new THREE.Scene();
+    this.camera = new THREE.PerspectiveCamera(35, 1, 0.01, 1000);
+    this.camera.position.set(0, 0, 3);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.enableDamping = true;
+    this.controls.addEventListener('change', () => this.requestRender());
+
+    this.scene.add(new THREE.HemisphereLight(0xffffff, 0x8d8d8d, 1.6));
+    this.light = new THREE.DirectionalLight(0xffffff, 1.8);
+    this.camera.add(this.light);
+    this.light.position.set(1, 2, 3);
+    this.scene.add(this.camera);
+
+    this.root = new THREE.Group();
+    this.scene.add(this.root);
+    this.layers = {};
+    for (const name of LAYERS) {
+      const g = new THREE.Group();
+      g.name = name;
+      this.layers[name] = g;
+      this.root.add(g);
+    }
+    this.visible = { input: false, field: false, singularities: true, keptLines: true, removedLines: false, result: true, edges: true };
+    this.applyVisibility();
+
+    this.resizeObserver = new ResizeObserver(() => this.resize());
+    this.resizeObserver.observe(container);
+    this.resize();
+    this.animate = this.animate.bind(this);
+    this.frame = requestAnimationFrame(this.animate);
+  }
+
+  dispose() {
+    cancelAnimationFrame(this.frame);
+    this.resizeObserver.disconnect();
+    for (const name of LAYERS) this.clearLayer(name);
+    this.controls.dispose();
+    this.renderer.dispose();
+    this.renderer.domElement.remove();
+  }
+
+  resize() {
+    const w = Math.max(1, this.container.clientWidth);
+    const h = Math.max(1, this.container.clientHeight);
+    this.renderer.setSize(w, h, false);
+    this.camera.aspect = w / h;
+    this.camera.updateProjectionMatrix();
+    this.requestRender();
+  }
+
+  requestRender() {
+    this.dirty = true;
+  }
+
+  animate() {
+    this.frame = requestAnimationFrame(this.animate);
+    const moved = this.controls.update();
+    if (this.dirty || moved) {
+      this.dirty = false;
+      this.renderer.render(this.scene, this.camera);
+    }
+  }
+
+  setVisible(name, on) {
+    this.visible[name] = on;
+    this.applyVisibility();
+  }
+
+  applyVisibility() {
+    for (const name of LAYERS) this.layers[name].visible = !!this.visible[name];
+    this.requestRender();
+  }
+
+  clearLayer(name) {
+    const g = this.layers[name];
+    for (const child of [...g.children]) {
+      g.remove(child);
+      child.geometry?.dispose();
+      child.material?.dispose();
+    }
+  }
+
+  /** The repaired input {positions, triangles}: also frames the camera on it. */
+  setInput(input, frame = true) {
+    this.clearLayer('input');
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(input.positions, 3));
+    geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(input.triangles), 1));
+    geometry.computeVertexNormals();
+    geometry.computeBoundingSphere();
+    const material = new THREE.MeshStandardMaterial({
+      color: COLORS.input, roughness: 0.8, metalness: 0, side: THREE.DoubleSide,
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    });
+    this.layers.input.add(new THREE.Mesh(geometry, material));
+    this.sphere = geometry.boundingSphere.clone();
+    if (frame) this.frame_();
+    this.requestRender();
+  }
+
+  frame_() {
+    const s = this.sphere;
+    if (!s) return;
+    const r = Math.max(s.radius, 1e-9);
+    const dist = r / Math.sin(THREE.MathUtils.degToRad(this.camera.fov / 2)) * 1.05;
+    const dir = new THREE.Vector3(0.35, 0.25, 1).normalize();
+    this.camera.near = r / 100;
+    this.camera.far = dist + r * 10;
+    this.camera.position.copy(s.center).addScaledVector(dir, dist);
+    this.camera.updateProjectionMatrix();
+    this.controls.target.copy(s.center);
+    this.controls.update();
+    this.requestRender();
+  }
+
+  /** Buffers of a remesh/retarget result (see worker.js). */
+  setResult(buffers) {
+    if (buffers.result) this.setPolygonResult(buffers.result);
+    if (buffers.lines) this.setLines(buffers.lines);
+    if (buffers.field) this.setField(buffers.field);
+    if (buffers.singularities) this.setSingularities(buffers.singularities);
+    this.requestRender();
+  }
+
+  setPolygonResult(res) {
+    this.clearLayer('result');
+    this.clearLayer('edges');
+    const tri = res.triangles;
+    const pos = res.positions;
+    const n = tri.length;
+    // Non-indexed so each face carries its own colour (quad / triangle / other).
+    const p = new Float32Array(n * 3);
+    const c = new Float32Array(n * 3);
+    const colors = { 4: new THREE.Color(COLORS.quad), 3: new THREE.Color(COLORS.triangle), other: new THREE.Color(COLORS.other) };
+    for (let t = 0; t < n / 3; ++t) {
+      const size = res.triangleFaceSizes[t];
+      const col = colors[size] || colors.other;
+      for (let k = 0; k < 3; ++k) {
+        const v = tri[3 * t + k];
+        const o = 9 * t + 3 * k;
+        p[o] = pos[3 * v];
+        p[o + 1] = pos[3 * v + 1];
+        p[o + 2] = pos[3 * v + 2];
+        c[o] = col.r;
+        c[o + 1] = col.g;
+        c[o + 2] = col.b;
+      }
+    }
+    const geometry = new THREE.BufferGeometry();
+    geometry.setAttribute('position', new THREE.BufferAttribute(p, 3));
+    geometry.setAttribute('color', new THREE.BufferAttribute(c, 3));
+    geometry.computeVertexNormals();
+    const material = new THREE.MeshStandardMaterial({
+      vertexColors: true, roughness: 0.75, metalness: 0, side: THREE.DoubleSide, flatShading: true,
+      polygonOffset: true, polygonOffsetFactor: 1, polygonOffsetUnits: 1,
+    });
+    this.layers.result.add(new THREE.Mesh(geometry, material));
+
+    const eg = new THREE.BufferGeometry();
+    eg.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+    eg.setIndex(new THREE.BufferAttribute(new Uint32Array(res.edges), 1));
+    this.layers.edges.add(new THREE.LineSegments(eg, new THREE.LineBasicMaterial({ color: COLORS.edge })));
+    this.stats = { resultTriangles: n / 3 };
+  }
+
+  // Polylines {positions, offsets} → LineSegments index pairs.
+  static segments(lines, select) {
+    const idx = [];
+    const count = lines.offsets.length - 1;
+    for (let l = 0; l < count; ++l) {
+      if (select && !select(l)) continue;
+      for (let i = lines.offsets[l]; i + 1 < lines.offsets[l + 1]; ++i) idx.push(i, i + 1);
+    }
+    return idx;
+  }
+
+  setLines(lines) {
+    this.clearLayer('keptLines');
+    this.clearLayer('removedLines');
+    const count = lines.offsets.length - 1;
+    if (count <= 0) return;
+    const pos = new THREE.BufferAttribute(lines.positions, 3);
+    // Per-point colour by family.
+    const colors = new Float32Array(lines.positions.length);
+    const fam = COLORS.family.map((h) => new THREE.Color(h));
+    for (let l = 0; l < count; ++l) {
+      const col = fam[lines.family[l] ? 1 : 0];
+      for (let i = lines.offsets[l]; i < lines.offsets[l + 1]; ++i) colors.set([col.r, col.g, col.b], 3 * i);
+    }
+    const kept = new THREE.BufferGeometry();
+    kept.setAttribute('position', pos);
+    kept.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    kept.setIndex(Viewer.segments(lines, (l) => lines.kept[l]));
+    this.layers.keptLines.add(new THREE.LineSegments(kept, new THREE.LineBasicMaterial({ vertexColors: true })));
+    const removed = new THREE.BufferGeometry();
+    removed.setAttribute('position', pos);
+    removed.setIndex(Viewer.segments(lines, (l) => !lines.kept[l]));
+    this.layers.removedLines.add(
+      new THREE.LineSegments(removed, new THREE.LineBasicMaterial({ color: COLORS.removed, transparent: true, opacity: 0.35, depthWrite: false })),
+    );
+  }
+
+  setField(field) {
+    this.clearLayer('field');
+    if (field.offsets.length <= 1) return;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(field.positions, 3));
+    const groups = field.groups || [];
+    g.setIndex(Viewer.segments(field, (l) => !/singular/i.test(groups[field.group?.[l]] || '')));
+    this.layers.field.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: COLORS.field })));
+  }
+
+  setSingularities(sing) {
+    this.clearLayer('singularities');
+    const n = sing.positions.length / 3;
+    if (!n) return;
+    const colors = new Float32Array(n * 3);
+    const pos = new THREE.Color(COLORS.positive);
+    const neg = new THREE.Color(COLORS.negative);
+    for (let i = 0; i < n; ++i) colors.set(sing.indices[i] >= 0 ? [pos.r, pos.g, pos.b] : [neg.r, neg.g, neg.b], 3 * i);
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(sing.positions, 3));
+    g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    const m = new THREE.PointsMaterial({ size: 9, sizeAttenuation: false, vertexColors: true, depthTest: false });
+    const points = new THREE.Points(g, m);
+    points.renderOrder = 10;
+    this.layers.singularities.add(points);
+  }
+
+  /** PNG data URL of the current view. */
+  snapshot() {
+    this.renderer.render(this.scene, this.camera);
+    return this.renderer.domElement.toDataURL('image/png');
+  }
+}

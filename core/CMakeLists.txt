@@ -10,8 +10,13 @@ add_library(aq_core STATIC
   stats.cpp
   pipeline.cpp
   shapes.cpp
+  aabb_tree.cpp
+  metrics.cpp
   curvature.cpp
   cross_field.cpp
+  pgp.cpp
+  lines.cpp
+  extract.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

@@ -6,6 +6,7 @@ get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models"
 
 # One test binary; every suite adds its file here.
 add_executable(aq_tests
+  test_metrics.cpp
   test_obj.cpp
   test_cross_field.cpp
   test_curvature.cpp
@@ -13,6 +14,10 @@ add_executable(aq_tests
   test_clean.cpp
   test_models.cpp
   test_cli.cpp
+  test_topology.cpp
+  test_pgp.cpp
+  test_lines.cpp
+  test_extract.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

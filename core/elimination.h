@@ -1,0 +1,61 @@
+// Global anisotropic elimination of curvature lines, the paper's §III: every
+// dense line L gets the error
+//     E(L) = αn (1 − e^−En(L)) + αv (1 − e^−Ev(L)),
+// and lines are removed greedily, cheapest first, from a priority queue whose
+// entries are re-scored (lazily, by version) whenever a removal changes a
+// line's neighbourhood.
+//
+// Our reading of the paper's formulas (its text garbles Ev), DESIGN.md §1:
+// * For a node v2 of L, L′ is the other line through v2, v1 and v3 are the
+//   neighbours of v2 along L′ and v6 is its neighbour along L — neighbours
+//   among the nodes that are still vertices (both their lines kept).
+// * En(v2) = the turning angle of L′ at v2: the angle between v1v2 and v2v3
+//   (the paper's eq. 3 approximates the normal change across L by it);
+//   En(L) is its mean over the crossing nodes of L (eq. 4).
+// * Ev(v2) = the volume of the prism of triangle (v1, v2, v3) swept along
+//   |v2v6|: ½ |v1v2 × v2v3| · |v2v6| (eq. 5 as the figure describes it);
+//   Ev(L) is its sum over L (eq. 6). Lengths are in units of the normalized
+//   bounding-box diagonal, so E does not depend on the model's units.
+// Boundary lines are never removed. Guards keep the result a valid mesh: a
+// removal is skipped when it would stretch a face beyond `max_aspect` or
+// leave a closed line with fewer than `min_closed_crossings` crossings.
+//
+// The greedy order does not depend on the target: the sequence runs until no
+// line can be removed, and the result for any vertex budget is a prefix of it
+// (DESIGN.md: "the elimination order is a byproduct worth keeping").
+#pragma once
+
+#include <functional>
+#include <vector>
+
+#include "lines.h"
+
+namespace aq {
+
+struct EliminationOptions {
+  double alpha_n = 0.8;           // weight of the normal-variation term En; paper default 0.8
+  double alpha_v = 0.2;           // weight of the volume term Ev; paper default 0.2
+  double max_aspect = 8.0;        // a removal may not make a face longer across than this × its length along; default 8
+  int min_closed_crossings = 3;   // a closed line keeps at least this many crossings; default 3
+};
+
+struct EliminationSequence {
+  std::vector<int> order;          // removed lines, in removal order
+  std::vector<double> cost;        // E(L) of each line when it was removed
+  std::vector<int> vertex_count;   // estimated output vertices after each prefix (size order.size() + 1)
+  int blocked = 0;                 // removals refused by the guards (counted once per refusal)
+
+  /// Keep mask (per line) after removing the first `prefix` lines of `order`.
+  std::vector<char> keepMask(int prefix, int num_lines) const;
+  /// The prefix whose estimated vertex count is closest to `target`.
+  int prefixForTarget(int target) const;
+};
+
+/// E(L) of every line in the full dense graph (no line removed), for inspection and tests.
+std::vector<double> lineErrors(const LineGraph& graph, const EliminationOptions& options = {});
+
+/// Runs the greedy elimination to exhaustion. `progress` (optional) gets a fraction in [0, 1].
+EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOptions& options = {},
+                                   const std::function<void(double)>& progress = {});
+
+}  // namespace aq

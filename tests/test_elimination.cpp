@@ -1,0 +1,129 @@
+// Greedy line elimination (paper §III) on hand-built line graphs with known answers.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "elimination.h"
+
+namespace {
+
+// The parallels (family 0, fixed v, around the axis) and meridians (family 1,
+// fixed u, around the tube) of a torus as a line graph of closed lines.
+aq::LineGraph torusGraph(int parallels, int meridians, double R = 2.0, double r = 0.5) {
+  aq::LineGraph g;
+  g.lines.resize(parallels + meridians);
+  for (int p = 0; p < parallels; ++p) {
+    g.lines[p].family = 0;
+    g.lines[p].closed = true;
+  }
+  for (int m = 0; m < meridians; ++m) {
+    g.lines[parallels + m].family = 1;
+    g.lines[parallels + m].closed = true;
+  }
+  // Node (p, m) at v = 2πp/parallels, u = 2πm/meridians.
+  for (int p = 0; p < parallels; ++p)
+    for (int m = 0; m < meridians; ++m) {
+      const double v = 2 * M_PI * p / parallels, u = 2 * M_PI * m / meridians;
+      aq::LineNode node;
+      node.kind = aq::NodeKind::Crossing;
+      node.position = aq::Vec3((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      node.lines = {p, parallels + m};
+      g.nodes.push_back(node);
+    }
+  for (int p = 0; p < parallels; ++p)
+    for (int m = 0; m < meridians; ++m) g.lines[p].nodes.push_back(p * meridians + m);
+  for (int m = 0; m < meridians; ++m)
+    for (int p = 0; p < parallels; ++p) g.lines[parallels + m].nodes.push_back(p * meridians + m);
+  return g;
+}
+
+}  // namespace
+
+TEST(Elimination, ErrorMatchesTheTurningAngleOfTheCrossingLines) {
+  // A parallel is crossed by meridians, which turn by 2π/parallels at every node;
+  // a meridian is crossed by parallels, which turn by 2π/meridians.
+  const int parallels = 12, meridians = 48;
+  const aq::LineGraph g = torusGraph(parallels, meridians);
+  aq::EliminationOptions only_normals;
+  only_normals.alpha_n = 1.0;
+  only_normals.alpha_v = 0.0;
+  const std::vector<double> e = aq::lineErrors(g, only_normals);
+  EXPECT_NEAR(e[0], 1.0 - std::exp(-2 * M_PI / parallels), 1e-9);
+  EXPECT_NEAR(e[parallels], 1.0 - std::exp(-2 * M_PI / meridians), 1e-9);
+  // Default weights on a torus of normalized size: Ev(L) sums the prisms
+  // ½|v1v2 × v2v3|·|v2v6| over the line; on parallel v = 0 every node sees the
+  // same prism (the meridian circle of radius r, the parallel of radius R + r).
+  const double R = 0.2, r = 0.05;
+  const aq::LineGraph small = torusGraph(parallels, meridians, R, r);
+  const double dv = 2 * M_PI / parallels, du = 2 * M_PI / meridians;
+  const double chord = 2 * r * std::sin(dv / 2);                       // |v1v2| = |v2v3|
+  const double prism = 0.5 * chord * chord * std::sin(dv) * 2 * (R + r) * std::sin(du / 2);
+  const std::vector<double> d = aq::lineErrors(small);
+  EXPECT_NEAR(d[0], 0.8 * (1.0 - std::exp(-dv)) + 0.2 * (1.0 - std::exp(-meridians * prism)), 1e-9);
+  EXPECT_LT(d[parallels], d[0]);
+}
+
+TEST(Elimination, RemovesLinesAcrossTheFlatDirectionFirst) {
+  // Meridian lines (fixed u) are cheap: removing them stretches faces along the
+  // parallels, where the torus is flattest. They must all go before any parallel.
+  const int parallels = 12, meridians = 48;
+  const aq::LineGraph g = torusGraph(parallels, meridians);
+  const aq::EliminationSequence seq = aq::eliminateLines(g);
+  ASSERT_FALSE(seq.order.empty());
+  int first_parallel = -1;
+  for (size_t i = 0; i < seq.order.size(); ++i)
+    if (g.lines[seq.order[i]].family == 0) {
+      first_parallel = static_cast<int>(i);
+      break;
+    }
+  const int meridians_removed_first = first_parallel < 0 ? int(seq.order.size()) : first_parallel;
+  EXPECT_GE(meridians_removed_first, meridians / 2);
+  // Every prefix count is an exact count of surviving crossings.
+  EXPECT_EQ(seq.vertex_count.front(), parallels * meridians);
+  for (size_t i = 1; i < seq.vertex_count.size(); ++i) EXPECT_LT(seq.vertex_count[i], seq.vertex_count[i - 1]);
+  for (size_t p = 0; p < seq.vertex_count.size(); p += 7) {
+    const std::vector<char> keep = seq.keepMask(static_cast<int>(p), static_cast<int>(g.lines.size()));
+    int kp = 0, km = 0;
+    for (int l = 0; l < parallels; ++l) kp += keep[l];
+    for (int l = parallels; l < parallels + meridians; ++l) km += keep[l];
+    EXPECT_EQ(seq.vertex_count[p], kp * km) << "prefix " << p;
+  }
+}
+
+TEST(Elimination, GuardsKeepClosedLinesCrossedAndFacesBounded) {
+  const aq::LineGraph g = torusGraph(8, 8);
+  aq::EliminationOptions options;
+  options.max_aspect = 0;  // aspect guard off: only the crossing guard limits
+  const aq::EliminationSequence seq = aq::eliminateLines(g, options);
+  const std::vector<char> keep = seq.keepMask(static_cast<int>(seq.order.size()), 16);
+  int kp = 0, km = 0;
+  for (int l = 0; l < 8; ++l) kp += keep[l];
+  for (int l = 8; l < 16; ++l) km += keep[l];
+  EXPECT_EQ(kp, options.min_closed_crossings);
+  EXPECT_EQ(km, options.min_closed_crossings);
+  EXPECT_GT(seq.blocked, 0);
+
+  // With the aspect guard, far fewer removals are possible on an isotropic grid.
+  aq::EliminationOptions strict;
+  strict.max_aspect = 1.5;
+  const aq::EliminationSequence limited = aq::eliminateLines(g, strict);
+  EXPECT_LT(limited.order.size(), seq.order.size());
+}
+
+TEST(Elimination, PrefixForTargetAndDeterminism) {
+  const aq::LineGraph g = torusGraph(20, 40);
+  const aq::EliminationSequence a = aq::eliminateLines(g);
+  const aq::EliminationSequence b = aq::eliminateLines(g);
+  EXPECT_EQ(a.order, b.order);
+  const int p = a.prefixForTarget(300);
+  for (int count : a.vertex_count) EXPECT_GE(std::abs(count - 300), std::abs(a.vertex_count[p] - 300));
+  EXPECT_EQ(a.prefixForTarget(1000000), 0);
+  EXPECT_EQ(a.keepMask(0, 60), std::vector<char>(60, 1));
+}
+
+TEST(Elimination, BoundaryLinesAreNeverRemoved) {
+  aq::LineGraph g = torusGraph(10, 10);
+  for (int l = 0; l < 10; ++l) g.lines[l].removable = false;
+  const aq::EliminationSequence seq = aq::eliminateLines(g);
+  for (int l : seq.order) EXPECT_GE(l, 10);
+}

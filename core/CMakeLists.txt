@@ -17,6 +17,7 @@ add_library(aq_core STATIC
   pgp.cpp
   lines.cpp
   extract.cpp
+  elimination.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

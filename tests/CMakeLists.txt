@@ -15,6 +15,7 @@ add_executable(aq_tests
   test_models.cpp
   test_cli.cpp
   test_topology.cpp
+  test_elimination.cpp
   test_pgp.cpp
   test_lines.cpp
   test_extract.cpp

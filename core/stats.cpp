@@ -49,6 +49,12 @@ std::string Statistics::toJson(int indent) const {
                  {"target_reached", output.target_reached},
                  {"note", output.note}};
   j["error"] = {{"hausdorff", error.hausdorff}, {"mean", error.mean}, {"rms", error.rms}};
+  j["quality"] = {{"quad_fraction", quality.quad_fraction},
+                  {"irregular_vertices", quality.irregular_vertices},
+                  {"angle_deviation_deg", quality.angle_deviation_deg},
+                  {"min_angle_deg", quality.min_angle_deg},
+                  {"alignment_deg", quality.alignment_deg},
+                  {"alignment_edges", quality.alignment_edges}};
   json t = json::object();
   for (const char* stage : {"load", "clean", "curvature", "cross_field", "parameterization", "tracing",
                             "elimination", "extraction", "metrics", "total"})

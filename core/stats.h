@@ -45,8 +45,16 @@ struct Statistics {
     std::string note;  // e.g. why the target could not be reached
   } output;
   struct Error {
-    double hausdorff = 0, mean = 0, rms = 0;
+    double hausdorff = 0, mean = 0, rms = 0;  // two-sided, relative to the bounding-box diagonal
   } error;
+  struct Quality {
+    double quad_fraction = 0;         // quads / faces
+    int irregular_vertices = 0;       // interior vertices of valence != 4
+    double angle_deviation_deg = 0;   // mean |quad corner angle - 90°|
+    double min_angle_deg = 0;         // smallest corner angle of any face
+    double alignment_deg = 0;         // mean angle of edges to the nearest principal direction
+    int alignment_edges = 0;          // edges measured (in anisotropic regions)
+  } quality;
   std::map<std::string, double> timings_ms;  // per stage + "total"
   double peak_memory_mb = 0;
   std::string mode = "anisotropic";

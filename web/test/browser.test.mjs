@@ -1,0 +1,346 @@
+// End-to-end tests of the page in Debian's Chromium (playwright-core), served
+// from web/dist by web/serve.mjs on 127.0.0.1.
+//   node --test web/test/browser.test.mjs      (after scripts/build_web.sh)
+// Environment: CHROMIUM (default /usr/bin/chromium), AQ_SHARED_MODELS, ANISOQUAD
+// (native CLI, default build-web/cli/anisoquad or build/cli/anisoquad),
+// AQ_SCREENSHOTS (folder to keep screenshots in).
+import { test, describe, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+import { execFileSync } from 'node:child_process';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
+import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
+import bunny from 'bunny';
+import { serve } from '../serve.mjs';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const web = path.resolve(here, '..');
+const repo = path.resolve(web, '..');
+const dist = path.join(web, 'dist');
+const executablePath = process.env.CHROMIUM || '/usr/bin/chromium';
+const modelsDir = process.env.AQ_SHARED_MODELS || path.resolve(repo, '..', 'shared', 'models');
+const cli = [process.env.ANISOQUAD, path.join(repo, 'build-web', 'cli', 'anisoquad'), path.join(repo, 'build', 'cli', 'anisoquad')]
+  .filter(Boolean)
+  .find((p) => fs.existsSync(p));
+const shots = process.env.AQ_SCREENSHOTS || fs.mkdtempSync(path.join(os.tmpdir(), 'aq-shots-'));
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'aq-browser-'));
+
+const skip = !fs.existsSync(path.join(dist, 'index.html'))
+  ? 'web/dist missing: run scripts/build_web.sh'
+  : !fs.existsSync(executablePath)
+    ? `${executablePath} missing: apt-get install chromium`
+    : false;
+
+// The same OBJ text the page builds from npm `bunny` (src/main.js).
+function bunnyObj() {
+  const lines = [];
+  for (const p of bunny.positions) lines.push(`v ${p[0]} ${p[1]} ${p[2]}`);
+  for (const c of bunny.cells) lines.push(`f ${c[0] + 1} ${c[1] + 1} ${c[2] + 1}`);
+  return lines.join('\n') + '\n';
+}
+
+// A model to drop: a real one when ../shared/models exists, else a shipped one.
+function dropModel() {
+  const real = path.join(modelsDir, 'spot.obj');
+  if (fs.existsSync(real)) return real;
+  return path.join(repo, 'models', 'torus.obj');
+}
+
+function nativeStats(file, target) {
+  const out = path.join(tmp, `stats-${path.basename(file)}-${target}.json`);
+  execFileSync(cli, [file, '--target-vertices', String(target), '--stats', out, '--quiet']);
+  return JSON.parse(fs.readFileSync(out, 'utf8'));
+}
+
+function near(actual, expected, what) {
+  const tol = Math.max(1, Math.ceil(Math.abs(expected) * 0.005));
+  assert.ok(Math.abs(actual - expected) <= tol, `${what}: page ${actual} vs native ${expected} (tolerance ${tol})`);
+}
+
+function sameOutput(page, native) {
+  assert.deepEqual(page.input, native.input, 'input statistics');
+  for (const k of ['vertices', 'faces', 'quads', 'triangles', 'other_polygons', 'boundary_edges'])
+    near(page.output[k], native.output[k], `output.${k}`);
+  assert.equal(page.singularities, native.singularities, 'singularities');
+}
+
+describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
+  let server, context, page, url;
+  const consoleErrors = [];
+
+  const aq = (fn) => page.evaluate(fn);
+  const counts = () => aq(() => ({ results: window.__aq.results, errors: window.__aq.errors }));
+  async function waitFor(predicate, arg, timeout = 180_000) {
+    await page.waitForFunction(predicate, arg, { timeout, polling: 100 });
+  }
+  async function waitForResult(before) {
+    await waitFor((n) => window.__aq.results > n && window.__aq.status !== 'busy', before.results);
+    return aq(() => window.__aq.stats);
+  }
+  async function waitForError(before) {
+    await waitFor((n) => window.__aq.errors > n && window.__aq.status !== 'busy', before.errors);
+    return aq(() => window.__aq.lastError);
+  }
+  // Non-background pixels of the WebGL canvas with only `layers` shown
+  // (all current layers when omitted); the user's toggles are restored after.
+  async function canvasPixels(layers) {
+    return aq(async (only) => {
+      const v = window.__aq.viewer;
+      const saved = { ...v.visible };
+      if (only) for (const name of Object.keys(saved)) v.setVisible(name, only.includes(name));
+      const src = v.snapshot();
+      if (only) for (const [name, on] of Object.entries(saved)) v.setVisible(name, on);
+      const img = new Image();
+      img.src = src;
+      await img.decode();
+      const c = document.createElement('canvas');
+      c.width = img.width;
+      c.height = img.height;
+      const g = c.getContext('2d');
+      g.drawImage(img, 0, 0);
+      const d = g.getImageData(0, 0, c.width, c.height).data;
+      let background = 0;
+      for (let i = 0; i < d.length; i += 4)
+        if (Math.abs(d[i] - 244) + Math.abs(d[i + 1] - 245) + Math.abs(d[i + 2] - 247) < 6) background++;
+      const total = d.length / 4;
+      return { total, background, drawn: total - background };
+    }, layers || null);
+  }
+  async function shot(name) {
+    const file = path.join(shots, `${name}.png`);
+    await page.screenshot({ path: file });
+    return file;
+  }
+  async function setInputFile(file) {
+    await page.setInputFiles('#file-input', file);
+  }
+
+  before(async () => {
+    server = await serve(dist, 0);
+    url = `http://127.0.0.1:${server.address().port}/`;
+    const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'aq-chromium-'));
+    context = await chromium.launchPersistentContext(userDataDir, {
+      executablePath,
+      headless: true,
+      acceptDownloads: true,
+      viewport: { width: 1280, height: 800 },
+      args: [
+        '--headless', '--no-sandbox', '--disable-gpu', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+        '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
+      ],
+    });
+    page = await context.newPage();
+    page.on('console', (m) => {
+      if (m.type() === 'error') consoleErrors.push(m.text());
+    });
+    page.on('pageerror', (e) => consoleErrors.push(`uncaught: ${e.message}`));
+    const t0 = Date.now();
+    await page.goto(url);
+    await waitFor(() => window.__aq && window.__aq.results > 0 && window.__aq.status === 'ready');
+    console.log(`# default model remeshed ${Date.now() - t0} ms after navigation; screenshots in ${shots}`);
+  });
+
+  after(async () => {
+    await context?.close();
+    server?.close();
+    fs.rmSync(tmp, { recursive: true, force: true });
+  });
+
+  test('the page opens with the default model remeshed and drawn', async () => {
+    const stats = await aq(() => window.__aq.stats);
+    assert.equal(await aq(() => window.__aq.model), 'bunny.obj');
+    assert.ok(stats.output.vertices > 0 && stats.output.faces > 0);
+    await shot('default');
+    const all = await canvasPixels();
+    const mesh = await canvasPixels(['result']);
+    const lines = await canvasPixels(['edges', 'keptLines']);
+    assert.ok(mesh.drawn > mesh.total * 0.05, `mesh pixels: ${JSON.stringify(mesh)}`);
+    assert.ok(lines.drawn > lines.total * 0.005, `edge/line pixels: ${JSON.stringify(lines)}`);
+    assert.ok(all.background > all.total * 0.2, 'the model is framed, not filling the view');
+    const withLines = await canvasPixels(['keptLines']);
+    if (stats.dense.lines > 0) assert.ok(withLines.drawn > withLines.total * 0.002, 'dense lines drawn');
+    // The statistics panel shows the result.
+    const shown = await page.textContent('#stats tr[data-stat="output.vertices"] td:last-child');
+    assert.match(shown.replace(/,/g, ''), new RegExp(`^${stats.output.vertices}\\b`));
+    if (cli) {
+      const file = path.join(tmp, 'bunny.obj');
+      fs.writeFileSync(file, bunnyObj());
+      sameOutput(stats, nativeStats(file, 2000));
+    }
+  });
+
+  test('layers toggle: lines and field views differ from the quad view', async () => {
+    const toggle = async (label) => page.locator('#gui').getByText(label, { exact: true }).click();
+    await toggle('quad result');
+    await toggle('input mesh');
+    await toggle('cross field');
+    await toggle('removed lines (dimmed)');
+    await page.waitForTimeout(300);
+    const visible = await aq(() => ({ ...window.__aq.viewer.visible }));
+    assert.deepEqual(
+      [visible.result, visible.input, visible.field, visible.removedLines],
+      [false, true, true, true],
+      'checkboxes drive the layers',
+    );
+    const px = await canvasPixels();
+    await shot('layers-lines-field');
+    assert.ok(px.drawn > px.total * 0.05, 'input mesh drawn');
+    // restore
+    await toggle('quad result');
+    await toggle('input mesh');
+    await toggle('cross field');
+    await toggle('removed lines (dimmed)');
+  });
+
+  test('opening a model file gives the native CLI result', async () => {
+    const file = dropModel();
+    const before = await counts();
+    const t0 = Date.now();
+    await setInputFile(file);
+    const stats = await waitForResult(before);
+    const ms = Date.now() - t0;
+    const pageMs = await aq(() => window.__aq.timings.dropToResult);
+    console.log(`# ${path.basename(file)}: file → result ${ms} ms (page-measured ${pageMs.toFixed(0)} ms), ` +
+      `wasm total ${stats.timings_ms.total.toFixed(0)} ms, ${stats.output.vertices} vertices`);
+    assert.equal(await aq(() => window.__aq.model), path.basename(file));
+    await shot('opened');
+    if (cli) sameOutput(stats, nativeStats(file, 2000));
+    const px = await canvasPixels(['result']);
+    assert.ok(px.drawn > px.total * 0.03);
+  });
+
+  test('dropping a file (drop event with a DataTransfer) remeshes it', async () => {
+    const text = fs.readFileSync(path.join(repo, 'models', 'ellipsoid.obj'), 'utf8');
+    const before = await counts();
+    await page.evaluate((t) => {
+      const dt = new DataTransfer();
+      dt.items.add(new File([t], 'ellipsoid.obj', { type: 'text/plain' }));
+      const view = document.getElementById('view');
+      for (const type of ['dragenter', 'dragover', 'drop'])
+        view.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, text);
+    const stats = await waitForResult(before);
+    assert.equal(await aq(() => window.__aq.model), 'ellipsoid.obj');
+    assert.equal(await page.isVisible('#drop-overlay'), false, 'drop overlay hidden again');
+    if (cli) sameOutput(stats, nativeStats(path.join(repo, 'models', 'ellipsoid.obj'), 2000));
+  });
+
+  test('the target-vertices slider retargets the result', async () => {
+    const file = dropModel();
+    let before = await counts();
+    await setInputFile(file);
+    const first = await waitForResult(before);
+    const target = 800;
+    before = await counts();
+    const box = page.locator('#gui .lil-controller', { hasText: 'target vertices' }).locator('input');
+    await box.fill(String(target));
+    await box.press('Enter');
+    await box.blur();
+    const stats = await waitForResult(before);
+    assert.equal(stats.output.target_vertices, target);
+    await shot('retargeted');
+    if (cli) {
+      const native = nativeStats(file, target);
+      sameOutput(stats, native);
+      const nativeFirst = nativeStats(file, 2000);
+      if (native.output.vertices !== nativeFirst.output.vertices)
+        assert.notEqual(stats.output.vertices, first.output.vertices, 'vertex count changed');
+    } else if (!/not available/.test(stats.output.note)) {
+      assert.notEqual(stats.output.vertices, first.output.vertices, 'vertex count changed');
+    }
+    const timing = await aq(() => window.__aq.timings.retarget);
+    console.log(`# retarget to ${target}: ${timing.toFixed(0)} ms, ${first.output.vertices} → ${stats.output.vertices} vertices`);
+    // Back to the default for the next tests.
+    before = await counts();
+    await box.fill('2000');
+    await box.press('Enter');
+    await box.blur();
+    await waitForResult(before);
+  });
+
+  test('export OBJ and GLB produce files that three.js parses', async () => {
+    const stats = await aq(() => window.__aq.stats);
+    const [objDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export-obj')]);
+    const objText = fs.readFileSync(await objDownload.path(), 'utf8');
+    assert.match(objDownload.suggestedFilename(), /-quad\.obj$/);
+    const lines = objText.split('\n');
+    assert.equal(lines.filter((l) => l.startsWith('v ')).length, stats.output.vertices);
+    assert.equal(lines.filter((l) => l.startsWith('f ')).length, stats.output.faces);
+    const quadsInFile = lines.filter((l) => l.startsWith('f ') && l.trim().split(/\s+/).length === 5).length;
+    assert.equal(quadsInFile, stats.output.quads, 'quads kept as quads');
+    const obj = new OBJLoader().parse(objText);
+    let objVerts = 0;
+    obj.traverse((o) => {
+      if (o.isMesh) objVerts += o.geometry.attributes.position.count;
+    });
+    assert.ok(objVerts > 0, 'OBJLoader found geometry');
+
+    const [glbDownload] = await Promise.all([page.waitForEvent('download'), page.click('#export-glb')]);
+    const glb = fs.readFileSync(await glbDownload.path());
+    assert.equal(glb.subarray(0, 4).toString('latin1'), 'glTF');
+    const gltf = await new Promise((resolve, reject) =>
+      new GLTFLoader().parse(glb.buffer.slice(glb.byteOffset, glb.byteOffset + glb.byteLength), '', resolve, reject),
+    );
+    let triangles = 0;
+    gltf.scene.traverse((o) => {
+      if (o.isMesh) triangles += (o.geometry.index ? o.geometry.index.count : o.geometry.attributes.position.count) / 3;
+    });
+    const expected = stats.output.triangles + 2 * stats.output.quads;
+    assert.ok(triangles >= expected, `GLB has ${triangles} triangles, result needs at least ${expected}`);
+  });
+
+  test('a corrupt file shows the error, keeps the previous result, and the next good file works', async () => {
+    const previous = await aq(() => ({ model: window.__aq.model, vertices: window.__aq.stats.output.vertices }));
+    let before = await counts();
+    await setInputFile({ name: 'broken.glb', mimeType: 'model/gltf-binary', buffer: Buffer.from('definitely not a glb file') });
+    const err = await waitForError(before);
+    assert.equal(err.name, 'InvalidInputError');
+    assert.match(err.message, /broken\.glb/);
+    assert.ok(await page.isVisible('#message'));
+    assert.match(await page.textContent('#message'), /broken\.glb/);
+    await shot('error');
+    const now = await aq(() => ({ model: window.__aq.model, vertices: window.__aq.stats.output.vertices }));
+    assert.deepEqual(now, previous, 'previous result kept');
+    const px = await canvasPixels(['result']);
+    assert.ok(px.drawn > px.total * 0.03, 'previous result still drawn');
+
+    before = await counts();
+    await setInputFile({ name: 'bad.obj', mimeType: 'text/plain', buffer: Buffer.from('v 0 0 0\nf 1 2 3\n') });
+    const err2 = await waitForError(before);
+    assert.match(err2.message, /bad\.obj/);
+
+    before = await counts();
+    await setInputFile(path.join(repo, 'models', 'sphere.obj'));
+    await waitForResult(before);
+    assert.equal(await aq(() => window.__aq.model), 'sphere.obj');
+    assert.equal(await aq(() => window.__aq.lastError), null);
+  });
+
+  test('cancel stops the worker; the page keeps its result and remeshes again', async () => {
+    const previous = await aq(() => window.__aq.stats.output.vertices);
+    const big = fs.existsSync(path.join(modelsDir, 'stanford-bunny.obj'))
+      ? path.join(modelsDir, 'stanford-bunny.obj')
+      : path.join(repo, 'models', 'torus.obj');
+    const before = await counts();
+    await setInputFile(big);
+    await page.waitForSelector('#progress:not([hidden])', { timeout: 10_000 }).catch(() => {});
+    if (await page.isVisible('#cancel')) await page.click('#cancel').catch(() => {});
+    await waitFor(() => window.__aq.status !== 'busy');
+    const after = await counts();
+    if (after.results === before.results) {
+      assert.equal(await aq(() => window.__aq.stats.output.vertices), previous, 'previous result kept');
+    }
+    // The restarted worker serves the next request.
+    const b2 = await counts();
+    await setInputFile(path.join(repo, 'models', 'sphere.obj'));
+    await waitForResult(b2);
+  });
+
+  test('no uncaught errors on the console', () => {
+    assert.deepEqual(consoleErrors, []);
+  });
+});

@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Runs the web-side tests: node tests of the wasm module (tests/node) and the
+# browser end-to-end tests (web/test) in Debian's Chromium.
+#   web/test/run_all.sh            builds what is missing first (npm deps, wasm, site)
+#   NO_BUILD=1 web/test/run_all.sh  use the existing web/wasm and web/dist
+# Environment passed to the tests: AQ_SHARED_MODELS, ANISOQUAD (native CLI for
+# parity checks), CHROMIUM, AQ_SCREENSHOTS.
+set -euo pipefail
+WEB="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+ROOT="$(cd "$WEB/.." && pwd)"
+
+if [ -z "${NO_BUILD:-}" ]; then
+  "$ROOT/scripts/build_web.sh"
+fi
+CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
+if [ ! -x "$CHROMIUM" ] && [ "$(id -u)" = 0 ]; then
+  echo "run_all: installing Debian's chromium for the browser tests" >&2
+  apt-get update -qq && apt-get install -y -qq chromium >/dev/null
+fi
+export CHROMIUM
+
+cd "$ROOT"
+# One node test run over both folders: one summary for CI to read.
+node --test --test-reporter=spec --test-concurrency=1 tests/node/ web/test/browser.test.mjs

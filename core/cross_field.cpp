@@ -152,36 +152,68 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   }
   for (double& w : weight) w = std::clamp(w, kMinWeight, kMaxWeight);
 
-  // Alignment: the dimensionless ∫ (k1 − k2)² dA of each vertex.
-  field.alignment.resize(nv);
-  for (int v = 0; v < nv; ++v) {
-    const double aniso = curvature.k1[v] - curvature.k2[v];
-    const double a = area[v] * aniso * aniso;
-    field.alignment[v] = std::isfinite(a) ? std::min(a, options.max_vertex_alignment) : 0.0;
-  }
-
-  // Hermitian system K z = b of the energy Σ w |z_j − r_ij z_i|² + λ Σ a_v |z_v − 1|², where
-  // z_v = exp(4iθ_v) is the cross in v's basis (d1 ↦ 1) and r_ij = exp(4iρ_ij) the transport.
-  std::vector<Eigen::Triplet<Complex>> triplets;
-  triplets.reserve(nv + 4 * static_cast<size_t>(ne));
-  std::vector<double> diagonal(nv, 0.0);
+  // Transport per edge in the 4th-power representation: z at i ↦ r z at j.
+  std::vector<Complex> transport(ne);
   for (int e = 0; e < ne; ++e) {
     const int h = topology.edgeHalfedge(e);
     const int i = topology.from(h), j = topology.to(h);
     const Vec3 t = transportVector(basis[i], field.normals[i], field.normals[j]);
-    const Complex r = std::polar(1.0, 4.0 * angleFrom(basis[j], t, field.normals[j]));
+    transport[e] = std::polar(1.0, 4.0 * angleFrom(basis[j], t, field.normals[j]));
+  }
+
+  // Target crosses: the anisotropy density κ_v = (k1 − k2)² d1⁴ (d1 ↦ 1 in v's basis),
+  // optionally averaged over 1-rings with the transport: incoherent (noise) directions cancel,
+  // coherent ones survive. a_v = A_v |κ_v| is dimensionless (∫ (k1 − k2)² dA).
+  std::vector<Complex> kappa(nv);
+  for (int v = 0; v < nv; ++v) {
+    const double aniso = curvature.k1[v] - curvature.k2[v];
+    kappa[v] = std::isfinite(aniso) ? aniso * aniso : 0.0;
+  }
+  for (int it = 0; it < options.alignment_smoothing; ++it) {
+    std::vector<Complex> sum(nv);
+    std::vector<double> wsum(nv);
+    for (int v = 0; v < nv; ++v) {
+      sum[v] = area[v] * kappa[v];
+      wsum[v] = area[v];
+    }
+    for (int e = 0; e < ne; ++e) {
+      const int h = topology.edgeHalfedge(e);
+      const int i = topology.from(h), j = topology.to(h);
+      sum[j] += area[i] * transport[e] * kappa[i];
+      sum[i] += area[j] * std::conj(transport[e]) * kappa[j];
+      wsum[i] += area[j];
+      wsum[j] += area[i];
+    }
+    for (int v = 0; v < nv; ++v) kappa[v] = wsum[v] > 0.0 ? sum[v] / wsum[v] : Complex(0.0);
+  }
+  field.alignment.resize(nv);
+  std::vector<Complex> target(nv, 1.0);
+  for (int v = 0; v < nv; ++v) {
+    const double m = std::abs(kappa[v]);
+    field.alignment[v] = std::min(area[v] * m, options.max_vertex_alignment);
+    if (m > 0.0) target[v] = kappa[v] / m;
+  }
+
+  // Hermitian system K z = b of the energy Σ w |z_j − r_ij z_i|² + λ Σ a_v |z_v − q_v|², where
+  // z_v = exp(4iθ_v) is the cross in v's basis and r_ij = exp(4iρ_ij) the transport.
+  std::vector<Eigen::Triplet<Complex>> triplets;
+  triplets.reserve(nv + 2 * static_cast<size_t>(ne));
+  std::vector<double> diagonal(nv, 0.0);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    const int i = topology.from(h), j = topology.to(h);
     const double w = weight[e];
     diagonal[i] += w;
     diagonal[j] += w;
-    triplets.emplace_back(j, i, -w * r);
-    triplets.emplace_back(i, j, -w * std::conj(r));
+    triplets.emplace_back(j, i, -w * transport[e]);
+    triplets.emplace_back(i, j, -w * std::conj(transport[e]));
   }
   Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nv);
   for (int v = 0; v < nv; ++v) {
     const double a = options.alignment_weight * field.alignment[v];
     // A relative shift keeps components without any alignment (or isolated vertices) regular.
     triplets.emplace_back(v, v, diagonal[v] * (1.0 + kShift) + a + kShift);
-    rhs[v] = a;
+    rhs[v] = a * target[v];
   }
   Eigen::SparseMatrix<Complex> K(nv, nv);
   K.setFromTriplets(triplets.begin(), triplets.end());

@@ -22,6 +22,10 @@ struct CrossFieldOptions {
   // Cap of a_v: a sharp crease or a noise spike must not dominate (a_v of a
   // crease vertex of dihedral angle β is about β²).
   double max_vertex_alignment = 1.0;  // default 1
+  // Passes of 1-ring averaging of the target crosses weighted by anisotropy
+  // (in the 4th-power representation, with the transport) before the solve:
+  // noise directions cancel, coherent principal directions survive.
+  int alignment_smoothing = 2;  // default 2
   // Inverse iterations for components without any anisotropy (flat, umbilic):
   // they get the globally smoothest field.
   int eigen_iterations = 20;  // default 20

@@ -3,8 +3,11 @@
 #include <cmath>
 #include <random>
 
+#include "clean.h"
 #include "cross_field.h"
+#include "curvature.h"
 #include "errors.h"
+#include "io.h"
 #include "shapes.h"
 #include "test_util.h"
 #include "topology.h"
@@ -112,6 +115,201 @@ TEST(CrossFieldMatching, RejectsWrongSizes) {
   const Topology topo(mesh);
   CrossField field;
   EXPECT_THROW(computeMatchingsAndSingularities(mesh, topo, &field), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace aq
+
+namespace aq {
+TriangleMesh irregularTorus(double R, double r, int nu, int nv, double jitter, unsigned seed);
+namespace {
+
+double crossAngleDeg(const Vec3& a, const Vec3& b, const Vec3& n) {
+  // Angle between two crosses (mod 90°) in the plane of n.
+  const double t = std::atan2(n.dot(a.cross(b)), a.dot(b));
+  double r = std::remainder(t, kPi / 2);
+  return std::abs(r) * 180.0 / kPi;
+}
+
+CrossField fieldOf(const TriangleMesh& mesh, const Topology& topo, CrossFieldOptions o = {}) {
+  return computeCrossField(mesh, topo, computeCurvature(mesh, topo), o);
+}
+
+double torusFieldError(const TriangleMesh& mesh, const CrossField& field) {
+  double err = 0;
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    const Vec3& p = mesh.positions[v];
+    const double u = std::atan2(p.y(), p.x());
+    err +=
+        crossAngleDeg(field.directions[v], Vec3(-std::sin(u), std::cos(u), 0.0), field.normals[v]);
+  }
+  return err / mesh.numVertices();
+}
+
+TriangleMesh noisySphere(int level, double amplitude, unsigned seed) {
+  TriangleMesh mesh = shapes::icosphere(level);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (Vec3& p : mesh.positions) p *= 1.0 + amplitude * u(rng);
+  return mesh;
+}
+
+Vec3 faceCenter(const TriangleMesh& mesh, int f) {
+  const auto& t = mesh.triangles[f];
+  return (mesh.positions[t[0]] + mesh.positions[t[1]] + mesh.positions[t[2]]) / 3.0;
+}
+
+TEST(CrossField, TorusFollowsParallels) {
+  for (double jitter : {0.0, 0.6}) {
+    const TriangleMesh mesh =
+        jitter > 0 ? irregularTorus(2.0, 0.5, 96, 32, jitter, 11) : shapes::torus(2.0, 0.5, 96, 32);
+    const CrossField field = fieldOf(mesh, Topology(mesh));
+    const double err = torusFieldError(mesh, field);
+    std::printf("torus (jitter %.1f): mean angle to the parallels %.3f deg, %zu singularities\n",
+                jitter, err, field.singularities.size());
+    EXPECT_LT(err, 3.0);
+    EXPECT_TRUE(field.singularities.empty());
+    for (int v = 0; v < mesh.numVertices(); ++v) {
+      EXPECT_NEAR(field.directions[v].norm(), 1.0, 1e-9);
+      EXPECT_NEAR(field.directions[v].dot(field.normals[v]), 0.0, 1e-9);
+    }
+  }
+}
+
+TEST(CrossField, CylinderFollowsAxis) {
+  const TriangleMesh mesh = shapes::cylinder(0.5, 2.0, 48, 30);
+  const CrossField field = fieldOf(mesh, Topology(mesh));
+  double err = 0;
+  for (int v = 0; v < mesh.numVertices(); ++v)
+    err += crossAngleDeg(field.directions[v], Vec3::UnitZ(), field.normals[v]);
+  err /= mesh.numVertices();
+  std::printf("cylinder: mean angle to the axis %.3f deg\n", err);
+  EXPECT_LT(err, 3.0);
+  EXPECT_TRUE(field.singularities.empty());
+}
+
+TEST(CrossField, EllipsoidSingularitiesNearUmbilics) {
+  const double a = 1, b = 0.7, c = 0.4;
+  const double ux = a * std::sqrt((a * a - b * b) / (a * a - c * c));
+  const double uz = c * std::sqrt((b * b - c * c) / (a * a - c * c));
+  for (int level : {4, 5}) {
+    const TriangleMesh mesh = shapes::ellipsoid(a, b, c, level);
+    const CrossField field = fieldOf(mesh, Topology(mesh));
+    std::printf("ellipsoid level %d: %zu singularities:", level, field.singularities.size());
+    EXPECT_EQ(singularityIndexSumQuarters(field), 8);  // χ = 2
+    // Each umbilic (index +1/2 for the principal directions) holds +1/2 of the smooth
+    // field: one or two singularities close by, nothing elsewhere.
+    EXPECT_LE(field.singularities.size(), 8u);
+    for (const FieldSingularity& s : field.singularities) {
+      const Vec3 p = faceCenter(mesh, s.face);
+      const Vec3 umbilic(p.x() > 0 ? ux : -ux, 0.0, p.z() > 0 ? uz : -uz);
+      std::printf(" %+d (%.3f from an umbilic)", s.index_quarters, (p - umbilic).norm());
+      EXPECT_GT(s.index_quarters, 0);
+      EXPECT_LT((p - umbilic).norm(), 0.25);
+    }
+    std::printf("\n");
+  }
+}
+
+TEST(CrossField, PoincareHopfOnClosedMeshes) {
+  std::vector<std::pair<std::string, TriangleMesh>> meshes = {
+      {"icosphere", shapes::icosphere(3)},
+      {"torus", shapes::torus(2.0, 0.5, 40, 14)},
+      {"irregular torus", irregularTorus(2.0, 0.7, 30, 12, 0.8, 3)},
+      {"ellipsoid", shapes::ellipsoid(1.0, 0.7, 0.4, 3)},
+      {"noisy sphere", noisySphere(3, 0.05, 9)}};
+  for (const auto& [name, mesh] : meshes) {
+    const Topology topo(mesh);
+    const int chi = checkPolygonMesh(toPolygonMesh(mesh)).euler_characteristic;
+    const CrossField field = fieldOf(mesh, topo);
+    EXPECT_EQ(singularityIndexSumQuarters(field), 4 * chi) << name;
+  }
+}
+
+TEST(CrossField, PoincareHopfOnRealModels) {
+  int found = 0;
+  for (const auto& [file, chi] : std::vector<std::pair<std::string, int>>{
+           {"spot.obj", 2}, {"fandisk.obj", 2}, {"rocker-arm.obj", 0}}) {
+    const std::string path = test::sharedModel(file);
+    if (path.empty()) continue;
+    ++found;
+    const TriangleMesh mesh = clean(readMeshFile(path));
+    const Topology topo(mesh);
+    ASSERT_EQ(checkPolygonMesh(toPolygonMesh(mesh)).euler_characteristic, chi) << file;
+    const CrossField field = fieldOf(mesh, topo);
+    int positive = 0;
+    for (const FieldSingularity& s : field.singularities) positive += s.index_quarters > 0;
+    std::printf("%s: %zu singularities (%d positive), index sum %d/4\n", file.c_str(),
+                field.singularities.size(), positive, singularityIndexSumQuarters(field));
+    EXPECT_EQ(singularityIndexSumQuarters(field), 4 * chi) << file;
+    EXPECT_LT(field.singularities.size(), mesh.numVertices() / 25u) << file;
+  }
+  if (found == 0) GTEST_SKIP() << "../shared/models absent: skipping test";
+}
+
+TEST(CrossField, ScaleInvariant) {
+  TriangleMesh mesh = shapes::ellipsoid(1.0, 0.7, 0.4, 3);
+  const Topology topo(mesh);
+  const CrossField a = fieldOf(mesh, topo);
+  for (Vec3& p : mesh.positions) p *= 1000.0;
+  const CrossField b = fieldOf(mesh, topo);
+  double worst = 0;
+  for (int v = 0; v < mesh.numVertices(); ++v)
+    worst = std::max(worst, crossAngleDeg(a.directions[v], b.directions[v], a.normals[v]));
+  EXPECT_LT(worst, 1e-4);
+  // Matchings depend on which branch represents the cross; the singularities do not.
+  ASSERT_EQ(a.singularities.size(), b.singularities.size());
+  for (size_t i = 0; i < a.singularities.size(); ++i) {
+    EXPECT_EQ(a.singularities[i].face, b.singularities[i].face);
+    EXPECT_EQ(a.singularities[i].index_quarters, b.singularities[i].index_quarters);
+  }
+}
+
+TEST(CrossField, NoisySphereStaysSmooth) {
+  for (int level : {4, 5}) {
+    const TriangleMesh mesh = noisySphere(level, 0.01, 1);
+    const CrossField field = fieldOf(mesh, Topology(mesh));
+    std::printf("noisy sphere level %d (%d vertices): %zu singularities\n", level,
+                mesh.numVertices(), field.singularities.size());
+    EXPECT_EQ(singularityIndexSumQuarters(field), 8);
+    EXPECT_LE(field.singularities.size(), 24u);
+  }
+}
+
+TEST(CrossField, FlatGridFallsBackToSmoothest) {
+  // No anisotropy at all: the smoothest field, i.e. one constant cross.
+  const TriangleMesh mesh = shapes::grid(12);
+  const CrossField field = fieldOf(mesh, Topology(mesh));
+  EXPECT_TRUE(field.singularities.empty());
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    EXPECT_EQ(field.alignment[v], 0.0);
+    EXPECT_LT(crossAngleDeg(field.directions[v], field.directions[0], Vec3::UnitZ()), 1e-6);
+  }
+}
+
+TEST(CrossField, SphereAndPlaneComponents) {
+  // Two components, one of them without anisotropy; plus an isolated vertex.
+  TriangleMesh mesh = shapes::icosphere(2);
+  const TriangleMesh plane = shapes::grid(5);
+  const int offset = mesh.numVertices();
+  for (const Vec3& p : plane.positions) mesh.positions.push_back(p + Vec3(3, 0, 0));
+  for (const auto& t : plane.triangles)
+    mesh.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  mesh.positions.emplace_back(9, 9, 9);
+  const CrossField field = fieldOf(mesh, Topology(mesh));
+  EXPECT_EQ(singularityIndexSumQuarters(field), 8);
+  for (int v = 0; v < mesh.numVertices(); ++v) ASSERT_TRUE(field.directions[v].allFinite());
+  for (int v = offset + 1; v < offset + plane.numVertices(); ++v)
+    EXPECT_LT(crossAngleDeg(field.directions[v], field.directions[offset], Vec3::UnitZ()), 1e-6);
+}
+
+TEST(CrossField, RejectsForeignCurvature) {
+  const TriangleMesh a = shapes::icosphere(1), b = shapes::icosphere(2);
+  const Topology topo(a);
+  EXPECT_THROW(computeCrossField(a, topo, computeCurvature(b, Topology(b))), InvalidInputError);
+  CrossFieldOptions o;
+  o.alignment_weight = -1;
+  EXPECT_THROW(computeCrossField(a, topo, computeCurvature(a, topo), o), InvalidInputError);
 }
 
 }  // namespace

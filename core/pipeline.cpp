@@ -71,6 +71,9 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   normalized_ = mesh_;
   for (Vec3& p : normalized_.positions) p = (p - center_) / scale_;
   result_ = PolygonMesh();
+  topology_.reset();
+  curvature_ = PrincipalCurvature();
+  field_ = CrossField();
   stats_.timings_ms["clean"] = elapsedMs(start);
   progress("clean", 1.0);
 }
@@ -80,6 +83,7 @@ void Pipeline::remesh(const RemeshOptions& options) {
   const auto start = Clock::now();
   stats_.mode = options.mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
   stats_.output.target_vertices = options.target_vertices;
+  computeField(options);
   // Remeshing stages slot in here; until they exist the result is the repaired input.
   result_ = toPolygonMesh(mesh_);
   fillOutputStatistics();
@@ -93,7 +97,50 @@ void Pipeline::remesh(const RemeshOptions& options) {
 
 std::vector<PolylineGroup> Pipeline::linePolylines() const { return {}; }
 
-std::vector<PolylineGroup> Pipeline::fieldPolylines() const { return {}; }
+void Pipeline::computeField(const RemeshOptions& options) {
+  auto start = Clock::now();
+  progress("curvature", 0.0);
+  if (!topology_) topology_.emplace(normalized_);
+  curvature_ = computeCurvature(normalized_, *topology_, options.curvature);
+  stats_.timings_ms["curvature"] = elapsedMs(start);
+  progress("curvature", 1.0);
+  start = Clock::now();
+  progress("cross_field", 0.0);
+  field_ = computeCrossField(normalized_, *topology_, curvature_, options.field);
+  stats_.singularities = static_cast<int>(field_.singularities.size());
+  stats_.singularity_indices.clear();
+  for (const FieldSingularity& s : field_.singularities)
+    stats_.singularity_indices.push_back(s.index());
+  stats_.timings_ms["cross_field"] = elapsedMs(start);
+  progress("cross_field", 1.0);
+}
+
+const Topology& Pipeline::topology() const {
+  if (!topology_) throw InvalidInputError("no topology: call remesh() first");
+  return *topology_;
+}
+
+std::vector<PolylineGroup> Pipeline::fieldPolylines() const {
+  if (field_.directions.empty() || !topology_) return {};
+  // Segments centred at each vertex, 0.4 × the mean edge length long.
+  double length = 0.0;
+  for (int e = 0; e < topology_->numEdges(); ++e) {
+    const int h = topology_->edgeHalfedge(e);
+    length += (normalized_.positions[topology_->from(h)] - normalized_.positions[topology_->to(h)])
+                  .norm();
+  }
+  length = topology_->numEdges() > 0 ? 0.4 * length / topology_->numEdges() : 0.0;
+  PolylineGroup d1{"field_d1", {}}, d2{"field_d2", {}};
+  for (int v = 0; v < normalized_.numVertices(); ++v) {
+    if (topology_->vertexHalfedge(v) < 0) continue;  // isolated: no field
+    const Vec3& p = normalized_.positions[v];
+    const Vec3 a = 0.5 * length * field_.directions[v];
+    const Vec3 b = 0.5 * length * field_.normals[v].cross(field_.directions[v]);
+    d1.polylines.push_back({denormalize(p - a), denormalize(p + a)});
+    d2.polylines.push_back({denormalize(p - b), denormalize(p + b)});
+  }
+  return {d1, d2};
+}
 
 void Pipeline::fillOutputStatistics() {
   auto& out = stats_.output;

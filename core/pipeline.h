@@ -6,13 +6,17 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "clean.h"
+#include "cross_field.h"
+#include "curvature.h"
 #include "io.h"
 #include "mesh.h"
 #include "stats.h"
+#include "topology.h"
 
 namespace aq {
 
@@ -25,6 +29,8 @@ struct RemeshOptions {
   double alpha_n = 0.8;                     // weight of the normal-variation term (paper §III)
   double alpha_v = 0.2;                     // weight of the volume term
   CleanOptions clean;                       // repair tolerances
+  CurvatureOptions curvature;               // principal curvature estimate
+  CrossFieldOptions field;                  // smooth curvature-aligned cross field
   LoadLimits limits;                        // input size limits
 };
 
@@ -58,6 +64,12 @@ class Pipeline {
   const PolygonMesh& result() const { return result_; }
   const Statistics& statistics() const { return stats_; }
 
+  /// Connectivity, principal curvature and cross field of normalizedMesh()
+  /// (computed by remesh(); topology() throws InvalidInputError before).
+  const Topology& topology() const;
+  const PrincipalCurvature& curvature() const { return curvature_; }
+  const CrossField& crossField() const { return field_; }
+
   /// Dense curvature lines for inspection, in input units: one group per
   /// family and kept/removed state (empty before the tracing stage).
   std::vector<PolylineGroup> linePolylines() const;
@@ -72,6 +84,7 @@ class Pipeline {
   void progress(const std::string& stage, double fraction);
   void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
   void fillOutputStatistics();
+  void computeField(const RemeshOptions& options);
 
   ProgressCallback progress_;
   std::string name_;
@@ -81,6 +94,9 @@ class Pipeline {
   double scale_ = 1.0;
   PolygonMesh result_;
   Statistics stats_;
+  std::optional<Topology> topology_;  // of normalized_
+  PrincipalCurvature curvature_;
+  CrossField field_;
 };
 
 /// Milliseconds since `start`.

@@ -46,6 +46,8 @@ export function serve(root, port = 8080, host = '127.0.0.1') {
         'Content-Type': TYPES[path.extname(file).toLowerCase()] || 'application/octet-stream',
         'Content-Length': st.size,
         'Cache-Control': 'no-cache',
+        // The web component may be imported by pages of other origins.
+        'Access-Control-Allow-Origin': '*',
       });
       if (req.method === 'HEAD') res.end();
       else fs.createReadStream(file).pipe(res);

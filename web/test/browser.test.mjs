@@ -340,6 +340,90 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     await waitForResult(b2);
   });
 
+  test('the <aniso-quad> component demo remeshes, mirrors attributes and exports', async () => {
+    const demo = await context.newPage();
+    const errors = [];
+    demo.on('console', (m) => m.type() === 'error' && errors.push(m.text()));
+    demo.on('pageerror', (e) => errors.push(`uncaught: ${e.message}`));
+    await demo.goto(new URL('component.html', url).href);
+    await demo.waitForFunction(() => window.__component && window.__component.remeshed >= 2, null, { timeout: 180_000 });
+    const info = await demo.evaluate(() => {
+      const a = document.getElementById('a');
+      return {
+        canvas: !!a.shadowRoot.querySelector('canvas'),
+        target: a.targetVertices,
+        mode: a.mode,
+        stats: a.stats.output.target_vertices,
+        progress: window.__component.progress,
+      };
+    });
+    assert.deepEqual([info.canvas, info.target, info.mode, info.stats], [true, 1500, 'anisotropic', 1500]);
+    assert.ok(info.progress > 0, 'progress events');
+    await demo.screenshot({ path: path.join(shots, 'component.png') });
+    // Property → attribute → retarget.
+    const retargeted = await demo.evaluate(
+      () =>
+        new Promise((resolve) => {
+          const a = document.getElementById('a');
+          a.addEventListener('remeshed', (e) => resolve({ attr: a.getAttribute('target-vertices'), target: e.detail.output.target_vertices }), { once: true });
+          a.targetVertices = 900;
+        }),
+    );
+    assert.deepEqual(retargeted, { attr: '900', target: 900 });
+    const exported = await demo.evaluate(async () => (await (await document.getElementById('a').export('obj')).text()).split('\n').filter((l) => l.startsWith('v ')).length);
+    assert.equal(exported, await demo.evaluate(() => document.getElementById('a').stats.output.vertices));
+    // A bad buffer raises an 'error' event and a rejected promise; the result stays.
+    const bad = await demo.evaluate(async () => {
+      const a = document.getElementById('a');
+      const before = a.stats.output.vertices;
+      const seen = new Promise((resolve) => a.addEventListener('error', (e) => resolve(e.detail), { once: true }));
+      let rejected = null;
+      await a.load(new Uint8Array([1, 2, 3]), 'junk.glb').catch((e) => (rejected = e.name));
+      return { detail: await seen, rejected, kept: a.stats.output.vertices === before };
+    });
+    assert.equal(bad.detail.name, 'InvalidInputError');
+    assert.match(bad.detail.message, /junk\.glb/);
+    assert.equal(bad.rejected, 'InvalidInputError');
+    assert.ok(bad.kept);
+    assert.deepEqual(errors, []);
+    await demo.close();
+  });
+
+  test('the component works when imported by a page of another origin', async () => {
+    const dir = fs.mkdtempSync(path.join(os.tmpdir(), 'aq-embed-'));
+    fs.writeFileSync(
+      path.join(dir, 'index.html'),
+      `<!doctype html><meta charset="utf-8"><link rel="icon" href="data:,"><body style="margin:0">
+      <p style="font:20px serif">A foreign page</p>
+      <aniso-quad id="q" style="width:600px;height:400px" src="${new URL('models/torus.obj', url).href}" target-vertices="1000"></aniso-quad>
+      <script type="module">
+        window.__embed = { remeshed: 0, error: null };
+        const q = document.getElementById('q');
+        q.addEventListener('remeshed', () => window.__embed.remeshed++);
+        q.addEventListener('error', (e) => (window.__embed.error = e.detail.message));
+        import('${new URL('aniso-quad.js', url).href}');
+      </script>`,
+    );
+    const other = await serve(dir, 0);
+    const embed = await context.newPage();
+    const errors = [];
+    embed.on('pageerror', (e) => errors.push(`uncaught: ${e.message}`));
+    embed.on('console', (m) => m.type() === 'error' && errors.push(m.text()));
+    try {
+      await embed.goto(`http://127.0.0.1:${other.address().port}/`);
+      await embed.waitForFunction(() => window.__embed && (window.__embed.remeshed > 0 || window.__embed.error), null, { timeout: 120_000 });
+      assert.equal(await embed.evaluate(() => window.__embed.error), null);
+      // The host page's styles are untouched, the component's are scoped.
+      assert.equal(await embed.evaluate(() => document.styleSheets.length), 0);
+      await embed.screenshot({ path: path.join(shots, 'embedded.png') });
+      assert.deepEqual(errors, []);
+    } finally {
+      await embed.close();
+      other.close();
+      fs.rmSync(dir, { recursive: true, force: true });
+    }
+  });
+
   test('no uncaught errors on the console', () => {
     assert.deepEqual(consoleErrors, []);
   });

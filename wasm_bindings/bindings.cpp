@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "cross_field.h"
 #include "errors.h"
 #include "io.h"
 #include "mesh.h"
@@ -119,17 +120,25 @@ struct FlatLines {
   std::vector<std::string> groups;
 
   explicit FlatLines(const std::vector<aq::PolylineGroup>& in) {
+    // Group names carry the family as a 0- or 1-based digit ("family0",
+    // "field_d1"...): shift so the smallest family seen is 0.
+    std::vector<int> fam(in.size());
+    std::vector<bool> keep(in.size());
+    int lowest = 1 << 30;
     for (size_t g = 0; g < in.size(); ++g) {
-      int fam = 0;
       bool k = true;
-      classifyGroup(in[g].name, static_cast<int>(g), &fam, &k);
+      classifyGroup(in[g].name, static_cast<int>(g), &fam[g], &k);
+      keep[g] = k;
+      lowest = std::min(lowest, fam[g]);
+    }
+    for (size_t g = 0; g < in.size(); ++g) {
       groups.push_back(in[g].name);
       for (const auto& line : in[g].polylines) {
         for (const aq::Vec3& p : line)
           for (int c = 0; c < 3; ++c) positions.push_back(static_cast<float>(p[c]));
         offsets.push_back(static_cast<int32_t>(positions.size() / 3));
-        family.push_back(fam);
-        kept.push_back(k ? 1 : 0);
+        family.push_back(fam[g] - lowest);
+        kept.push_back(keep[g] ? 1 : 0);
         group.push_back(static_cast<int32_t>(g));
       }
     }
@@ -348,19 +357,19 @@ class Remesher {
   val field() const { return FlatLines(pipeline_->fieldPolylines()).toJs(); }
   /// {positions: Float32Array (x,y,z per singularity), indices: Float32Array}.
   val singularities() const {
+    // At the centroid of the triangle that holds each one, in input units.
     val out = val::object();
     std::vector<float> pos;
     std::vector<float> index;
-    for (const auto& group : pipeline_->fieldPolylines()) {
-      if (lower(group.name).find("singular") == std::string::npos) continue;
-      for (const auto& line : group.polylines) {
-        if (line.empty()) continue;
-        for (int c = 0; c < 3; ++c) pos.push_back(static_cast<float>(line[0][c]));
-      }
+    const aq::TriangleMesh& m = pipeline_->normalizedMesh();
+    for (const aq::FieldSingularity& s : pipeline_->crossField().singularities) {
+      if (s.face < 0 || s.face >= m.numFaces()) continue;
+      const auto& t = m.triangles[s.face];
+      const aq::Vec3 c =
+          pipeline_->denormalize((m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0);
+      for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(c[k]));
+      index.push_back(static_cast<float>(s.index()));
     }
-    const auto& idx = pipeline_->statistics().singularity_indices;
-    for (size_t i = 0; i < pos.size() / 3; ++i)
-      index.push_back(i < idx.size() ? static_cast<float>(idx[i]) : 0.f);
     out.set("positions", floats(pos));
     out.set("indices", floats(index));
     return out;

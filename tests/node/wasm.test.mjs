@@ -86,6 +86,28 @@ describe('wasm module', { skip: noWasm }, () => {
     for (const [, f] of progress) assert.ok(f >= 0 && f <= 1);
   });
 
+  test('singularities and cross field: Poincaré–Hopf on closed meshes', () => {
+    for (const model of ['sphere.obj', 'torus.obj', 'ellipsoid.obj']) {
+      const file = path.join(repoRoot, 'models', model);
+      if (!fs.existsSync(file)) continue;
+      r.load(fs.readFileSync(file), model);
+      const stats = r.remesh({ targetVertices: 500 });
+      const sing = r.singularities();
+      assert.equal(sing.positions.length, 3 * stats.singularities, `${model}: one position per singularity`);
+      assert.equal(sing.indices.length, stats.singularities);
+      if (stats.singularities > 0) {
+        const sum = sing.indices.reduce((a, b) => a + b, 0);
+        assert.ok(Math.abs(sum - stats.input.euler_characteristic) < 1e-6, `${model}: indices sum to χ (${sum})`);
+      }
+      const field = r.field();
+      if (field.family.length > 0) {
+        // Two segments (one per direction of the cross) per vertex.
+        assert.equal(field.family.length, 2 * stats.input.vertices, `${model}: field segments`);
+        assert.deepEqual([...new Set(field.family)].sort(), [0, 1]);
+      }
+    }
+  });
+
   test('a progress callback returning false cancels with CancelledError', () => {
     r.onProgress(() => false);
     try {

@@ -17,6 +17,7 @@ const COLORS = {
   family: [0xd9480f, 0x1971c2],
   removed: 0x9aa3ad,
   field: 0x2b8a3e,
+  field2: 0x8ce99a,
   positive: 0xe03131,
   negative: 0x364fc7,
 };
@@ -239,9 +240,16 @@ export class Viewer {
     if (field.offsets.length <= 1) return;
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(field.positions, 3));
-    const groups = field.groups || [];
-    g.setIndex(Viewer.segments(field, (l) => !/singular/i.test(groups[field.group?.[l]] || '')));
-    this.layers.field.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: COLORS.field })));
+    const colors = new Float32Array(field.positions.length);
+    const fam = [new THREE.Color(COLORS.field), new THREE.Color(COLORS.field2)];
+    const count = field.offsets.length - 1;
+    for (let l = 0; l < count; ++l) {
+      const col = fam[field.family[l] ? 1 : 0];
+      for (let i = field.offsets[l]; i < field.offsets[l + 1]; ++i) colors.set([col.r, col.g, col.b], 3 * i);
+    }
+    g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    g.setIndex(Viewer.segments(field));
+    this.layers.field.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true })));
   }
 
   setSingularities(sing) {

@@ -8,7 +8,10 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake pkg-config libeigen3-dev libtinygltf-dev nlohmann-json3-dev libgtest-dev
           libbenchmark-dev assimp-testmodels)
 if [[ "${1:-}" == "--web" ]]; then
-  packages+=(emscripten nodejs npm chromium)
+  packages+=(emscripten chromium)
+  # A nodejs that bundles npm (e.g. NodeSource's) conflicts with Debian's npm package.
+  command -v node >/dev/null 2>&1 || packages+=(nodejs)
+  command -v npm >/dev/null 2>&1 || packages+=(npm)
 fi
 
 missing=()

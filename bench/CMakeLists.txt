@@ -6,3 +6,4 @@ function(aq_add_benchmark name)
   target_compile_definitions(${name} PRIVATE AQ_SHARED_MODELS="${AQ_SHARED_MODELS}")
 endfunction()
 # aq_add_benchmark(bench_NAME bench_NAME.cpp)   <- one line per benchmark below
+aq_add_benchmark(bench_metrics bench_metrics.cpp)

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
+#include <cstdint>
+#include <cstring>
 #include <string>
 
 #include "errors.h"
@@ -37,19 +38,30 @@ Vec3 closestOnDegenerate(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3
   return q[best];
 }
 
-float roundDown(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) > x) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+// Float box bounds rounded outward, so float storage never shrinks a box.
+// (Bit stepping instead of std::nextafter: the libm call dominated tree builds.)
+float stepFloat(float f, bool up) {
+  if (f == 0)
+    return up ? std::numeric_limits<float>::denorm_min()
+              : -std::numeric_limits<float>::denorm_min();
+  uint32_t bits;
+  std::memcpy(&bits, &f, sizeof bits);
+  bits += ((f > 0) == up) ? 1 : -1;  // away from zero when the step is outward
+  std::memcpy(&f, &bits, sizeof bits);
   return f;
+}
+
+float roundDown(double x) {
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) > x ? stepFloat(f, false) : f;
 }
 
 float roundUp(double x) {
-  float f = static_cast<float>(x);
-  if (static_cast<double>(f) < x) f = std::nextafter(f, std::numeric_limits<float>::infinity());
-  return f;
+  const float f = static_cast<float>(x);
+  return static_cast<double>(f) < x ? stepFloat(f, true) : f;
 }
 
-constexpr int kMaxDepth = 64;  // median splits give depth <= log2(faces) + 1
+constexpr int kMaxDepth = 128;  // tree depth <= 30 Morton bits + log2(faces) + 1
 
 }  // namespace
 
@@ -113,64 +125,124 @@ AabbTree::AabbTree(const TriangleMesh& mesh, const AabbTreeOptions& options) {
   const int nv = mesh.numVertices();
   for (const Vec3& p : mesh.positions)
     if (!p.allFinite()) throw InvalidInputError("AABB tree: non-finite vertex position");
-  std::vector<Vec3> centroids(n);
-  tris_.resize(n);
+  std::vector<Prim> prims(n);
+  Vec3 clo = Vec3::Constant(std::numeric_limits<double>::infinity()), chi = -clo;
   for (int f = 0; f < n; ++f) {
     const auto& t = mesh.triangles[f];
     for (int i = 0; i < 3; ++i)
       if (t[i] < 0 || t[i] >= nv)
         throw InvalidInputError("AABB tree: face " + std::to_string(f) +
                                 " has an out-of-range vertex index");
-    tris_[f] = {mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]};
-    centroids[f] = (tris_[f].a + tris_[f].b + tris_[f].c) / 3.0;
+    const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+    const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
+    Prim& p = prims[f];
+    for (int k = 0; k < 3; ++k) {
+      p.lo[k] = roundDown(lo[k]);
+      p.hi[k] = roundUp(hi[k]);
+    }
+    p.face = f;
+    clo = clo.cwiseMin(0.5 * (lo + hi));
+    chi = chi.cwiseMax(0.5 * (lo + hi));
   }
   if (n == 0) return;
-  face_.resize(n);
-  std::iota(face_.begin(), face_.end(), 0);
-  nodes_.reserve(2 * (n / std::max(1, options.leaf_size)) + 2);
-  build(0, n, centroids, std::max(1, options.leaf_size));
-  // Store triangles in leaf order so a leaf's triangles are contiguous in memory.
-  std::vector<Tri> ordered(n);
-  slot_.assign(n, 0);
-  for (int i = 0; i < n; ++i) {
-    ordered[i] = tris_[face_[i]];
-    slot_[face_[i]] = i;
+
+  // Sort the triangles along a Morton (Z-order) curve of their box centres on a
+  // 1024^3 grid with one scale for all axes; the tree then splits sorted ranges
+  // (Lauterbach et al., "Fast BVH Construction on GPUs", 2009): O(n) after an
+  // O(n) radix sort, several times faster than median splits with nth_element.
+  const double extent = std::max((chi - clo).maxCoeff(), std::numeric_limits<double>::min());
+  auto spread = [](uint32_t x) {  // 10 bits -> every third bit
+    x = (x | (x << 16)) & 0x030000FFu;
+    x = (x | (x << 8)) & 0x0300F00Fu;
+    x = (x | (x << 4)) & 0x030C30C3u;
+    x = (x | (x << 2)) & 0x09249249u;
+    return x;
+  };
+  std::vector<uint32_t> code(n);
+  for (int f = 0; f < n; ++f) {
+    uint32_t q[3];
+    for (int k = 0; k < 3; ++k) {
+      const double centre = 0.5 * (static_cast<double>(prims[f].lo[k]) + prims[f].hi[k]);
+      q[k] =
+          static_cast<uint32_t>(std::clamp((centre - clo[k]) / extent * 1023.0 + 0.5, 0.0, 1023.0));
+    }
+    code[f] = (spread(q[0]) << 2) | (spread(q[1]) << 1) | spread(q[2]);
   }
-  tris_.swap(ordered);
+  // Two stable 15-bit LSD radix passes over the 30-bit codes.
+  std::vector<int> order(n), tmp(n);
+  for (int f = 0; f < n; ++f) order[f] = f;
+  std::vector<int> count(1 << 15);
+  for (int shift = 0; shift < 30; shift += 15) {
+    std::fill(count.begin(), count.end(), 0);
+    for (int f = 0; f < n; ++f) ++count[(code[f] >> shift) & 0x7FFF];
+    int sum = 0;
+    for (int& c : count) sum += c, c = sum - c;
+    for (int i = 0; i < n; ++i) tmp[count[(code[order[i]] >> shift) & 0x7FFF]++] = order[i];
+    order.swap(tmp);
+  }
+  std::vector<Prim> sorted(n);
+  std::vector<uint32_t> sorted_code(n);
+  for (int i = 0; i < n; ++i) {
+    sorted[i] = prims[order[i]];
+    sorted_code[i] = code[order[i]];
+  }
+
+  nodes_.reserve(2 * (n / std::max(1, options.leaf_size)) + 2);
+  build(sorted, sorted_code, 0, n, std::max(1, options.leaf_size));
+  // Triangles in leaf order so a leaf's triangles are contiguous in memory.
+  tris_.reserve(n);
+  face_.resize(n);
+  slot_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const int f = sorted[i].face;
+    const auto& t = mesh.triangles[f];
+    tris_.push_back({mesh.positions[t[0]], mesh.positions[t[1]], mesh.positions[t[2]]});
+    face_[i] = f;
+    slot_[f] = i;
+  }
 }
 
-int AabbTree::build(int begin, int end, std::vector<Vec3>& centroids, int leaf_size) {
+int AabbTree::build(const std::vector<Prim>& prims, const std::vector<uint32_t>& code, int begin,
+                    int end, int leaf_size) {
   const int id = static_cast<int>(nodes_.size());
   nodes_.emplace_back();
-  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  Vec3 clo = lo, chi = hi;
-  for (int i = begin; i < end; ++i) {
-    const Tri& t = tris_[face_[i]];
-    lo = lo.cwiseMin(t.a).cwiseMin(t.b).cwiseMin(t.c);
-    hi = hi.cwiseMax(t.a).cwiseMax(t.b).cwiseMax(t.c);
-    clo = clo.cwiseMin(centroids[face_[i]]);
-    chi = chi.cwiseMax(centroids[face_[i]]);
-  }
-  for (int k = 0; k < 3; ++k) {
-    nodes_[id].lo[k] = roundDown(lo[k]);
-    nodes_[id].hi[k] = roundUp(hi[k]);
-  }
   if (end - begin <= leaf_size) {
-    nodes_[id].start = begin;
-    nodes_[id].count = end - begin;
+    Node& node = nodes_[id];
+    for (int k = 0; k < 3; ++k) {
+      node.lo[k] = std::numeric_limits<float>::infinity();
+      node.hi[k] = -std::numeric_limits<float>::infinity();
+    }
+    for (int i = begin; i < end; ++i)
+      for (int k = 0; k < 3; ++k) {
+        node.lo[k] = std::min(node.lo[k], prims[i].lo[k]);
+        node.hi[k] = std::max(node.hi[k], prims[i].hi[k]);
+      }
+    node.start = begin;
+    node.count = end - begin;
     return id;
   }
-  int axis = 0;
-  const Vec3 extent = chi - clo;
-  if (extent[1] > extent[axis]) axis = 1;
-  if (extent[2] > extent[axis]) axis = 2;
-  const int mid = begin + (end - begin) / 2;
-  std::nth_element(face_.begin() + begin, face_.begin() + mid, face_.begin() + end,
-                   [&](int x, int y) { return centroids[x][axis] < centroids[y][axis]; });
-  build(begin, mid, centroids, leaf_size);  // first child is id + 1
-  const int second = build(mid, end, centroids, leaf_size);
-  nodes_[id].start = second;
-  nodes_[id].count = 0;
+  // Split where the highest differing Morton bit of the range flips (a spatial
+  // split of the node's octree cell); equal codes split at the median. Depth is
+  // at most 30 bit splits plus log2(faces) median splits.
+  int mid = begin + (end - begin) / 2;
+  const uint32_t first = code[begin], last = code[end - 1];
+  if (first != last) {
+    const int bit = 31 - __builtin_clz(first ^ last);  // GCC and Clang (Emscripten)
+    const uint32_t split = ((first >> bit) | 1u) << bit;
+    mid = static_cast<int>(std::lower_bound(code.begin() + begin, code.begin() + end, split) -
+                           code.begin());
+  }
+  build(prims, code, begin, mid, leaf_size);  // first child is id + 1
+  const int second = build(prims, code, mid, end, leaf_size);
+  // Boxes bottom-up: the union of the children's.
+  Node& node = nodes_[id];
+  const Node &l = nodes_[id + 1], &r = nodes_[second];
+  for (int k = 0; k < 3; ++k) {
+    node.lo[k] = std::min(l.lo[k], r.lo[k]);
+    node.hi[k] = std::max(l.hi[k], r.hi[k]);
+  }
+  node.start = second;
+  node.count = 0;
   return id;
 }
 
@@ -193,14 +265,12 @@ ClosestPoint AabbTree::closestPoint(const Vec3& p, int hint_face) const {
   if (tris_.empty()) return best;
   if (hint_face >= 0 && hint_face < numTriangles()) testTriangle(slot_[hint_face], p, best);
 
-  auto boxDistance = [&](const Node& n) {
-    double d = 0;
-    for (int k = 0; k < 3; ++k) {
-      const double lo = n.lo[k] - p[k], hi = p[k] - n.hi[k];
-      const double e = lo > 0 ? lo : (hi > 0 ? hi : 0.0);
-      d += e * e;
-    }
-    return d;
+  const double px = p.x(), py = p.y(), pz = p.z();
+  auto boxDistance = [px, py, pz](const Node& n) {  // squared; branch-free (maxsd)
+    const double ex = std::max(std::max(n.lo[0] - px, px - n.hi[0]), 0.0);
+    const double ey = std::max(std::max(n.lo[1] - py, py - n.hi[1]), 0.0);
+    const double ez = std::max(std::max(n.lo[2] - pz, pz - n.hi[2]), 0.0);
+    return ex * ex + ey * ey + ez * ez;
   };
 
   int stack_node[kMaxDepth];

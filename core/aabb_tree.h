@@ -6,6 +6,7 @@
 // stack and allocate nothing.
 #pragma once
 
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -35,7 +36,7 @@ struct ClosestPoint {
 class AabbTree {
  public:
   AabbTree() = default;
-  /// Builds the tree (median splits along the longest axis of the centroid box).
+  /// Builds the tree (Morton-order spatial splits, boxes bottom-up).
   /// Throws InvalidInputError for out-of-range indices or non-finite positions.
   explicit AabbTree(const TriangleMesh& mesh, const AabbTreeOptions& options = {});
 
@@ -57,7 +58,12 @@ class AabbTree {
   struct Tri {
     Vec3 a, b, c;
   };
-  int build(int begin, int end, std::vector<Vec3>& centroids, int leaf_size);
+  struct Prim {  // a triangle while building: its box
+    float lo[3], hi[3];
+    int face;
+  };
+  int build(const std::vector<Prim>& prims, const std::vector<uint32_t>& code, int begin, int end,
+            int leaf_size);
   double testTriangle(int t, const Vec3& p, ClosestPoint& best) const;
 
   std::vector<Node> nodes_;

@@ -19,7 +19,7 @@ namespace aq {
 // ---- two-sided distance ----------------------------------------------------
 
 struct DistanceOptions {
-  int samples_per_side = 30000;  // area-uniform (jittered-stratified) samples on each surface
+  int samples_per_side = 20000;  // area-uniform (jittered-stratified) samples on each surface
   uint64_t seed = 1;             // fixed seed: the same figures run to run, native and wasm
   bool include_vertices = true;  // also measure every referenced vertex (enters the maxima only)
 };

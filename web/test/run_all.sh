@@ -18,6 +18,10 @@ if [ ! -x "$CHROMIUM" ] && [ "$(id -u)" = 0 ]; then
   apt-get update -qq && apt-get install -y -qq chromium >/dev/null
 fi
 export CHROMIUM
+# The native CLI for the parity checks: the one ./test builds, unless given.
+if [ -z "${ANISOQUAD:-}" ] && [ -x "$ROOT/build/cli/anisoquad" ]; then
+  export ANISOQUAD="$ROOT/build/cli/anisoquad"
+fi
 
 cd "$ROOT"
 # One node test run over both folders: one summary for CI to read.

@@ -1,0 +1,187 @@
+#include "extract.h"
+
+#include <algorithm>
+
+#include "errors.h"
+
+namespace aq {
+
+Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
+                       const ExtractOptions& options) {
+  const int nl = static_cast<int>(g.lines.size());
+  const int nn = static_cast<int>(g.nodes.size());
+  if (!keep.empty() && static_cast<int>(keep.size()) != nl)
+    throw InvalidInputError("extraction: line mask size does not match the lines");
+  std::vector<char> line_on(nl);
+  for (int l = 0; l < nl; ++l) line_on[l] = !g.lines[l].removable || keep.empty() || keep[l];
+  auto nodeOn = [&](int n) {
+    for (const NodeDirection& d : g.nodes[n].around)
+      if (!line_on[d.line]) return false;
+    return !g.nodes[n].around.empty();
+  };
+  std::vector<char> node_on(nn);
+  for (int n = 0; n < nn; ++n) node_on[n] = nodeOn(n);
+
+  // Arcs between consecutive active nodes of every active line. Half-arc 2a
+  // runs along the line (+1), 2a + 1 against it.
+  struct Arc {
+    int line, from, to;  // node ids
+    bool alive = true;
+  };
+  std::vector<Arc> arcs;
+  // Per line and node position: arc leaving towards +1 and towards -1.
+  std::vector<std::vector<int>> plus_arc(nl), minus_arc(nl);
+  for (int l = 0; l < nl; ++l) {
+    if (!line_on[l]) continue;
+    const DenseLine& line = g.lines[l];
+    const int sz = static_cast<int>(line.nodes.size());
+    plus_arc[l].assign(sz, -1);
+    minus_arc[l].assign(sz, -1);
+    std::vector<int> pos;
+    for (int i = 0; i < sz; ++i)
+      if (node_on[line.nodes[i]]) pos.push_back(i);
+    const int k = static_cast<int>(pos.size());
+    const int count = line.closed ? k : k - 1;
+    for (int q = 0; q < count; ++q) {
+      const int i = pos[q], j = pos[(q + 1) % k];
+      const int a = static_cast<int>(arcs.size());
+      arcs.push_back({l, line.nodes[i], line.nodes[j], true});
+      plus_arc[l][i] = 2 * a;
+      minus_arc[l][j] = 2 * a + 1;
+    }
+  }
+  auto origin = [&](int ha) { return ha % 2 == 0 ? arcs[ha / 2].from : arcs[ha / 2].to; };
+
+  // Outgoing half-arcs per node in counter-clockwise order.
+  std::vector<std::vector<int>> out(nn);
+  for (int n = 0; n < nn; ++n) {
+    if (!node_on[n]) continue;
+    for (const NodeDirection& d : g.nodes[n].around) {
+      const int ha = d.dir > 0 ? plus_arc[d.line][d.index] : minus_arc[d.line][d.index];
+      if (ha >= 0) out[n].push_back(ha);
+    }
+  }
+
+  Extraction result;
+  // Prune dangling arcs (degree-1 nodes), repeatedly.
+  std::vector<int> degree(nn, 0);
+  for (int n = 0; n < nn; ++n) degree[n] = static_cast<int>(out[n].size());
+  std::vector<int> stack;
+  for (int n = 0; n < nn; ++n)
+    if (degree[n] == 1) stack.push_back(n);
+  while (!stack.empty()) {
+    const int n = stack.back();
+    stack.pop_back();
+    if (degree[n] != 1) continue;
+    for (int ha : out[n]) {
+      Arc& a = arcs[ha / 2];
+      if (!a.alive) continue;
+      a.alive = false;
+      ++result.pruned_arcs;
+      const int other = a.from == n ? a.to : a.from;
+      --degree[n];
+      if (other != n) {
+        --degree[other];
+        if (degree[other] == 1) stack.push_back(other);
+      }
+    }
+  }
+  for (int n = 0; n < nn; ++n) {
+    auto& o = out[n];
+    o.erase(std::remove_if(o.begin(), o.end(), [&](int ha) { return !arcs[ha / 2].alive; }),
+            o.end());
+  }
+  // Position of each half-arc in its origin's list.
+  std::vector<int> slot(2 * arcs.size(), -1);
+  for (int n = 0; n < nn; ++n)
+    for (int s = 0; s < static_cast<int>(out[n].size()); ++s) slot[out[n][s]] = s;
+
+  // Which nodes become vertices: straight pass-through nodes (two arcs of one
+  // line) are dropped, except on boundaries when asked.
+  std::vector<char> is_vertex(nn, 0), on_boundary(nn, 0);
+  for (int n = 0; n < nn; ++n) {
+    if (out[n].empty()) continue;
+    bool boundary = false;
+    for (int ha : out[n]) boundary = boundary || !g.lines[arcs[ha / 2].line].removable;
+    on_boundary[n] = boundary;
+    if (out[n].size() >= 3 || g.nodes[n].kind == NodeKind::Corner) {
+      is_vertex[n] = 1;
+    } else if (out[n].size() == 2) {
+      const bool same = arcs[out[n][0] / 2].line == arcs[out[n][1] / 2].line;
+      is_vertex[n] = !same || (boundary && options.keep_boundary_nodes);
+    }
+  }
+
+  // Trace the cycles: arriving at v through u→v, leave by the arc before v→u
+  // in v's counter-clockwise order (keeps the face on the left).
+  std::vector<char> used(2 * arcs.size(), 0);
+  std::vector<int> vertex_of(nn, -1);
+  std::vector<int> face;
+  std::vector<int> cycle;
+  for (int start = 0; start < static_cast<int>(2 * arcs.size()); ++start) {
+    if (used[start] || !arcs[start / 2].alive) continue;
+    cycle.clear();
+    bool exterior = true;
+    int ha = start;
+    while (!used[ha]) {
+      used[ha] = 1;
+      cycle.push_back(ha);
+      const Arc& a = arcs[ha / 2];
+      if (!(!g.lines[a.line].removable && ha % 2 == 1)) exterior = false;
+      const int v = ha % 2 == 0 ? a.to : a.from;
+      const int back = ha ^ 1;
+      const int deg = static_cast<int>(out[v].size());
+      const int s = slot[back];
+      ha = out[v][(s - 1 + deg) % deg];
+    }
+    if (exterior) {
+      ++result.boundary_cycles;
+      continue;
+    }
+    // Node sequence, pass-through nodes dropped.
+    face.clear();
+    std::vector<int> dropped_boundary;
+    for (int h : cycle) {
+      const int n = origin(h);
+      if (is_vertex[n]) face.push_back(n);
+    }
+    auto dedupe = [](std::vector<int>& f) {
+      std::vector<int> r;
+      for (int n : f)
+        if (r.empty() || r.back() != n) r.push_back(n);
+      while (r.size() > 1 && r.front() == r.back()) r.pop_back();
+      f.swap(r);
+    };
+    dedupe(face);
+    if (face.size() < 3) {
+      // Boundary pass-through nodes belong to this face only: use them when needed.
+      std::vector<int> with;
+      for (int h : cycle) {
+        const int n = origin(h);
+        if (is_vertex[n] || on_boundary[n]) with.push_back(n);
+      }
+      dedupe(with);
+      if (with.size() >= 3 && with.size() > face.size()) {
+        for (int n : with) is_vertex[n] = 1;
+        face.swap(with);
+      }
+    }
+    if (face.size() < 3) {
+      ++result.collapsed_faces;
+      continue;
+    }
+    std::vector<int> f;
+    for (int n : face) {
+      if (vertex_of[n] < 0) {
+        vertex_of[n] = static_cast<int>(result.mesh.positions.size());
+        result.mesh.positions.push_back(g.nodes[n].position);
+        result.vertex_node.push_back(n);
+      }
+      f.push_back(vertex_of[n]);
+    }
+    result.mesh.addFace(f);
+  }
+  return result;
+}
+
+}  // namespace aq

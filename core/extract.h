@@ -1,0 +1,40 @@
+// Extraction of the quad-dominant mesh from the line graph (paper §II, last
+// step): vertices are the graph nodes where kept lines cross or meet the
+// boundary, edges the line pieces between them, faces the cells, traced by
+// walking arcs and turning at every node to the next arc in the
+// counter-clockwise order of the tangent plane (LineNode::around), so the
+// faces have the orientation of the input.
+//
+// Dangling pieces (lines ending in singular faces, or beyond their last
+// crossing after elimination) are pruned so that every face closes; nodes
+// where only one line passes straight through are dropped from the faces;
+// 1- and 2-gons collapse into edges (which keeps the Euler characteristic).
+#pragma once
+
+#include <vector>
+
+#include "lines.h"
+#include "mesh.h"
+
+namespace aq {
+
+struct ExtractOptions {
+  bool keep_boundary_nodes =
+      false;  // keep boundary hits of removed lines as vertices; default false
+};
+
+struct Extraction {
+  PolygonMesh mesh;
+  std::vector<int> vertex_node;  // graph node of each output vertex
+  int pruned_arcs = 0;           // dangling arcs removed
+  int collapsed_faces = 0;       // 1- and 2-gons merged into edges
+  int boundary_cycles = 0;       // traced cycles that run outside a boundary (not faces)
+};
+
+/// Extracts the mesh of the lines with keep[l] != 0 (boundary lines are always
+/// kept; an empty mask keeps every line). Throws InvalidInputError when the
+/// mask size does not match.
+Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {},
+                       const ExtractOptions& options = {});
+
+}  // namespace aq

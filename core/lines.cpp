@@ -1,0 +1,574 @@
+#include "lines.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <utility>
+
+#include "errors.h"
+
+namespace aq {
+
+namespace {
+
+// Iso-line (component c, level L) of chart B seen in chart A, with x_A = T x_B:
+// component c_out of A at level L_out, and the sign s with
+// x_A[c_out] − L_out = s (x_B[c] − L).
+struct IsoMap {
+  int c = 0;
+  long level = 0;
+  int sign = 1;
+};
+
+IsoMap mapIso(const FrameTransform& t, int c, long level) {
+  IsoMap m;
+  int comp = c;
+  int sign = 1;
+  for (int i = 0; i < t.r; ++i) {
+    if (comp == 1) {
+      comp = 0;
+    } else {
+      comp = 1;
+      sign = -sign;
+    }
+  }
+  m.c = comp;
+  m.sign = sign;
+  m.level = sign * level + t.k[comp];
+  return m;
+}
+
+// Symbolic "value just above level" test in a vertex's own chart.
+inline bool aboveOwn(double x, long level) { return x >= static_cast<double>(level); }
+
+// Is x_A[c] (of the vertex v whose own coords are xv, with x_A = T x_v) above
+// level L in chart A, under the perturbation x_v + ε in v's own chart?
+bool aboveInChart(const Vec2& xv, const FrameTransform& t, int c, long level) {
+  // Pull the level back to v's chart: x_A[c] − L = s (x_v[c'] − L').
+  const FrameTransform inv = t.inverse();
+  const IsoMap m = mapIso(inv, c, level);
+  // x_v[m.c] − m.level = m.sign (x_A[c] − L)  ⇒  x_A[c] − L = m.sign (x_v[m.c] − m.level).
+  const bool own = aboveOwn(xv[m.c], m.level);
+  return m.sign > 0 ? own : !own;
+}
+
+struct Crossing {
+  int edge = -1;
+  double t = 0;    // from from(edgeHalfedge(edge))
+  int family = 0;  // component in the chart of from(edgeHalfedge(edge))
+  long level = 0;
+  Vec3 pos;
+  // Per side (0: face of edgeHalfedge, 1: face of its twin): segment id, or -1.
+  std::array<int, 2> seg{-1, -1};
+  std::array<int, 2> end_node{-1, -1};
+};
+
+struct Segment {
+  int face = -1;
+  int fam = 0;  // component in the face chart
+  long level = 0;
+  std::array<int, 2> cr{-1, -1};               // crossing ids
+  std::array<double, 2> key{0, 0};             // border parameter k + t_h of each end (CCW)
+  std::array<double, 2> other{0, 0};           // the other component's value at each end
+  int line = -1, dir = 0;                      // traversing line, +1 when it runs cr[0] → cr[1]
+  std::vector<std::pair<double, int>> protos;  // (τ from cr[0], proto id)
+};
+
+struct Proto {
+  int face = -1;
+  std::array<int, 2> seg{-1, -1};  // family 0 chord, family 1 chord
+  Vec3 pos;
+  int node = -1;
+  std::array<int, 2> line{-1, -1}, index{-1, -1};
+};
+
+}  // namespace
+
+double DenseLine::length() const {
+  double len = 0;
+  for (size_t i = 1; i < points.size(); ++i)
+    len += (points[i].position - points[i - 1].position).norm();
+  if (closed && points.size() > 1) len += (points.front().position - points.back().position).norm();
+  return len;
+}
+
+int LineGraph::numInteriorLines() const {
+  int n = 0;
+  for (const DenseLine& l : lines) n += l.removable ? 1 : 0;
+  return n;
+}
+
+NodeDirection LineGraph::step(const NodeDirection& d) const {
+  const DenseLine& l = lines[d.line];
+  const int n = static_cast<int>(l.nodes.size());
+  int j = d.index + d.dir;
+  if (l.closed) j = ((j % n) + n) % n;
+  NodeDirection out;
+  out.line = d.line;
+  out.index = j;
+  out.dir = -d.dir;
+  return out;
+}
+
+LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Parameterization& param,
+                     const LineOptions& options) {
+  if (static_cast<int>(param.coords.size()) != mesh.numVertices() ||
+      static_cast<int>(param.transform.size()) != topo.numHalfedges() ||
+      static_cast<int>(param.singular.size()) != topo.numFaces())
+    throw InvalidInputError("tracing: parameterization does not match the mesh");
+  const int ne = topo.numEdges();
+  const int nf = topo.numFaces();
+
+  // ---- crossings, once per edge ------------------------------------------
+  std::vector<Crossing> cross;
+  std::vector<int> edge_begin(ne + 1, 0);
+  for (int e = 0; e < ne; ++e) {
+    edge_begin[e] = static_cast<int>(cross.size());
+    const int h = topo.edgeHalfedge(e);
+    const int i = topo.from(h), j = topo.to(h);
+    const Vec2& xi = param.coords[i];
+    const FrameTransform& tj = param.transform[h];
+    const Vec2 xj = tj.apply(param.coords[j]);
+    const FrameTransform id;
+    for (int c = 0; c < 2; ++c) {
+      const double a = xi[c], b = xj[c];
+      const long lo = static_cast<long>(std::floor(std::min(a, b))) - 1;
+      const long hi = static_cast<long>(std::ceil(std::max(a, b))) + 1;
+      if (hi - lo > 1000000) throw ResourceLimitError("tracing: too many lines on one edge");
+      for (long L = lo; L <= hi; ++L) {
+        const bool ai = aboveInChart(param.coords[i], id, c, L);
+        const bool bj = aboveInChart(param.coords[j], tj, c, L);
+        if (ai == bj) continue;
+        Crossing x;
+        x.edge = e;
+        x.family = c;
+        x.level = L;
+        x.t = b != a ? std::clamp((static_cast<double>(L) - a) / (b - a), 0.0, 1.0) : 0.5;
+        x.pos = (1.0 - x.t) * mesh.positions[i] + x.t * mesh.positions[j];
+        cross.push_back(x);
+      }
+    }
+  }
+  edge_begin[ne] = static_cast<int>(cross.size());
+
+  // ---- chords per regular face ---------------------------------------------
+  std::vector<char> singular(param.singular.begin(), param.singular.end());
+  std::vector<Segment> segs;
+  struct Entry {
+    int fam;
+    long level;
+    int cr;
+    double key;
+    double other;
+  };
+  std::vector<std::vector<int>> face_segs(nf);
+  std::vector<Entry> entries;
+  int inconsistent = 0;
+  for (int f = 0; f < nf; ++f) {
+    if (singular[f]) continue;
+    entries.clear();
+    const std::array<Vec2, 3> xf = param.faceCoords(topo, f);
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * f + k;
+      const int e = topo.edge(h);
+      const bool forward = topo.edgeHalfedge(e) == h;
+      const int corner = forward ? k : (k + 1) % 3;
+      const FrameTransform t = param.cornerToFace(f, corner);
+      for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x) {
+        const IsoMap m = mapIso(t, cross[x].family, cross[x].level);
+        const double th = forward ? cross[x].t : 1.0 - cross[x].t;
+        const Vec2 val = (1.0 - th) * xf[k] + th * xf[(k + 1) % 3];
+        entries.push_back({m.c, m.level, x, k + th, val[1 - m.c]});
+      }
+    }
+    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+      if (a.fam != b.fam) return a.fam < b.fam;
+      if (a.level != b.level) return a.level < b.level;
+      return a.key < b.key;
+    });
+    bool ok = true;
+    for (size_t a = 0; a < entries.size(); a += 2) {
+      if (a + 1 >= entries.size() || entries[a].fam != entries[a + 1].fam ||
+          entries[a].level != entries[a + 1].level ||
+          (a + 2 < entries.size() && entries[a + 2].fam == entries[a].fam &&
+           entries[a + 2].level == entries[a].level)) {
+        ok = false;
+        break;
+      }
+    }
+    if (!ok) {  // cannot happen with exact charts; treat as singular rather than fail
+      singular[f] = 1;
+      ++inconsistent;
+      continue;
+    }
+    for (size_t a = 0; a < entries.size(); a += 2) {
+      Segment s;
+      s.face = f;
+      s.fam = entries[a].fam;
+      s.level = entries[a].level;
+      for (int q = 0; q < 2; ++q) {
+        s.cr[q] = entries[a + q].cr;
+        s.key[q] = entries[a + q].key;
+        s.other[q] = entries[a + q].other;
+      }
+      face_segs[f].push_back(static_cast<int>(segs.size()));
+      segs.push_back(s);
+    }
+  }
+  for (int s = 0; s < static_cast<int>(segs.size()); ++s) {
+    for (int q = 0; q < 2; ++q) {
+      Crossing& x = cross[segs[s].cr[q]];
+      const int side = Topology::face(topo.edgeHalfedge(x.edge)) == segs[s].face ? 0 : 1;
+      x.seg[side] = s;
+    }
+  }
+  auto sideFace = [&](const Crossing& x, int side) {
+    const int h = topo.edgeHalfedge(x.edge);
+    if (side == 0) return Topology::face(h);
+    const int tw = topo.twin(h);
+    return tw >= 0 ? Topology::face(tw) : -1;
+  };
+
+  // ---- intersections (chord end points interleave along the face border) ----
+  std::vector<Proto> protos;
+  for (int f = 0; f < nf; ++f) {
+    for (int sa : face_segs[f]) {
+      if (segs[sa].fam != 0) continue;
+      for (int sb : face_segs[f]) {
+        if (segs[sb].fam != 1) continue;
+        const Segment& A = segs[sa];
+        const Segment& B = segs[sb];
+        const double lo = std::min(A.key[0], A.key[1]), hi = std::max(A.key[0], A.key[1]);
+        const bool in0 = B.key[0] > lo && B.key[0] < hi;
+        const bool in1 = B.key[1] > lo && B.key[1] < hi;
+        if (in0 == in1) continue;
+        // Along A the φ value runs linearly from other[0] to other[1].
+        const double dA = A.other[1] - A.other[0];
+        const double tauA =
+            dA != 0 ? std::clamp((static_cast<double>(B.level) - A.other[0]) / dA, 0.0, 1.0) : 0.5;
+        const double dB = B.other[1] - B.other[0];
+        const double tauB =
+            dB != 0 ? std::clamp((static_cast<double>(A.level) - B.other[0]) / dB, 0.0, 1.0) : 0.5;
+        Proto p;
+        p.face = f;
+        p.seg = {sa, sb};
+        p.pos = (1.0 - tauA) * cross[A.cr[0]].pos + tauA * cross[A.cr[1]].pos;
+        const int id = static_cast<int>(protos.size());
+        protos.push_back(p);
+        segs[sa].protos.emplace_back(tauA, id);
+        segs[sb].protos.emplace_back(tauB, id);
+      }
+    }
+  }
+
+  // ---- whole lines ----------------------------------------------------------
+  LineGraph graph;
+  graph.spacing = param.spacing;
+  graph.inconsistent_faces = inconsistent;
+  std::vector<char> visited(cross.size(), 0);
+  auto otherEnd = [&](int s, int c) { return segs[s].cr[0] == c ? segs[s].cr[1] : segs[s].cr[0]; };
+  auto sideOf = [&](int c, int s) { return cross[c].seg[0] == s ? 0 : 1; };
+
+  for (int c0 = 0; c0 < static_cast<int>(cross.size()); ++c0) {
+    if (visited[c0]) continue;
+    // Walk from c0 through side 0, then (if open) through side 1.
+    std::vector<int> fwd_cr, fwd_seg;  // crossings after c0 and the segments leading to them
+    bool closed = false;
+    int fwd_end_side = -1;  // side of the last crossing where the line ends
+    {
+      int cur = c0, side = 0;
+      visited[c0] = 1;
+      while (true) {
+        const int s = cross[cur].seg[side];
+        if (s < 0) {
+          fwd_end_side = side;
+          break;
+        }
+        const int nx = otherEnd(s, cur);
+        fwd_seg.push_back(s);
+        if (nx == c0) {
+          closed = true;
+          break;
+        }
+        fwd_cr.push_back(nx);
+        visited[nx] = 1;
+        side = 1 - sideOf(nx, s);
+        cur = nx;
+      }
+    }
+    std::vector<int> bwd_cr, bwd_seg;
+    int bwd_end_side = -1;
+    if (!closed) {
+      int cur = c0, side = 1;
+      while (true) {
+        const int s = cross[cur].seg[side];
+        if (s < 0) {
+          bwd_end_side = side;
+          break;
+        }
+        const int nx = otherEnd(s, cur);
+        bwd_seg.push_back(s);
+        bwd_cr.push_back(nx);
+        visited[nx] = 1;
+        side = 1 - sideOf(nx, s);
+        cur = nx;
+      }
+    }
+    // Sequence x_0 .. x_m and segments s_0 .. s_{m-1} (closed: s_m back to x_0).
+    std::vector<int> xs, ss;
+    for (int q = static_cast<int>(bwd_cr.size()) - 1; q >= 0; --q) {
+      xs.push_back(bwd_cr[q]);
+      ss.push_back(bwd_seg[q]);
+    }
+    xs.push_back(c0);
+    for (size_t q = 0; q < fwd_seg.size(); ++q) {
+      ss.push_back(fwd_seg[q]);
+      if (q < fwd_cr.size()) xs.push_back(fwd_cr[q]);
+    }
+    const int lid = static_cast<int>(graph.lines.size());
+    graph.lines.emplace_back();
+    DenseLine& line = graph.lines.back();
+    line.closed = closed;
+    line.family = cross[xs[0]].family;
+    auto addEndNode = [&](int c, int side) {
+      const Crossing& x = cross[c];
+      LineNode node;
+      node.position = x.pos;
+      node.edge = x.edge;
+      const int f = sideFace(x, side);
+      if (f < 0) {
+        node.kind = NodeKind::Boundary;
+        node.face = sideFace(x, 1 - side);
+      } else {
+        node.kind = NodeKind::SingularEnd;
+        node.face = f;
+      }
+      node.lines = {lid, -1};
+      const int id = static_cast<int>(graph.nodes.size());
+      graph.nodes.push_back(node);
+      cross[c].end_node[side] = id;
+      return id;
+    };
+    auto pushNode = [&](int node, LinePoint p) {
+      p.node = node;
+      line.nodes.push_back(node);
+      line.node_points.push_back(static_cast<int>(line.points.size()));
+      line.points.push_back(p);
+    };
+    const int m = static_cast<int>(xs.size());
+    for (int q = 0; q < m; ++q) {
+      const Crossing& x = cross[xs[q]];
+      LinePoint p;
+      p.position = x.pos;
+      p.edge = x.edge;
+      p.face = q < static_cast<int>(ss.size()) ? segs[ss[q]].face : -1;
+      if (q == 0 && !closed) {
+        const int side = bwd_end_side;
+        const int id = addEndNode(xs[0], side);
+        line.begin =
+            graph.nodes[id].kind == NodeKind::Boundary ? LineEnd::Boundary : LineEnd::Singular;
+        graph.nodes[id].around.push_back({lid, 0, +1});
+        pushNode(id, p);
+      } else {
+        line.points.push_back(p);
+      }
+      if (q < static_cast<int>(ss.size())) {
+        Segment& s = segs[ss[q]];
+        s.line = lid;
+        s.dir = s.cr[0] == xs[q] ? +1 : -1;
+        std::sort(s.protos.begin(), s.protos.end());
+        if (s.dir < 0) std::reverse(s.protos.begin(), s.protos.end());
+        const int which = s.fam;  // proto seg slot: 0 for family-0 chords
+        for (const auto& tp : s.protos) {
+          Proto& pr = protos[tp.second];
+          if (pr.node < 0) {
+            LineNode node;
+            node.kind = NodeKind::Crossing;
+            node.position = pr.pos;
+            node.face = pr.face;
+            pr.node = static_cast<int>(graph.nodes.size());
+            graph.nodes.push_back(node);
+          }
+          pr.line[which] = lid;
+          pr.index[which] = static_cast<int>(line.nodes.size());
+          graph.nodes[pr.node].lines[which] = lid;
+          LinePoint ip;
+          ip.position = pr.pos;
+          ip.face = s.face;
+          pushNode(pr.node, ip);
+        }
+      }
+    }
+    if (!closed) {
+      const int id = addEndNode(xs[m - 1], fwd_end_side);
+      line.end = graph.nodes[id].kind == NodeKind::Boundary ? LineEnd::Boundary : LineEnd::Singular;
+      graph.nodes[id].around.push_back({lid, static_cast<int>(line.nodes.size()), -1});
+      if (m == 1 && line.nodes.size() == 1) {
+        // One-point line: both end nodes sit on the same point.
+        line.nodes.push_back(id);
+        line.node_points.push_back(0);
+      } else {
+        line.nodes.push_back(id);
+        line.node_points.push_back(static_cast<int>(line.points.size()) - 1);
+        line.points.back().node = id;
+      }
+    }
+  }
+
+  // ---- counter-clockwise order at crossings --------------------------------
+  for (const Proto& pr : protos) {
+    LineNode& node = graph.nodes[pr.node];
+    std::array<std::pair<double, NodeDirection>, 4> dirs;
+    for (int w = 0; w < 2; ++w) {
+      const Segment& s = segs[pr.seg[w]];
+      // Line direction +1 heads to cr[1] when the line runs cr[0] → cr[1].
+      const double key_plus = s.dir > 0 ? s.key[1] : s.key[0];
+      const double key_minus = s.dir > 0 ? s.key[0] : s.key[1];
+      dirs[2 * w] = {key_plus, {pr.line[w], pr.index[w], +1}};
+      dirs[2 * w + 1] = {key_minus, {pr.line[w], pr.index[w], -1}};
+    }
+    std::sort(dirs.begin(), dirs.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
+    node.around.clear();
+    for (const auto& d : dirs) node.around.push_back(d.second);
+  }
+
+  // ---- boundary loops: lines that are never removed --------------------------
+  if (options.boundary_lines) {
+    for (const std::vector<int>& loop : topo.boundaryLoops()) {
+      if (loop.empty()) continue;
+      const int lid = static_cast<int>(graph.lines.size());
+      graph.lines.emplace_back();
+      DenseLine& line = graph.lines.back();
+      line.family = -1;
+      line.closed = true;
+      line.removable = false;
+      // Topology's loops follow the boundary halfedges (face on the left).
+      std::vector<int> hs = loop;
+      if (hs.size() > 1 && topo.to(hs[0]) != topo.from(hs[1])) std::reverse(hs.begin(), hs.end());
+      // Corner vertices: sharp turns, plus enough to give the loop 3 nodes.
+      const int len = static_cast<int>(hs.size());
+      std::vector<char> corner(len, 0);
+      int hits_total = 0;
+      for (int q = 0; q < len; ++q) {
+        const int e = topo.edge(hs[q]);
+        for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x)
+          hits_total += cross[x].end_node[1] >= 0;
+        const Vec3 a = mesh.positions[topo.from(hs[(q + len - 1) % len])];
+        const Vec3 b = mesh.positions[topo.from(hs[q])];
+        const Vec3 c = mesh.positions[topo.to(hs[q])];
+        const Vec3 u = b - a, w = c - b;
+        const double cosang = u.dot(w) / std::max(u.norm() * w.norm(), 1e-300);
+        corner[q] = cosang < std::cos(options.corner_angle);
+      }
+      int total = hits_total;
+      for (char c : corner) total += c;
+      if (total < 3 && len >= 3)
+        for (int q = 0; q < 3; ++q) corner[(q * len) / 3] = 1;
+      for (int q = 0; q < len; ++q) {
+        const int h = hs[q];
+        LinePoint vp;
+        vp.position = mesh.positions[topo.from(h)];
+        vp.face = Topology::face(h);
+        if (corner[q]) {
+          LineNode node;
+          node.kind = NodeKind::Corner;
+          node.position = vp.position;
+          node.face = Topology::face(h);
+          node.lines = {lid, -1};
+          const int idx = static_cast<int>(line.nodes.size());
+          node.around = {{lid, idx, +1}, {lid, idx, -1}};
+          vp.node = static_cast<int>(graph.nodes.size());
+          graph.nodes.push_back(node);
+          line.nodes.push_back(vp.node);
+          line.node_points.push_back(static_cast<int>(line.points.size()));
+        }
+        line.points.push_back(vp);
+        const int e = topo.edge(h);
+        std::vector<std::pair<double, int>> hits;
+        for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x)
+          if (cross[x].end_node[1] >= 0) hits.emplace_back(cross[x].t, x);
+        std::sort(hits.begin(), hits.end());
+        for (const auto& hit : hits) {
+          const int id = cross[hit.second].end_node[1];
+          LineNode& node = graph.nodes[id];
+          const int idx = static_cast<int>(line.nodes.size());
+          node.lines[1] = lid;
+          const NodeDirection interior = node.around.front();
+          node.around = {{lid, idx, +1}, interior, {lid, idx, -1}};
+          LinePoint p;
+          p.position = node.position;
+          p.face = Topology::face(h);
+          p.edge = e;
+          p.node = id;
+          line.nodes.push_back(id);
+          line.node_points.push_back(static_cast<int>(line.points.size()));
+          line.points.push_back(p);
+        }
+      }
+    }
+  }
+  return graph;
+}
+
+LineGraphCheck checkLineGraph(const LineGraph& g) {
+  LineGraphCheck check;
+  for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
+    const LineNode& node = g.nodes[n];
+    const size_t want = node.kind == NodeKind::Crossing   ? 4
+                        : node.kind == NodeKind::Boundary ? 3
+                        : node.kind == NodeKind::Corner   ? 2
+                                                          : 1;
+    // A boundary hit whose boundary line was not added has degree 1.
+    if (node.around.size() != want &&
+        !(node.kind == NodeKind::Boundary && node.lines[1] < 0 && node.around.size() == 1))
+      ++check.bad_degree;
+    for (const NodeDirection& d : node.around) {
+      if (d.line < 0 || d.line >= static_cast<int>(g.lines.size())) {
+        ++check.bad_direction;
+        continue;
+      }
+      const DenseLine& l = g.lines[d.line];
+      const int sz = static_cast<int>(l.nodes.size());
+      if (d.index < 0 || d.index >= sz || l.nodes[d.index] != n) {
+        ++check.bad_direction;
+        continue;
+      }
+      const int j = d.index + d.dir;
+      if (!l.closed && (j < 0 || j >= sz)) ++check.bad_direction;
+    }
+  }
+  // Same-family segments inside one face must not cross (meaningful where the
+  // family labels are global, e.g. without odd singularities).
+  std::map<int, std::vector<std::pair<int, std::pair<Vec3, Vec3>>>> by_face;
+  for (const DenseLine& l : g.lines) {
+    if (l.family < 0) continue;
+    const int np = static_cast<int>(l.points.size());
+    for (int i = 0; i + 1 < np; ++i)
+      if (l.points[i].face >= 0)
+        by_face[l.points[i].face].push_back(
+            {l.family, {l.points[i].position, l.points[i + 1].position}});
+  }
+  for (const auto& kv : by_face) {
+    const auto& v = kv.second;
+    for (size_t a = 0; a < v.size(); ++a)
+      for (size_t b = a + 1; b < v.size(); ++b) {
+        if (v[a].first != v[b].first) continue;
+        const Vec3 p = v[a].second.first, q = v[a].second.second;
+        const Vec3 r = v[b].second.first, s = v[b].second.second;
+        const Vec3 n = (q - p).cross(s - r);
+        if (n.norm() < 1e-14) continue;
+        auto side = [&](const Vec3& x, const Vec3& y, const Vec3& z) {
+          return n.dot((y - x).cross(z - x));
+        };
+        const double d1 = side(p, q, r), d2 = side(p, q, s), d3 = side(r, s, p), d4 = side(r, s, q);
+        const double tol = 1e-12 * (q - p).squaredNorm() * (s - r).squaredNorm();
+        if (((d1 > tol && d2 < -tol) || (d1 < -tol && d2 > tol)) &&
+            ((d3 > tol && d4 < -tol) || (d3 < -tol && d4 > tol)))
+          ++check.same_family_crossings;
+      }
+  }
+  return check;
+}
+
+}  // namespace aq

@@ -1,0 +1,127 @@
+// Dense curvature lines and their intersection graph (paper §II–III): the
+// iso-lines θ = 2πk and φ = 2πk of the periodic global parameterization
+// (pgp.h), traced into whole lines, plus the boundary loops, which are lines
+// that are never removed.
+//
+// Exactness (DESIGN.md §1): iso-line crossings are computed once per mesh
+// edge in the chart of the edge's first vertex and shared by both faces; a
+// value exactly on a level is treated as lying just above it in its vertex's
+// own chart (symbolic perturbation), so inside a regular face every level
+// crosses the border exactly 0 or 2 times; two chords of different families
+// cross iff their end points interleave along the face border. No epsilon is
+// compared against geometry.
+//
+// The graph, for the line elimination (paper §III) and the extraction:
+// * DenseLine: a whole curve. `nodes` lists, in order along the line, every
+//   node on it (closed lines: cyclic, the first node is not repeated). A
+//   line's family is the iso-line component in the chart where its tracing
+//   started (charts swap the families around odd singularities, so "family"
+//   is a label for display; the crossing line at a node is always the other
+//   line of that node). Boundary lines have family -1 and removable = false.
+// * LineNode: a crossing of two lines inside a face, a hit of an interior line
+//   on a boundary, or the end of a line in a singular face. `around` lists the
+//   directions leaving the node in counter-clockwise order (seen from the
+//   outward normal); each direction is a (line, position in line.nodes, ±1)
+//   step, so walking the graph needs nothing else.
+// * Arcs are implicit: consecutive nodes of a line.
+// Removing lines = a mask over `lines`; extract.h turns graph + mask into a
+// polygon mesh.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mesh.h"
+#include "pgp.h"
+#include "topology.h"
+
+namespace aq {
+
+enum class NodeKind : uint8_t {
+  Crossing,     // two lines cross inside a regular face
+  Boundary,     // an interior line ends on a boundary line
+  SingularEnd,  // a line ends at a singular face (degree 1)
+  Corner,       // a sharp corner of a boundary loop (degree 2, always a vertex)
+};
+
+enum class LineEnd : uint8_t {
+  None,      // closed line
+  Boundary,  // ends on a mesh boundary
+  Singular,  // ends in a singular face of the parameterization
+};
+
+/// One step leaving a node along a line: from line.nodes[index] towards
+/// line.nodes[index + dir] (cyclic for closed lines).
+struct NodeDirection {
+  int line = -1;
+  int index = -1;
+  int dir = 0;  // +1 or -1
+};
+
+struct LineNode {
+  Vec3 position = Vec3::Zero();
+  int face =
+      -1;  // face containing it (the singular face for SingularEnd; a boundary face for Boundary)
+  int edge = -1;  // mesh edge it lies on (Boundary, SingularEnd), else -1
+  NodeKind kind = NodeKind::Crossing;
+  /// Lines through it: Crossing: the two lines (may be the same line twice);
+  /// Boundary: {interior line, boundary line}; SingularEnd: {line, -1};
+  /// Corner: {boundary line, -1}.
+  std::array<int, 2> lines{-1, -1};
+  std::vector<NodeDirection> around;  // counter-clockwise
+};
+
+/// A point of a line's polyline: an edge crossing, or a node inside a face.
+struct LinePoint {
+  Vec3 position = Vec3::Zero();
+  int face = -1;  // face the polyline passes through right after this point
+  int edge = -1;  // mesh edge it lies on, -1 inside a face
+  int node = -1;  // node id when the point is a node
+};
+
+struct DenseLine {
+  int family = 0;  // 0: θ iso-line, 1: φ iso-line, -1: boundary loop
+  bool closed = false;
+  bool removable = true;  // false for boundary lines
+  LineEnd begin = LineEnd::None, end = LineEnd::None;
+  std::vector<LinePoint> points;  // geometry in order (closed: not repeated)
+  std::vector<int> nodes;         // node ids in order
+  std::vector<int> node_points;   // index in points of each node
+  double length() const;
+};
+
+struct LineGraph {
+  std::vector<DenseLine> lines;
+  std::vector<LineNode> nodes;
+  double spacing = 0;
+  int inconsistent_faces =
+      0;  // regular faces whose crossings did not pair (treated as singular; expect 0)
+  int numInteriorLines() const;
+  /// Step from a node along a direction: the direction arriving at the next
+  /// node, reversed (i.e. leaving that node back along the same arc).
+  NodeDirection step(const NodeDirection& d) const;
+  int nodeAt(const NodeDirection& d) const { return lines[d.line].nodes[d.index]; }
+};
+
+struct LineOptions {
+  bool boundary_lines = true;  // add the boundary loops as non-removable lines; default true
+  // Boundary vertices where the loop turns by more than this become Corner
+  // nodes, so that corners stay crisp (radians; default 35°).
+  double corner_angle = 0.61;
+};
+
+/// Traces the dense lines of a parameterization on `mesh` (the mesh the
+/// parameterization was computed on) and builds the intersection graph.
+LineGraph traceLines(const TriangleMesh& mesh, const Topology& topology,
+                     const Parameterization& param, const LineOptions& options = {});
+
+/// Consistency report of a graph (used by the tests): counts of violations.
+struct LineGraphCheck {
+  int bad_degree = 0;             // node whose degree does not match its kind
+  int bad_direction = 0;          // around[] entry that does not point back to the node
+  int same_family_crossings = 0;  // crossing of two lines of the same family in one chart
+  bool valid() const { return bad_degree == 0 && bad_direction == 0 && same_family_crossings == 0; }
+};
+LineGraphCheck checkLineGraph(const LineGraph& graph);
+
+}  // namespace aq

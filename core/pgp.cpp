@@ -1,0 +1,484 @@
+#include "pgp.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "errors.h"
+
+namespace aq {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+
+// Quarter turn of a tangent vector about the normal (the cross branch step).
+Vec3 quarterTurn(const Vec3& d, const Vec3& n, int r) {
+  Vec3 x = d;
+  for (int i = 0; i < r; ++i) x = n.cross(x);
+  return x;
+}
+
+Vec3 projectUnit(const Vec3& v, const Vec3& n) {
+  Vec3 t = v - v.dot(n) * n;
+  const double len = t.norm();
+  if (len < 1e-300) {
+    // Any tangent vector: the direction is undefined here.
+    t = std::abs(n.x()) < 0.9 ? n.cross(Vec3::UnitX()) : n.cross(Vec3::UnitY());
+    return t.normalized();
+  }
+  return t / len;
+}
+
+double cotan(const Vec3& a, const Vec3& b) {
+  const double s = a.cross(b).norm();
+  return a.dot(b) / std::max(s, 1e-300);
+}
+
+void checkField(const TriangleMesh& mesh, const Topology& topology, const CrossField& field) {
+  if (static_cast<int>(field.normals.size()) != mesh.numVertices() ||
+      static_cast<int>(field.directions.size()) != mesh.numVertices())
+    throw InvalidInputError("parameterization: cross field size does not match the mesh");
+  if (topology.numVertices() != mesh.numVertices() || topology.numFaces() != mesh.numFaces())
+    throw InvalidInputError("parameterization: topology does not match the mesh");
+}
+
+// Component c' of P^r y is sign * y[src]: P(y) = (y1, −y0).
+inline void rotSource(int r, int c_out, int* src, int* sign) {
+  int c = c_out, sg = 1;
+  // Walk backwards: out = P(in) ⇒ out0 = in1, out1 = −in0.
+  for (int i = 0; i < r; ++i) {
+    if (c == 0) {
+      c = 1;
+    } else {
+      c = 0;
+      sg = -sg;
+    }
+  }
+  *src = c;
+  *sign = sg;
+}
+
+// Rescales the expected per-edge phase changes by exp(mean log-scale of the
+// endpoints) so that their circulation around every non-singular face is as
+// close to zero as possible (least squares, smoothness-regularized).
+void correctCurl(const Topology& topo, const std::vector<int>& matching, const PgpOptions& opt,
+                 std::vector<Vec2>* delta_io) {
+  std::vector<Vec2>& delta = *delta_io;
+  const int n = topo.numVertices(), nf = topo.numFaces(), ne = topo.numEdges();
+  if (n == 0 || nf == 0) return;
+  double mean = 0;
+  for (const Vec2& d : delta) mean += d.norm();
+  mean = mean / std::max(ne, 1);
+  if (!(mean > 0)) return;
+  std::vector<char> skip(nf, 0);
+  for (int f = 0; f < nf; ++f)
+    skip[f] = (matching[3 * f] + matching[3 * f + 1] + matching[3 * f + 2]) % 4 != 0;
+  // Face-chart rotation of each corner (rotation part of cornerToFace).
+  auto cornerRot = [&](int f, int c) {
+    if (c == 0) return 0;
+    if (c == 1) return matching[3 * f] % 4;
+    return (4 - matching[3 * f + 2] % 4) % 4;
+  };
+  Eigen::VectorXd s = Eigen::VectorXd::Zero(2 * n);
+  std::vector<Vec2> cur(ne);
+  for (int it = 0; it < opt.curl_iterations; ++it) {
+    for (int e = 0; e < ne; ++e) {
+      const int h = topo.edgeHalfedge(e);
+      const int i = topo.from(h), j = topo.to(h);
+      for (int c = 0; c < 2; ++c) {
+        int src, sg;
+        rotSource(matching[h] % 4, c, &src, &sg);
+        cur[e][c] = delta[e][c] * std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]));
+      }
+    }
+    std::vector<Eigen::Triplet<double>> trip;
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
+    trip.reserve(static_cast<size_t>(nf) * 24 + ne * 8 + 2 * n);
+    // Rows of J (two per face), accumulated into JᵀJ and Jᵀr directly.
+    std::array<std::pair<int, double>, 12> row;
+    for (int f = 0; f < nf; ++f) {
+      if (skip[f]) continue;
+      for (int co = 0; co < 2; ++co) {
+        int nrow = 0;
+        double res = 0;
+        for (int k = 0; k < 3; ++k) {
+          const int hk = 3 * f + k;
+          const int e = topo.edge(hk);
+          const int h0 = topo.edgeHalfedge(e);
+          const bool fwd = h0 == hk;
+          const int corner = fwd ? k : (k + 1) % 3;
+          const double sgn = fwd ? 1.0 : -1.0;
+          int c, sg;
+          rotSource(cornerRot(f, corner), co, &c, &sg);
+          const double coef = sgn * sg * cur[e][c] / mean;
+          res += coef;
+          int srcj, sgj;
+          rotSource(matching[h0] % 4, c, &srcj, &sgj);
+          row[nrow++] = {2 * topo.from(h0) + c, 0.5 * coef};
+          row[nrow++] = {2 * topo.to(h0) + srcj, 0.5 * coef};
+        }
+        for (int a = 0; a < nrow; ++a) {
+          rhs[row[a].first] -= row[a].second * res;
+          for (int b = 0; b < nrow; ++b)
+            trip.emplace_back(row[a].first, row[b].first, row[a].second * row[b].second);
+        }
+      }
+    }
+    const double lam = opt.curl_smoothness;
+    for (int e = 0; e < ne; ++e) {
+      const int h = topo.edgeHalfedge(e);
+      const int i = topo.from(h), j = topo.to(h);
+      for (int c = 0; c < 2; ++c) {
+        int src, sg;
+        rotSource(matching[h] % 4, c, &src, &sg);
+        const int a = 2 * i + c, b = 2 * j + src;
+        trip.emplace_back(a, a, lam);
+        trip.emplace_back(b, b, lam);
+        trip.emplace_back(a, b, -lam);
+        trip.emplace_back(b, a, -lam);
+        const double diff = s[a] - s[b];
+        rhs[a] -= lam * diff;
+        rhs[b] += lam * diff;
+      }
+    }
+    const double mu = 1e-2 * lam;
+    for (int a = 0; a < 2 * n; ++a) {
+      trip.emplace_back(a, a, mu);
+      rhs[a] -= mu * s[a];
+    }
+    Eigen::SparseMatrix<double> A(2 * n, 2 * n);
+    A.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+    if (solver.info() != Eigen::Success) return;
+    const Eigen::VectorXd ds = solver.solve(rhs);
+    if (!ds.allFinite()) return;
+    s += ds;
+    // The uniform mode shrinks every circulation at once (all lines sparser):
+    // project it out per component so only the variation of density remains.
+    for (int c = 0; c < 2; ++c) {
+      double m = 0;
+      for (int v = 0; v < n; ++v) m += s[2 * v + c];
+      m /= n;
+      for (int v = 0; v < n; ++v) s[2 * v + c] -= m;
+    }
+    for (int a = 0; a < 2 * n; ++a) s[a] = std::clamp(s[a], -opt.max_log_scale, opt.max_log_scale);
+  }
+  // Keep the mean density: remove the mean log-scale.
+  const double ms = s.mean();
+  for (int e = 0; e < ne; ++e) {
+    const int h = topo.edgeHalfedge(e);
+    const int i = topo.from(h), j = topo.to(h);
+    for (int c = 0; c < 2; ++c) {
+      int src, sg;
+      rotSource(matching[h] % 4, c, &src, &sg);
+      delta[e][c] *= std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]) - ms);
+    }
+  }
+}
+
+}  // namespace
+
+// ---- FrameTransform -------------------------------------------------------
+
+Vec2 FrameTransform::rotate(const Vec2& x, int r) {
+  switch (((r % 4) + 4) % 4) {
+    case 0:
+      return x;
+    case 1:
+      return Vec2(x[1], -x[0]);
+    case 2:
+      return Vec2(-x[0], -x[1]);
+    default:
+      return Vec2(-x[1], x[0]);
+  }
+}
+
+std::array<int, 2> FrameTransform::rotate(const std::array<int, 2>& x, int r) {
+  switch (((r % 4) + 4) % 4) {
+    case 0:
+      return x;
+    case 1:
+      return {x[1], -x[0]};
+    case 2:
+      return {-x[0], -x[1]};
+    default:
+      return {-x[1], x[0]};
+  }
+}
+
+Vec2 FrameTransform::apply(const Vec2& x) const { return rotate(x, r) + Vec2(k[0], k[1]); }
+
+FrameTransform FrameTransform::compose(const FrameTransform& other) const {
+  FrameTransform t;
+  t.r = (r + other.r) % 4;
+  const std::array<int, 2> k2 = rotate(other.k, r);
+  t.k = {k2[0] + k[0], k2[1] + k[1]};
+  return t;
+}
+
+FrameTransform FrameTransform::inverse() const {
+  FrameTransform t;
+  t.r = (4 - r) % 4;
+  const std::array<int, 2> kk = rotate(k, t.r);
+  t.k = {-kk[0], -kk[1]};
+  return t;
+}
+
+void FrameTransform::mapIsoLine(int c, long level, int* c_out, long* level_out) const {
+  // P(u, v) = (v, −u): component 1 moves to 0 unchanged, component 0 to 1 negated.
+  int comp = c;
+  long sign = 1;
+  for (int i = 0; i < r; ++i) {
+    if (comp == 1) {
+      comp = 0;
+    } else {
+      comp = 1;
+      sign = -sign;
+    }
+  }
+  *c_out = comp;
+  *level_out = sign * level + k[comp];
+}
+
+// ---- Parameterization -----------------------------------------------------
+
+int Parameterization::numSingularFaces() const {
+  int n = 0;
+  for (char s : singular) n += s ? 1 : 0;
+  return n;
+}
+
+FrameTransform Parameterization::cornerToFace(int f, int c) const {
+  if (c == 0) return FrameTransform();
+  if (c == 1) return transform[3 * f];
+  return transform[3 * f + 2].inverse();
+}
+
+std::array<Vec2, 3> Parameterization::faceCoords(const Topology& topology, int f) const {
+  std::array<Vec2, 3> x;
+  for (int c = 0; c < 3; ++c) x[c] = cornerToFace(f, c).apply(coords[topology.from(3 * f + c)]);
+  return x;
+}
+
+double meanEdgeLength(const TriangleMesh& mesh, const Topology& topology) {
+  double sum = 0;
+  for (int e = 0; e < topology.numEdges(); ++e) {
+    const int h = topology.edgeHalfedge(e);
+    sum += (mesh.positions[topology.to(h)] - mesh.positions[topology.from(h)]).norm();
+  }
+  return topology.numEdges() > 0 ? sum / topology.numEdges() : 0.0;
+}
+
+Parameterization computeParameterization(const TriangleMesh& mesh, const Topology& topology,
+                                         const CrossField& field_in, const PgpOptions& options) {
+  checkField(mesh, topology, field_in);
+  if (!(options.spacing > 0) || !std::isfinite(options.spacing))
+    throw InvalidInputError("parameterization: spacing must be positive");
+  const CrossField* field = &field_in;
+  CrossField matched;
+  if (static_cast<int>(field_in.matching.size()) != topology.numHalfedges()) {
+    matched = field_in;
+    computeMatchingsAndSingularities(mesh, topology, &matched);
+    field = &matched;
+  }
+  const int n = mesh.numVertices();
+  const double omega = kTwoPi / options.spacing;
+
+  // Per edge: weight, expected phase change (in periods) and matching.
+  const int ne = topology.numEdges();
+  std::vector<double> weight(ne, 1.0);
+  std::vector<Vec2> delta(ne);
+  if (options.cotan_weights) {
+    std::vector<double> cot(ne, 0.0);
+    for (int h = 0; h < topology.numHalfedges(); ++h) {
+      const Vec3& a = mesh.positions[topology.from(h)];
+      const Vec3& b = mesh.positions[topology.to(h)];
+      const Vec3& c = mesh.positions[topology.from(Topology::prev(h))];
+      cot[topology.edge(h)] += 0.5 * cotan(a - c, b - c);
+    }
+    double mean = 0;
+    for (double c : cot) mean += std::abs(c);
+    mean = ne > 0 ? mean / ne : 1.0;
+    for (int e = 0; e < ne; ++e) weight[e] = std::max(cot[e], 0.01 * mean);
+  }
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    const int i = topology.from(h), j = topology.to(h);
+    const Vec3& ni = field->normals[i];
+    const Vec3& nj = field->normals[j];
+    const Vec3 dj = quarterTurn(field->directions[j], nj, field->matching[h]);
+    Vec3 nbar = ni + nj;
+    nbar = nbar.norm() > 1e-12 ? nbar.normalized() : ni;
+    Vec3 di = projectUnit(field->directions[i], nbar);
+    Vec3 djp = projectUnit(dj, nbar);
+    Vec3 dbar = di + djp;
+    dbar = dbar.norm() > 1e-12 ? dbar.normalized() : di;
+    const Vec3 edge = mesh.positions[j] - mesh.positions[i];
+    delta[e] = Vec2(dbar.dot(edge), nbar.cross(dbar).dot(edge)) * (omega / kTwoPi);
+  }
+
+  if (options.curl_correction) correctCurl(topology, field->matching, options, &delta);
+
+  // Quadratic form Q with x_ᵀ Q x = Σ w |P^r X_j − R(Δ) X_i|².
+  using Mat4 = Eigen::Matrix4d;
+  Mat4 P1;
+  P1 << 0, 0, 1, 0,  //
+      0, 0, 0, 1,    //
+      1, 0, 0, 0,    //
+      0, -1, 0, 0;
+  std::vector<Eigen::Triplet<double>> trip;
+  trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
+  std::vector<double> diag(n, 0.0);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    const int i = topology.from(h), j = topology.to(h);
+    const double w = weight[e];
+    Mat4 A = Mat4::Identity();
+    for (int r = 0; r < field->matching[h]; ++r) A = P1 * A;
+    Mat4 B = Mat4::Zero();
+    for (int c = 0; c < 2; ++c) {
+      const double ang = kTwoPi * delta[e][c];
+      const double co = std::cos(ang), si = std::sin(ang);
+      B(2 * c, 2 * c) = co;
+      B(2 * c, 2 * c + 1) = -si;
+      B(2 * c + 1, 2 * c) = si;
+      B(2 * c + 1, 2 * c + 1) = co;
+    }
+    const Mat4 M = -w * (B.transpose() * A);
+    diag[i] += w;
+    diag[j] += w;
+    for (int a = 0; a < 4; ++a)
+      for (int b = 0; b < 4; ++b) {
+        if (M(a, b) == 0.0) continue;
+        trip.emplace_back(4 * i + a, 4 * j + b, M(a, b));
+        trip.emplace_back(4 * j + b, 4 * i + a, M(a, b));
+      }
+  }
+  double mean_diag = 0;
+  for (double d : diag) mean_diag += d;
+  mean_diag = n > 0 ? mean_diag / n : 1.0;
+  for (int v = 0; v < n; ++v)
+    for (int a = 0; a < 4; ++a)
+      trip.emplace_back(4 * v + a, 4 * v + a, diag[v] + options.shift * mean_diag + 1e-300);
+  Eigen::SparseMatrix<double> Q(4 * n, 4 * n);
+  Q.setFromTriplets(trip.begin(), trip.end());
+  trip.clear();
+  trip.shrink_to_fit();
+
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
+  ldlt.compute(Q);
+  if (ldlt.info() != Eigen::Success)
+    throw ResourceLimitError("parameterization: sparse factorization failed");
+
+  // Inverse iteration from a deterministic pseudo-random start.
+  Eigen::VectorXd x(4 * n);
+  uint64_t state = 0x9E3779B97F4A7C15ull;
+  for (int k = 0; k < 4 * n; ++k) {
+    state = state * 6364136223846793005ull + 1442695040888963407ull;
+    x[k] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+  }
+  x.normalize();
+  for (int it = 0; it < options.iterations; ++it) {
+    x = ldlt.solve(x);
+    const double len = x.norm();
+    if (!(len > 0) || !std::isfinite(len))
+      throw ResourceLimitError("parameterization: inverse iteration diverged");
+    x /= len;
+  }
+
+  Parameterization param;
+  param.spacing = options.spacing;
+  param.coords.resize(n);
+  for (int v = 0; v < n; ++v) {
+    for (int c = 0; c < 2; ++c) {
+      double a = std::atan2(x[4 * v + 2 * c + 1], x[4 * v + 2 * c]) / kTwoPi;
+      if (a < 0) a += 1.0;
+      if (a >= 1.0) a -= 1.0;
+      param.coords[v][c] = a;
+    }
+  }
+
+  // Per-edge integer jumps: one unwrap per edge, twins get the exact inverse.
+  param.transform.assign(topology.numHalfedges(), FrameTransform());
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    const int i = topology.from(h), j = topology.to(h);
+    FrameTransform t;
+    t.r = ((field->matching[h] % 4) + 4) % 4;
+    const Vec2 xj = FrameTransform::rotate(param.coords[j], t.r);
+    const Vec2 target = param.coords[i] + delta[e];
+    t.k = {static_cast<int>(std::lround(target[0] - xj[0])),
+           static_cast<int>(std::lround(target[1] - xj[1]))};
+    param.transform[h] = t;
+    const int tw = topology.twin(h);
+    if (tw >= 0) param.transform[tw] = t.inverse();
+  }
+  param.singular.assign(topology.numFaces(), 0);
+  for (int f = 0; f < topology.numFaces(); ++f) {
+    const FrameTransform loop = param.transform[3 * f]
+                                    .compose(param.transform[3 * f + 1])
+                                    .compose(param.transform[3 * f + 2]);
+    param.singular[f] = loop.isIdentity() ? 0 : 1;
+  }
+  return param;
+}
+
+RefinedMesh refineForSpacing(const TriangleMesh& mesh, const Topology& topology,
+                             const CrossField& field_in, double spacing,
+                             double min_edges_per_period, int max_faces) {
+  checkField(mesh, topology, field_in);
+  RefinedMesh out;
+  out.mesh = mesh;
+  out.field = field_in;
+  if (static_cast<int>(out.field.matching.size()) != topology.numHalfedges())
+    computeMatchingsAndSingularities(mesh, topology, &out.field);
+  double len = meanEdgeLength(mesh, topology);
+  Topology topo = topology;
+  while (len > spacing / min_edges_per_period && out.mesh.numFaces() * 4 <= max_faces) {
+    const TriangleMesh& m = out.mesh;
+    const CrossField& f = out.field;
+    TriangleMesh next;
+    CrossField nf;
+    const int n = m.numVertices();
+    next.positions = m.positions;
+    nf.normals = f.normals;
+    nf.directions = f.directions;
+    next.positions.resize(n + topo.numEdges());
+    nf.normals.resize(n + topo.numEdges());
+    nf.directions.resize(n + topo.numEdges());
+    for (int e = 0; e < topo.numEdges(); ++e) {
+      const int h = topo.edgeHalfedge(e);
+      const int i = topo.from(h), j = topo.to(h);
+      next.positions[n + e] = 0.5 * (m.positions[i] + m.positions[j]);
+      Vec3 nm = f.normals[i] + f.normals[j];
+      nm = nm.norm() > 1e-12 ? nm.normalized() : f.normals[i];
+      const Vec3 dj = quarterTurn(f.directions[j], f.normals[j], f.matching[h]);
+      nf.normals[n + e] = nm;
+      nf.directions[n + e] =
+          projectUnit(projectUnit(f.directions[i], nm) + projectUnit(dj, nm), nm);
+    }
+    next.triangles.reserve(m.triangles.size() * 4);
+    for (int t = 0; t < m.numFaces(); ++t) {
+      const int a = m.triangles[t][0], b = m.triangles[t][1], c = m.triangles[t][2];
+      const int ab = n + topo.edge(3 * t), bc = n + topo.edge(3 * t + 1),
+                ca = n + topo.edge(3 * t + 2);
+      next.triangles.push_back({a, ab, ca});
+      next.triangles.push_back({ab, b, bc});
+      next.triangles.push_back({ca, bc, c});
+      next.triangles.push_back({ab, bc, ca});
+    }
+    topo = Topology(next);
+    computeMatchingsAndSingularities(next, topo, &nf);
+    nf.alignment.clear();
+    out.mesh = std::move(next);
+    out.field = std::move(nf);
+    ++out.levels;
+    len *= 0.5;
+  }
+  return out;
+}
+
+}  // namespace aq

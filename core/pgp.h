@@ -1,0 +1,100 @@
+// Periodic Global Parameterization (Ray, Li, Lévy, Sheffer, Alliez, "Periodic
+// Global Parameterization", ACM TOG 2006), used by the paper (§II) to turn the
+// cross field into dense curvature lines: per vertex two angles θ, φ with
+// ∇θ ≈ ω d and ∇φ ≈ ω n×d, period 2π/ω = the dense line spacing.
+//
+// Formulation (DESIGN.md §1): X_v = (cos θ, sin θ, cos φ, sin φ); the matching
+// r of an edge acts as the signed permutation P(θ, φ) = (φ, −θ) applied r
+// times, so E = Σ w_ij |P^r X_j − R(Δ_ij) X_i|² is a 4n×4n quadratic form
+// whose smallest eigenvector (inverse iteration on one sparse LDLᵀ) gives the
+// phases. Coordinates are stored in units of periods, x = (θ, φ) / 2π, so the
+// iso-lines are the integer levels.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "cross_field.h"
+#include "mesh.h"
+#include "topology.h"
+
+namespace aq {
+
+/// Change of chart between the parameterization frames of two vertices:
+/// x_a = P^r x_b + k, with P(u, v) = (v, −u) a quarter turn and k integer.
+struct FrameTransform {
+  int r = 0;                   // quarter turns, 0..3
+  std::array<int, 2> k{0, 0};  // integer offset in periods
+
+  static Vec2 rotate(const Vec2& x, int r);  // P^r x
+  static std::array<int, 2> rotate(const std::array<int, 2>& x, int r);
+  Vec2 apply(const Vec2& x) const;
+  /// (this ∘ other)(x) = this(other(x)).
+  FrameTransform compose(const FrameTransform& other) const;
+  FrameTransform inverse() const;
+  bool isIdentity() const { return r == 0 && k[0] == 0 && k[1] == 0; }
+  /// Where the iso-line "component c of the source chart = level" goes:
+  /// component *c_out of the target chart at level *level_out.
+  void mapIsoLine(int c, long level, int* c_out, long* level_out) const;
+};
+
+struct PgpOptions {
+  double spacing = 0.05;  // line spacing (period 2π/ω) in mesh units; default 0.05
+  bool cotan_weights =
+      true;             // cotangent weights (clamped to >= 0.01·mean) or uniform; default true
+  int iterations = 12;  // inverse iterations; default 12
+  double shift = 1e-7;  // relative diagonal shift that makes LDLᵀ definite; default 1e-7
+  // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
+  // line densities that make the scaled field as curl-free as possible, so
+  // the line density may vary smoothly (e.g. around a torus) instead of
+  // forcing singularity pairs. Gauss–Newton on the face circulations.
+  bool curl_correction = true;    // default true
+  double curl_smoothness = 0.01;  // weight of the log-scale smoothness term; default 0.01
+  double max_log_scale = 1.1;     // |log-scale| clamp (density ratio e^1.1 ≈ 3); default 1.1
+  int curl_iterations = 5;        // Gauss–Newton steps; default 5
+};
+
+/// Result of the parameterization on a triangle mesh.
+struct Parameterization {
+  double spacing = 0;
+  /// Per vertex (θ, φ) / 2π in [0, 1), in the vertex's own chart (the
+  /// branch directions[v] of the field).
+  std::vector<Vec2> coords;
+  /// Per halfedge h = i→j: the chart change x_i = transform[h](x_j); twins are
+  /// exact inverses, so both faces of an edge see the same values along it.
+  std::vector<FrameTransform> transform;
+  /// Per face: the chart changes do not close around it (field singularity or
+  /// a parameterization singularity): lines end there.
+  std::vector<char> singular;
+  int numSingularFaces() const;
+
+  /// Corner coordinates of face f in the chart of its corner 0 (linear inside
+  /// a regular face).
+  std::array<Vec2, 3> faceCoords(const Topology& topology, int f) const;
+  /// Chart change from corner c (0..2) of face f to corner 0.
+  FrameTransform cornerToFace(int f, int c) const;
+};
+
+/// Computes θ, φ. Uses field.matching when sized to the halfedges, otherwise
+/// computes the matchings (computeMatchingsAndSingularities). Throws
+/// InvalidInputError on size mismatches or a non-positive spacing.
+Parameterization computeParameterization(const TriangleMesh& mesh, const Topology& topology,
+                                         const CrossField& field, const PgpOptions& options = {});
+
+/// A working mesh fine enough for a spacing: "the mesh must resolve the
+/// period". Midpoint-subdivides (1 → 4) until the mean edge length is at most
+/// spacing / min_edges_per_period (or max_faces would be exceeded); the field
+/// is interpolated (matched average of the endpoints) and re-matched.
+struct RefinedMesh {
+  TriangleMesh mesh;
+  CrossField field;
+  int levels = 0;  // subdivisions applied
+};
+RefinedMesh refineForSpacing(const TriangleMesh& mesh, const Topology& topology,
+                             const CrossField& field, double spacing,
+                             double min_edges_per_period = 3.0, int max_faces = 2000000);
+
+/// Mean edge length of a mesh.
+double meanEdgeLength(const TriangleMesh& mesh, const Topology& topology);
+
+}  // namespace aq

@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include "clean.h"
+#include "errors.h"
+#include "extract.h"
+#include "io.h"
+#include "pgp_test_util.h"
+#include "shapes.h"
+
+namespace aq {
+namespace {
+
+void expectPureQuadTorus(const test::QuadRun& run) {
+  const PolygonMesh& out = run.extraction.mesh;
+  EXPECT_TRUE(run.check.valid());
+  EXPECT_EQ(run.check.euler_characteristic, 0);
+  EXPECT_EQ(run.check.boundary_edges, 0);
+  EXPECT_EQ(run.check.components, 1);
+  EXPECT_EQ(test::quadFraction(out), 1.0);
+  EXPECT_EQ(test::irregularVertices(out), 0);
+  for (const DenseLine& l : run.graph.lines) EXPECT_TRUE(l.closed);
+}
+
+TEST(Extract, RegularTorusIsPureQuad) {
+  const TriangleMesh m = shapes::torus(1.0, 0.3, 120, 36);
+  const Topology topo(m);
+  for (int per : {6, 10})
+    expectPureQuadTorus(test::runQuad(m, test::torusField(m, topo), 2 * M_PI * 0.3 / per));
+}
+
+TEST(Extract, IrregularTorusIsPureQuad) {
+  const TriangleMesh m = test::irregularTorus(1.0, 0.35, 90, 30, 7);
+  const Topology topo(m);
+  expectPureQuadTorus(test::runQuad(m, test::torusField(m, topo), 0.25));
+}
+
+TEST(Extract, SphereIsValidQuadDominant) {
+  const TriangleMesh m = shapes::icosphere(4);
+  const Topology topo(m);
+  for (double spacing : {0.3, 0.15}) {
+    const auto run = test::runQuad(m, test::cubeField(m, topo), spacing);
+    EXPECT_TRUE(run.check.valid());
+    EXPECT_EQ(run.check.euler_characteristic, 2);
+    EXPECT_EQ(run.check.boundary_edges, 0);
+    EXPECT_EQ(run.check.components, 1);
+    EXPECT_GE(test::quadFraction(run.extraction.mesh), 0.9);
+  }
+}
+
+TEST(Extract, GridKeepsBoundaryAndCorners) {
+  const TriangleMesh m = shapes::grid(30);
+  const Topology topo(m);
+  const CrossField f =
+      test::analyticField(m, topo, [](const Vec3&, const Vec3&) { return Vec3(1, 0, 0); });
+  const auto run = test::runQuad(m, f, 0.1);
+  EXPECT_TRUE(run.check.valid());
+  EXPECT_EQ(run.check.euler_characteristic, 1);
+  EXPECT_EQ(run.check.boundary_loops, 1);
+  EXPECT_EQ(test::quadFraction(run.extraction.mesh), 1.0);
+  // The output spans the square: its bounding box is the square's.
+  const BoundingBox box = boundingBox(run.extraction.mesh.positions);
+  EXPECT_NEAR(box.diagonal(), std::sqrt(2.0), 1e-9);
+}
+
+TEST(Extract, RemovingLinesKeepsAValidMesh) {
+  const TriangleMesh m = shapes::torus(1.0, 0.3, 120, 36);
+  const Topology topo(m);
+  const auto run = test::runQuad(m, test::torusField(m, topo), 2 * M_PI * 0.3 / 10);
+  std::vector<char> keep(run.graph.lines.size(), 1);
+  for (size_t l = 0; l < keep.size(); l += 2) keep[l] = 0;  // every other line
+  const Extraction e = extractMesh(run.graph, keep);
+  const PolygonMeshCheck c = checkPolygonMesh(e.mesh);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.euler_characteristic, 0);
+  EXPECT_LT(e.mesh.numVertices(), run.extraction.mesh.numVertices());
+  EXPECT_EQ(test::quadFraction(e.mesh), 1.0);
+  EXPECT_THROW(extractMesh(run.graph, std::vector<char>(3, 1)), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace aq

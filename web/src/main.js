@@ -35,7 +35,6 @@ const params = {
   mode: 'anisotropic',
   remesh: () => runRemesh(),
 };
-const layers = { ...viewer.visible };
 
 // ---- parameters panel ----
 const gui = new GUI({ container: $('gui'), title: 'Parameters' });
@@ -46,6 +45,20 @@ gui.add(params, 'alphaN', 0, 1, 0.05).name('αn (normal)');
 gui.add(params, 'alphaV', 0, 1, 0.05).name('αv (volume)');
 gui.add(params, 'mode', ['anisotropic', 'uniform']);
 gui.add(params, 'remesh').name('Remesh');
+const exportGui = gui.addFolder('Export');
+const exports = {
+  obj: () => download('obj', 'obj', 'text/plain'),
+  glb: () => download('glb', 'glb', 'model/gltf-binary'),
+  gltf: () => download('gltf', 'gltf', 'model/gltf+json'),
+  lines: () => download('lines', 'obj', 'text/plain', '-lines'),
+  field: () => download('field', 'obj', 'text/plain', '-field'),
+};
+exportGui.add(exports, 'obj').name('result OBJ (polygons)');
+exportGui.add(exports, 'glb').name('result GLB');
+exportGui.add(exports, 'gltf').name('result glTF');
+exportGui.add(exports, 'lines').name('dense lines OBJ');
+exportGui.add(exports, 'field').name('cross field OBJ');
+exportGui.close();
 const layerGui = gui.addFolder('Layers');
 const layerNames = {
   input: 'input mesh',
@@ -57,7 +70,7 @@ const layerNames = {
   edges: 'quad edges',
 };
 for (const [key, label] of Object.entries(layerNames))
-  layerGui.add(layers, key).name(label).onChange((v) => viewer.setVisible(key, v));
+  layerGui.add(viewer.visible, key).name(label).onChange((v) => viewer.setVisible(key, v)).listen();
 
 // ---- messages ----
 function showMessage(text, kind = 'error') {
@@ -159,7 +172,7 @@ function renderStats(stats, summary) {
     row('boundary edges', fmt(o.boundary_edges));
     row('non-manifold edges', fmt(o.nonmanifold_edges));
     row('components / Euler', `${fmt(o.components)} / ${fmt(o.euler_characteristic)}`);
-    if (o.note) row('note', o.note);
+    if (o.note) rows.push(`<tr><td colspan="2" class="note">${o.note.replace(/</g, '&lt;')}</td></tr>`);
     section('Lines');
     row('dense lines', fmt(stats.dense.lines));
     row('nodes', fmt(stats.dense.nodes));
@@ -289,14 +302,14 @@ window.addEventListener('drop', (e) => {
 });
 
 // ---- export ----
-async function download(format, ext, mime) {
+async function download(format, ext, mime, suffix = '-quad') {
   try {
     const bytes = await client.exportFile(format);
     const base = (state.model || 'model').replace(/\.[^.]+$/, '');
     const blob = new Blob([bytes], { type: mime });
     const a = document.createElement('a');
     a.href = URL.createObjectURL(blob);
-    a.download = `${base}-quad.${ext}`;
+    a.download = `${base}${suffix}.${ext}`;
     document.body.appendChild(a);
     a.click();
     a.remove();

@@ -263,10 +263,30 @@ export class Viewer {
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(sing.positions, 3));
     g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
-    const m = new THREE.PointsMaterial({ size: 9, sizeAttenuation: false, vertexColors: true, depthTest: false });
+    const m = new THREE.PointsMaterial({
+      size: 10, sizeAttenuation: false, vertexColors: true, depthTest: false, map: Viewer.dot(), alphaTest: 0.5, transparent: true,
+    });
     const points = new THREE.Points(g, m);
     points.renderOrder = 10;
     this.layers.singularities.add(points);
+  }
+
+  // A round sprite for points (squares by default).
+  static dot() {
+    if (!Viewer.dotTexture) {
+      const c = document.createElement('canvas');
+      c.width = c.height = 64;
+      const g = c.getContext('2d');
+      g.fillStyle = '#fff';
+      g.beginPath();
+      g.arc(32, 32, 28, 0, Math.PI * 2);
+      g.fill();
+      g.strokeStyle = '#000';
+      g.lineWidth = 5;
+      g.stroke();
+      Viewer.dotTexture = new THREE.CanvasTexture(c);
+    }
+    return Viewer.dotTexture;
   }
 
   /** PNG data URL of the current view. */

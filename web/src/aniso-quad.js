@@ -139,7 +139,7 @@ export class AnisoQuadElement extends HTMLElement {
       this._showStatus('load', 0);
       const loaded = await this._client.load(fileName, bytes);
       this._summary = loaded.stats;
-      this._viewer.setInput(loaded.buffers.input);
+      this._viewer.beginModel(loaded.buffers.input);
       return this._remesh();
     });
   }

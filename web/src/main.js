@@ -214,7 +214,8 @@ async function openModel(name, bytes, resources = []) {
     const previous = { model: state.model, summary: state.summary };
     state.model = name;
     state.summary = loaded.stats;
-    viewer.setInput(loaded.buffers.input);
+    viewer.beginModel(loaded.buffers.input);
+    renderStats(null, loaded.stats);
     try {
       const msg = await client.remesh(remeshOptions());
       state.timings.dropToResult = performance.now() - t0;

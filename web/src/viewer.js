@@ -103,6 +103,11 @@ export class Viewer {
 
   applyVisibility() {
     for (const name of LAYERS) this.layers[name].visible = !!this.visible[name];
+    // While a new model waits for its result, show it as the input mesh.
+    if (this.waiting) {
+      this.layers.input.visible = true;
+      for (const name of ['result', 'edges', 'keptLines', 'removedLines', 'field', 'singularities']) this.layers[name].visible = false;
+    }
     this.requestRender();
   }
 
@@ -113,6 +118,13 @@ export class Viewer {
       child.geometry?.dispose();
       child.material?.dispose();
     }
+  }
+
+  /** A newly loaded model: shows its input mesh, framed, until setResult(). */
+  beginModel(input) {
+    this.waiting = true;
+    this.setInput(input, true);
+    this.applyVisibility();
   }
 
   /** The repaired input {positions, triangles}: also frames the camera on it. */
@@ -150,6 +162,8 @@ export class Viewer {
 
   /** Buffers of a remesh/retarget result (see worker.js). */
   setResult(buffers) {
+    this.waiting = false;
+    this.applyVisibility();
     if (buffers.result) this.setPolygonResult(buffers.result);
     if (buffers.lines) this.setLines(buffers.lines);
     if (buffers.field) this.setField(buffers.field);

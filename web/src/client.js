@@ -49,8 +49,12 @@ export class RemeshClient extends EventTarget {
       return;
     }
     this.pending.delete(msg.id);
-    if (msg.type === 'error') p.reject(Object.assign(new Error(msg.message), { name: msg.name || 'Error' }));
-    else p.resolve(msg);
+    if (msg.type === 'error') {
+      p.reject(Object.assign(new Error(msg.message), { name: msg.name || 'Error' }));
+      if (msg.fatal) this.restart();
+    } else {
+      p.resolve(msg);
+    }
   }
 
   async send(message, transfer = []) {
@@ -109,8 +113,13 @@ export class RemeshClient extends EventTarget {
 
   /** Stops whatever runs: terminates the worker and starts a fresh one. */
   cancel() {
+    this.restart(Object.assign(new Error('cancelled'), { name: 'CancelledError' }));
+  }
+
+  // A fresh worker; the last good model is restored into it on the next request.
+  restart(reason) {
     this.worker.terminate();
-    const err = Object.assign(new Error('cancelled'), { name: 'CancelledError' });
+    const err = reason || Object.assign(new Error('the remeshing worker was restarted'), { name: 'InternalError' });
     for (const p of this.pending.values()) p.reject(err);
     this.pending.clear();
     this.start();

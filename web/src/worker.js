@@ -11,7 +11,7 @@
 // kills the worker; it answers "error" and keeps its previous state.
 import createAnisoQuad from '../wasm/aniso_quad.js';
 import wasmUrl from '../wasm/aniso_quad.wasm?url';
-import { Remesher, transferables } from './remesher.js';
+import { Remesher, AnisoQuadError, transferables } from './remesher.js';
 
 let remesher = null;
 let currentId = null;
@@ -36,10 +36,10 @@ const ready = Remesher.create(createAnisoQuad, { locateFile: () => wasmUrl }).th
 });
 ready.catch((e) => self.postMessage({ type: 'error', name: 'InternalError', message: `cannot start WebAssembly: ${e && e.message ? e.message : e}` }));
 
-function resultBuffers(withLines = true) {
-  const buffers = { result: remesher.result() };
-  if (withLines) {
-    buffers.lines = remesher.lines();
+// A retarget changes only the result and which lines are kept.
+function resultBuffers(withField = true) {
+  const buffers = { result: remesher.result(), lines: remesher.lines() };
+  if (withField) {
     buffers.field = remesher.field();
     buffers.singularities = remesher.singularities();
   }
@@ -68,7 +68,7 @@ const handlers = {
     const t0 = performance.now();
     const stats = remesher.retarget(msg.targetVertices);
     stats.worker_ms = performance.now() - t0;
-    post({ type: 'result', stage: 'retarget', stats, buffers: resultBuffers(true), id: msg.id });
+    post({ type: 'result', stage: 'retarget', stats, buffers: resultBuffers(false), id: msg.id });
   },
   export(msg) {
     const format = msg.format || 'obj';
@@ -93,7 +93,11 @@ self.onmessage = async (event) => {
   try {
     handler(msg);
   } catch (e) {
-    self.postMessage({ type: 'error', name: e.name || 'Error', message: e.message || String(e), stage: msg.type, id: msg.id });
+    // An error the core raised leaves the module usable; anything else (a wasm
+    // trap, an abort) may not: ask the page for a fresh worker.
+    const fatal = !(e instanceof AnisoQuadError);
+    const message = fatal ? `internal error on ${msg.name || msg.type}: ${e.message || e}` : e.message;
+    self.postMessage({ type: 'error', name: fatal ? 'InternalError' : e.name, message, stage: msg.type, fatal, id: msg.id });
   } finally {
     currentId = null;
   }

@@ -31,13 +31,18 @@ uint64_t edgeKey(int a, int b) {
 // Welds vertices closer than `tolerance` with a uniform grid of cells twice
 // the tolerance: a partner lies in one of the 8 cells nearest to the point.
 // Returns the representative of every vertex (the first of its cluster).
-std::vector<int> weldVertices(const std::vector<Vec3>& points, double tolerance) {
+// Only vertices with used[i] take part (stray points could lie arbitrarily far away).
+std::vector<int> weldVertices(const std::vector<Vec3>& points, const std::vector<char>& used, double tolerance) {
   const int n = static_cast<int>(points.size());
   std::vector<int> rep(n);
   std::iota(rep.begin(), rep.end(), 0);
   if (!(tolerance > 0) || n == 0) return rep;
-  const BoundingBox box = boundingBox(points);
+  std::vector<Vec3> referenced;
+  for (int i = 0; i < n; ++i)
+    if (used[i]) referenced.push_back(points[i]);
+  const BoundingBox box = boundingBox(referenced);
   const double cell = 2.0 * tolerance;
+  if (!(cell > 0) || !std::isfinite(box.diagonal() / cell)) return rep;
   auto hashKey = [](int64_t x, int64_t y, int64_t z) {
     return (static_cast<uint64_t>(x) * 73856093ull) ^ (static_cast<uint64_t>(y) * 19349663ull) ^
            (static_cast<uint64_t>(z) * 83492791ull);
@@ -49,6 +54,7 @@ std::vector<int> weldVertices(const std::vector<Vec3>& points, double tolerance)
   std::vector<std::array<int64_t, 3>> cell_of(n);
   const double tol2 = tolerance * tolerance;
   for (int i = 0; i < n; ++i) {
+    if (!used[i]) continue;
     const Eigen::Array3d g = (points[i] - box.min).array() / cell;
     const Eigen::Array3d f = g.floor();
     const std::array<int64_t, 3> c = {int64_t(f[0]), int64_t(f[1]), int64_t(f[2])};
@@ -169,7 +175,7 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
                                          : "all vertices coincide (zero-size mesh)");
 
   // 1. Weld.
-  const std::vector<int> rep = weldVertices(soup.positions, options.weld_tolerance * diagonal);
+  const std::vector<int> rep = weldVertices(soup.positions, used, options.weld_tolerance * diagonal);
   for (size_t i = 0; i < rep.size(); ++i) report.welded_vertices += used[i] && rep[i] != int(i);
 
   // 2. Degenerate and duplicate faces.

@@ -284,11 +284,17 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
       const size_t nv = pos.size() / 3;
       std::vector<uint32_t> idx;
       if (prim.indices >= 0) {
+        if (prim.indices < static_cast<int>(model.accessors.size())) {
+          const int type = model.accessors[prim.indices].componentType;
+          if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+              type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)
+            reader.fail("index accessor must hold unsigned bytes, shorts or ints");
+        }
         const std::vector<double> raw = reader.read(prim.indices, 1, "index");
         idx.reserve(raw.size());
         for (double v : raw) {
           if (!(v >= 0 && v < static_cast<double>(nv)))
-            reader.fail("index " + std::to_string(static_cast<long long>(v)) + " out of range (" +
+            reader.fail("index " + std::to_string(static_cast<unsigned long long>(v)) + " out of range (" +
                         std::to_string(nv) + " vertices)");
           idx.push_back(static_cast<uint32_t>(v));
         }

@@ -229,3 +229,12 @@ TEST(Clean, TinyAndHugeCoordinates) {
     EXPECT_EQ(r.welded_vertices, 0) << scale;
   }
 }
+
+// Found by fuzz_obj: a stray vertex far away overflowed the weld grid.
+TEST(Clean, FarUnreferencedVertexDoesNotBreakWelding) {
+  aq::TriangleMesh m = square();
+  m.positions.push_back({5e65, -3e64, 1e66});
+  aq::RepairReport r;
+  EXPECT_EQ(aq::clean(m, &r).numVertices(), 4);
+  EXPECT_EQ(r.unreferenced_vertices, 1);
+}

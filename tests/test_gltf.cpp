@@ -265,3 +265,12 @@ TEST(GltfWriter, RoundTripGlbAndGltf) {
   EXPECT_EQ(aq::sniffFormat(aq::writeGltf(mesh, true)), aq::MeshFormat::Glb);
   EXPECT_EQ(aq::sniffFormat(aq::writeGltf(mesh, false)), aq::MeshFormat::Gltf);
 }
+
+// Found by fuzz_gltf: float indices with huge values overflowed an integer conversion.
+TEST(GltfReader, NonIntegerIndexAccessorIsAnError) {
+  GltfBuilder b;
+  const int pos = b.addAccessor(b.addView(kSquare), 5126, 4, "VEC3");
+  const int idx = b.addAccessor(b.addView(std::vector<float>{0, 1, 7.1e22f}), 5126, 3, "SCALAR");
+  b.addMesh(json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}}));
+  EXPECT_NE(glbError(b.glb()).find("index accessor must hold unsigned"), std::string::npos) << glbError(b.glb());
+}

@@ -121,3 +121,29 @@ TEST(AssimpCorpus, LoaderNeverCrashes) {
   std::printf("assimp corpus: %d loaded, %d rejected with a clear error\n", loaded, rejected);
   EXPECT_GT(loaded, 20);
 }
+
+// Every input a fuzzer once crashed on (fuzz/regressions/obj-* and gltf-*,
+// the latter with libFuzzer's selector byte first) must now load or fail cleanly.
+TEST(FuzzRegressions, ReplayWithoutCrash) {
+  const fs::path dir = fs::path(AQ_SOURCE_DIR) / "fuzz" / "regressions";
+  ASSERT_TRUE(fs::exists(dir)) << dir;
+  int replayed = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    std::vector<uint8_t> bytes = aq::readFileBytes(entry.path().string());
+    try {
+      if (name.rfind("obj-", 0) == 0) {
+        aq::clean(aq::readObj(bytes, name));
+      } else if (name.rfind("gltf-", 0) == 0 && !bytes.empty()) {
+        const bool binary = bytes[0] & 1;
+        bytes.erase(bytes.begin());
+        aq::clean(aq::readGltf(bytes, binary, name, {}));
+      } else {
+        continue;
+      }
+    } catch (const aq::Error&) {
+    }
+    ++replayed;
+  }
+  EXPECT_GE(replayed, 2);
+}

@@ -335,15 +335,29 @@ AlignmentReport measureAlignment(const TriangleMesh& input, const AabbTree& inpu
   return report;
 }
 
+QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tree,
+                             const PolygonMesh& output, const QualityOptions& options) {
+  QualityReport report;
+  report.distance = measureDistance(input, input_tree, output, options.distance);
+  report.mesh = measureMeshQuality(output);
+  return report;
+}
+
+QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tree,
+                             const PolygonMesh& output, const std::vector<Vec3>& d1,
+                             const std::vector<double>& k1, const std::vector<double>& k2,
+                             const QualityOptions& options) {
+  QualityReport report = measureQuality(input, input_tree, output, options);
+  report.alignment = measureAlignment(input, input_tree, output, d1, k1, k2, options.alignment);
+  report.has_alignment = true;
+  return report;
+}
+
 QualityReport measureQuality(const TriangleMesh& input, const PolygonMesh& output,
                              const QualityOptions& options) {
   if (input.triangles.empty())
     throw InvalidInputError("quality metrics: input mesh has no triangles");
-  const AabbTree tree(input);
-  QualityReport report;
-  report.distance = measureDistance(input, tree, output, options.distance);
-  report.mesh = measureMeshQuality(output);
-  return report;
+  return measureQuality(input, AabbTree(input), output, options);
 }
 
 QualityReport measureQuality(const TriangleMesh& input, const PolygonMesh& output,
@@ -351,13 +365,7 @@ QualityReport measureQuality(const TriangleMesh& input, const PolygonMesh& outpu
                              const std::vector<double>& k2, const QualityOptions& options) {
   if (input.triangles.empty())
     throw InvalidInputError("quality metrics: input mesh has no triangles");
-  const AabbTree tree(input);
-  QualityReport report;
-  report.distance = measureDistance(input, tree, output, options.distance);
-  report.mesh = measureMeshQuality(output);
-  report.alignment = measureAlignment(input, tree, output, d1, k1, k2, options.alignment);
-  report.has_alignment = true;
-  return report;
+  return measureQuality(input, AabbTree(input), output, d1, k1, k2, options);
 }
 
 void fillStatistics(const QualityReport& report, Statistics& stats) {

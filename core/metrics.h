@@ -125,6 +125,14 @@ QualityReport measureQuality(const TriangleMesh& input, const PolygonMesh& outpu
                              const std::vector<Vec3>& d1, const std::vector<double>& k1,
                              const std::vector<double>& k2, const QualityOptions& options = {});
 
+/// Same two, reusing a tree already built over `input` (e.g. kept across retargets).
+QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tree,
+                             const PolygonMesh& output, const QualityOptions& options = {});
+QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tree,
+                             const PolygonMesh& output, const std::vector<Vec3>& d1,
+                             const std::vector<double>& k1, const std::vector<double>& k2,
+                             const QualityOptions& options = {});
+
 /// Copies the two-sided distance into stats.error (hausdorff, mean, rms).
 void fillStatistics(const QualityReport& report, Statistics& stats);
 

@@ -349,6 +349,12 @@ TEST(MetricsAlignment, TorusGridFollowsPrincipalDirections) {
   EXPECT_LT(report.alignment.max_deg, 3.0);
   EXPECT_EQ(report.mesh.irregular_interior_vertices, 0);
   EXPECT_GT(report.distance.hausdorff, 0);
+  // A tree kept across calls gives the same figures.
+  const AabbTree tree(torus);
+  const QualityReport again = measureQuality(torus, tree, quads, d1, k1, k2);
+  EXPECT_EQ(again.distance.hausdorff, report.distance.hausdorff);
+  EXPECT_EQ(again.alignment.mean_deg, report.alignment.mean_deg);
+  EXPECT_FALSE(measureQuality(torus, tree, quads).has_alignment);
   Statistics stats;
   fillStatistics(report, stats);
   EXPECT_EQ(stats.error.hausdorff, report.distance.hausdorff);

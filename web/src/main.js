@@ -39,7 +39,16 @@ const params = {
 // ---- parameters panel ----
 const gui = new GUI({ container: $('gui'), title: 'Parameters' });
 const targetCtl = gui.add(params, 'targetVertices', 50, 20000, 10).name('target vertices');
-targetCtl.onFinishChange(() => retarget());
+// Retarget while dragging (latest value wins) and once more on release.
+let dragTimer = 0;
+targetCtl.onChange(() => {
+  clearTimeout(dragTimer);
+  dragTimer = setTimeout(() => retarget(), 150);
+});
+targetCtl.onFinishChange(() => {
+  clearTimeout(dragTimer);
+  retarget();
+});
 gui.add(params, 'spacing', 0, 0.1, 0.001).name('spacing (0 = auto)');
 gui.add(params, 'alphaN', 0, 1, 0.05).name('αn (normal)');
 gui.add(params, 'alphaV', 0, 1, 0.05).name('αv (volume)');
@@ -248,19 +257,32 @@ async function runRemesh() {
   }
 }
 
+let retargeting = null; // the target being computed
+let retargetWanted = null; // the latest target asked for meanwhile
 async function retarget() {
   if (!state.summary) return;
+  if (retargeting !== null) {
+    retargetWanted = params.targetVertices;
+    return;
+  }
+  if (state.stats && state.stats.output.target_vertices === params.targetVertices) return;
+  retargeting = params.targetVertices;
   const t0 = performance.now();
   resetProgress('Retargeting', ['elimination', 'extraction', 'metrics']);
   setBusy(true);
   try {
-    const msg = await client.retarget(params.targetVertices);
+    const msg = await client.retarget(retargeting);
     state.timings.retarget = performance.now() - t0;
     showResult(msg);
   } catch (e) {
     fail(e);
   } finally {
+    retargeting = null;
     setBusy(false);
+  }
+  if (retargetWanted !== null) {
+    retargetWanted = null;
+    retarget();
   }
 }
 

@@ -1,6 +1,7 @@
 #include "lines.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 #include <utility>
@@ -569,6 +570,53 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
       }
   }
   return check;
+}
+
+DenseLineBuilder::DenseLineBuilder(const TriangleMesh& mesh, const Topology& topology,
+                                   const CrossField& field, const DenseLinesOptions& options)
+    : mesh_(mesh), topology_(topology), field_(field), options_(options) {}
+
+DenseLines DenseLineBuilder::build(double spacing) {
+  using Clock = std::chrono::steady_clock;
+  auto ms = [](Clock::time_point t) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+  };
+  if (!(spacing > 0) || !std::isfinite(spacing))
+    throw InvalidInputError("dense lines: spacing must be positive");
+  const auto t0 = Clock::now();
+  if (levels_.empty()) {
+    levels_.push_back(refineForSpacing(mesh_, topology_, field_, 1e300));  // level 0: matched field
+    level_topology_.push_back(topology_);
+  }
+  // Levels needed: mean edge length halves per level.
+  const double len0 = meanEdgeLength(mesh_, topology_);
+  int want = 0;
+  while (len0 / std::pow(2.0, want) > spacing / options_.min_edges_per_period &&
+         static_cast<double>(mesh_.numFaces()) * std::pow(4.0, want + 1) <= options_.max_faces)
+    ++want;
+  while (static_cast<int>(levels_.size()) <= want) {
+    const RefinedMesh& prev = levels_.back();
+    RefinedMesh next =
+        refineForSpacing(prev.mesh, level_topology_.back(), prev.field,
+                         0.0 /* one level: see below */, 1.0, prev.mesh.numFaces() * 4);
+    // refineForSpacing with spacing 0 subdivides while allowed: it stops at max_faces = 4×.
+    next.levels = prev.levels + next.levels;
+    level_topology_.emplace_back(next.mesh);
+    levels_.push_back(std::move(next));
+  }
+  DenseLines out;
+  const RefinedMesh& work = levels_[want];
+  out.mesh = &work.mesh;
+  out.topology = &level_topology_[want];
+  out.refinement_levels = want;
+  PgpOptions po = options_.pgp;
+  po.spacing = spacing;
+  out.param = computeParameterization(work.mesh, *out.topology, work.field, po);
+  out.parameterization_ms = ms(t0);
+  const auto t1 = Clock::now();
+  out.graph = traceLines(work.mesh, *out.topology, out.param, options_.lines);
+  out.tracing_ms = ms(t1);
+  return out;
 }
 
 }  // namespace aq

@@ -29,6 +29,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <vector>
 
 #include "mesh.h"
@@ -123,5 +124,40 @@ struct LineGraphCheck {
   bool valid() const { return bad_degree == 0 && bad_direction == 0 && same_family_crossings == 0; }
 };
 LineGraphCheck checkLineGraph(const LineGraph& graph);
+
+/// The whole dense stage for one spacing: refine the working mesh until it
+/// resolves the period, parameterize, trace. Keeps the refined meshes so that
+/// trying several spacings (target search) refines only once per level.
+struct DenseLinesOptions {
+  double min_edges_per_period = 3.0;  // "the mesh must resolve the period"; default 3
+  int max_faces = 2000000;            // refinement stops before this many triangles; default 2M
+  PgpOptions pgp;                     // pgp.spacing is overridden by build()'s argument
+  LineOptions lines;
+};
+
+struct DenseLines {
+  const TriangleMesh* mesh = nullptr;  // working (refined) mesh, owned by the builder
+  const Topology* topology = nullptr;
+  Parameterization param;
+  LineGraph graph;
+  int refinement_levels = 0;
+  double parameterization_ms = 0, tracing_ms = 0;
+};
+
+class DenseLineBuilder {
+ public:
+  /// The references must outlive the builder. The field must match the mesh.
+  DenseLineBuilder(const TriangleMesh& mesh, const Topology& topology, const CrossField& field,
+                   const DenseLinesOptions& options = {});
+  DenseLines build(double spacing);
+
+ private:
+  const TriangleMesh& mesh_;
+  const Topology& topology_;
+  const CrossField& field_;
+  DenseLinesOptions options_;
+  std::deque<RefinedMesh> levels_;  // levels_[k]: k subdivisions (deque: stable addresses)
+  std::deque<Topology> level_topology_;
+};
 
 }  // namespace aq

@@ -42,7 +42,7 @@ struct PgpOptions {
   double spacing = 0.05;  // line spacing (period 2π/ω) in mesh units; default 0.05
   bool cotan_weights =
       true;             // cotangent weights (clamped to >= 0.01·mean) or uniform; default true
-  int iterations = 12;  // inverse iterations; default 12
+  int iterations = 8;   // inverse iterations; default 8
   double shift = 1e-7;  // relative diagonal shift that makes LDLᵀ definite; default 1e-7
   // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
   // line densities that make the scaled field as curl-free as possible, so

@@ -1,5 +1,8 @@
 #include "pipeline.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "errors.h"
 #include "topology.h"
 
@@ -84,18 +87,112 @@ void Pipeline::remesh(const RemeshOptions& options) {
   stats_.mode = options.mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
   stats_.output.target_vertices = options.target_vertices;
   computeField(options);
-  // Remeshing stages slot in here; until they exist the result is the repaired input.
-  result_ = toPolygonMesh(mesh_);
-  fillOutputStatistics();
-  stats_.output.target_reached = false;
-  stats_.output.note = "remeshing stages not available: output is the repaired input";
+  // Anisotropic elimination slots in after the dense stage; until then both
+  // modes use the uniform spacing search.
+  remeshUniform(options);
   double total = elapsedMs(start);
   for (const char* s : {"load", "clean"}) total += stats_.timings_ms[s];
   stats_.timings_ms["total"] = total;
   stats_.peak_memory_mb = peakMemoryMb();
 }
 
-std::vector<PolylineGroup> Pipeline::linePolylines() const { return {}; }
+std::vector<PolylineGroup> Pipeline::linePolylines() const {
+  std::vector<PolylineGroup> groups{
+      {"family0_kept", {}}, {"family1_kept", {}}, {"family0_removed", {}}, {"family1_removed", {}}};
+  for (size_t l = 0; l < graph_.lines.size(); ++l) {
+    const DenseLine& line = graph_.lines[l];
+    if (line.family < 0 || line.points.size() < 2) continue;  // boundary loops: the mesh border
+    const bool kept = l >= kept_lines_.size() || kept_lines_[l];
+    std::vector<Vec3> poly;
+    poly.reserve(line.points.size() + 1);
+    for (const LinePoint& p : line.points) poly.push_back(denormalize(p.position));
+    if (line.closed) poly.push_back(poly.front());
+    groups[(kept ? 0 : 2) + (line.family == 1 ? 1 : 0)].polylines.push_back(std::move(poly));
+  }
+  return groups;
+}
+
+bool Pipeline::sameTopologyAsInput(const PolygonMeshCheck& c) const {
+  return c.valid() && c.faces > 0 && c.euler_characteristic == stats_.input.euler_characteristic &&
+         c.components == stats_.input.components &&
+         c.boundary_loops == stats_.input.boundary_loops;
+}
+
+void Pipeline::remeshUniform(const RemeshOptions& options) {
+  const int target = std::max(options.target_vertices, 4);
+  double area = 0;
+  for (const auto& t : normalized_.triangles)
+    area += 0.5 * (normalized_.positions[t[1]] - normalized_.positions[t[0]])
+                      .cross(normalized_.positions[t[2]] - normalized_.positions[t[0]])
+                      .norm();
+  // A quad mesh of spacing s has about area / s² vertices.
+  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  DenseLineBuilder builder(normalized_, *topology_, field_);
+  double ms_param = 0, ms_trace = 0, ms_extract = 0;
+  struct Candidate {
+    double spacing = 0;
+    int vertices = 0;
+    bool valid = false;
+    LineGraph graph;
+    PolygonMesh mesh;
+  };
+  Candidate best;
+  bool have_best = false;
+  auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
+    if (a.valid != b.valid) return a.valid;
+    return std::abs(a.vertices - target) < std::abs(b.vertices - target);
+  };
+  const int max_tries = options.spacing > 0 ? 1 : 8;
+  for (int it = 0; it < max_tries; ++it) {
+    progress("parameterization", static_cast<double>(it) / max_tries);
+    DenseLines dense = builder.build(spacing);
+    ms_param += dense.parameterization_ms;
+    ms_trace += dense.tracing_ms;
+    progress("tracing", static_cast<double>(it + 1) / max_tries);
+    const auto t = Clock::now();
+    Extraction ex = extractMesh(dense.graph);
+    ms_extract += elapsedMs(t);
+    Candidate c;
+    c.spacing = spacing;
+    c.vertices = ex.mesh.numVertices();
+    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
+    c.graph = std::move(dense.graph);
+    c.mesh = std::move(ex.mesh);
+    const int v = c.vertices;
+    if (!have_best || better(c, best)) {
+      best = std::move(c);
+      have_best = true;
+    }
+    progress("extraction", static_cast<double>(it + 1) / max_tries);
+    if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
+    // Vertices ∝ spacing⁻²: secant step in log space, damped.
+    const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
+    spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
+  }
+  progress("parameterization", 1.0);
+  progress("tracing", 1.0);
+  progress("extraction", 1.0);
+  stats_.timings_ms["parameterization"] = ms_param;
+  stats_.timings_ms["tracing"] = ms_trace;
+  stats_.timings_ms["extraction"] = ms_extract;
+  graph_ = std::move(best.graph);
+  kept_lines_.assign(graph_.lines.size(), 1);
+  stats_.dense.lines = graph_.numInteriorLines();
+  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+  stats_.dense.spacing = best.spacing;
+  stats_.eliminated_lines = 0;
+  result_ = std::move(best.mesh);
+  for (Vec3& p : result_.positions) p = denormalize(p);
+  fillOutputStatistics();
+  const int v = result_.numVertices();
+  stats_.output.target_reached =
+      options.spacing > 0 || std::abs(v - target) <= 0.05 * target;
+  stats_.output.note.clear();
+  if (!best.valid)
+    stats_.output.note = "no spacing gave a mesh with the input's topology; closest result returned";
+  else if (!stats_.output.target_reached)
+    stats_.output.note = "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
+}
 
 void Pipeline::computeField(const RemeshOptions& options) {
   auto start = Clock::now();

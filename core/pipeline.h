@@ -11,6 +11,8 @@
 #include <vector>
 
 #include "clean.h"
+#include "extract.h"
+#include "lines.h"
 #include "cross_field.h"
 #include "curvature.h"
 #include "io.h"
@@ -69,6 +71,10 @@ class Pipeline {
   const Topology& topology() const;
   const PrincipalCurvature& curvature() const { return curvature_; }
   const CrossField& crossField() const { return field_; }
+  /// Dense lines and their intersection graph in normalized units (after
+  /// remesh()), and the mask of the lines the result keeps.
+  const LineGraph& denseLines() const { return graph_; }
+  const std::vector<char>& keptLines() const { return kept_lines_; }
 
   /// Dense curvature lines for inspection, in input units: one group per
   /// family and kept/removed state (empty before the tracing stage).
@@ -85,6 +91,12 @@ class Pipeline {
   void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
   void fillOutputStatistics();
   void computeField(const RemeshOptions& options);
+  /// Dense stage + extraction with a spacing search for about
+  /// options.target_vertices vertices (or options.spacing when given).
+  void remeshUniform(const RemeshOptions& options);
+  /// Whether an extracted mesh has the input's topology (manifold, oriented,
+  /// same components, boundary loops and Euler characteristic).
+  bool sameTopologyAsInput(const PolygonMeshCheck& check) const;
 
   ProgressCallback progress_;
   std::string name_;
@@ -97,6 +109,8 @@ class Pipeline {
   std::optional<Topology> topology_;  // of normalized_
   PrincipalCurvature curvature_;
   CrossField field_;
+  LineGraph graph_;                // dense lines (normalized units)
+  std::vector<char> kept_lines_;   // per line of graph_: kept in result_
 };
 
 /// Milliseconds since `start`.

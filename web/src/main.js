@@ -299,6 +299,7 @@ async function openFiles(fileList) {
   for (const f of files) if (f !== main) resources.push({ name: f.name, bytes: await f.arrayBuffer() });
   await openModel(main.name, await main.arrayBuffer(), resources);
 }
+$('open').addEventListener('click', () => $('file-input').click());
 $('file-input').addEventListener('change', async (e) => {
   const files = e.target.files;
   if (files && files.length) await openFiles(files);

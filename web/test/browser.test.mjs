@@ -229,6 +229,47 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     if (cli) sameOutput(stats, nativeStats(path.join(repo, 'models', 'ellipsoid.obj'), 2000));
   });
 
+  test('a .gltf dropped together with its .bin loads', async () => {
+    // The shipped torus as glTF with an external buffer.
+    const text = fs.readFileSync(path.join(repo, 'models', 'torus.obj'), 'utf8').split('\n');
+    const v = text.filter((l) => l.startsWith('v ')).flatMap((l) => l.trim().split(/\s+/).slice(1, 4).map(Number));
+    const f = text.filter((l) => l.startsWith('f ')).flatMap((l) => l.trim().split(/\s+/).slice(1, 4).map((t) => parseInt(t, 10) - 1));
+    const pos = Buffer.from(new Float32Array(v).buffer);
+    const idx = Buffer.from(new Uint32Array(f).buffer);
+    const min = [0, 1, 2].map((k) => Math.min(...v.filter((_, i) => i % 3 === k)));
+    const max = [0, 1, 2].map((k) => Math.max(...v.filter((_, i) => i % 3 === k)));
+    const gltf = {
+      asset: { version: '2.0' },
+      scenes: [{ nodes: [0] }],
+      nodes: [{ mesh: 0 }],
+      meshes: [{ primitives: [{ attributes: { POSITION: 0 }, indices: 1 }] }],
+      buffers: [{ uri: 'torus.bin', byteLength: pos.length + idx.length }],
+      bufferViews: [
+        { buffer: 0, byteOffset: 0, byteLength: pos.length },
+        { buffer: 0, byteOffset: pos.length, byteLength: idx.length },
+      ],
+      accessors: [
+        { bufferView: 0, componentType: 5126, count: v.length / 3, type: 'VEC3', min, max },
+        { bufferView: 1, componentType: 5125, count: f.length, type: 'SCALAR' },
+      ],
+    };
+    const dir = fs.mkdtempSync(path.join(tmp, 'gltf-'));
+    fs.writeFileSync(path.join(dir, 'torus.gltf'), JSON.stringify(gltf));
+    fs.writeFileSync(path.join(dir, 'torus.bin'), Buffer.concat([pos, idx]));
+    // Without its .bin: a clear error naming the missing file.
+    let before = await counts();
+    await setInputFile(path.join(dir, 'torus.gltf'));
+    const err = await waitForError(before);
+    assert.match(err.message, /torus\.(gltf|bin)/);
+    before = await counts();
+    await setInputFile([path.join(dir, 'torus.gltf'), path.join(dir, 'torus.bin')]);
+    const stats = await waitForResult(before);
+    assert.equal(await aq(() => window.__aq.model), 'torus.gltf');
+    assert.equal(stats.input.vertices, v.length / 3);
+    assert.equal(stats.input.faces, f.length / 3);
+    if (cli) sameOutput(stats, nativeStats(path.join(dir, 'torus.gltf'), 2000));
+  });
+
   test('the target-vertices slider retargets the result', async () => {
     const file = dropModel();
     let before = await counts();

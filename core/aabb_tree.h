@@ -44,9 +44,10 @@ class AabbTree {
   int numTriangles() const { return static_cast<int>(tris_.size()); }
   int numNodes() const { return static_cast<int>(nodes_.size()); }
 
-  /// Closest point of the mesh to p. `hint_face` (a face index of the mesh, or -1)
-  /// seeds the search radius: pass the previous answer when queries are coherent
-  /// (consecutive samples on neighbouring faces) and most of the tree is pruned.
+  /// Closest point of the mesh to p (exact: same answer as testing every face).
+  /// `hint_face` (a face index of the mesh, or -1) seeds the search radius with
+  /// that face's distance; passing the previous answer for coherent queries is
+  /// safe but, the nearer child being visited first anyway, gains little.
   ClosestPoint closestPoint(const Vec3& p, int hint_face = -1) const;
 
  private:

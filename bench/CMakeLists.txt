@@ -7,3 +7,4 @@ function(aq_add_benchmark name)
 endfunction()
 # aq_add_benchmark(bench_NAME bench_NAME.cpp)   <- one line per benchmark below
 aq_add_benchmark(bench_metrics bench_metrics.cpp)
+aq_add_benchmark(bench_pgp bench_pgp.cpp)

@@ -590,6 +590,24 @@ DenseLines DenseLineBuilder::build(double spacing) {
   }
   // Levels needed: mean edge length halves per level.
   const double len0 = meanEdgeLength(mesh_, topology_);
+  if (!options_.refine) {
+    DenseLines out;
+    out.mesh = &levels_[0].mesh;
+    out.topology = &level_topology_[0];
+    const int m =
+        std::max(1, static_cast<int>(std::ceil(options_.min_edges_per_period * len0 / spacing)));
+    PgpOptions po = options_.pgp;
+    po.spacing = spacing * m;
+    out.param = multiplyFrequency(
+        computeParameterization(levels_[0].mesh, level_topology_[0], levels_[0].field, po),
+        level_topology_[0], m);
+    out.frequency_multiplier = m;
+    out.parameterization_ms = ms(t0);
+    const auto t1 = Clock::now();
+    out.graph = traceLines(levels_[0].mesh, level_topology_[0], out.param, options_.lines);
+    out.tracing_ms = ms(t1);
+    return out;
+  }
   int want = 0;
   while (len0 / std::pow(2.0, want) > spacing / options_.min_edges_per_period &&
          static_cast<double>(mesh_.numFaces()) * std::pow(4.0, want + 1) <= options_.max_faces)

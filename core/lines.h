@@ -130,8 +130,13 @@ LineGraphCheck checkLineGraph(const LineGraph& graph);
 /// trying several spacings (target search) refines only once per level.
 struct DenseLinesOptions {
   double min_edges_per_period = 3.0;  // "the mesh must resolve the period"; default 3
-  int max_faces = 2000000;            // refinement stops before this many triangles; default 2M
-  PgpOptions pgp;                     // pgp.spacing is overridden by build()'s argument
+  // How a period finer than the mesh is resolved: false = solve at an integer
+  // multiple m of the spacing on the mesh itself and multiply the frequency
+  // (multiplyFrequency; cheap, lines straight inside each triangle);
+  // true = midpoint-subdivide the working mesh (refineForSpacing; slower).
+  bool refine = false;      // default false
+  int max_faces = 2000000;  // refinement stops before this many triangles; default 2M
+  PgpOptions pgp;           // pgp.spacing is overridden by build()'s argument
   LineOptions lines;
 };
 
@@ -141,6 +146,7 @@ struct DenseLines {
   Parameterization param;
   LineGraph graph;
   int refinement_levels = 0;
+  int frequency_multiplier = 1;  // m of multiplyFrequency
   double parameterization_ms = 0, tracing_ms = 0;
 };
 

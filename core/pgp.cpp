@@ -426,6 +426,30 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   return param;
 }
 
+Parameterization multiplyFrequency(const Parameterization& param, const Topology& topology, int m) {
+  if (m < 1) throw InvalidInputError("parameterization: frequency multiplier must be >= 1");
+  if (m == 1) return param;
+  Parameterization out = param;
+  out.spacing = param.spacing / m;
+  const int n = static_cast<int>(param.coords.size());
+  std::vector<std::array<int, 2>> fl(n);
+  for (int v = 0; v < n; ++v)
+    for (int c = 0; c < 2; ++c) {
+      const double y = m * param.coords[v][c];
+      const double f = std::floor(y);
+      fl[v][c] = static_cast<int>(f);
+      out.coords[v][c] = std::min(y - f, std::nextafter(1.0, 0.0));
+    }
+  // m x_i = P^r (m x_j) + m k  ⇒  x'_i = P^r x'_j + (P^r fl_j + m k − fl_i).
+  for (int h = 0; h < topology.numHalfedges(); ++h) {
+    const FrameTransform& t = param.transform[h];
+    const std::array<int, 2> pj = FrameTransform::rotate(fl[topology.to(h)], t.r);
+    const std::array<int, 2>& fi = fl[topology.from(h)];
+    out.transform[h].k = {pj[0] + m * t.k[0] - fi[0], pj[1] + m * t.k[1] - fi[1]};
+  }
+  return out;
+}
+
 RefinedMesh refineForSpacing(const TriangleMesh& mesh, const Topology& topology,
                              const CrossField& field_in, double spacing,
                              double min_edges_per_period, int max_faces) {

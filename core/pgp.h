@@ -81,6 +81,13 @@ struct Parameterization {
 Parameterization computeParameterization(const TriangleMesh& mesh, const Topology& topology,
                                          const CrossField& field, const PgpOptions& options = {});
 
+/// The same parameterization with m times the frequency (spacing / m): the
+/// coordinates are multiplied by m (exactly, integer jumps scale with them),
+/// so its iso-lines are those of the input at levels k / m. This is how a
+/// period finer than the mesh resolves is handled without refining: solve
+/// at spacing m·s on the mesh, then multiply. Singular faces are unchanged.
+Parameterization multiplyFrequency(const Parameterization& param, const Topology& topology, int m);
+
 /// A working mesh fine enough for a spacing: "the mesh must resolve the
 /// period". Midpoint-subdivides (1 → 4) until the mean edge length is at most
 /// spacing / min_edges_per_period (or max_faces would be exceeded); the field

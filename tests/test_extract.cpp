@@ -5,7 +5,9 @@
 #include "extract.h"
 #include "io.h"
 #include "pgp_test_util.h"
+#include "pipeline.h"
 #include "shapes.h"
+#include "test_util.h"
 
 namespace aq {
 namespace {
@@ -75,6 +77,96 @@ TEST(Extract, RemovingLinesKeepsAValidMesh) {
   EXPECT_LT(e.mesh.numVertices(), run.extraction.mesh.numVertices());
   EXPECT_EQ(test::quadFraction(e.mesh), 1.0);
   EXPECT_THROW(extractMesh(run.graph, std::vector<char>(3, 1)), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace aq
+
+namespace aq {
+namespace {
+
+struct ModelCase {
+  const char* file;
+  bool closed;
+};
+
+// Every real model: the uniform remesh is a manifold, consistently oriented
+// polygon mesh with the repaired input's topology (no holes), quad-dominant.
+class ExtractModels : public ::testing::TestWithParam<ModelCase> {};
+
+TEST_P(ExtractModels, UniformRemeshKeepsTopology) {
+  AQ_REQUIRE_SHARED_MODEL(path, GetParam().file);
+  Pipeline p;
+  p.loadFile(path);
+  RemeshOptions o;
+  o.mode = RemeshMode::Uniform;
+  o.target_vertices = 800;
+  p.remesh(o);
+  const Statistics& s = p.statistics();
+  const PolygonMeshCheck c = checkPolygonMesh(p.result());
+  EXPECT_TRUE(c.valid()) << c.nonmanifold_edges << " " << c.inconsistent_edges << " "
+                         << c.nonmanifold_vertices << " " << c.degenerate_faces;
+  EXPECT_EQ(c.euler_characteristic, s.input.euler_characteristic);
+  EXPECT_EQ(c.components, s.input.components);
+  EXPECT_EQ(c.boundary_loops, s.input.boundary_loops);
+  EXPECT_EQ(c.degenerate_faces, 0);
+  EXPECT_NEAR(s.output.vertices, 800, 80);
+  if (GetParam().closed) {
+    EXPECT_GE(test::quadFraction(p.result()), 0.9);
+  }
+  EXPECT_GT(s.dense.lines, 0);
+  EXPECT_EQ(p.linePolylines().size(), 4u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Models, ExtractModels,
+    ::testing::Values(ModelCase{"spot.obj", true}, ModelCase{"fandisk.obj", true},
+                      ModelCase{"rocker-arm.obj", true}, ModelCase{"cheburashka.obj", true},
+                      ModelCase{"stanford-bunny.obj", false}, ModelCase{"teapot.obj", false},
+                      ModelCase{"suzanne.obj", false}),
+    [](const auto& info) {
+      std::string n = info.param.file;
+      n = n.substr(0, n.find('.'));
+      for (char& ch : n)
+        if (ch == '-') ch = '_';
+      return n;
+    });
+
+// The target vertex count is met within 10 % across the range, and a 1 %
+// change of spacing changes the output only a little.
+TEST(ExtractTarget, VertexCountTracksTheTarget) {
+  const TriangleMesh m = shapes::ellipsoid(1.0, 0.8, 0.6, 4);
+  for (int target : {500, 3000}) {
+    Pipeline p;
+    p.loadSoup(m, "ellipsoid");
+    RemeshOptions o;
+    o.mode = RemeshMode::Uniform;
+    o.target_vertices = target;
+    p.remesh(o);
+    EXPECT_NEAR(p.statistics().output.vertices, target, 0.1 * target);
+    EXPECT_TRUE(checkPolygonMesh(p.result()).valid());
+  }
+}
+
+TEST(ExtractTarget, SpacingChangeIsSmooth) {
+  const TriangleMesh m = shapes::ellipsoid(1.0, 0.8, 0.6, 4);
+  int prev = -1;
+  for (double spacing : {0.05, 0.0505}) {
+    Pipeline p;
+    p.loadSoup(m, "ellipsoid");
+    RemeshOptions o;
+    o.mode = RemeshMode::Uniform;
+    o.spacing = spacing;
+    p.remesh(o);
+    const PolygonMeshCheck c = checkPolygonMesh(p.result());
+    EXPECT_TRUE(c.valid());
+    EXPECT_EQ(c.euler_characteristic, 2);
+    const int v = p.statistics().output.vertices;
+    if (prev > 0) {
+      EXPECT_NEAR(v, prev, 0.06 * prev);
+    }
+    prev = v;
+  }
 }
 
 }  // namespace

@@ -274,6 +274,27 @@ TEST(MetricsDistance, BadInput) {
                InvalidInputError);
 }
 
+TEST(MetricsDistance, DegenerateFacesDoNotCrash) {
+  // An output whose faces are all collinear or repeat vertices: zero area, so its
+  // vertices stand in for the area samples; faces of one or two corners are skipped.
+  const TriangleMesh grid = shapes::grid(4);
+  PolygonMesh out;
+  out.positions = {Vec3(0, 0, 0.5), Vec3(1, 0, 0.5), Vec3(2, 0, 0.5), Vec3(0.5, 0.5, 0.5)};
+  out.addFace({0, 1, 2});
+  out.addFace({0, 0, 1, 1});
+  out.addFace({3});
+  out.addFace({3, 0});
+  const DistanceReport d = measureDistance(grid, out);
+  EXPECT_TRUE(std::isfinite(d.hausdorff) && std::isfinite(d.mean) && std::isfinite(d.rms));
+  // Vertex 3 is in no triangle; (2, 0) is sqrt(1 + 0.25) from the square.
+  EXPECT_NEAR(d.output_to_input.mean * std::sqrt(2.0), (1.0 + std::sqrt(1.25)) / 3, 1e-12);
+  const MeshQuality q = measureMeshQuality(out);
+  EXPECT_EQ(q.triangles, 1);
+  EXPECT_EQ(q.quads, 1);
+  EXPECT_EQ(q.other_polygons, 2);
+  EXPECT_TRUE(std::isfinite(q.quad_angle_deviation));
+}
+
 // ---- mesh quality ---------------------------------------------------------------------
 
 TEST(MetricsMeshQuality, Cube) {

@@ -184,4 +184,74 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   return result;
 }
 
+int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
+                            Extraction* ex) {
+  const int nc = topo.numComponents();
+  if (nc == 0) return 0;
+  const std::vector<int>& comp = topo.faceComponent();
+  // Component of every output face (of its first vertex's node).
+  PolygonMesh& out = ex->mesh;
+  std::vector<int> face_comp(out.numFaces(), -1);
+  for (int f = 0; f < out.numFaces(); ++f) {
+    const int node = ex->vertex_node[out.face(f)[0]];
+    const int tri = g.nodes[node].face;
+    face_comp[f] = tri >= 0 ? comp[tri] : -1;
+  }
+  std::vector<char> bad(nc, 0);
+  for (int c = 0; c < nc; ++c) {
+    PolygonMesh in_c, out_c;
+    in_c.positions = mesh.positions;
+    for (int t = 0; t < mesh.numFaces(); ++t)
+      if (comp[t] == c)
+        in_c.addFace({mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]});
+    out_c.positions = out.positions;
+    for (int f = 0; f < out.numFaces(); ++f)
+      if (face_comp[f] == c)
+        out_c.addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
+    const PolygonMeshCheck a = checkPolygonMesh(in_c), b = checkPolygonMesh(out_c);
+    bad[c] = !b.valid() || b.faces == 0 || b.components != 1 ||
+             b.euler_characteristic != a.euler_characteristic ||
+             b.boundary_loops != a.boundary_loops;
+  }
+  int replaced = 0;
+  for (char b : bad) replaced += b;
+  for (int f = 0; f < out.numFaces(); ++f)
+    if (face_comp[f] < 0) replaced += 0;  // faces without a component cannot happen
+  if (replaced == 0) return 0;
+  PolygonMesh res;
+  std::vector<int> vmap(out.numVertices(), -1);
+  std::vector<int> node_of;
+  for (int f = 0; f < out.numFaces(); ++f) {
+    if (face_comp[f] < 0 || bad[face_comp[f]]) continue;
+    std::vector<int> face;
+    for (int i = 0; i < out.faceSize(f); ++i) {
+      const int v = out.face(f)[i];
+      if (vmap[v] < 0) {
+        vmap[v] = static_cast<int>(res.positions.size());
+        res.positions.push_back(out.positions[v]);
+        node_of.push_back(ex->vertex_node[v]);
+      }
+      face.push_back(vmap[v]);
+    }
+    res.addFace(face);
+  }
+  std::vector<int> imap(mesh.numVertices(), -1);
+  for (int t = 0; t < mesh.numFaces(); ++t) {
+    if (!bad[comp[t]]) continue;
+    std::vector<int> face;
+    for (int v : mesh.triangles[t]) {
+      if (imap[v] < 0) {
+        imap[v] = static_cast<int>(res.positions.size());
+        res.positions.push_back(mesh.positions[v]);
+        node_of.push_back(-1);
+      }
+      face.push_back(imap[v]);
+    }
+    res.addFace(face);
+  }
+  out = std::move(res);
+  ex->vertex_node = std::move(node_of);
+  return replaced;
+}
+
 }  // namespace aq

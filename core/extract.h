@@ -15,6 +15,7 @@
 
 #include "lines.h"
 #include "mesh.h"
+#include "topology.h"
 
 namespace aq {
 
@@ -36,5 +37,15 @@ struct Extraction {
 /// mask size does not match.
 Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {},
                        const ExtractOptions& options = {});
+
+/// Per connected component of the input, checks that the extracted faces on
+/// it (located through the nodes' faces) form a valid mesh with the
+/// component's Euler characteristic and boundary loops; a component that
+/// fails (e.g. too small for the spacing: no lines cross it, or a hole that
+/// no line reaches) is replaced by its input triangles, so the result always
+/// has the input's topology. `mesh` is the mesh the graph was traced on.
+/// Returns the number of replaced components.
+int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
+                            const LineGraph& graph, Extraction* extraction);
 
 }  // namespace aq

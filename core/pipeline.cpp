@@ -77,6 +77,11 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   topology_.reset();
   curvature_ = PrincipalCurvature();
   field_ = CrossField();
+  input_tree_.reset();
+  graph_ = LineGraph();
+  kept_lines_.clear();
+  sequence_ = EliminationSequence();
+  quality_ = QualityReport();
   stats_.timings_ms["clean"] = elapsedMs(start);
   progress("clean", 1.0);
 }
@@ -86,10 +91,16 @@ void Pipeline::remesh(const RemeshOptions& options) {
   const auto start = Clock::now();
   stats_.mode = options.mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
   stats_.output.target_vertices = options.target_vertices;
+  options_ = options;
   computeField(options);
-  // Anisotropic elimination slots in after the dense stage; until then both
-  // modes use the uniform spacing search.
-  remeshUniform(options);
+  if (options.mode == RemeshMode::Uniform) {
+    sequence_ = EliminationSequence();
+    stats_.timings_ms["elimination"] = 0.0;
+    remeshUniform(options);
+  } else {
+    remeshAnisotropic(options);
+  }
+  measure();
   double total = elapsedMs(start);
   for (const char* s : {"load", "clean"}) total += stats_.timings_ms[s];
   stats_.timings_ms["total"] = total;
@@ -133,6 +144,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     double spacing = 0;
     int vertices = 0;
     bool valid = false;
+    int replaced = 0;  // components left as input triangles
     LineGraph graph;
     PolygonMesh mesh;
   };
@@ -140,6 +152,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   bool have_best = false;
   auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
     if (a.valid != b.valid) return a.valid;
+    if (a.replaced != b.replaced) return a.replaced < b.replaced;
     return std::abs(a.vertices - target) < std::abs(b.vertices - target);
   };
   const int max_tries = options.spacing > 0 ? 1 : 8;
@@ -151,11 +164,13 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     progress("tracing", static_cast<double>(it + 1) / max_tries);
     const auto t = Clock::now();
     Extraction ex = extractMesh(dense.graph);
+    const int replaced = replaceFailedComponents(*dense.mesh, *dense.topology, dense.graph, &ex);
     ms_extract += elapsedMs(t);
     Candidate c;
     c.spacing = spacing;
     c.vertices = ex.mesh.numVertices();
     c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
+    c.replaced = replaced;
     c.graph = std::move(dense.graph);
     c.mesh = std::move(ex.mesh);
     const int v = c.vertices;
@@ -190,8 +205,187 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.output.note.clear();
   if (!best.valid)
     stats_.output.note = "no spacing gave a mesh with the input's topology; closest result returned";
+  else if (best.replaced > 0)
+    stats_.output.note = std::to_string(best.replaced) +
+                         " component(s) too small or too holed for the spacing kept as input triangles";
   else if (!stats_.output.target_reached)
     stats_.output.note = "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
+}
+
+double Pipeline::normalizedArea() const {
+  double area = 0;
+  for (const auto& t : normalized_.triangles)
+    area += 0.5 * (normalized_.positions[t[1]] - normalized_.positions[t[0]])
+                      .cross(normalized_.positions[t[2]] - normalized_.positions[t[0]])
+                      .norm();
+  return area;
+}
+
+void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
+  const int target = std::max(options.target_vertices, 4);
+  // The elimination needs room to choose: dense lines with several times the
+  // target's vertices (a quad grid of spacing s has about area / s² vertices).
+  constexpr double kDenseFactor = 4.0;
+  const double area = normalizedArea();
+  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * target));
+  DenseLineBuilder builder(normalized_, *topology_, field_);
+  double ms_param = 0, ms_trace = 0;
+  DenseLines dense;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    progress("parameterization", attempt / 3.0);
+    dense = builder.build(spacing);
+    ms_param += dense.parameterization_ms;
+    ms_trace += dense.tracing_ms;
+    // Too few nodes to reach the target by removing lines: go denser (automatic spacing only).
+    int vertices = 0;
+    for (const LineNode& n : dense.graph.nodes) vertices += n.kind != NodeKind::SingularEnd;
+    if (options.spacing > 0 || vertices >= 1.5 * target) break;
+    spacing *= std::clamp(std::sqrt(std::max(vertices, 1) / (kDenseFactor * target)), 0.3, 0.9);
+  }
+  // The elimination starts from the dense mesh: it must be valid. Where it is
+  // not (a defect near a singularity at this phase alignment), a spacing a
+  // percent or two away usually is.
+  auto denseValid = [this](const LineGraph& graph) {
+    return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph).mesh));
+  };
+  if (!denseValid(dense.graph)) {
+    for (double factor : {0.985, 1.015, 0.97, 1.03, 0.955, 1.045}) {
+      DenseLines retry = builder.build(spacing * factor);
+      ms_param += retry.parameterization_ms;
+      ms_trace += retry.tracing_ms;
+      if (denseValid(retry.graph)) {
+        dense = std::move(retry);
+        spacing *= factor;
+        break;
+      }
+    }
+  }
+  progress("parameterization", 1.0);
+  progress("tracing", 1.0);
+  stats_.timings_ms["parameterization"] = ms_param;
+  stats_.timings_ms["tracing"] = ms_trace;
+  graph_ = std::move(dense.graph);
+  stats_.dense.lines = graph_.numInteriorLines();
+  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+  stats_.dense.spacing = spacing;
+
+  const auto start = Clock::now();
+  EliminationOptions eo;
+  eo.alpha_n = options.alpha_n;
+  eo.alpha_v = options.alpha_v;
+  progress("elimination", 0.0);
+  sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
+  progress("elimination", 1.0);
+  stats_.timings_ms["elimination"] = elapsedMs(start);
+  extractForTarget(target);
+}
+
+void Pipeline::extractForTarget(int target) {
+  const auto start = Clock::now();
+  progress("extraction", 0.0);
+  const int nl = static_cast<int>(graph_.lines.size());
+  const int last = static_cast<int>(sequence_.order.size());
+  struct Candidate {
+    int prefix = -1;
+    int vertices = 0;
+    bool valid = false;
+    PolygonMesh mesh;
+  };
+  auto tryPrefix = [&](int prefix) {
+    Candidate c;
+    c.prefix = prefix;
+    Extraction ex = extractMesh(graph_, sequence_.keepMask(prefix, nl));
+    c.vertices = ex.mesh.numVertices();
+    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
+    c.mesh = std::move(ex.mesh);
+    return c;
+  };
+  // The sequence's vertex counts are estimates (extraction prunes dangling
+  // pieces): correct the prefix with real counts, then back off to a valid mesh.
+  int prefix = sequence_.prefixForTarget(target);
+  Candidate best = tryPrefix(prefix);
+  for (int it = 0; it < 4 && best.vertices > 0; ++it) {
+    const int error = best.vertices - target;
+    if (std::abs(error) <= 0.02 * target) break;
+    // Shift the estimated target by the observed error.
+    const int corrected = sequence_.vertex_count[best.prefix] - error;
+    const int next = sequence_.prefixForTarget(corrected);
+    if (next == best.prefix) break;
+    Candidate c = tryPrefix(next);
+    if (c.valid >= best.valid && std::abs(c.vertices - target) < std::abs(best.vertices - target)) best = std::move(c);
+    else break;
+  }
+  for (int step = 1; !best.valid && step <= 64; ++step) {
+    // Invalid (a removal broke a cell): try the neighbouring prefixes, fewer removals first.
+    for (int p : {best.prefix - step, best.prefix + step}) {
+      if (p < 0 || p > last) continue;
+      Candidate c = tryPrefix(p);
+      if (c.valid) {
+        best = std::move(c);
+        break;
+      }
+    }
+  }
+  if (!best.valid) {
+    Candidate dense = tryPrefix(0);
+    if (dense.valid) best = std::move(dense);
+  }
+  kept_lines_ = sequence_.keepMask(best.prefix, nl);
+  stats_.eliminated_lines = best.prefix;
+  result_ = std::move(best.mesh);
+  for (Vec3& p : result_.positions) p = denormalize(p);
+  fillOutputStatistics();
+  stats_.output.target_vertices = target;
+  const int v = result_.numVertices();
+  stats_.output.target_reached = std::abs(v - target) <= 0.05 * target;
+  stats_.output.note.clear();
+  if (!best.valid) {
+    stats_.output.note = "no elimination prefix gave a mesh with the input's topology; closest result returned";
+  } else if (!stats_.output.target_reached) {
+    const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
+    stats_.output.note = v < target && best.prefix == 0
+                             ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
+                             : "target vertex count not reached within 5% (got " + std::to_string(v) +
+                                   ", dense " + std::to_string(dense_vertices) + ")";
+  }
+  stats_.timings_ms["extraction"] = elapsedMs(start);
+  progress("extraction", 1.0);
+}
+
+void Pipeline::retarget(int target_vertices) {
+  if (!loaded() || graph_.nodes.empty()) throw InvalidInputError("retarget needs a remeshed model");
+  if (options_.mode == RemeshMode::Uniform) {
+    RemeshOptions options = options_;
+    options.target_vertices = target_vertices;
+    remesh(options);
+    return;
+  }
+  const auto start = Clock::now();
+  extractForTarget(std::max(target_vertices, 4));
+  measure();
+  stats_.timings_ms["retarget"] = elapsedMs(start);
+  stats_.peak_memory_mb = peakMemoryMb();
+}
+
+void Pipeline::measure() {
+  const auto start = Clock::now();
+  progress("metrics", 0.0);
+  if (!input_tree_) input_tree_.emplace(normalized_);
+  // Metrics run in normalized units: the output is mapped back for them.
+  PolygonMesh output = result_;
+  for (Vec3& p : output.positions) p = (p - center_) / scale_;
+  quality_ = output.numFaces() > 0 ? measureQuality(normalized_, *input_tree_, output, curvature_.d1,
+                                                    curvature_.k1, curvature_.k2)
+                                   : QualityReport();
+  fillStatistics(quality_, stats_);
+  stats_.quality.quad_fraction = quality_.mesh.quad_fraction;
+  stats_.quality.irregular_vertices = quality_.mesh.irregular_interior_vertices;
+  stats_.quality.angle_deviation_deg = quality_.mesh.quad_angle_deviation;
+  stats_.quality.min_angle_deg = quality_.mesh.corner_angle_min;
+  stats_.quality.alignment_deg = quality_.alignment.mean_deg;
+  stats_.quality.alignment_edges = quality_.alignment.edges_measured;
+  stats_.timings_ms["metrics"] = elapsedMs(start);
+  progress("metrics", 1.0);
 }
 
 void Pipeline::computeField(const RemeshOptions& options) {

@@ -34,6 +34,7 @@ class LiveGraph {
         if (graph.nodes[line.nodes[i]].kind == NodeKind::Crossing) ++alive_crossings_[l];
       }
     }
+    node_alive_.assign(graph.nodes.size(), 1);
     for (const LineNode& node : graph.nodes)
       if (node.kind == NodeKind::Crossing || node.kind == NodeKind::Boundary || node.kind == NodeKind::Corner)
         ++vertex_count_;
@@ -124,6 +125,8 @@ class LiveGraph {
     forEachAlive(l, [&](int i) {
       const int node = line.nodes[i];
       const NodeKind kind = g_.nodes[node].kind;
+      if (!node_alive_[node]) return;  // a self-crossing seen a second time
+      node_alive_[node] = 0;
       if (kind == NodeKind::Crossing || kind == NodeKind::Boundary) --vertex_count_;
       if (kind == NodeKind::Crossing) {
         const Occurrence other = crossing(node, l, i);
@@ -189,6 +192,7 @@ class LiveGraph {
   std::vector<std::vector<Occurrence>> occurrences_;
   std::vector<std::vector<int>> prev_, next_;  // -2 marks an unlinked index
   std::vector<int> alive_crossings_;
+  std::vector<char> node_alive_;  // still a vertex of the result
   int vertex_count_ = 0;
 };
 

@@ -14,6 +14,8 @@
 #include "extract.h"
 #include "lines.h"
 #include "cross_field.h"
+#include "elimination.h"
+#include "metrics.h"
 #include "curvature.h"
 #include "io.h"
 #include "mesh.h"
@@ -56,6 +58,14 @@ class Pipeline {
 
   /// Runs every stage after load for these options.
   void remesh(const RemeshOptions& options);
+  /// Re-extracts the anisotropic result for another vertex budget from the
+  /// kept elimination sequence (no earlier stage re-runs); a uniform result
+  /// is remeshed again. Throws InvalidInputError before remesh().
+  void retarget(int target_vertices);
+  /// The greedy elimination order of the last anisotropic run.
+  const EliminationSequence& eliminationSequence() const { return sequence_; }
+  /// Quality of the current result (distance, quad quality, alignment).
+  const QualityReport& quality() const { return quality_; }
 
   bool loaded() const { return !mesh_.triangles.empty(); }
   /// The repaired input in its original units.
@@ -97,6 +107,14 @@ class Pipeline {
   /// Whether an extracted mesh has the input's topology (manifold, oriented,
   /// same components, boundary loops and Euler characteristic).
   bool sameTopologyAsInput(const PolygonMeshCheck& check) const;
+  /// Dense lines at a spacing a few times finer than the target needs, then
+  /// the greedy elimination (paper §III), then extractForTarget().
+  void remeshAnisotropic(const RemeshOptions& options);
+  /// The valid extraction of an elimination prefix closest to `target` vertices.
+  void extractForTarget(int target);
+  /// The metrics stage: two-sided error, quad quality, alignment.
+  void measure();
+  double normalizedArea() const;
 
   ProgressCallback progress_;
   std::string name_;
@@ -111,6 +129,10 @@ class Pipeline {
   CrossField field_;
   LineGraph graph_;                // dense lines (normalized units)
   std::vector<char> kept_lines_;   // per line of graph_: kept in result_
+  EliminationSequence sequence_;   // greedy order of the last anisotropic run
+  RemeshOptions options_;          // options of the last remesh()
+  std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
+  QualityReport quality_;
 };
 
 /// Milliseconds since `start`.

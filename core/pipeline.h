@@ -135,6 +135,11 @@ class Pipeline {
   QualityReport quality_;
 };
 
+/// The vertex budget the anisotropic dense lines are sized for: the smallest
+/// power of two >= target (at least 2048). Targets in one bucket share their
+/// dense lines and elimination sequence, so retargeting among them is exact.
+int denseBucket(int target_vertices);
+
 /// Milliseconds since `start`.
 inline double elapsedMs(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -5,6 +5,9 @@
 #include <cmath>
 #include <complex>
 #include <string>
+#ifdef AQ_FIELD_DEBUG
+#include <cstdio>
+#endif
 
 #include "errors.h"
 
@@ -39,6 +42,281 @@ Vec3 tangentBasis(const Vec3& d, const Vec3& n) {
 double angleFrom(const Vec3& reference, const Vec3& v, const Vec3& n_to) {
   return std::atan2(v.dot(n_to.cross(reference)), v.dot(reference));
 }
+
+using Complex = std::complex<double>;
+using SparseMatrix = Eigen::SparseMatrix<Complex>;  // column-major, Hermitian
+
+// Solver of a Hermitian positive definite system: a direct sparse LDLT for
+// small systems; for large ones conjugate gradients preconditioned by one
+// V-cycle of aggregation multigrid (symmetric Gauss–Seidel smoothing, Galerkin
+// coarse operators, LDLT on the coarsest level). A surface LDLT fills in as
+// n^1.5 and needs minutes for a million triangles; this needs about a second.
+class HermitianSolver {
+ public:
+  bool compute(SparseMatrix a, int direct_max) {
+    levels_.clear();
+    const bool direct = a.rows() <= direct_max;
+    levels_.emplace_back();
+    levels_.back().a = std::move(a);
+    while (!direct && levels_.back().a.rows() > kCoarsest) {
+      Level& fine = levels_.back();
+      const int coarse_size = aggregate(fine);
+      if (coarse_size * 10 > fine.a.rows() * 9) break;  // no longer coarsening
+      // Galerkin operator Pᴴ A P of the piecewise-constant (phase-carrying) prolongation.
+      std::vector<Eigen::Triplet<Complex>> t;
+      t.reserve(fine.a.nonZeros());
+      for (int j = 0; j < fine.a.outerSize(); ++j)
+        for (SparseMatrix::InnerIterator it(fine.a, j); it; ++it) {
+          const int i = static_cast<int>(it.row());
+          t.emplace_back(fine.agg[i], fine.agg[j],
+                         std::conj(fine.phase[i]) * it.value() * fine.phase[j]);
+        }
+      Level coarse;
+      coarse.a.resize(coarse_size, coarse_size);
+      coarse.a.setFromTriplets(t.begin(), t.end());
+      levels_.push_back(std::move(coarse));
+    }
+    for (Level& level : levels_) {
+      level.x.resize(level.a.rows());
+      level.b.resize(level.a.rows());
+    }
+    direct_.compute(levels_.back().a);
+#ifdef AQ_FIELD_DEBUG
+    for (auto& l : levels_)
+      std::fprintf(stderr, "level %ld nnz %ld\n", (long)l.a.rows(), (long)l.a.nonZeros());
+#endif
+    return direct_.info() == Eigen::Success;
+  }
+
+  /// Approximate smallest eigenvector of A x = μ M x (M = diag(mass)) over the unknowns
+  /// with mask set (others 0): inverse iteration on the coarsest level, then down the
+  /// hierarchy prolongation plus Gauss–Seidel sweeps on (A − μM) x = 0 (cascadic), then
+  /// `refinements` inexact inverse iterations on the finest level.
+  Eigen::VectorXcd smallestEigenvector(const std::vector<double>& mass,
+                                       const std::vector<char>& mask, int iterations,
+                                       int refinements) {
+    const size_t nl = levels_.size();
+    std::vector<Eigen::VectorXd> m(nl);
+    std::vector<std::vector<char>> on(nl);
+    m[0] = Eigen::Map<const Eigen::VectorXd>(mass.data(), mass.size());
+    on[0] = mask;
+    for (size_t l = 0; l + 1 < nl; ++l) {
+      m[l + 1] = Eigen::VectorXd::Zero(levels_[l + 1].a.rows());
+      on[l + 1].assign(levels_[l + 1].a.rows(), 0);
+      for (size_t i = 0; i < levels_[l].agg.size(); ++i) {
+        m[l + 1][levels_[l].agg[i]] += m[l][i];
+        on[l + 1][levels_[l].agg[i]] |= on[l][i];
+      }
+    }
+    auto masked = [&](size_t l, Eigen::VectorXcd& x) {
+      for (Eigen::Index i = 0; i < x.size(); ++i)
+        if (!on[l][i]) x[i] = 0.0;
+    };
+    Eigen::VectorXcd x = Eigen::VectorXcd::Ones(levels_.back().a.rows());
+    masked(nl - 1, x);
+    for (int it = 0; it < iterations; ++it) {
+      Eigen::VectorXcd y = direct_.solve((x.array() * m[nl - 1].array()).matrix());
+      masked(nl - 1, y);
+      const double norm = y.norm();
+      if (!(norm > 0.0)) break;
+      x = y / norm;
+    }
+    for (size_t l = nl - 1; l-- > 0;) {
+      const Level& level = levels_[l];
+      Eigen::VectorXcd fine(level.a.rows());
+      for (Eigen::Index i = 0; i < fine.size(); ++i) fine[i] = level.phase[i] * x[level.agg[i]];
+      x = std::move(fine);
+      for (int sweep = 0; sweep < kCascadicSweeps; ++sweep) {
+        Eigen::VectorXcd ax(x.size());
+        multiply(level.a, x, ax);
+        const double mu = x.dot(ax).real() / (x.array().abs2() * m[l].array()).sum();
+        shiftedGaussSeidel(level.a, m[l], mu, x, sweep % 2 == 0);
+        masked(l, x);
+      }
+      x.normalize();
+    }
+    if (nl == 1) return x;
+    Eigen::VectorXcd guess;
+    for (int it = 0; it < refinements; ++it) {
+      Eigen::VectorXcd y = solve((x.array() * m[0].array()).matrix(), guess, kEigenTolerance);
+      masked(0, y);
+      const double norm = y.norm();
+      if (!(norm > 0.0)) break;
+      guess = y / x.norm();  // A⁻¹M grows a converged iterate by norm / |x|
+      x = y / norm;
+    }
+    return x;
+  }
+
+  Eigen::VectorXcd solve(const Eigen::VectorXcd& b, const Eigen::VectorXcd& guess,
+                         double tolerance = kTolerance) {
+    if (levels_.size() == 1) return direct_.solve(b);
+    // Preconditioned conjugate gradients; the preconditioner is Hermitian (forward
+    // Gauss–Seidel before the coarse correction, backward after).
+    const SparseMatrix& a = levels_[0].a;
+    const Eigen::Index n = b.size();
+    Eigen::VectorXcd x = guess.size() == n ? guess : Eigen::VectorXcd::Zero(n);
+    Eigen::VectorXcd r(n), ap(n);
+    multiply(a, x, ap);
+    r = b - ap;
+    const double bnorm = b.norm();
+    if (!(bnorm > 0.0)) return Eigen::VectorXcd::Zero(n);
+    levels_[0].b = r;
+    vcycle(0);
+    Eigen::VectorXcd p = levels_[0].x;
+    Complex rz = r.dot(levels_[0].x);
+    for (int it = 0; it < kMaxIterations && r.norm() > tolerance * bnorm; ++it) {
+      multiply(a, p, ap);
+      const Complex alpha = rz / p.dot(ap);
+      x += alpha * p;
+      r -= alpha * ap;
+      levels_[0].b = r;
+      vcycle(0);
+      const Complex rz_next = r.dot(levels_[0].x);
+      p = levels_[0].x + (rz_next / rz) * p;
+      rz = rz_next;
+#ifdef AQ_FIELD_DEBUG
+      std::fprintf(stderr, "it %d res %g\n", it, r.norm() / bnorm);
+#endif
+    }
+    return x;
+  }
+
+ private:
+  static constexpr int kCoarsest = 2000;  // unknowns solved directly in the multigrid
+  static constexpr int kMaxIterations = 500;
+  static constexpr double kTolerance = 1e-7;       // relative residual: directions to ~1e-6 rad
+  static constexpr double kEigenTolerance = 1e-3;  // inexact solves in inverse iteration
+  static constexpr int kCascadicSweeps = 4;
+
+  struct Level {
+    SparseMatrix a;
+    std::vector<int> agg;        // coarse unknown of each unknown
+    std::vector<Complex> phase;  // z ≈ phase · z_coarse
+    Eigen::VectorXcd x, b;       // work vectors of the V-cycle
+  };
+
+  // y = A x, reading row i of the Hermitian A as the conjugate of column i.
+  static void multiply(const SparseMatrix& a, const Eigen::VectorXcd& x, Eigen::VectorXcd& y) {
+    for (int i = 0; i < a.outerSize(); ++i) {
+      Complex sum = 0.0;
+      for (SparseMatrix::InnerIterator it(a, i); it; ++it)
+        sum += std::conj(it.value()) * x[it.row()];
+      y[i] = sum;
+    }
+  }
+
+  // Aggregates of a vertex with its free neighbours; the rest joins the most strongly
+  // connected neighbouring aggregate. The phase of each unknown is the transport from its
+  // aggregate's root (A_ji = −w r with z_j ≈ r z_i). Returns the number of aggregates.
+  static int aggregate(Level& level) {
+    const SparseMatrix& a = level.a;
+    const int n = static_cast<int>(a.rows());
+    std::vector<int>& agg = level.agg;
+    std::vector<Complex>& phase = level.phase;
+    agg.assign(n, -1);
+    phase.assign(n, 1.0);
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      if (agg[i] >= 0) continue;
+      bool free = true;
+      for (SparseMatrix::InnerIterator it(a, i); it && free; ++it)
+        free = it.row() == i || agg[it.row()] < 0;
+      if (!free) continue;
+      agg[i] = count;
+      for (SparseMatrix::InnerIterator it(a, i); it; ++it) {
+        const int j = static_cast<int>(it.row());
+        if (j == i || std::abs(it.value()) == 0.0) continue;
+        agg[j] = count;
+        phase[j] = -it.value() / std::abs(it.value());
+      }
+      ++count;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (agg[i] >= 0) continue;
+      int best = -1;
+      double strength = 0.0;
+      Complex r = 1.0;
+      for (SparseMatrix::InnerIterator it(a, i); it; ++it) {
+        const int k = static_cast<int>(it.row());
+        // Column i holds A(k, i) = conj(A(i, k)); z_i ≈ r z_k with A(i, k) = −w r.
+        if (k == i || agg[k] < 0 || std::abs(it.value()) <= strength) continue;
+        best = k;
+        strength = std::abs(it.value());
+        r = -std::conj(it.value()) / strength;
+      }
+      if (best < 0) {
+        agg[i] = count++;
+      } else {
+        agg[i] = agg[best];
+        phase[i] = r * phase[best];
+      }
+    }
+    return count;
+  }
+
+  // One Gauss–Seidel sweep on A x = b.
+  static void gaussSeidel(const SparseMatrix& a, const Eigen::VectorXcd& b, Eigen::VectorXcd& x,
+                          bool forward) {
+    const int n = static_cast<int>(a.rows());
+    for (int k = 0; k < n; ++k) {
+      const int i = forward ? k : n - 1 - k;
+      Complex sum = b[i];
+      double diag = 1.0;
+      for (SparseMatrix::InnerIterator it(a, i); it; ++it) {
+        if (it.row() == i)
+          diag = it.value().real();
+        else
+          sum -= std::conj(it.value()) * x[it.row()];
+      }
+      x[i] = sum / diag;
+    }
+  }
+
+  // One Gauss–Seidel sweep on (A − μ diag(m)) x = 0.
+  static void shiftedGaussSeidel(const SparseMatrix& a, const Eigen::VectorXd& m, double mu,
+                                 Eigen::VectorXcd& x, bool forward) {
+    const int n = static_cast<int>(a.rows());
+    for (int k = 0; k < n; ++k) {
+      const int i = forward ? k : n - 1 - k;
+      Complex sum = 0.0;
+      double diag = 1.0;
+      for (SparseMatrix::InnerIterator it(a, i); it; ++it) {
+        if (it.row() == i)
+          diag = it.value().real() - mu * m[i];
+        else
+          sum -= std::conj(it.value()) * x[it.row()];
+      }
+      if (diag > 0.0) x[i] = sum / diag;
+    }
+  }
+
+  // levels_[l].x ≈ A_l⁻¹ levels_[l].b.
+  void vcycle(size_t l) {
+    Level& level = levels_[l];
+    if (l + 1 == levels_.size()) {
+      level.x = direct_.solve(level.b);
+      return;
+    }
+    Level& coarse = levels_[l + 1];
+    level.x.setZero();
+    gaussSeidel(level.a, level.b, level.x, true);
+    coarse.b.setZero();
+    for (int i = 0; i < level.a.outerSize(); ++i) {
+      Complex r = level.b[i];
+      for (SparseMatrix::InnerIterator it(level.a, i); it; ++it)
+        r -= std::conj(it.value()) * level.x[it.row()];
+      coarse.b[level.agg[i]] += std::conj(level.phase[i]) * r;
+    }
+    vcycle(l + 1);
+    for (int i = 0; i < level.a.outerSize(); ++i)
+      level.x[i] += level.phase[i] * coarse.x[level.agg[i]];
+    gaussSeidel(level.a, level.b, level.x, false);
+  }
+
+  std::vector<Level> levels_;
+  Eigen::SimplicialLDLT<SparseMatrix> direct_;
+};
 
 }  // namespace
 
@@ -106,7 +384,6 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
 CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
                              const PrincipalCurvature& curvature,
                              const CrossFieldOptions& options) {
-  using Complex = std::complex<double>;
   const int nv = mesh.numVertices();
   if (topology.numVertices() != nv || topology.numFaces() != mesh.numFaces())
     throw InvalidInputError("cross field: topology does not belong to the mesh");
@@ -217,13 +494,9 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   }
   Eigen::SparseMatrix<Complex> K(nv, nv);
   K.setFromTriplets(triplets.begin(), triplets.end());
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<Complex>> solver(K);
-  if (solver.info() != Eigen::Success)
-    throw InvalidInputError("cross field: factorization failed (degenerate mesh?)");
-  Eigen::VectorXcd z = solver.solve(rhs);
-
   // Components with no alignment at all: the globally smoothest field, the smallest
-  // eigenvector of the connection Laplacian, by inverse iteration on the same factorization.
+  // eigenvector of the connection Laplacian, from the same factorization
+  // or multigrid hierarchy (below).
   std::vector<int> component(nv, -1);
   for (int f = 0; f < mesh.numFaces(); ++f)
     for (int c = 0; c < 3; ++c) component[mesh.triangles[f][c]] = topology.faceComponent()[f];
@@ -234,19 +507,21 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   std::vector<char> free(nc, 0);
   bool any_free = false;
   for (int c = 0; c < nc; ++c) any_free |= (free[c] = pull[c] <= kFreeComponent);
+  for (int v = 0; v < nv; ++v)
+    if (component[v] < 0 || free[component[v]]) rhs[v] = 0.0;  // exactly: no solve needed
+  HermitianSolver solver;
+  if (!solver.compute(std::move(K), options.direct_solver_max_vertices))
+    throw InvalidInputError("cross field: factorization failed (degenerate mesh?)");
+  // Start the iterative solve from the targets (the answer where alignment dominates).
+  Eigen::VectorXcd z0(nv);
+  for (int v = 0; v < nv; ++v) z0[v] = rhs[v] != 0.0 ? target[v] : 0.0;
+  Eigen::VectorXcd z = solver.solve(rhs, z0);
+
   if (any_free) {
-    Eigen::VectorXcd x = Eigen::VectorXcd::Zero(nv);
-    for (int v = 0; v < nv; ++v)
-      if (component[v] >= 0 && free[component[v]]) x[v] = 1.0;
-    for (int it = 0; it < options.eigen_iterations; ++it) {
-      Eigen::VectorXcd y =
-          solver.solve((x.array() * Eigen::Map<Eigen::ArrayXd>(area.data(), nv)).matrix());
-      for (int v = 0; v < nv; ++v)
-        if (component[v] < 0 || !free[component[v]]) y[v] = 0.0;
-      const double norm = y.norm();
-      if (!(norm > 0.0)) break;
-      x = y / norm;
-    }
+    std::vector<char> mask(nv, 0);
+    for (int v = 0; v < nv; ++v) mask[v] = component[v] >= 0 && free[component[v]];
+    const Eigen::VectorXcd x =
+        solver.smallestEigenvector(area, mask, options.eigen_iterations, options.eigen_refinements);
     for (int v = 0; v < nv; ++v)
       if (component[v] >= 0 && free[component[v]]) z[v] = x[v];
   }

@@ -29,6 +29,12 @@ struct CrossFieldOptions {
   // Inverse iterations for components without any anisotropy (flat, umbilic):
   // they get the globally smoothest field.
   int eigen_iterations = 20;  // default 20
+  // Inexact inverse iterations on the full mesh after the multigrid's coarse
+  // eigenvector is carried down (large meshes only).
+  int eigen_refinements = 0;  // default 0 (the carried-down eigenvector is smooth already)
+  // Systems up to this many vertices are solved by a sparse LDLT; larger ones
+  // by multigrid-preconditioned conjugate gradients (same answer to ~1e-8).
+  int direct_solver_max_vertices = 20000;  // default 20000
 };
 
 struct FieldSingularity {

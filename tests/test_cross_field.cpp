@@ -303,6 +303,39 @@ TEST(CrossField, SphereAndPlaneComponents) {
     EXPECT_LT(crossAngleDeg(field.directions[v], field.directions[offset], Vec3::UnitZ()), 1e-6);
 }
 
+TEST(CrossField, MultigridMatchesDirectSolve) {
+  // Large meshes use multigrid-preconditioned CG instead of LDLT: same field.
+  CrossFieldOptions iterative;
+  iterative.direct_solver_max_vertices = 0;
+  for (const auto& mesh : {shapes::ellipsoid(1.0, 0.7, 0.4, 5), noisySphere(5, 0.01, 1),
+                           irregularTorus(2.0, 0.5, 120, 40, 0.6, 4)}) {
+    const Topology topo(mesh);
+    const PrincipalCurvature c = computeCurvature(mesh, topo);
+    const CrossField a = computeCrossField(mesh, topo, c);
+    const CrossField b = computeCrossField(mesh, topo, c, iterative);
+    double mean = 0;
+    for (int v = 0; v < mesh.numVertices(); ++v)
+      mean += crossAngleDeg(a.directions[v], b.directions[v], a.normals[v]);
+    mean /= mesh.numVertices();
+    EXPECT_LT(mean, 1e-3);
+    EXPECT_EQ(a.singularities.size(), b.singularities.size());
+    EXPECT_EQ(singularityIndexSumQuarters(b), singularityIndexSumQuarters(a));
+  }
+  // The smoothest-field fallback through the iterative solver.
+  const TriangleMesh flat = shapes::grid(100);
+  const CrossField f = fieldOf(flat, Topology(flat), iterative);
+  EXPECT_TRUE(f.singularities.empty());
+  double worst = 0;
+  for (int v = 0; v < flat.numVertices(); ++v)
+    worst = std::max(worst, crossAngleDeg(f.directions[v], f.directions[0], Vec3::UnitZ()));
+  EXPECT_LT(worst, 0.1);
+  // ... and on a sphere (umbilic everywhere): the eight +1/4 of the smoothest cross field.
+  const TriangleMesh sphere = shapes::icosphere(5);
+  const CrossField g = fieldOf(sphere, Topology(sphere), iterative);
+  EXPECT_EQ(g.singularities.size(), 8u);
+  EXPECT_EQ(singularityIndexSumQuarters(g), 8);
+}
+
 TEST(CrossField, RejectsForeignCurvature) {
   const TriangleMesh a = shapes::icosphere(1), b = shapes::icosphere(2);
   const Topology topo(a);

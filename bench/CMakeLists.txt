@@ -7,4 +7,8 @@ function(aq_add_benchmark name)
 endfunction()
 # aq_add_benchmark(bench_NAME bench_NAME.cpp)   <- one line per benchmark below
 aq_add_benchmark(bench_metrics bench_metrics.cpp)
+add_executable(compare_modes compare_modes.cpp)
+target_link_libraries(compare_modes PRIVATE aq_core)
+target_compile_definitions(compare_modes PRIVATE AQ_SHARED_MODELS="${AQ_SHARED_MODELS}")
+aq_add_benchmark(bench_field bench_field.cpp)
 aq_add_benchmark(bench_pgp bench_pgp.cpp)

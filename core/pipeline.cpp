@@ -179,7 +179,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       have_best = true;
     }
     progress("extraction", static_cast<double>(it + 1) / max_tries);
-    if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
+    if (best.valid && std::abs(best.vertices - target) <= 0.04 * target) break;
     // Vertices ∝ spacing⁻²: secant step in log space, damped.
     const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
@@ -212,6 +212,12 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     stats_.output.note = "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
 }
 
+int denseBucket(int target_vertices) {
+  int bucket = 2048;
+  while (bucket < target_vertices && bucket < (1 << 28)) bucket *= 2;
+  return bucket;
+}
+
 double Pipeline::normalizedArea() const {
   double area = 0;
   for (const auto& t : normalized_.triangles)
@@ -225,9 +231,12 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
   // target's vertices (a quad grid of spacing s has about area / s² vertices).
+  // The dense spacing depends on the target's power-of-two bucket only, so a
+  // retarget within the bucket gives exactly the mesh of a fresh run.
   constexpr double kDenseFactor = 4.0;
   const double area = normalizedArea();
-  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * target));
+  const int bucket = denseBucket(target);
+  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
   DenseLineBuilder builder(normalized_, *topology_, field_);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
@@ -239,8 +248,8 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
     // Too few nodes to reach the target by removing lines: go denser (automatic spacing only).
     int vertices = 0;
     for (const LineNode& n : dense.graph.nodes) vertices += n.kind != NodeKind::SingularEnd;
-    if (options.spacing > 0 || vertices >= 1.5 * target) break;
-    spacing *= std::clamp(std::sqrt(std::max(vertices, 1) / (kDenseFactor * target)), 0.3, 0.9);
+    if (options.spacing > 0 || vertices >= 1.5 * bucket) break;
+    spacing *= std::clamp(std::sqrt(std::max(vertices, 1) / (kDenseFactor * bucket)), 0.3, 0.9);
   }
   // The elimination starts from the dense mesh: it must be valid. Where it is
   // not (a defect near a singularity at this phase alignment), a spacing a
@@ -287,50 +296,74 @@ void Pipeline::extractForTarget(int target) {
   const int last = static_cast<int>(sequence_.order.size());
   struct Candidate {
     int prefix = -1;
+    std::vector<char> keep;
+    int removed = 0;
     int vertices = 0;
     bool valid = false;
     PolygonMesh mesh;
   };
-  auto tryPrefix = [&](int prefix) {
+  auto tryMask = [&](int prefix, std::vector<char> keep) {
     Candidate c;
     c.prefix = prefix;
-    Extraction ex = extractMesh(graph_, sequence_.keepMask(prefix, nl));
+    Extraction ex = extractMesh(graph_, keep);
+    c.keep = std::move(keep);
+    c.removed = static_cast<int>(std::count(c.keep.begin(), c.keep.end(), 0));
     c.vertices = ex.mesh.numVertices();
     c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
     c.mesh = std::move(ex.mesh);
     return c;
   };
-  // The sequence's vertex counts are estimates (extraction prunes dangling
-  // pieces): correct the prefix with real counts, then back off to a valid mesh.
-  int prefix = sequence_.prefixForTarget(target);
+  auto tryPrefix = [&](int prefix) { return tryMask(prefix, sequence_.keepMask(prefix, nl)); };
+  auto better = [target](const Candidate& a, const Candidate& b) {
+    if (a.valid != b.valid) return a.valid;
+    const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
+    return da != db ? da < db : a.removed < b.removed;
+  };
+  // 1. The longest prefix that stays at or above the target (the sequence's
+  //    counts are close estimates of the extracted ones).
+  int prefix = 0;
+  while (prefix < last && sequence_.vertex_count[prefix + 1] >= target) ++prefix;
   Candidate best = tryPrefix(prefix);
-  for (int it = 0; it < 4 && best.vertices > 0; ++it) {
-    const int error = best.vertices - target;
-    if (std::abs(error) <= 0.02 * target) break;
-    // Shift the estimated target by the observed error.
-    const int corrected = sequence_.vertex_count[best.prefix] - error;
-    const int next = sequence_.prefixForTarget(corrected);
-    if (next == best.prefix) break;
-    Candidate c = tryPrefix(next);
-    if (c.valid >= best.valid && std::abs(c.vertices - target) < std::abs(best.vertices - target)) best = std::move(c);
-    else break;
+  // 2. Whole lines are long (hundreds of nodes on a CAD part), so the next
+  //    removal can overshoot the budget: take the following lines of the
+  //    sequence, in order, whenever their removal brings the count closer.
+  Candidate current = best;
+  for (int j = prefix; j < last && j < prefix + 48 && current.valid; ++j) {
+    if (std::abs(best.vertices - target) <= 0.01 * target) break;
+    std::vector<char> keep = current.keep;
+    keep[sequence_.order[j]] = 0;
+    Candidate c = tryMask(prefix, std::move(keep));
+    if (c.valid && std::abs(c.vertices - target) < std::abs(current.vertices - target)) {
+      current = std::move(c);
+      if (better(current, best)) best = current;
+    }
   }
-  for (int step = 1; !best.valid && step <= 64; ++step) {
-    // Invalid (a removal broke a cell): try the neighbouring prefixes, fewer removals first.
-    for (int p : {best.prefix - step, best.prefix + step}) {
-      if (p < 0 || p > last) continue;
+  //    Below the target: put back lines of the prefix, latest removal first,
+  //    whenever that brings the count closer.
+  current = best;
+  for (int j = prefix - 1; j >= 0 && j >= prefix - 48 && current.valid; --j) {
+    if (current.vertices >= target || std::abs(best.vertices - target) <= 0.01 * target) break;
+    std::vector<char> keep = current.keep;
+    keep[sequence_.order[j]] = 1;
+    Candidate c = tryMask(prefix, std::move(keep));
+    if (c.valid && std::abs(c.vertices - target) < std::abs(current.vertices - target)) {
+      current = std::move(c);
+      if (better(current, best)) best = current;
+    }
+  }
+  // 3. Invalid (a removal broke a cell): search neighbouring prefixes, wider if needed.
+  const int centre = best.prefix;
+  for (int radius = 4; !best.valid && radius <= 64; radius *= 4) {
+    for (int p = std::max(0, centre - radius); p <= std::min(last, centre + radius); ++p) {
       Candidate c = tryPrefix(p);
-      if (c.valid) {
-        best = std::move(c);
-        break;
-      }
+      if (better(c, best)) best = std::move(c);
     }
   }
   if (!best.valid) {
     Candidate dense = tryPrefix(0);
     if (dense.valid) best = std::move(dense);
   }
-  kept_lines_ = sequence_.keepMask(best.prefix, nl);
+  kept_lines_ = best.keep;
   stats_.eliminated_lines = best.prefix;
   result_ = std::move(best.mesh);
   for (Vec3& p : result_.positions) p = denormalize(p);
@@ -343,7 +376,7 @@ void Pipeline::extractForTarget(int target) {
     stats_.output.note = "no elimination prefix gave a mesh with the input's topology; closest result returned";
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
-    stats_.output.note = v < target && best.prefix == 0
+    stats_.output.note = v < target && best.removed == 0
                              ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
                              : "target vertex count not reached within 5% (got " + std::to_string(v) +
                                    ", dense " + std::to_string(dense_vertices) + ")";

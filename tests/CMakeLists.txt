@@ -16,6 +16,7 @@ add_executable(aq_tests
   test_cli.cpp
   test_topology.cpp
   test_elimination.cpp
+  test_pipeline.cpp
   test_pgp.cpp
   test_lines.cpp
   test_extract.cpp

@@ -1,0 +1,137 @@
+// The whole pipeline in anisotropic mode: the paper's claim (lower error than
+// uniform sampling at the same vertex budget), validity for every budget, and
+// exact retargeting from the kept elimination sequence.
+#include <gtest/gtest.h>
+
+#include "pipeline.h"
+#include "shapes.h"
+#include "test_util.h"
+#include "topology.h"
+
+namespace {
+
+void expectSameTopologyAsInput(const aq::Pipeline& p, const std::string& what) {
+  const aq::PolygonMeshCheck c = aq::checkPolygonMesh(p.result());
+  const auto& in = p.statistics().input;
+  EXPECT_TRUE(c.valid()) << what << ": nonmanifold edges " << c.nonmanifold_edges << ", inconsistent "
+                         << c.inconsistent_edges << ", nonmanifold vertices " << c.nonmanifold_vertices
+                         << ", degenerate faces " << c.degenerate_faces;
+  EXPECT_EQ(c.euler_characteristic, in.euler_characteristic) << what;
+  EXPECT_EQ(c.components, in.components) << what;
+  EXPECT_EQ(c.boundary_loops, in.boundary_loops) << what;
+}
+
+double quadFraction(const aq::Pipeline& p) {
+  const auto& o = p.statistics().output;
+  return o.faces ? double(o.quads) / o.faces : 0.0;
+}
+
+}  // namespace
+
+TEST(AnisotropicPipeline, TorusStaysPureQuad) {
+  aq::Pipeline p;
+  p.loadSoup(aq::shapes::torus(2.0, 0.5, 96, 32), "torus");
+  aq::RemeshOptions options;
+  options.target_vertices = 600;
+  p.remesh(options);
+  expectSameTopologyAsInput(p, "torus");
+  const auto& o = p.statistics().output;
+  EXPECT_EQ(o.quads, o.faces) << "triangles " << o.triangles << ", other " << o.other_polygons;
+  EXPECT_EQ(p.statistics().quality.irregular_vertices, 0);
+  EXPECT_NEAR(o.vertices, 600, 0.05 * 600);
+  EXPECT_GT(p.statistics().eliminated_lines, 0);
+}
+
+TEST(AnisotropicPipeline, BeatsUniformOnFandisk) {
+  AQ_REQUIRE_SHARED_MODEL(path, "fandisk.obj");
+  aq::Pipeline p;
+  p.loadFile(path);
+  for (int budget : {1000, 2000}) {
+    aq::RemeshOptions options;
+    options.target_vertices = budget;
+    options.mode = aq::RemeshMode::Uniform;
+    p.remesh(options);
+    expectSameTopologyAsInput(p, "uniform");
+    const double uniform_rms = p.statistics().error.rms;
+    const int uniform_vertices = p.statistics().output.vertices;
+    options.mode = aq::RemeshMode::Anisotropic;
+    p.remesh(options);
+    expectSameTopologyAsInput(p, "anisotropic");
+    const double anisotropic_rms = p.statistics().error.rms;
+    const int anisotropic_vertices = p.statistics().output.vertices;
+    std::printf("fandisk @%d: uniform %d vertices RMS %.5f, anisotropic %d vertices RMS %.5f (ratio %.2f)\n", budget,
+                uniform_vertices, uniform_rms, anisotropic_vertices, anisotropic_rms, anisotropic_rms / uniform_rms);
+    // Same budget (both within 5 % of it), lower error.
+    EXPECT_NEAR(uniform_vertices, budget, 0.05 * budget);
+    EXPECT_NEAR(anisotropic_vertices, budget, 0.05 * budget);
+    EXPECT_LT(anisotropic_rms, uniform_rms) << "budget " << budget;
+  }
+}
+
+TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargeting) {
+  for (const char* model : {"fandisk.obj", "rocker-arm.obj", "spot.obj"}) {
+    AQ_REQUIRE_SHARED_MODEL(path, model);
+    aq::Pipeline p;
+    p.loadFile(path);
+    aq::RemeshOptions options;
+    options.target_vertices = 2000;
+    p.remesh(options);
+    const int dense = p.eliminationSequence().vertex_count.front();
+    ASSERT_GT(dense, 4000) << model;
+    for (int target : {300, 500, 800, 1200, 1600, 2000, 3000, dense}) {
+      p.retarget(target);
+      const std::string what = std::string(model) + " @" + std::to_string(target);
+      expectSameTopologyAsInput(p, what);
+      EXPECT_TRUE(p.statistics().output.target_reached) << what << ": " << p.statistics().output.note;
+      EXPECT_NEAR(p.statistics().output.vertices, target, 0.05 * target) << what;
+      // Few vertices leave the field's singularities a larger share of the faces.
+      EXPECT_GE(quadFraction(p), target >= 800 ? 0.85 : 0.7) << what;
+    }
+  }
+}
+
+TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
+  AQ_REQUIRE_SHARED_MODEL(path, "rocker-arm.obj");
+  aq::Pipeline retargeted, fresh;
+  retargeted.loadFile(path);
+  fresh.loadFile(path);
+  aq::RemeshOptions options;
+  options.target_vertices = 1500;
+  retargeted.remesh(options);
+  retargeted.retarget(800);
+  ASSERT_EQ(aq::denseBucket(1500), aq::denseBucket(800));
+  options.target_vertices = 800;
+  fresh.remesh(options);
+  const aq::PolygonMesh& a = retargeted.result();
+  const aq::PolygonMesh& b = fresh.result();
+  ASSERT_EQ(a.numVertices(), b.numVertices());
+  ASSERT_EQ(a.indices, b.indices);
+  ASSERT_EQ(a.offsets, b.offsets);
+  for (int v = 0; v < a.numVertices(); ++v) ASSERT_EQ(a.positions[v], b.positions[v]);
+  EXPECT_EQ(retargeted.statistics().error.rms, fresh.statistics().error.rms);
+}
+
+TEST(AnisotropicPipeline, KeptAndRemovedLinesArePartitioned) {
+  aq::Pipeline p;
+  p.loadSoup(aq::shapes::ellipsoid(1.0, 0.7, 0.4, 4), "ellipsoid");
+  aq::RemeshOptions options;
+  options.target_vertices = 400;
+  p.remesh(options);
+  expectSameTopologyAsInput(p, "ellipsoid");
+  size_t kept = 0, removed = 0;
+  for (const aq::PolylineGroup& g : p.linePolylines())
+    (g.name.find("removed") != std::string::npos ? removed : kept) += g.polylines.size();
+  // The exported groups hold every drawable interior line once, by its mask state.
+  size_t mask_kept = 0, mask_removed = 0, all_removed = 0;
+  const aq::LineGraph& graph = p.denseLines();
+  for (size_t l = 0; l < graph.lines.size(); ++l) {
+    all_removed += !p.keptLines()[l];
+    if (graph.lines[l].family < 0 || graph.lines[l].points.size() < 2) continue;
+    (p.keptLines()[l] ? mask_kept : mask_removed) += 1;
+  }
+  EXPECT_EQ(removed, mask_removed);
+  EXPECT_EQ(kept, mask_kept);
+  EXPECT_EQ(static_cast<int>(all_removed), p.statistics().eliminated_lines);
+  EXPECT_GT(kept, 0u);
+  EXPECT_GT(removed, 0u);
+}

@@ -5,9 +5,6 @@
 #include <cmath>
 #include <complex>
 #include <string>
-#ifdef AQ_FIELD_DEBUG
-#include <cstdio>
-#endif
 
 #include "errors.h"
 
@@ -81,10 +78,6 @@ class HermitianSolver {
       level.b.resize(level.a.rows());
     }
     direct_.compute(levels_.back().a);
-#ifdef AQ_FIELD_DEBUG
-    for (auto& l : levels_)
-      std::fprintf(stderr, "level %ld nnz %ld\n", (long)l.a.rows(), (long)l.a.nonZeros());
-#endif
     return direct_.info() == Eigen::Success;
   }
 
@@ -175,9 +168,6 @@ class HermitianSolver {
       const Complex rz_next = r.dot(levels_[0].x);
       p = levels_[0].x + (rz_next / rz) * p;
       rz = rz_next;
-#ifdef AQ_FIELD_DEBUG
-      std::fprintf(stderr, "it %d res %g\n", it, r.norm() / bnorm);
-#endif
     }
     return x;
   }
@@ -185,7 +175,7 @@ class HermitianSolver {
  private:
   static constexpr int kCoarsest = 2000;  // unknowns solved directly in the multigrid
   static constexpr int kMaxIterations = 500;
-  static constexpr double kTolerance = 1e-7;       // relative residual: directions to ~1e-6 rad
+  static constexpr double kTolerance = 1e-6;       // relative residual: directions to ~1e-5 rad
   static constexpr double kEigenTolerance = 1e-3;  // inexact solves in inverse iteration
   static constexpr int kCascadicSweeps = 4;
 

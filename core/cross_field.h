@@ -33,8 +33,9 @@ struct CrossFieldOptions {
   // eigenvector is carried down (large meshes only).
   int eigen_refinements = 0;  // default 0 (the carried-down eigenvector is smooth already)
   // Systems up to this many vertices are solved by a sparse LDLT; larger ones
-  // by multigrid-preconditioned conjugate gradients (same answer to ~1e-8).
-  int direct_solver_max_vertices = 20000;  // default 20000
+  // by multigrid-preconditioned conjugate gradients (same field to ~1e-4°),
+  // which is faster already at a few thousand vertices.
+  int direct_solver_max_vertices = 2000;  // default 2000
 };
 
 struct FieldSingularity {

@@ -305,13 +305,14 @@ TEST(CrossField, SphereAndPlaneComponents) {
 
 TEST(CrossField, MultigridMatchesDirectSolve) {
   // Large meshes use multigrid-preconditioned CG instead of LDLT: same field.
-  CrossFieldOptions iterative;
+  CrossFieldOptions iterative, direct;
   iterative.direct_solver_max_vertices = 0;
+  direct.direct_solver_max_vertices = 1 << 30;
   for (const auto& mesh : {shapes::ellipsoid(1.0, 0.7, 0.4, 5), noisySphere(5, 0.01, 1),
                            irregularTorus(2.0, 0.5, 120, 40, 0.6, 4)}) {
     const Topology topo(mesh);
     const PrincipalCurvature c = computeCurvature(mesh, topo);
-    const CrossField a = computeCrossField(mesh, topo, c);
+    const CrossField a = computeCrossField(mesh, topo, c, direct);
     const CrossField b = computeCrossField(mesh, topo, c, iterative);
     double mean = 0;
     for (int v = 0; v < mesh.numVertices(); ++v)
@@ -331,9 +332,11 @@ TEST(CrossField, MultigridMatchesDirectSolve) {
   EXPECT_LT(worst, 0.1);
   // ... and on a sphere (umbilic everywhere): the eight +1/4 of the smoothest cross field.
   const TriangleMesh sphere = shapes::icosphere(5);
-  const CrossField g = fieldOf(sphere, Topology(sphere), iterative);
-  EXPECT_EQ(g.singularities.size(), 8u);
-  EXPECT_EQ(singularityIndexSumQuarters(g), 8);
+  for (const CrossFieldOptions& o : {direct, iterative}) {
+    const CrossField g = fieldOf(sphere, Topology(sphere), o);
+    EXPECT_EQ(g.singularities.size(), 8u);
+    EXPECT_EQ(singularityIndexSumQuarters(g), 8);
+  }
 }
 
 TEST(CrossField, RejectsForeignCurvature) {

@@ -21,13 +21,6 @@ constexpr double kShift = 1e-10;
 // A component whose total alignment pull is below this is treated as free.
 constexpr double kFreeComponent = 1e-12;
 
-// Wraps an angle into (−π, π].
-double wrapAngle(double a) {
-  a = std::remainder(a, 2 * kPi);
-  if (a <= -kPi) a += 2 * kPi;
-  return a;
-}
-
 // Unit tangent reference vector of each vertex: d1 when it is usable.
 Vec3 tangentBasis(const Vec3& d, const Vec3& n) {
   const Vec3 t = d - n * n.dot(d);
@@ -364,7 +357,24 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
       sum_rho += rho[3 * f + c];
       sum_k += k[3 * f + c];
     }
-    const double holonomy = wrapAngle(sum_rho);
+    // The transport's holonomy around the face is the signed area of the spherical
+    // triangle of its vertex normals (parallel transport on the Gauss sphere along
+    // great-circle arcs), Van Oosterom–Strackee; unlike wrapping Σρ into (−π, π] this
+    // also holds on coarse meshes, where one face's normals span more than π.
+    const auto& t = mesh.triangles[f];
+    const Vec3& na = field->normals[t[0]];
+    const Vec3& nb = field->normals[t[1]];
+    const Vec3& nc = field->normals[t[2]];
+    double holonomy =
+        2.0 * std::atan2(na.dot(nb.cross(nc)), 1.0 + na.dot(nb) + nb.dot(nc) + nc.dot(na));
+    // That is the smaller of the two regions the arcs bound. On very coarse meshes (a
+    // tetrahedron) the face's Gauss image is the larger one: the normals span a wide
+    // triangle and the face normal lies opposite their centroid. Its signed area differs
+    // by 4π. (A folded sliver also has its normal opposite, but its normals nearly agree.)
+    const Vec3 face_normal = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                                 .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    if (std::abs(holonomy) > kHalfPi && face_normal.dot(na + nb + nc) < 0.0)
+      holonomy += holonomy < 0.0 ? 4 * kPi : -4 * kPi;
     const int m = static_cast<int>(std::lround((holonomy - sum_rho) / (2 * kPi)));
     const int q = sum_k + 4 * m;
     if (q != 0) field->singularities.push_back({f, q});

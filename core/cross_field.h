@@ -78,10 +78,11 @@ Vec3 transportVector(const Vec3& v, const Vec3& n_from, const Vec3& n_to);
 /// field->singularities from field->normals and field->directions.
 /// Per edge i→j let ρ be the angle at j from directions[j] to the transported
 /// directions[i], and k = round(ρ / 90°) (matching = k mod 4, twins get −k).
-/// Around a face, the index in quarter turns is Σk + 4m where 2πm wraps the
-/// face holonomy Σρ... into (−π, π] (the transport's holonomy ≈ the Gaussian
-/// curvature of the face); the k cancel over interior edges, so on a closed
-/// mesh the indices sum to Σ holonomy / 2π = the Euler characteristic.
+/// Around a face, the index in quarter turns is Σk + 4m, where 2πm is the
+/// multiple of 2π between Σρ and the transport's holonomy around the face (the
+/// signed area of the spherical triangle of its vertex normals, ≈ its Gaussian
+/// curvature). The k cancel over interior edges and the holonomies sum to 2πχ,
+/// so on a closed mesh the indices sum to the Euler characteristic.
 /// Throws InvalidInputError when the sizes do not match the mesh.
 void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& topology,
                                       CrossField* field);

@@ -214,6 +214,8 @@ TEST(CrossField, EllipsoidSingularitiesNearUmbilics) {
 TEST(CrossField, PoincareHopfOnClosedMeshes) {
   std::vector<std::pair<std::string, TriangleMesh>> meshes = {
       {"icosphere", shapes::icosphere(3)},
+      {"icosahedron", shapes::icosphere(0)},
+      {"coarse torus", shapes::torus(2.0, 0.8, 6, 4)},
       {"torus", shapes::torus(2.0, 0.5, 40, 14)},
       {"irregular torus", irregularTorus(2.0, 0.7, 30, 12, 0.8, 3)},
       {"ellipsoid", shapes::ellipsoid(1.0, 0.7, 0.4, 3)},
@@ -337,6 +339,30 @@ TEST(CrossField, MultigridMatchesDirectSolve) {
     EXPECT_EQ(g.singularities.size(), 8u);
     EXPECT_EQ(singularityIndexSumQuarters(g), 8);
   }
+}
+
+TEST(CrossField, TinyAndDegenerateMeshes) {
+  TriangleMesh single;
+  single.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  single.triangles = {{0, 1, 2}};
+  TriangleMesh tetra;
+  tetra.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  tetra.triangles = {{0, 2, 1}, {0, 1, 3}, {1, 2, 3}, {0, 3, 2}};
+  TriangleMesh sliver = shapes::grid(3);  // a zero-area triangle inside a flat grid
+  sliver.positions[5] = 0.5 * (sliver.positions[4] + sliver.positions[6]);
+  for (const TriangleMesh& mesh : {single, tetra, sliver}) {
+    const Topology topo(mesh);
+    const PrincipalCurvature c = computeCurvature(mesh, topo);
+    const CrossField field = computeCrossField(mesh, topo, c);
+    for (int v = 0; v < mesh.numVertices(); ++v) {
+      ASSERT_TRUE(field.directions[v].allFinite());
+      EXPECT_NEAR(field.directions[v].norm(), 1.0, 1e-9);
+    }
+  }
+  const Topology topo(tetra);
+  EXPECT_EQ(
+      singularityIndexSumQuarters(computeCrossField(tetra, topo, computeCurvature(tetra, topo))),
+      8);
 }
 
 TEST(CrossField, RejectsForeignCurvature) {

@@ -171,6 +171,9 @@ class HermitianSolver {
   static constexpr double kTolerance = 1e-6;       // relative residual: directions to ~1e-5 rad
   static constexpr double kEigenTolerance = 1e-3;  // inexact solves in inverse iteration
   static constexpr int kCascadicSweeps = 4;
+  // Piecewise-constant prolongation underestimates smooth errors; scaling the coarse
+  // correction compensates (keeps the preconditioner Hermitian).
+  static constexpr double kOverCorrection = 1.5;
 
   struct Level {
     SparseMatrix a;
@@ -274,7 +277,7 @@ class HermitianSolver {
     }
   }
 
-  // levels_[l].x ≈ A_l⁻¹ levels_[l].b.
+  // levels_[l].x ≈ A_l⁻¹ levels_[l].b (one W-cycle).
   void vcycle(size_t l) {
     Level& level = levels_[l];
     if (l + 1 == levels_.size()) {
@@ -292,8 +295,19 @@ class HermitianSolver {
       coarse.b[level.agg[i]] += std::conj(level.phase[i]) * r;
     }
     vcycle(l + 1);
+    if (l + 2 < levels_.size()) {
+      // W-cycle: a second coarse correction on the coarse residual (cheap: the coarse
+      // levels are ~8× smaller; unsmoothed aggregation needs it to converge well).
+      const Eigen::VectorXcd first = coarse.x, b = coarse.b;
+      Eigen::VectorXcd ax(first.size());
+      multiply(coarse.a, first, ax);
+      coarse.b = b - ax;
+      vcycle(l + 1);
+      coarse.x += first;
+      coarse.b = b;
+    }
     for (int i = 0; i < level.a.outerSize(); ++i)
-      level.x[i] += level.phase[i] * coarse.x[level.agg[i]];
+      level.x[i] += kOverCorrection * level.phase[i] * coarse.x[level.agg[i]];
     gaussSeidel(level.a, level.b, level.x, false);
   }
 

@@ -18,8 +18,9 @@ constexpr double kMinWeight = 1e-3;
 constexpr double kMaxWeight = 1e4;
 // Relative diagonal shift that keeps the system definite.
 constexpr double kShift = 1e-10;
-// A component whose total alignment pull is below this is treated as free.
-constexpr double kFreeComponent = 1e-12;
+// A component whose total alignment pull λ Σ a_v (dimensionless) is below this is
+// treated as free: a sphere stored in single precision has ~1e-9 of pure noise.
+constexpr double kFreeComponent = 1e-6;
 
 // Unit tangent reference vector of each vertex: d1 when it is usable.
 Vec3 tangentBasis(const Vec3& d, const Vec3& n) {
@@ -38,7 +39,7 @@ using SparseMatrix = Eigen::SparseMatrix<Complex>;  // column-major, Hermitian
 
 // Solver of a Hermitian positive definite system: a direct sparse LDLT for
 // small systems; for large ones conjugate gradients preconditioned by one
-// V-cycle of aggregation multigrid (symmetric Gauss–Seidel smoothing, Galerkin
+// W-cycle of aggregation multigrid (symmetric Gauss–Seidel smoothing, Galerkin
 // coarse operators, LDLT on the coarsest level). A surface LDLT fills in as
 // n^1.5 and needs minutes for a million triangles; this needs about a second.
 class HermitianSolver {
@@ -407,6 +408,9 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     throw InvalidInputError("cross field: curvature does not belong to the mesh");
   if (!(options.alignment_weight >= 0.0) || !std::isfinite(options.alignment_weight))
     throw InvalidInputError("cross field: alignment_weight must be finite and >= 0");
+  if (!(options.max_vertex_alignment >= 0.0) || options.alignment_smoothing < 0 ||
+      options.eigen_iterations < 0 || options.eigen_refinements < 0)
+    throw InvalidInputError("cross field: negative option");
 
   CrossField field;
   field.normals = curvature.normals;
@@ -517,7 +521,7 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   const int nc = topology.numComponents();
   std::vector<double> pull(nc, 0.0);
   for (int v = 0; v < nv; ++v)
-    if (component[v] >= 0) pull[component[v]] += std::abs(rhs[v]);
+    if (component[v] >= 0) pull[component[v]] += options.alignment_weight * field.alignment[v];
   std::vector<char> free(nc, 0);
   bool any_free = false;
   for (int c = 0; c < nc; ++c) any_free |= (free[c] = pull[c] <= kFreeComponent);

@@ -332,8 +332,10 @@ TEST(CrossField, MultigridMatchesDirectSolve) {
   for (int v = 0; v < flat.numVertices(); ++v)
     worst = std::max(worst, crossAngleDeg(f.directions[v], f.directions[0], Vec3::UnitZ()));
   EXPECT_LT(worst, 0.1);
-  // ... and on a sphere (umbilic everywhere): the eight +1/4 of the smoothest cross field.
-  const TriangleMesh sphere = shapes::icosphere(5);
+  // ... and on a sphere (umbilic everywhere, up to single-precision noise): the eight +1/4
+  // of the smoothest cross field.
+  TriangleMesh sphere = shapes::icosphere(6);
+  for (Vec3& p : sphere.positions) p = p.cast<float>().cast<double>();
   for (const CrossFieldOptions& o : {direct, iterative}) {
     const CrossField g = fieldOf(sphere, Topology(sphere), o);
     EXPECT_EQ(g.singularities.size(), 8u);

@@ -8,6 +8,7 @@
 #include "curvature.h"
 #include "errors.h"
 #include "io.h"
+#include "pipeline.h"
 #include "shapes.h"
 #include "test_util.h"
 #include "topology.h"
@@ -374,6 +375,64 @@ TEST(CrossField, RejectsForeignCurvature) {
   CrossFieldOptions o;
   o.alignment_weight = -1;
   EXPECT_THROW(computeCrossField(a, topo, computeCurvature(a, topo), o), InvalidInputError);
+}
+
+}  // namespace
+}  // namespace aq
+
+namespace aq {
+namespace {
+
+TEST(CrossFieldPipeline, StagesStatisticsAndPolylines) {
+  TriangleMesh torus = shapes::torus(2.0, 0.5, 48, 16);
+  for (Vec3& p : torus.positions) p = 10.0 * p + Vec3(1, 2, 3);  // input units differ
+  Pipeline pipeline;
+  pipeline.loadSoup(torus, "torus");
+  RemeshOptions options;
+  options.target_vertices = 300;
+  pipeline.remesh(options);
+  const CrossField& field = pipeline.crossField();
+  ASSERT_EQ(static_cast<int>(field.directions.size()), torus.numVertices());
+  EXPECT_EQ(static_cast<int>(pipeline.curvature().k1.size()), torus.numVertices());
+  EXPECT_EQ(pipeline.topology().numFaces(), torus.numFaces());
+  const Statistics& stats = pipeline.statistics();
+  EXPECT_EQ(stats.singularities, 0);
+  EXPECT_TRUE(stats.singularity_indices.empty());
+  EXPECT_TRUE(stats.timings_ms.count("curvature"));
+  EXPECT_TRUE(stats.timings_ms.count("cross_field"));
+
+  const std::vector<PolylineGroup> groups = pipeline.fieldPolylines();
+  ASSERT_EQ(groups.size(), 2u);
+  EXPECT_EQ(groups[0].name, "field_d1");
+  EXPECT_EQ(groups[1].name, "field_d2");
+  double mean_edge = 0;
+  int edges = 0;
+  for (const auto& t : torus.triangles)
+    for (int c = 0; c < 3; ++c, ++edges)
+      mean_edge += (torus.positions[t[c]] - torus.positions[t[(c + 1) % 3]]).norm();
+  mean_edge /= edges;
+  for (const PolylineGroup& g : groups) {
+    ASSERT_EQ(static_cast<int>(g.polylines.size()), torus.numVertices());
+    for (size_t v = 0; v < g.polylines.size(); ++v) {
+      const auto& seg = g.polylines[v];
+      ASSERT_EQ(seg.size(), 2u);
+      EXPECT_NEAR((seg[1] - seg[0]).norm(), 0.4 * mean_edge, 0.05 * mean_edge);
+      EXPECT_LT((0.5 * (seg[0] + seg[1]) - torus.positions[v]).norm(), 1e-9 * 10);
+    }
+  }
+}
+
+TEST(CrossFieldPipeline, SingularitiesReported) {
+  Pipeline pipeline;
+  pipeline.loadSoup(shapes::ellipsoid(1.0, 0.7, 0.4, 3), "ellipsoid");
+  RemeshOptions options;
+  options.target_vertices = 300;
+  pipeline.remesh(options);
+  const Statistics& stats = pipeline.statistics();
+  EXPECT_EQ(stats.singularities, static_cast<int>(pipeline.crossField().singularities.size()));
+  double sum = 0;
+  for (double i : stats.singularity_indices) sum += i;
+  EXPECT_DOUBLE_EQ(sum, 2.0);
 }
 
 }  // namespace

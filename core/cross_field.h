@@ -63,6 +63,14 @@ struct CrossField {
   std::vector<FieldSingularity> singularities;
 };
 
+/// The field minimising the smoothness + alignment energy above (one sparse
+/// Hermitian solve in z_v = e^{4iθ_v}, θ_v measured from d1 in v's tangent
+/// plane; directions = the 4th root). The targets q_v are d1⁴ weighted by
+/// (k1 − k2)²; alignment[v] = a_v. Connected components whose total pull
+/// λ Σ a_v is below 1e-6 (flat, spherical) get the globally smoothest field
+/// (smallest eigenvector) instead. Matchings and singularities are filled by
+/// computeMatchingsAndSingularities. Throws InvalidInputError on mismatched
+/// inputs or negative options.
 CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
                              const PrincipalCurvature& curvature,
                              const CrossFieldOptions& options = {});

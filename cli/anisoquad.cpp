@@ -30,6 +30,7 @@ const char* kUsage =
     "  --lines FILE        write the dense curvature lines as OBJ polylines\n"
     "  --field FILE        write the cross field as OBJ line segments\n"
     "  --max-triangles N   refuse inputs with more triangles (default 50000000)\n"
+    "  --max-memory MB     refuse inputs whose run is estimated to need more memory (default 8192)\n"
     "  --quiet             no progress on stderr\n";
 
 struct UsageError : std::runtime_error {
@@ -93,6 +94,10 @@ Arguments parseArguments(int argc, char** argv) {
       const double n = parseNumber(a, value());
       if (n < 1) throw UsageError("--max-triangles must be positive");
       args.options.limits.max_triangles = static_cast<size_t>(n);
+    } else if (a == "--max-memory") {
+      const double mb = parseNumber(a, value());
+      if (mb < 1 || mb > 1e9) throw UsageError("--max-memory expects megabytes from 1 to 1000000000");
+      args.options.limits.max_memory_mb = static_cast<size_t>(mb);
     } else if (a == "--quiet" || a == "-q") {
       args.quiet = true;
     } else if (!a.empty() && a[0] == '-') {

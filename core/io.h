@@ -27,6 +27,11 @@ using ResourceResolver = std::function<bool(const std::string& uri, std::vector<
 struct LoadLimits {
   size_t max_bytes = size_t(2) << 30;     // refuse inputs larger than 2 GiB
   size_t max_triangles = 50'000'000;     // refuse more triangles than this
+#ifdef __EMSCRIPTEN__
+  size_t max_memory_mb = 3072;           // of the 4 GB wasm heap (the estimate is native, larger)
+#else
+  size_t max_memory_mb = 8192;           // refuse work estimated to need more memory (MB)
+#endif
 };
 
 /// What a reader saw besides the triangles (reported in statistics).

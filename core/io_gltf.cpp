@@ -109,7 +109,10 @@ double readComponent(const unsigned char* p, int type, bool normalized) {
 
 class AccessorReader {
  public:
-  AccessorReader(const tinygltf::Model& model, const std::string& name) : model_(model), name_(name) {}
+  // `max_zero_elements` bounds accessors without a buffer view (zeros plus a
+  // sparse override): their count is not backed by any bytes of the file.
+  AccessorReader(const tinygltf::Model& model, const std::string& name, size_t max_zero_elements)
+      : model_(model), name_(name), max_zero_elements_(max_zero_elements) {}
 
   // Decodes accessor `index` into count x components doubles (row-major).
   std::vector<double> read(int index, int expected_components, const char* what) const {
@@ -132,6 +135,9 @@ class AccessorReader {
     } else {
       // No buffer view: all zeros (only meaningful with a sparse override).
       if (!acc.sparse.isSparse) fail(std::string(what) + " accessor has no buffer view");
+      if (count > max_zero_elements_)
+        throw ResourceLimitError(name_ + ": " + what + " sparse accessor claims " + std::to_string(count) +
+                                 " elements, more than the limits allow");
       values.assign(count * components, 0.0);
     }
     if (acc.sparse.isSparse) {
@@ -192,6 +198,7 @@ class AccessorReader {
 
   const tinygltf::Model& model_;
   const std::string& name_;
+  size_t max_zero_elements_;
 };
 
 Matrix4 nodeMatrix(const tinygltf::Node& node) {
@@ -265,7 +272,10 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
                               "which this reader cannot decode");
   }
 
-  AccessorReader reader(model, name);
+  // At most 3 vertices per allowed triangle, and 3 doubles each within the memory limit.
+  AccessorReader reader(model, name,
+                        static_cast<size_t>(std::min(3.0 * static_cast<double>(limits.max_triangles),
+                                                     static_cast<double>(limits.max_memory_mb) * (1 << 20) / 24)));
   TriangleMesh mesh;
   LoadInfo local;
   auto appendMesh = [&](int mesh_index, const Matrix4& transform) {

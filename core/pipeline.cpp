@@ -12,6 +12,30 @@ using Clock = std::chrono::steady_clock;
 
 Pipeline::Pipeline(ProgressCallback progress) : progress_(std::move(progress)) {}
 
+double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
+  // Fitted above VmHWM of whole runs (Release, x86-64): icospheres of 20k to
+  // 330k triangles and the bunny peak at 3.7-4.7 KB per input triangle (1538
+  // MB for 327680); smaller inputs are refined for the dense lines, which puts
+  // a floor of ~75 MB (a 16k-triangle mesh's worth) under anisotropic runs;
+  // large targets refine further (~10-20 KB per target vertex: 254 MB for
+  // 20000 vertices on a 320-triangle sphere).
+  constexpr double kBase = 16.0, kPerTriangle = 5e-3, kMinTriangles = 16000, kPerTargetVertex = 2e-2;
+  return kBase + kPerTriangle * std::max(static_cast<double>(triangles), kMinTriangles) +
+         kPerTargetVertex * std::max(target_vertices, 0);
+}
+
+void checkMemoryLimit(size_t triangles, int target_vertices, const LoadLimits& limits,
+                      const std::string& name) {
+  const double needed = estimatePeakMemoryMb(triangles, target_vertices);
+  if (needed > static_cast<double>(limits.max_memory_mb))
+    throw ResourceLimitError(name + ": " + std::to_string(triangles) + " triangles" +
+                             (target_vertices > 0 ? " at " + std::to_string(target_vertices) + " target vertices" : "") +
+                             " need about " +
+                             std::to_string(static_cast<long long>(std::ceil(needed))) +
+                             " MB, more than the limit of " + std::to_string(limits.max_memory_mb) +
+                             " MB");
+}
+
 void Pipeline::progress(const std::string& stage, double fraction) {
   if (progress_ && !progress_(stage, fraction)) throw CancelledError();
 }
@@ -25,6 +49,7 @@ void Pipeline::load(const std::vector<uint8_t>& bytes, MeshFormat format, const 
   progress("load", 0.0);
   LoadInfo info;
   const TriangleMesh soup = readMesh(bytes, format, name, resolver, &info, limits);
+  checkMemoryLimit(soup.triangles.size(), 0, limits, name_);
   stats_.timings_ms["load"] = elapsedMs(start);
   progress("load", 1.0);
   finishLoad(soup, clean_options);
@@ -37,6 +62,7 @@ void Pipeline::loadFile(const std::string& path, const LoadLimits& limits,
   const auto start = Clock::now();
   progress("load", 0.0);
   const TriangleMesh soup = readMeshFile(path, nullptr, limits);
+  checkMemoryLimit(soup.triangles.size(), 0, limits, name_);
   stats_.timings_ms["load"] = elapsedMs(start);
   progress("load", 1.0);
   finishLoad(soup, clean_options);
@@ -88,6 +114,7 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
 
 void Pipeline::remesh(const RemeshOptions& options) {
   if (!loaded()) throw InvalidInputError("no mesh loaded");
+  checkMemoryLimit(normalized_.triangles.size(), options.target_vertices, options.limits, name_);
   const auto start = Clock::now();
   stats_.mode = options.mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
   stats_.output.target_vertices = options.target_vertices;
@@ -196,6 +223,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
   stats_.dense.spacing = best.spacing;
   stats_.eliminated_lines = 0;
+  if (!best.valid) best.mesh = toPolygonMesh(normalized_);  // never an invalid mesh
   result_ = std::move(best.mesh);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
@@ -204,7 +232,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       options.spacing > 0 || std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid)
-    stats_.output.note = "no spacing gave a mesh with the input's topology; closest result returned";
+    stats_.output.note = "no spacing gave a mesh with the input's topology; input triangles returned";
   else if (best.replaced > 0)
     stats_.output.note = std::to_string(best.replaced) +
                          " component(s) too small or too holed for the spacing kept as input triangles";
@@ -363,6 +391,9 @@ void Pipeline::extractForTarget(int target) {
     Candidate dense = tryPrefix(0);
     if (dense.valid) best = std::move(dense);
   }
+  // Last resort (no line set closes into the input's topology, e.g. a genus-100
+  // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
+  if (!best.valid) best.mesh = toPolygonMesh(normalized_);
   kept_lines_ = best.keep;
   stats_.eliminated_lines = best.prefix;
   result_ = std::move(best.mesh);
@@ -373,7 +404,7 @@ void Pipeline::extractForTarget(int target) {
   stats_.output.target_reached = std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid) {
-    stats_.output.note = "no elimination prefix gave a mesh with the input's topology; closest result returned";
+    stats_.output.note = "no elimination prefix gave a mesh with the input's topology; input triangles returned";
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note = v < target && best.removed == 0

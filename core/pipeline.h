@@ -140,6 +140,14 @@ class Pipeline {
 /// dense lines and elimination sequence, so retargeting among them is exact.
 int denseBucket(int target_vertices);
 
+/// Estimated peak memory in MB of loading and remeshing `triangles` triangles
+/// for `target_vertices` output vertices (measured VmHWM, see the definition).
+double estimatePeakMemoryMb(size_t triangles, int target_vertices = 0);
+/// Throws ResourceLimitError ("NAME: ... needs about N MB, more than the limit
+/// of M MB") when that estimate exceeds limits.max_memory_mb.
+void checkMemoryLimit(size_t triangles, int target_vertices, const LoadLimits& limits,
+                      const std::string& name);
+
 /// Milliseconds since `start`.
 inline double elapsedMs(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();

@@ -12,11 +12,11 @@ if ! command -v clang++-14 >/dev/null; then
 fi
 CXX=clang++-14 CC=clang-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAQ_FUZZ=ON \
   -DAQ_BUILD_TESTS=OFF -DAQ_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_obj fuzz_gltf >/dev/null
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_obj fuzz_gltf fuzz_pipeline >/dev/null
 
 work=build-fuzz/run
 rm -rf "$work"
-mkdir -p "$work/obj" "$work/gltf" build-fuzz/crashes
+mkdir -p "$work/obj" "$work/gltf" "$work/pipeline" build-fuzz/crashes
 small() { find "$@" -type f -size -64k 2>/dev/null; }
 for f in $(small models -name '*.obj'; small /usr/share/assimp/models/OBJ -name '*.obj'); do
   cp "$f" "$work/obj/$(echo "$f" | md5sum | cut -c1-12)"
@@ -27,11 +27,18 @@ done
 for f in $(small /usr/share/assimp/models/glTF2 -name '*.glb'); do
   { printf '\1'; cat "$f"; } >"$work/gltf/$(echo "$f" | md5sum | cut -c1-12)"
 done
+# Pipeline seeds (layout in fuzz/fuzz_pipeline.cpp): flags, vertex count - 3,
+# lattice coordinates (16 = 1.0), triangles. A tetrahedron, a square, an octahedron.
+printf '\x10\x01\x00\x00\x00\x10\x00\x00\x00\x10\x00\x00\x00\x10\x00\x02\x01\x00\x01\x03\x00\x03\x02\x01\x02\x03' >"$work/pipeline/tetra"
+printf '\x21\x01\x00\x00\x00\x10\x00\x00\x10\x10\x00\x00\x10\x00\x00\x01\x02\x00\x02\x03' >"$work/pipeline/square"
+printf '\x30\x03\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x02\x04\x02\x01\x04\x01\x03\x04\x03\x00\x04\x02\x00\x05\x01\x02\x05\x03\x01\x05\x00\x03\x05' >"$work/pipeline/octa"
 status=0
-for target in obj gltf; do
+for target in obj gltf pipeline; do
+  max_len=65536
+  [ "$target" = pipeline ] && max_len=1024
   echo "== fuzz_$target for ${seconds}s ($(ls "$work/$target" | wc -l) seeds)" >&2
   if ! ASAN_OPTIONS=detect_leaks=1 build-fuzz/fuzz/fuzz_$target "$work/$target" -max_total_time="$seconds" \
-      -max_len=65536 -rss_limit_mb=2048 -timeout=10 -artifact_prefix=build-fuzz/crashes/ \
+      -max_len=$max_len -rss_limit_mb=2048 -timeout=10 -artifact_prefix=build-fuzz/crashes/ \
       -print_final_stats=1 2>"$work/$target.log"; then
     tail -40 "$work/$target.log" >&2
     status=1

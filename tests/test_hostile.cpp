@@ -1,0 +1,518 @@
+// Hostile, degenerate and huge inputs (issue 8): the whole pipeline must end
+// with a valid mesh that has the repaired input's topology, or with a clear
+// aq::Error — never a crash, a hang or an invalid result.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "errors.h"
+#include "io.h"
+#include "pipeline.h"
+#include "shapes.h"
+#include "test_util.h"
+#include "topology.h"
+
+namespace aq {
+namespace {
+
+TriangleMesh translated(TriangleMesh m, const Vec3& offset, double scale = 1.0) {
+  for (Vec3& p : m.positions) p = p * scale + offset;
+  return m;
+}
+
+void append(TriangleMesh& to, const TriangleMesh& from) {
+  const int base = to.numVertices();
+  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+  for (const auto& t : from.triangles)
+    to.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
+// Boundary surface of a set of unit voxels, each face split into k x k quads
+// (two triangles each), outward oriented. The soup is welded by clean().
+TriangleMesh voxelSurface(const std::set<std::array<int, 3>>& voxels, int k) {
+  TriangleMesh soup;
+  for (const auto& v : voxels) {
+    for (int axis = 0; axis < 3; ++axis)
+      for (int side = 0; side < 2; ++side) {
+        std::array<int, 3> n = v;
+        n[axis] += side ? 1 : -1;
+        if (voxels.count(n)) continue;  // interior face
+        const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+        for (int i = 0; i < k; ++i)
+          for (int j = 0; j < k; ++j) {
+            Vec3 corner[4];
+            const int du[4] = {0, 1, 1, 0}, dv[4] = {0, 0, 1, 1};
+            for (int c = 0; c < 4; ++c) {
+              Vec3 p(v[0], v[1], v[2]);
+              p[axis] += side;
+              p[a] += double(i + du[c]) / k;
+              p[b] += double(j + dv[c]) / k;
+              corner[c] = p;
+            }
+            const int base = soup.numVertices();
+            // e_a x e_b = +e_axis: counter-clockwise seen from +axis.
+            if (side) {
+              for (int c : {0, 1, 2, 3}) soup.positions.push_back(corner[c]);
+            } else {
+              for (int c : {0, 3, 2, 1}) soup.positions.push_back(corner[c]);
+            }
+            soup.triangles.push_back({base, base + 1, base + 2});
+            soup.triangles.push_back({base, base + 2, base + 3});
+          }
+      }
+  }
+  return soup;
+}
+
+struct Outcome {
+  bool ok = false;  // a result (else a clear aq::Error was raised)
+  std::string error;
+  int vertices = 0;
+  Statistics stats;
+  PolygonMesh result;
+  TriangleMesh input;  // repaired input
+};
+
+const char* modeName(RemeshMode mode) {
+  return mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
+}
+
+// Runs load + remesh; when a result comes back it must be a valid polygon mesh
+// with the repaired input's Euler characteristic and components.
+Outcome runPipeline(const TriangleMesh& soup, RemeshMode mode, int target, bool error_allowed,
+                    const LoadLimits& limits = {}) {
+  Outcome out;
+  Pipeline p;
+  RemeshOptions options;
+  options.mode = mode;
+  options.target_vertices = target;
+  options.limits = limits;
+  const auto start = std::chrono::steady_clock::now();
+  try {
+    p.loadSoup(soup, "hostile");
+    out.input = p.inputMesh();
+    p.remesh(options);
+  } catch (const Error& e) {
+    out.error = e.what();
+    EXPECT_FALSE(out.error.empty());
+    EXPECT_TRUE(error_allowed) << modeName(mode) << ": unexpected error: " << e.what();
+    std::printf("  [%s] error after %.0f ms: %s\n", modeName(mode), elapsedMs(start), e.what());
+    std::fflush(stdout);
+    return out;
+  }
+  out.ok = true;
+  out.result = p.result();
+  out.stats = p.statistics();
+  out.vertices = out.result.numVertices();
+  const PolygonMeshCheck c = checkPolygonMesh(out.result);
+  EXPECT_TRUE(c.valid()) << modeName(mode) << ": nonmanifold edges " << c.nonmanifold_edges
+                         << ", inconsistent " << c.inconsistent_edges << ", nonmanifold vertices "
+                         << c.nonmanifold_vertices << ", degenerate faces " << c.degenerate_faces;
+  EXPECT_GT(c.faces, 0) << modeName(mode);
+  EXPECT_EQ(c.euler_characteristic, out.stats.input.euler_characteristic) << modeName(mode);
+  EXPECT_EQ(c.components, out.stats.input.components) << modeName(mode);
+  EXPECT_EQ(c.boundary_loops, out.stats.input.boundary_loops) << modeName(mode);
+  for (const Vec3& q : out.result.positions) EXPECT_TRUE(q.allFinite());
+  std::printf("  [%s] %d -> %d vertices, %d faces (%d quads), chi %d, %d components, %.0f ms%s%s\n",
+              modeName(mode), out.stats.input.vertices, out.vertices, c.faces,
+              out.stats.output.quads, c.euler_characteristic, c.components, elapsedMs(start),
+              out.stats.output.note.empty() ? "" : "; ", out.stats.output.note.c_str());
+  std::fflush(stdout);
+  return out;
+}
+
+// Both modes.
+std::vector<Outcome> runBoth(const TriangleMesh& soup, int target, bool error_allowed = false) {
+  return {runPipeline(soup, RemeshMode::Anisotropic, target, error_allowed),
+          runPipeline(soup, RemeshMode::Uniform, target, error_allowed)};
+}
+
+// ---- tiny and degenerate surfaces ----------------------------------------
+
+TEST(Hostile, SingleTriangle) {
+  TriangleMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
+  m.triangles = {{0, 1, 2}};
+  for (const Outcome& o : runBoth(m, 200, /*error_allowed=*/true)) {
+    if (o.ok) {
+      EXPECT_EQ(o.stats.input.euler_characteristic, 1);
+    }
+  }
+}
+
+TEST(Hostile, TwoDisconnectedTriangles) {
+  TriangleMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0),
+                 Vec3(5, 0, 1), Vec3(6, 0, 1), Vec3(5, 1, 1)};
+  m.triangles = {{0, 1, 2}, {3, 4, 5}};
+  for (const Outcome& o : runBoth(m, 200, /*error_allowed=*/true)) {
+    if (o.ok) {
+      EXPECT_EQ(o.stats.input.components, 2);
+    }
+  }
+}
+
+TEST(Hostile, FlatSquare) {
+  // All curvature zero: the field has nothing to align to.
+  const TriangleMesh m = shapes::grid(12);
+  for (const Outcome& o : runBoth(m, 200)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.boundary_loops, 1);
+    for (const Vec3& p : o.result.positions) EXPECT_NEAR(p.z(), 0.0, 1e-12);
+  }
+}
+
+TEST(Hostile, NeedleThinCylinder) {
+  // r = 0.001, h = 1: the diagonal is the height; the circumference is 0.6 % of it.
+  const TriangleMesh m = shapes::cylinder(0.001, 1.0, 12, 300);
+  for (const Outcome& o : runBoth(m, 300)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.boundary_loops, 2);
+    for (const Vec3& p : o.result.positions) {
+      EXPECT_LE(std::hypot(p.x(), p.y()), 0.001 * (1 + 1e-9));
+      EXPECT_GE(p.z(), -1e-9);
+      EXPECT_LE(p.z(), 1 + 1e-9);
+    }
+  }
+}
+
+TEST(Hostile, MillionDuplicateVertices) {
+  // A sphere whose every triangle has its own vertices, each face repeated 16
+  // times (rotated corners), plus unreferenced duplicates: 1,000,000 vertices.
+  const TriangleMesh sphere = shapes::icosphere(5);  // 20480 faces, 10242 vertices
+  TriangleMesh soup;
+  for (int copy = 0; copy < 16; ++copy)
+    for (const auto& t : sphere.triangles) {
+      const int base = soup.numVertices();
+      for (int i = 0; i < 3; ++i) soup.positions.push_back(sphere.positions[t[(i + copy) % 3]]);
+      soup.triangles.push_back({base, base + 1, base + 2});
+    }
+  for (int i = 0; soup.numVertices() < 1'000'000; ++i)
+    soup.positions.push_back(sphere.positions[i % sphere.numVertices()]);
+  ASSERT_EQ(soup.numVertices(), 1'000'000);
+  for (const Outcome& o : runBoth(soup, 400)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.vertices, sphere.numVertices());
+    EXPECT_EQ(o.stats.input.faces, sphere.numFaces());
+    EXPECT_EQ(o.stats.input.repairs.duplicate_faces, 15 * sphere.numFaces());
+    EXPECT_EQ(o.stats.input.euler_characteristic, 2);
+  }
+}
+
+TEST(Hostile, SelfIntersectingSpheres) {
+  // Two interpenetrating spheres in one soup: two closed components crossing each other.
+  TriangleMesh m = shapes::icosphere(3);
+  append(m, translated(shapes::icosphere(3), Vec3(0.8, 0.3, 0.1)));
+  for (const Outcome& o : runBoth(m, 400)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.components, 2);
+    EXPECT_EQ(o.stats.input.euler_characteristic, 4);
+  }
+}
+
+TEST(Hostile, NonManifoldFan) {
+  // Five faces on one edge (0, 1), fanned around it.
+  TriangleMesh m;
+  m.positions = {Vec3(0, 0, 0), Vec3(0, 0, 1)};
+  for (int i = 0; i < 5; ++i) {
+    const double a = 2 * M_PI * i / 5;
+    m.positions.emplace_back(std::cos(a), std::sin(a), 0.5);
+    m.triangles.push_back({0, 1, 2 + i});
+  }
+  for (const Outcome& o : runBoth(m, 200, /*error_allowed=*/true)) {
+    if (!o.ok) continue;
+    EXPECT_GT(o.stats.input.repairs.nonmanifold_edges, 0);
+    const PolygonMeshCheck c = checkPolygonMesh(toPolygonMesh(o.input));
+    EXPECT_TRUE(c.valid());
+  }
+}
+
+TEST(Hostile, NonManifoldFanOnSurface) {
+  // A closed surface (octahedron-like fan of a sphere) with three extra fins on one edge.
+  TriangleMesh m = shapes::icosphere(2);
+  const auto t = m.triangles[0];
+  for (int i = 0; i < 3; ++i) {
+    m.positions.push_back(Vec3(0.3 * i, 2.0, 0.5 * i));
+    m.triangles.push_back({t[0], t[1], m.numVertices() - 1});
+  }
+  for (const Outcome& o : runBoth(m, 300)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_GT(o.stats.input.repairs.nonmanifold_edges, 0);
+  }
+}
+
+// ---- loaders: lying headers, zero normals --------------------------------
+
+const char* kTetraObj =
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n"
+    "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+
+TEST(Hostile, ObjCommentClaimsBillionVertices) {
+  const std::string text = "# 1000000000 vertices, 2000000000 faces\n# vertex count: 1000000000\n" +
+                           std::string(kTetraObj);
+  const TriangleMesh m = readObj(test::bytesOf(text), "liar.obj");
+  EXPECT_EQ(m.numVertices(), 4);
+  EXPECT_EQ(m.numFaces(), 4);
+  // A face that refers to vertex 1000000000 (as if the claim were true).
+  EXPECT_THROW(readObj(test::bytesOf(std::string(kTetraObj) + "f 1 2 1000000000\n"), "liar.obj"),
+               InvalidInputError);
+  EXPECT_THROW(
+      readObj(test::bytesOf(std::string(kTetraObj) + "f 1 2 99999999999999999999\n"), "liar.obj"),
+      InvalidInputError);
+}
+
+std::string base64(const std::vector<uint8_t>& in) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < in.size(); i += 3) {
+    const uint32_t n = uint32_t(in[i]) << 16 | (i + 1 < in.size() ? uint32_t(in[i + 1]) << 8 : 0) |
+                       (i + 2 < in.size() ? in[i + 2] : 0);
+    out += t[n >> 18 & 63];
+    out += t[n >> 12 & 63];
+    out += i + 1 < in.size() ? t[n >> 6 & 63] : '=';
+    out += i + 2 < in.size() ? t[n & 63] : '=';
+  }
+  return out;
+}
+
+template <typename T>
+void put(std::vector<uint8_t>& buf, T value) {
+  const auto* p = reinterpret_cast<const uint8_t*>(&value);
+  buf.insert(buf.end(), p, p + sizeof(T));
+}
+
+// A tetrahedron as glTF: positions (48 bytes), normals (48 bytes, all zero),
+// indices (24 bytes, uint16). `accessors_json` may override the accessors.
+std::string tetraGltf(const std::string& accessors_json = "") {
+  std::vector<uint8_t> buf;
+  for (float f : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f}) put(buf, f);
+  for (int i = 0; i < 12; ++i) put(buf, 0.0f);
+  for (uint16_t i : {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3}) put(buf, i);
+  const std::string accessors =
+      accessors_json.empty()
+          ? R"([{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[0,0,0],"max":[1,1,1]},
+               {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
+               {"bufferView":2,"componentType":5123,"count":12,"type":"SCALAR"}])"
+          : accessors_json;
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0,"NORMAL":1},"indices":2}]}],
+    "buffers":[{"byteLength":120,"uri":"data:application/octet-stream;base64,)" +
+         base64(buf) + R"("}],
+    "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":48},
+                   {"buffer":0,"byteOffset":96,"byteLength":24}],
+    "accessors":)" +
+         accessors + "}";
+}
+
+TEST(Hostile, GltfAccessorCountBeyondBuffer) {
+  // Sanity: the well-formed file loads.
+  EXPECT_EQ(readGltf(test::bytesOf(tetraGltf()), false, "ok.gltf", {}).numFaces(), 4);
+  // Counts past the 4 positions / 12 indices the buffer holds, up to absurd ones.
+  for (const char* count : {"1000000000", "4294967295", "2147483648", "13"}) {
+    const std::string accessors = std::string(R"([{"bufferView":0,"componentType":5126,"count":)") +
+                                  count + R"(,"type":"VEC3"},
+               {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
+               {"bufferView":2,"componentType":5123,"count":12,"type":"SCALAR"}])";
+    EXPECT_THROW(readGltf(test::bytesOf(tetraGltf(accessors)), false, "liar.gltf", {}), Error)
+        << "POSITION count " << count;
+    const std::string index_accessors =
+        std::string(R"([{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3"},
+               {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
+               {"bufferView":2,"componentType":5123,"count":)") +
+        count + R"(,"type":"SCALAR"}])";
+    EXPECT_THROW(readGltf(test::bytesOf(tetraGltf(index_accessors)), false, "liar.gltf", {}), Error)
+        << "index count " << count;
+  }
+  // A sparse accessor without a buffer view claims a billion zero positions:
+  // it must be refused without allocating them.
+  const std::string sparse = R"([{"componentType":5126,"count":1000000000,"type":"VEC3",
+      "sparse":{"count":1,"indices":{"bufferView":2,"componentType":5123},"values":{"bufferView":0}}},
+               {"bufferView":1,"componentType":5126,"count":4,"type":"VEC3"},
+               {"bufferView":2,"componentType":5123,"count":12,"type":"SCALAR"}])";
+  EXPECT_THROW(readGltf(test::bytesOf(tetraGltf(sparse)), false, "sparse.gltf", {}), Error);
+  // A GLB header that claims 4 GB.
+  std::vector<uint8_t> glb = {'g', 'l', 'T', 'F', 2, 0, 0, 0, 0xff, 0xff, 0xff, 0xff};
+  glb.resize(64, 0);
+  EXPECT_THROW(readGltf(glb, true, "liar.glb", {}), InvalidInputError);
+}
+
+TEST(Hostile, ZeroLengthNormals) {
+  const std::string obj =
+      "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nvn 0 0 0\nvn 0 0 0\n"
+      "f 1//1 3//1 2//1\nf 1//2 2//2 4//2\nf 1//1 4//1 3//1\nf 2//2 3//2 4//2\n";
+  const TriangleMesh from_obj = readObj(test::bytesOf(obj), "zero-normals.obj");
+  const TriangleMesh from_gltf =
+      readGltf(test::bytesOf(tetraGltf()), false, "zero-normals.gltf", {});
+  for (const TriangleMesh* m : {&from_obj, &from_gltf}) {
+    ASSERT_EQ(m->numFaces(), 4);
+    for (const Outcome& o : runBoth(*m, 200, /*error_allowed=*/true)) {
+      if (o.ok) {
+        EXPECT_EQ(o.stats.input.euler_characteristic, 2);
+      }
+    }
+  }
+}
+
+// ---- extreme coordinates -------------------------------------------------
+
+TEST(Hostile, ExtremeMagnitudes) {
+  const TriangleMesh unit = shapes::torus(1.0, 0.4, 40, 16);
+  std::vector<Outcome> reference = runBoth(unit, 300);
+  for (double scale : {1e30, 1e-30}) {
+    SCOPED_TRACE(scale);
+    const Vec3 offset = Vec3(3, -2, 1) * scale;
+    const std::vector<Outcome> scaled = runBoth(translated(unit, offset, scale), 300);
+    for (int m = 0; m < 2; ++m) {
+      ASSERT_TRUE(scaled[m].ok && reference[m].ok);
+      // Normalization makes the work scale-free: same result, scaled back.
+      EXPECT_NEAR(scaled[m].vertices, reference[m].vertices, 0.02 * reference[m].vertices + 2);
+      const BoundingBox box = boundingBox(scaled[m].result.positions);
+      const BoundingBox ref = boundingBox(reference[m].result.positions);
+      const double diag = ref.diagonal();
+      EXPECT_LT(((box.min - offset) / scale - ref.min).norm(), 0.02 * diag);
+      EXPECT_LT(((box.max - offset) / scale - ref.max).norm(), 0.02 * diag);
+      EXPECT_NEAR(box.diagonal() / scale, diag, 0.02 * diag);
+      EXPECT_LT(scaled[m].stats.error.hausdorff, 0.05);
+      EXPECT_NEAR(scaled[m].stats.error.hausdorff, reference[m].stats.error.hausdorff, 0.01);
+    }
+  }
+}
+
+// ---- topology at scale ---------------------------------------------------
+
+TEST(Hostile, HundredHoles) {
+  // A thick plate (21 x 21 x 1 voxels) with a 10 x 10 grid of square holes: genus 100.
+  std::set<std::array<int, 3>> voxels;
+  for (int i = 0; i < 21; ++i)
+    for (int j = 0; j < 21; ++j)
+      if (i % 2 == 0 || j % 2 == 0) voxels.insert({i, j, 0});
+  const TriangleMesh plate = voxelSurface(voxels, 2);
+  for (const Outcome& o : runBoth(plate, 2000)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.components, 1);
+    EXPECT_EQ(o.stats.input.euler_characteristic, 2 - 2 * 100);
+  }
+}
+
+TEST(Hostile, ThousandSmallSpheres) {
+  TriangleMesh m;
+  for (int i = 0; i < 10; ++i)
+    for (int j = 0; j < 10; ++j)
+      for (int k = 0; k < 10; ++k)
+        append(m, translated(shapes::icosphere(1), Vec3(3 * i, 3 * j, 3 * k)));
+  for (const Outcome& o : runBoth(m, 500)) {
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.components, 1000);
+    EXPECT_EQ(o.stats.input.euler_characteristic, 2000);
+  }
+}
+
+}  // namespace
+}  // namespace aq
+
+// ---- resource limits -----------------------------------------------------
+
+namespace aq {
+namespace {
+
+TEST(HostileLimits, MemoryEstimateGrowsWithSize) {
+  EXPECT_GT(estimatePeakMemoryMb(1'000'000), 4000.0);  // measured ~4.7 GB per million triangles
+  EXPECT_LT(estimatePeakMemoryMb(1'000'000), 8000.0);
+  EXPECT_GT(estimatePeakMemoryMb(2'000'000), 1.9 * estimatePeakMemoryMb(1'000'000) - 20);
+  EXPECT_GT(estimatePeakMemoryMb(1000, 1'000'000), estimatePeakMemoryMb(1000, 1000));
+  // The default limit admits the real models and the issue's 1M-triangle meshes.
+  EXPECT_LT(estimatePeakMemoryMb(1'000'000, 100'000),
+            static_cast<double>(LoadLimits().max_memory_mb));
+}
+
+TEST(HostileLimits, RemeshRefusedBeforeWork) {
+  const TriangleMesh sphere = shapes::icosphere(4);  // 5120 triangles
+  LoadLimits limits;
+  limits.max_memory_mb = 60;
+  ASSERT_GT(estimatePeakMemoryMb(sphere.triangles.size(), 300), 60.0);
+  bool progressed_past_clean = false;
+  Pipeline p([&](const std::string& stage, double) {
+    if (stage != "load" && stage != "clean") progressed_past_clean = true;
+    return true;
+  });
+  p.loadSoup(sphere, "big.obj");
+  RemeshOptions options;
+  options.target_vertices = 300;
+  options.limits = limits;
+  try {
+    p.remesh(options);
+    FAIL() << "no ResourceLimitError";
+  } catch (const ResourceLimitError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("big.obj: 5120 triangles"), std::string::npos) << message;
+    EXPECT_NE(message.find("MB, more than the limit of 60 MB"), std::string::npos) << message;
+  }
+  EXPECT_FALSE(progressed_past_clean);
+  // A huge target on a small mesh is refused too (the dense lines would not fit).
+  options.limits = LoadLimits();
+  options.target_vertices = 100'000'000;
+  EXPECT_THROW(p.remesh(options), ResourceLimitError);
+  // Within the limit the same pipeline works.
+  options.target_vertices = 300;
+  p.remesh(options);
+  EXPECT_GT(p.result().numFaces(), 0);
+}
+
+TEST(HostileLimits, LoadRefusedBeforeClean) {
+  const TriangleMesh sphere = shapes::icosphere(4);
+  const std::vector<uint8_t> obj = writeObj(toPolygonMesh(sphere));
+  LoadLimits limits;
+  limits.max_memory_mb = 16;
+  Pipeline p;
+  EXPECT_THROW(p.load(obj, MeshFormat::Obj, "big.obj", {}, limits), ResourceLimitError);
+  EXPECT_FALSE(p.loaded());
+  p.load(obj, MeshFormat::Obj, "big.obj", {}, LoadLimits());
+  EXPECT_EQ(p.inputMesh().numFaces(), 5120);
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(HostileLimits, CliMaxMemory) {
+  const std::string dir = ::testing::TempDir();
+  const std::string input = dir + "hostile_sphere.obj", output = dir + "hostile_out.obj",
+                    err = dir + "hostile_err.txt", stats = dir + "hostile_stats.json";
+  writeFileAtomic(input, writeObj(toPolygonMesh(shapes::icosphere(4))));
+  std::remove(output.c_str());
+  const std::string cli = AQ_CLI_PATH;
+  int rc = std::system(
+      (cli + " " + input + " -o " + output + " --max-memory 1 --quiet 2>" + err).c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_EQ(WEXITSTATUS(rc), 1);
+  const std::string message = readText(err);
+  EXPECT_NE(message.find("more than the limit of 1 MB"), std::string::npos) << message;
+  EXPECT_FALSE(std::ifstream(output).good()) << "partial output written";
+  rc = std::system((cli + " " + input + " --max-memory 0 --quiet 2>" + err).c_str());
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  // Within the default limit: the measured peak stays below the estimate.
+  rc = std::system((cli + " " + input + " -o " + output + " --target-vertices 500 --stats " +
+                    stats + " --quiet 2>" + err)
+                       .c_str());
+  ASSERT_EQ(WEXITSTATUS(rc), 0) << readText(err);
+  const std::string json = readText(stats);
+  const size_t at = json.find("\"peak_memory_mb\"");
+  ASSERT_NE(at, std::string::npos);
+  const double peak = std::atof(json.c_str() + json.find(':', at) + 1);
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(peak, estimatePeakMemoryMb(5120, 500)) << "estimate too optimistic";
+}
+
+}  // namespace
+}  // namespace aq

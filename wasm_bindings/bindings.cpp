@@ -265,6 +265,7 @@ class Remesher {
     return guarded(name_, [&] {
       if (!pipeline_->loaded()) throw aq::InvalidInputError("no mesh loaded");
       const aq::RemeshOptions o = parseOptions(optionsJson, options_);
+      remeshed_ = false;
       pipeline_->remesh(o);
       options_ = o;
       remeshed_ = true;
@@ -272,16 +273,22 @@ class Remesher {
     });
   }
 
-  /// A new vertex target on the current lines (re-runs only what it must).
+  /// A new vertex target: re-extracts from the kept elimination sequence
+  /// (milliseconds); a uniform run is remeshed again.
   std::string retarget(int targetVertices) {
     return guarded(name_, [&] {
       if (!pipeline_->loaded()) throw aq::InvalidInputError("no mesh loaded");
       if (targetVertices < 4) throw aq::InvalidInputError("target vertices must be at least 4");
-      aq::RemeshOptions o = options_;
-      o.target_vertices = targetVertices;
-      pipeline_->remesh(o);
-      options_ = o;
-      remeshed_ = true;
+      if (!remeshed_) {
+        aq::RemeshOptions o = options_;
+        o.target_vertices = targetVertices;
+        pipeline_->remesh(o);
+        options_ = o;
+        remeshed_ = true;
+      } else {
+        pipeline_->retarget(targetVertices);
+        options_.target_vertices = targetVertices;
+      }
       return pipeline_->statistics().toJson(-1);
     });
   }

@@ -188,12 +188,22 @@ function renderStats(stats, summary) {
     row('spacing', fmt(stats.dense.spacing, 4));
     row('eliminated lines', fmt(stats.eliminated_lines));
     row('singularities', fmt(stats.singularities));
+    if (stats.quality) {
+      const q = stats.quality;
+      section('Quality');
+      row('quad fraction', fmt(100 * q.quad_fraction, 1) + ' %');
+      row('irregular interior vertices', fmt(q.irregular_vertices));
+      row('mean |corner − 90°|', fmt(q.angle_deviation_deg, 1) + '°');
+      row('min corner angle', fmt(q.min_angle_deg, 1) + '°');
+      row('alignment to curvature', fmt(q.alignment_deg, 1) + '°');
+    }
     section('Error (/ diagonal)');
     row('Hausdorff', fmt(stats.error.hausdorff, 5));
     row('mean', fmt(stats.error.mean, 5));
     row('RMS', fmt(stats.error.rms, 5));
     section('Time (ms, WebAssembly)');
     for (const s of [...STAGES, 'total']) if (stats.timings_ms[s] > 0 || s === 'total') row(s.replace('_', ' '), fmt(stats.timings_ms[s], 1));
+    if (stats.timings_ms.retarget > 0) row('last retarget', fmt(stats.timings_ms.retarget, 1));
     if (state.timings.dropToResult) row('file → result (page)', fmt(state.timings.dropToResult, 0));
     row('wasm heap (MB)', fmt(stats.peak_memory_mb, 0));
   }

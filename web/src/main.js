@@ -220,6 +220,7 @@ function showResult(msg) {
   state.stats = msg.stats;
   state.results++;
   state.lastError = null;
+  if ($('message').className === 'error') $('message').hidden = true; // an older error no longer applies
   renderStats(msg.stats, state.summary);
   for (const id of ['export-obj', 'export-glb']) $(id).disabled = false;
 }

@@ -12,7 +12,7 @@ const COLORS = {
   input: 0xb9bec7,
   quad: 0xe9edf2,
   triangle: 0xffc94d,
-  other: 0xff6b6b,
+  other: 0xf59f9f,
   edge: 0x1d2430,
   family: [0xd9480f, 0x1971c2],
   removed: 0x9aa3ad,

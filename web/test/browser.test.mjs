@@ -366,6 +366,7 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     await waitForResult(before);
     assert.equal(await aq(() => window.__aq.model), 'sphere.obj');
     assert.equal(await aq(() => window.__aq.lastError), null);
+    assert.equal(await page.isVisible('#message'), false, 'the old error is cleared by a good result');
   });
 
   test('cancel stops the worker; the page keeps its result and remeshes again', async () => {

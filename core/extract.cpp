@@ -104,7 +104,8 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     bool boundary = false;
     for (int ha : out[n]) boundary = boundary || !g.lines[arcs[ha / 2].line].removable;
     on_boundary[n] = boundary;
-    if (out[n].size() >= 3 || g.nodes[n].kind == NodeKind::Corner) {
+    if (out[n].size() >= 3 || g.nodes[n].kind == NodeKind::Corner ||
+        g.nodes[n].kind == NodeKind::Singularity) {
       is_vertex[n] = 1;
     } else if (out[n].size() == 2) {
       const bool same = arcs[out[n][0] / 2].line == arcs[out[n][1] / 2].line;
@@ -145,12 +146,36 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
       const int n = origin(h);
       if (is_vertex[n]) face.push_back(n);
     }
+    // Consecutive repeats (collapsed 1-gons) and spurs A B A (the edge left
+    // by a collapsed 2-gon, seen from the enclosing face) disappear: both keep
+    // the Euler characteristic.
     auto dedupe = [](std::vector<int>& f) {
-      std::vector<int> r;
-      for (int n : f)
-        if (r.empty() || r.back() != n) r.push_back(n);
-      while (r.size() > 1 && r.front() == r.back()) r.pop_back();
-      f.swap(r);
+      bool changed = true;
+      while (changed) {
+        changed = false;
+        std::vector<int> r;
+        for (int n : f)
+          if (r.empty() || r.back() != n) r.push_back(n);
+        while (r.size() > 1 && r.front() == r.back()) r.pop_back();
+        const int k = static_cast<int>(r.size());
+        if (k >= 3) {
+          for (int i = 0; i < k; ++i) {
+            if (r[(i + k - 1) % k] == r[(i + 1) % k]) {
+              // Remove r[i] and r[i + 1] (cyclically).
+              const int a = i, b = (i + 1) % k;
+              std::vector<int> t;
+              for (int q = 0; q < k; ++q)
+                if (q != a && q != b) t.push_back(r[q]);
+              r.swap(t);
+              changed = true;
+              break;
+            }
+          }
+        } else if (k == 2 && r[0] == r[1]) {
+          r.pop_back();
+        }
+        f.swap(r);
+      }
     };
     dedupe(face);
     if (face.size() < 3) {

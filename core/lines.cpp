@@ -262,6 +262,83 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
     }
   }
 
+  // ---- clusters of singular faces ------------------------------------------
+  // A cluster that is a disk away from the boundary (one border cycle, Euler
+  // characteristic 1) gets one Singularity node; the cyclic order of the
+  // lines ending there is their order along the cluster's border cycle.
+  std::vector<int> cluster_of(nf, -1);
+  struct Cluster {
+    bool simple = false;
+    int node = -1;
+    int face = -1;
+    Vec3 centre = Vec3::Zero();
+    std::map<int, int> border_pos;  // border halfedge → position along the cycle
+    std::vector<std::pair<double, NodeDirection>> ends;
+  };
+  std::vector<Cluster> clusters;
+  if (options.connect_singularities) {
+    std::vector<int> stack, faces;
+    for (int f0 = 0; f0 < nf; ++f0) {
+      if (!singular[f0] || cluster_of[f0] >= 0) continue;
+      const int cid = static_cast<int>(clusters.size());
+      clusters.emplace_back();
+      faces.clear();
+      stack.assign(1, f0);
+      cluster_of[f0] = cid;
+      bool touches_boundary = false;
+      while (!stack.empty()) {
+        const int f = stack.back();
+        stack.pop_back();
+        faces.push_back(f);
+        for (int k = 0; k < 3; ++k) {
+          const int tw = topo.twin(3 * f + k);
+          if (tw < 0) {
+            touches_boundary = true;
+            continue;
+          }
+          const int g = Topology::face(tw);
+          if (singular[g] && cluster_of[g] < 0) {
+            cluster_of[g] = cid;
+            stack.push_back(g);
+          }
+        }
+      }
+      Cluster& cl = clusters[cid];
+      cl.face = f0;
+      for (int f : faces)
+        for (int k = 0; k < 3; ++k)
+          cl.centre += mesh.positions[topo.from(3 * f + k)] / (3.0 * faces.size());
+      if (touches_boundary) continue;
+      std::vector<int> border;
+      std::vector<int> verts, edges;
+      for (int f : faces)
+        for (int k = 0; k < 3; ++k) {
+          const int h = 3 * f + k;
+          verts.push_back(topo.from(h));
+          edges.push_back(topo.edge(h));
+          if (cluster_of[Topology::face(topo.twin(h))] != cid) border.push_back(h);
+        }
+      std::sort(verts.begin(), verts.end());
+      std::sort(edges.begin(), edges.end());
+      const long chi = static_cast<long>(std::unique(verts.begin(), verts.end()) - verts.begin()) -
+                       static_cast<long>(std::unique(edges.begin(), edges.end()) - edges.begin()) +
+                       static_cast<long>(faces.size());
+      if (chi != 1 || border.empty()) continue;
+      // Walk the border cycle: after h, turn around to(h) inside the cluster.
+      int h = border[0], pos = 0;
+      do {
+        cl.border_pos[h] = pos++;
+        int g = Topology::next(h);
+        while (cluster_of[Topology::face(topo.twin(g))] == cid) g = Topology::next(topo.twin(g));
+        h = g;
+      } while (h != border[0] && pos <= static_cast<int>(border.size()));
+      cl.simple = pos == static_cast<int>(border.size()) && h == border[0];
+    }
+  }
+  auto simpleCluster = [&](int f) {
+    return f >= 0 && cluster_of[f] >= 0 && clusters[cluster_of[f]].simple ? cluster_of[f] : -1;
+  };
+
   // ---- whole lines ----------------------------------------------------------
   LineGraph graph;
   graph.spacing = param.spacing;
@@ -326,13 +403,56 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
       ss.push_back(fwd_seg[q]);
       if (q < fwd_cr.size()) xs.push_back(fwd_cr[q]);
     }
+    if (!closed) {
+      // A piece with both ends in the same singular cluster and no crossing
+      // in between would only be a loop at its Singularity node: skip it.
+      const int cb = simpleCluster(sideFace(cross[xs.front()], bwd_end_side));
+      const int ce = simpleCluster(sideFace(cross[xs.back()], fwd_end_side));
+      bool any_cross = false;
+      for (int sg : ss) any_cross = any_cross || !segs[sg].protos.empty();
+      if (cb >= 0 && cb == ce && !any_cross) continue;
+    }
     const int lid = static_cast<int>(graph.lines.size());
     graph.lines.emplace_back();
     DenseLine& line = graph.lines.back();
     line.closed = closed;
     line.family = cross[xs[0]].family;
+    // Key of a line end entering a simple cluster: position along its border.
+    auto clusterKey = [&](int c, int side, int cid) {
+      const Crossing& x = cross[c];
+      const int h0 = topo.edgeHalfedge(x.edge);
+      const int f = sideFace(x, side);
+      const int h = Topology::face(h0) == f ? h0 : topo.twin(h0);
+      const double th = h == h0 ? x.t : 1.0 - x.t;
+      return clusters[cid].border_pos.at(h) + th;
+    };
+    auto attach = [&](int id, int c, int side, const NodeDirection& d) {
+      const int cid = simpleCluster(sideFace(cross[c], side));
+      if (cid >= 0 && graph.nodes[id].kind == NodeKind::Singularity) {
+        clusters[cid].ends.emplace_back(clusterKey(c, side, cid), d);
+      } else {
+        graph.nodes[id].around.push_back(d);
+      }
+    };
     auto addEndNode = [&](int c, int side) {
       const Crossing& x = cross[c];
+      const int cid = simpleCluster(sideFace(x, side));
+      if (cid >= 0) {
+        Cluster& cl = clusters[cid];
+        if (cl.node < 0) {
+          LineNode node;
+          node.kind = NodeKind::Singularity;
+          node.position = cl.centre;
+          node.face = cl.face;
+          node.lines = {lid, -1};
+          cl.node = static_cast<int>(graph.nodes.size());
+          graph.nodes.push_back(node);
+        } else if (graph.nodes[cl.node].lines[1] < 0) {
+          graph.nodes[cl.node].lines[1] = lid;
+        }
+        cross[c].end_node[side] = cl.node;
+        return cl.node;
+      }
       LineNode node;
       node.position = x.pos;
       node.edge = x.edge;
@@ -368,7 +488,7 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
         const int id = addEndNode(xs[0], side);
         line.begin =
             graph.nodes[id].kind == NodeKind::Boundary ? LineEnd::Boundary : LineEnd::Singular;
-        graph.nodes[id].around.push_back({lid, 0, +1});
+        attach(id, xs[0], side, {lid, 0, +1});
         pushNode(id, p);
       } else {
         line.points.push_back(p);
@@ -403,7 +523,7 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
     if (!closed) {
       const int id = addEndNode(xs[m - 1], fwd_end_side);
       line.end = graph.nodes[id].kind == NodeKind::Boundary ? LineEnd::Boundary : LineEnd::Singular;
-      graph.nodes[id].around.push_back({lid, static_cast<int>(line.nodes.size()), -1});
+      attach(id, xs[m - 1], fwd_end_side, {lid, static_cast<int>(line.nodes.size()), -1});
       if (m == 1 && line.nodes.size() == 1) {
         // One-point line: both end nodes sit on the same point.
         line.nodes.push_back(id);
@@ -414,6 +534,14 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
         line.points.back().node = id;
       }
     }
+  }
+
+  // ---- counter-clockwise order at Singularity nodes --------------------------
+  for (Cluster& cl : clusters) {
+    if (cl.node < 0) continue;
+    std::stable_sort(cl.ends.begin(), cl.ends.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (const auto& e : cl.ends) graph.nodes[cl.node].around.push_back(e.second);
   }
 
   // ---- counter-clockwise order at crossings --------------------------------
@@ -519,7 +647,9 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
     const size_t want = node.kind == NodeKind::Crossing   ? 4
                         : node.kind == NodeKind::Boundary ? 3
                         : node.kind == NodeKind::Corner   ? 2
-                                                          : 1;
+                        : node.kind == NodeKind::Singularity
+                            ? std::max<size_t>(node.around.size(), 1)
+                            : 1;
     // A boundary hit whose boundary line was not added has degree 1.
     if (node.around.size() != want &&
         !(node.kind == NodeKind::Boundary && node.lines[1] < 0 && node.around.size() == 1))
@@ -590,28 +720,21 @@ DenseLines DenseLineBuilder::build(double spacing) {
   }
   // Levels needed: mean edge length halves per level.
   const double len0 = meanEdgeLength(mesh_, topology_);
-  if (!options_.refine) {
-    DenseLines out;
-    out.mesh = &levels_[0].mesh;
-    out.topology = &level_topology_[0];
-    const int m =
-        std::max(1, static_cast<int>(std::ceil(options_.min_edges_per_period * len0 / spacing)));
-    PgpOptions po = options_.pgp;
-    po.spacing = spacing * m;
-    out.param = multiplyFrequency(
-        computeParameterization(levels_[0].mesh, level_topology_[0], levels_[0].field, po),
-        level_topology_[0], m);
-    out.frequency_multiplier = m;
-    out.parameterization_ms = ms(t0);
-    const auto t1 = Clock::now();
-    out.graph = traceLines(levels_[0].mesh, level_topology_[0], out.param, options_.lines);
-    out.tracing_ms = ms(t1);
-    return out;
-  }
+  auto multiplier = [&](int level) {
+    return std::max(1, static_cast<int>(std::ceil(options_.min_edges_per_period * len0 /
+                                                  (std::pow(2.0, level) * spacing))));
+  };
+  auto fits = [&](int level, int budget) {
+    return static_cast<double>(mesh_.numFaces()) * std::pow(4.0, level) <= budget;
+  };
   int want = 0;
-  while (len0 / std::pow(2.0, want) > spacing / options_.min_edges_per_period &&
-         static_cast<double>(mesh_.numFaces()) * std::pow(4.0, want + 1) <= options_.max_faces)
-    ++want;
+  if (options_.refine) {
+    while (multiplier(want) > 1 && fits(want + 1, options_.max_faces)) ++want;
+  } else {
+    // Multiply the frequency, refining only while the multiplier would be large.
+    while (multiplier(want) > options_.max_multiplier && fits(want + 1, options_.hybrid_max_faces))
+      ++want;
+  }
   while (static_cast<int>(levels_.size()) <= want) {
     const RefinedMesh& prev = levels_.back();
     RefinedMesh next =
@@ -627,9 +750,12 @@ DenseLines DenseLineBuilder::build(double spacing) {
   out.mesh = &work.mesh;
   out.topology = &level_topology_[want];
   out.refinement_levels = want;
+  const int m = multiplier(want);
   PgpOptions po = options_.pgp;
-  po.spacing = spacing;
-  out.param = computeParameterization(work.mesh, *out.topology, work.field, po);
+  po.spacing = spacing * m;
+  out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
+                                *out.topology, m);
+  out.frequency_multiplier = m;
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();
   out.graph = traceLines(work.mesh, *out.topology, out.param, options_.lines);

@@ -43,6 +43,8 @@ enum class NodeKind : uint8_t {
   Boundary,     // an interior line ends on a boundary line
   SingularEnd,  // a line ends at a singular face (degree 1)
   Corner,       // a sharp corner of a boundary loop (degree 2, always a vertex)
+  Singularity,  // centre of a disk-shaped cluster of singular faces: every line
+                // entering the cluster ends here (any degree, always a vertex)
 };
 
 enum class LineEnd : uint8_t {
@@ -67,7 +69,8 @@ struct LineNode {
   NodeKind kind = NodeKind::Crossing;
   /// Lines through it: Crossing: the two lines (may be the same line twice);
   /// Boundary: {interior line, boundary line}; SingularEnd: {line, -1};
-  /// Corner: {boundary line, -1}.
+  /// Corner: {boundary line, -1}; Singularity: the first two lines ending
+  /// there (use `around` for all of them).
   std::array<int, 2> lines{-1, -1};
   std::vector<NodeDirection> around;  // counter-clockwise
 };
@@ -106,6 +109,12 @@ struct LineGraph {
 
 struct LineOptions {
   bool boundary_lines = true;  // add the boundary loops as non-removable lines; default true
+  // Join the lines ending in a disk-shaped cluster of singular faces at one
+  // Singularity node (its valence becomes the irregular vertex) instead of
+  // leaving dangling ends for the extraction to prune. Pruning gives more
+  // quads; joining closes cells more often (the pipeline tries it when a
+  // component fails). Default false.
+  bool connect_singularities = false;
   // Boundary vertices where the loop turns by more than this become Corner
   // nodes, so that corners stay crisp (radians; default 35°).
   double corner_angle = 0.61;
@@ -130,13 +139,17 @@ LineGraphCheck checkLineGraph(const LineGraph& graph);
 /// trying several spacings (target search) refines only once per level.
 struct DenseLinesOptions {
   double min_edges_per_period = 3.0;  // "the mesh must resolve the period"; default 3
-  // How a period finer than the mesh is resolved: false = solve at an integer
-  // multiple m of the spacing on the mesh itself and multiply the frequency
-  // (multiplyFrequency; cheap, lines straight inside each triangle);
-  // true = midpoint-subdivide the working mesh (refineForSpacing; slower).
-  bool refine = false;      // default false
-  int max_faces = 2000000;  // refinement stops before this many triangles; default 2M
-  PgpOptions pgp;           // pgp.spacing is overridden by build()'s argument
+  // How a period finer than the mesh is resolved: solve at an integer
+  // multiple m of the spacing and multiply the frequency (multiplyFrequency:
+  // cheap, lines straight inside each triangle, but every singular triangle
+  // swallows ~m lines per family); the working mesh is midpoint-subdivided
+  // only while m would exceed max_multiplier (and the result stays under
+  // hybrid_max_faces). refine = true always subdivides down to m = 1.
+  bool refine = false;            // default false
+  int max_multiplier = 3;         // default 3
+  int hybrid_max_faces = 100000;  // default 100k
+  int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
+  PgpOptions pgp;                 // pgp.spacing is overridden by build()'s argument
   LineOptions lines;
 };
 

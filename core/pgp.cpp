@@ -1,10 +1,13 @@
 #include "pgp.h"
 
+#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
+#include <tuple>
 
 #include "errors.h"
 
@@ -44,6 +47,300 @@ void checkField(const TriangleMesh& mesh, const Topology& topology, const CrossF
   if (topology.numVertices() != mesh.numVertices() || topology.numFaces() != mesh.numFaces())
     throw InvalidInputError("parameterization: topology does not match the mesh");
 }
+
+// Smallest eigenvector of the 4n×4n PGP form for large meshes: aggregation
+// multigrid over 4×4 blocks (the counterpart of the cross field's complex
+// solver: every unknown carries an orthogonal 4×4 "phase" to its aggregate
+// root instead of a complex unit), cascadic start from the coarsest level,
+// then inexact inverse iterations by multigrid-preconditioned CG. A direct
+// LDLᵀ of the 4n system fills in as n^1.5 (seconds at 100k triangles).
+class BlockEigenSolver {
+ public:
+  using Mat4 = Eigen::Matrix4d;
+  using Vec4 = Eigen::Vector4d;
+
+  explicit BlockEigenSolver(const Eigen::SparseMatrix<double>& q) {
+    levels_.emplace_back();
+    fromScalar(q, &levels_.back());
+    while (levels_.back().n > kCoarsest) {
+      Level& fine = levels_.back();
+      const int nc = aggregate(&fine);
+      if (nc * 10 > fine.n * 9) break;
+      std::vector<std::tuple<int, int, Mat4>> t;
+      t.reserve(fine.val.size());
+      for (int i = 0; i < fine.n; ++i)
+        for (int k = fine.start[i]; k < fine.start[i + 1]; ++k) {
+          const int j = fine.col[k];
+          t.emplace_back(fine.agg[i], fine.agg[j],
+                         fine.orient[i].transpose() * fine.val[k] * fine.orient[j]);
+        }
+      Level coarse;
+      build(nc, &t, &coarse);
+      levels_.push_back(std::move(coarse));
+    }
+    for (Level& l : levels_) {
+      l.x = Eigen::VectorXd::Zero(4 * l.n);
+      l.b = Eigen::VectorXd::Zero(4 * l.n);
+    }
+    Level& last = levels_.back();
+    std::vector<Eigen::Triplet<double>> trip;
+    for (int i = 0; i < last.n; ++i)
+      for (int k = last.start[i]; k < last.start[i + 1]; ++k)
+        for (int a = 0; a < 4; ++a)
+          for (int b = 0; b < 4; ++b)
+            if (last.val[k](a, b) != 0.0)
+              trip.emplace_back(4 * i + a, 4 * last.col[k] + b, last.val[k](a, b));
+    Eigen::SparseMatrix<double> a(4 * last.n, 4 * last.n);
+    a.setFromTriplets(trip.begin(), trip.end());
+    direct_.compute(a);
+    ok_ = direct_.info() == Eigen::Success;
+  }
+  bool ok() const { return ok_; }
+
+  /// Multigrid-preconditioned CG on the (finest-level) system.
+  Eigen::VectorXd solve(const Eigen::VectorXd& b, const Eigen::VectorXd& guess, double tol) {
+    return pcg(b, guess, tol);
+  }
+
+  Eigen::VectorXd smallestEigenvector(int refinements) {
+    const size_t nl = levels_.size();
+    Eigen::VectorXd x(4 * levels_.back().n);
+    uint64_t state = 0x9E3779B97F4A7C15ull;
+    for (Eigen::Index k = 0; k < x.size(); ++k) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      x[k] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+    }
+    x.normalize();
+    for (int it = 0; it < 10; ++it) {
+      x = direct_.solve(x);
+      x.normalize();
+    }
+    for (size_t l = nl - 1; l-- > 0;) {
+      const Level& level = levels_[l];
+      Eigen::VectorXd fine(4 * level.n);
+      for (int i = 0; i < level.n; ++i)
+        fine.segment<4>(4 * i) = level.orient[i] * x.segment<4>(4 * level.agg[i]);
+      x = std::move(fine);
+      for (int sweep = 0; sweep < kCascadicSweeps; ++sweep) {
+        Eigen::VectorXd ax(x.size());
+        multiply(level, x, ax);
+        const double mu = x.dot(ax) / x.squaredNorm();
+        shiftedGaussSeidel(level, mu, &x, sweep % 2 == 0);
+      }
+      x.normalize();
+    }
+    Eigen::VectorXd guess;
+    for (int it = 0; it < refinements; ++it) {
+      Eigen::VectorXd y = solve(x, guess, kEigenTolerance);
+      const double norm = y.norm();
+      if (!(norm > 0.0) || !std::isfinite(norm)) break;
+      guess = y / x.norm();
+      x = y / norm;
+    }
+    return x;
+  }
+
+ private:
+  static constexpr int kCoarsest = 1500;  // blocks solved directly
+  static constexpr int kMaxIterations = 300;
+  static constexpr double kEigenTolerance = 1e-3;
+  static constexpr int kCascadicSweeps = 4;
+
+  struct Level {
+    int n = 0;
+    std::vector<int> start, col;
+    std::vector<Mat4> val, dinv;
+    std::vector<int> agg;
+    std::vector<Mat4> orient;  // X_i ≈ orient[i] X_coarse[agg[i]]
+    Eigen::VectorXd x, b;
+  };
+
+  static void build(int n, std::vector<std::tuple<int, int, Mat4>>* t, Level* l) {
+    std::sort(t->begin(), t->end(), [](const auto& a, const auto& b) {
+      return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) < std::get<0>(b)
+                                              : std::get<1>(a) < std::get<1>(b);
+    });
+    l->n = n;
+    l->start.assign(n + 1, 0);
+    l->col.clear();
+    l->val.clear();
+    for (size_t k = 0; k < t->size();) {
+      const int i = std::get<0>((*t)[k]), j = std::get<1>((*t)[k]);
+      Mat4 sum = Mat4::Zero();
+      while (k < t->size() && std::get<0>((*t)[k]) == i && std::get<1>((*t)[k]) == j)
+        sum += std::get<2>((*t)[k++]);
+      l->col.push_back(j);
+      l->val.push_back(sum);
+      l->start[i + 1]++;
+    }
+    for (int i = 0; i < n; ++i) l->start[i + 1] += l->start[i];
+    l->dinv.assign(n, Mat4::Identity());
+    for (int i = 0; i < n; ++i)
+      for (int k = l->start[i]; k < l->start[i + 1]; ++k)
+        if (l->col[k] == i) l->dinv[i] = l->val[k].inverse();
+  }
+
+  static void fromScalar(const Eigen::SparseMatrix<double>& q, Level* l) {
+    std::vector<std::tuple<int, int, Mat4>> t;
+    t.reserve(q.nonZeros() / 8);
+    std::map<std::pair<int, int>, int> index;
+    for (int c = 0; c < q.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(q, c); it; ++it) {
+        const int i = static_cast<int>(it.row()) / 4, j = c / 4;
+        auto key = std::make_pair(i, j);
+        auto found = index.find(key);
+        int id;
+        if (found == index.end()) {
+          id = static_cast<int>(t.size());
+          index.emplace(key, id);
+          t.emplace_back(i, j, Mat4::Zero());
+        } else {
+          id = found->second;
+        }
+        std::get<2>(t[id])(it.row() % 4, c % 4) += it.value();
+      }
+    build(static_cast<int>(q.rows()) / 4, &t, l);
+  }
+
+  static Mat4 polar(const Mat4& m) {
+    Eigen::JacobiSVD<Mat4> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    return svd.matrixU() * svd.matrixV().transpose();
+  }
+
+  static int aggregate(Level* level) {
+    const int n = level->n;
+    std::vector<int>& agg = level->agg;
+    std::vector<Mat4>& orient = level->orient;
+    agg.assign(n, -1);
+    orient.assign(n, Mat4::Identity());
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      if (agg[i] >= 0) continue;
+      bool free = true;
+      for (int k = level->start[i]; k < level->start[i + 1] && free; ++k)
+        free = level->col[k] == i || agg[level->col[k]] < 0;
+      if (!free) continue;
+      agg[i] = count;
+      for (int k = level->start[i]; k < level->start[i + 1]; ++k) {
+        const int j = level->col[k];
+        if (j == i || level->val[k].squaredNorm() == 0.0) continue;
+        agg[j] = count;
+        // Row i holds Q_ij = −w R with X_i ≈ R X_j, so X_j ≈ polar(−Q_ij)ᵀ X_i.
+        orient[j] = polar(-level->val[k]).transpose();
+      }
+      ++count;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (agg[i] >= 0) continue;
+      int best = -1, best_k = -1;
+      double strength = 0.0;
+      for (int k = level->start[i]; k < level->start[i + 1]; ++k) {
+        const int j = level->col[k];
+        const double s = level->val[k].squaredNorm();
+        if (j == i || agg[j] < 0 || s <= strength) continue;
+        best = j;
+        best_k = k;
+        strength = s;
+      }
+      if (best < 0) {
+        agg[i] = count++;
+      } else {
+        agg[i] = agg[best];
+        orient[i] = polar(-level->val[best_k]) * orient[best];
+      }
+    }
+    return count;
+  }
+
+  static void multiply(const Level& l, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
+    for (int i = 0; i < l.n; ++i) {
+      Vec4 sum = Vec4::Zero();
+      for (int k = l.start[i]; k < l.start[i + 1]; ++k)
+        sum += l.val[k] * x.segment<4>(4 * l.col[k]);
+      y.segment<4>(4 * i) = sum;
+    }
+  }
+
+  static void gaussSeidel(const Level& l, const Eigen::VectorXd& b, Eigen::VectorXd& x,
+                          bool forward) {
+    for (int q = 0; q < l.n; ++q) {
+      const int i = forward ? q : l.n - 1 - q;
+      Vec4 sum = b.segment<4>(4 * i);
+      for (int k = l.start[i]; k < l.start[i + 1]; ++k)
+        if (l.col[k] != i) sum -= l.val[k] * x.segment<4>(4 * l.col[k]);
+      x.segment<4>(4 * i) = l.dinv[i] * sum;
+    }
+  }
+
+  static void shiftedGaussSeidel(const Level& l, double mu, Eigen::VectorXd* x, bool forward) {
+    for (int q = 0; q < l.n; ++q) {
+      const int i = forward ? q : l.n - 1 - q;
+      Vec4 sum = Vec4::Zero();
+      Mat4 d = Mat4::Identity();
+      for (int k = l.start[i]; k < l.start[i + 1]; ++k) {
+        if (l.col[k] == i)
+          d = l.val[k] - mu * Mat4::Identity();
+        else
+          sum -= l.val[k] * x->segment<4>(4 * l.col[k]);
+      }
+      Eigen::LLT<Mat4> llt(d);
+      if (llt.info() == Eigen::Success) x->segment<4>(4 * i) = llt.solve(sum);
+    }
+  }
+
+  void vcycle(size_t li) {
+    Level& level = levels_[li];
+    if (li + 1 == levels_.size()) {
+      level.x = direct_.solve(level.b);
+      return;
+    }
+    Level& coarse = levels_[li + 1];
+    level.x.setZero();
+    gaussSeidel(level, level.b, level.x, true);
+    coarse.b.setZero();
+    for (int i = 0; i < level.n; ++i) {
+      Vec4 r = level.b.segment<4>(4 * i);
+      for (int k = level.start[i]; k < level.start[i + 1]; ++k)
+        r -= level.val[k] * level.x.segment<4>(4 * level.col[k]);
+      coarse.b.segment<4>(4 * level.agg[i]) += level.orient[i].transpose() * r;
+    }
+    vcycle(li + 1);
+    for (int i = 0; i < level.n; ++i)
+      level.x.segment<4>(4 * i) += level.orient[i] * coarse.x.segment<4>(4 * level.agg[i]);
+    gaussSeidel(level, level.b, level.x, false);
+  }
+
+  Eigen::VectorXd pcg(const Eigen::VectorXd& b, const Eigen::VectorXd& guess, double tol) {
+    const Level& l0 = levels_[0];
+    const Eigen::Index n = b.size();
+    Eigen::VectorXd x = guess.size() == n ? guess : Eigen::VectorXd::Zero(n);
+    Eigen::VectorXd r(n), ap(n);
+    multiply(l0, x, ap);
+    r = b - ap;
+    const double bnorm = b.norm();
+    if (!(bnorm > 0.0)) return Eigen::VectorXd::Zero(n);
+    levels_[0].b = r;
+    vcycle(0);
+    Eigen::VectorXd p = levels_[0].x;
+    double rz = r.dot(levels_[0].x);
+    for (int it = 0; it < kMaxIterations && r.norm() > tol * bnorm; ++it) {
+      multiply(l0, p, ap);
+      const double alpha = rz / p.dot(ap);
+      x += alpha * p;
+      r -= alpha * ap;
+      levels_[0].b = r;
+      vcycle(0);
+      const double rz_next = r.dot(levels_[0].x);
+      p = levels_[0].x + (rz_next / rz) * p;
+      rz = rz_next;
+    }
+    return x;
+  }
+
+  std::vector<Level> levels_;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> direct_;
+  bool ok_ = false;
+};
 
 // Component c' of P^r y is sign * y[src]: P(y) = (y1, −y0).
 inline void rotSource(int r, int c_out, int* src, int* sign) {
@@ -151,9 +448,23 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     }
     Eigen::SparseMatrix<double> A(2 * n, 2 * n);
     A.setFromTriplets(trip.begin(), trip.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
-    if (solver.info() != Eigen::Success) return;
-    const Eigen::VectorXd ds = solver.solve(rhs);
+    Eigen::VectorXd ds;
+    if (opt.multigrid_min_vertices > 0 && n >= opt.multigrid_min_vertices) {
+      // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
+      // in as n^1.5); the Gauss–Newton loop continues from the partial step.
+      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
+                               Eigen::IncompleteCholesky<double>>
+          cg;
+      cg.setTolerance(1e-3);
+      cg.setMaxIterations(opt.curl_cg_iterations);
+      cg.compute(A);
+      if (cg.info() != Eigen::Success) return;
+      ds = cg.solve(rhs);
+    } else {
+      Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
+      if (solver.info() != Eigen::Success) return;
+      ds = solver.solve(rhs);
+    }
     if (!ds.allFinite()) return;
     s += ds;
     // The uniform mode shrinks every circulation at once (all lines sparser):
@@ -368,26 +679,32 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   trip.clear();
   trip.shrink_to_fit();
 
-  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
-  ldlt.compute(Q);
-  if (ldlt.info() != Eigen::Success)
-    throw ResourceLimitError("parameterization: sparse factorization failed");
-
-  // Inverse iteration from a deterministic pseudo-random start.
   Eigen::VectorXd x(4 * n);
-  uint64_t state = 0x9E3779B97F4A7C15ull;
-  for (int k = 0; k < 4 * n; ++k) {
-    state = state * 6364136223846793005ull + 1442695040888963407ull;
-    x[k] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+  if (options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices) {
+    BlockEigenSolver solver(Q);
+    if (!solver.ok()) throw ResourceLimitError("parameterization: sparse factorization failed");
+    x = solver.smallestEigenvector(options.multigrid_refinements);
+  } else {
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower> ldlt;
+    ldlt.compute(Q);
+    if (ldlt.info() != Eigen::Success)
+      throw ResourceLimitError("parameterization: sparse factorization failed");
+    // Inverse iteration from a deterministic pseudo-random start.
+    uint64_t state = 0x9E3779B97F4A7C15ull;
+    for (int k = 0; k < 4 * n; ++k) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      x[k] = static_cast<double>(state >> 11) / 9007199254740992.0 - 0.5;
+    }
+    x.normalize();
+    for (int it = 0; it < options.iterations; ++it) {
+      x = ldlt.solve(x);
+      const double len = x.norm();
+      if (!(len > 0) || !std::isfinite(len))
+        throw ResourceLimitError("parameterization: inverse iteration diverged");
+      x /= len;
+    }
   }
-  x.normalize();
-  for (int it = 0; it < options.iterations; ++it) {
-    x = ldlt.solve(x);
-    const double len = x.norm();
-    if (!(len > 0) || !std::isfinite(len))
-      throw ResourceLimitError("parameterization: inverse iteration diverged");
-    x /= len;
-  }
+  if (!x.allFinite()) throw ResourceLimitError("parameterization: eigenvector diverged");
 
   Parameterization param;
   param.spacing = options.spacing;

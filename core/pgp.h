@@ -44,6 +44,10 @@ struct PgpOptions {
       true;             // cotangent weights (clamped to >= 0.01·mean) or uniform; default true
   int iterations = 8;   // inverse iterations; default 8
   double shift = 1e-7;  // relative diagonal shift that makes LDLᵀ definite; default 1e-7
+  // Meshes with at least this many vertices use the block aggregation
+  // multigrid eigensolver instead of one direct LDLᵀ (0 = always direct).
+  int multigrid_min_vertices = 6000;  // default 6000
+  int multigrid_refinements = 4;      // inexact inverse iterations after the cascade; default 4
   // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
   // line densities that make the scaled field as curl-free as possible, so
   // the line density may vary smoothly (e.g. around a torus) instead of
@@ -52,6 +56,7 @@ struct PgpOptions {
   double curl_smoothness = 0.01;  // weight of the log-scale smoothness term; default 0.01
   double max_log_scale = 1.1;     // |log-scale| clamp (density ratio e^1.1 ≈ 3); default 1.1
   int curl_iterations = 5;        // Gauss–Newton steps; default 5
+  int curl_cg_iterations = 60;    // CG steps per Gauss–Newton step on large meshes; default 60
 };
 
 /// Result of the parameterization on a triangle mesh.

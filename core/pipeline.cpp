@@ -179,9 +179,14 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   bool have_best = false;
   auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
     if (a.valid != b.valid) return a.valid;
+    // A tiny or huge mesh with the right topology is no answer: closeness first.
+    const bool far_a = std::abs(a.vertices - target) > 0.3 * target;
+    const bool far_b = std::abs(b.vertices - target) > 0.3 * target;
+    if (far_a != far_b) return !far_a;
     if (a.replaced != b.replaced) return a.replaced < b.replaced;
     return std::abs(a.vertices - target) < std::abs(b.vertices - target);
   };
+  const double spacing0 = spacing;
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
     progress("parameterization", static_cast<double>(it) / max_tries);
@@ -191,7 +196,22 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     progress("tracing", static_cast<double>(it + 1) / max_tries);
     const auto t = Clock::now();
     Extraction ex = extractMesh(dense.graph);
-    const int replaced = replaceFailedComponents(*dense.mesh, *dense.topology, dense.graph, &ex);
+    const int v = ex.mesh.numVertices();  // before any fallback: drives the secant
+    int replaced = replaceFailedComponents(*dense.mesh, *dense.topology, dense.graph, &ex);
+    if (replaced > 0) {
+      // Some component's cells do not close with pruned singular ends: retry
+      // with the lines joined at singularity nodes (tracing is cheap).
+      LineOptions alt;
+      alt.connect_singularities = !alt.connect_singularities;
+      LineGraph g2 = traceLines(*dense.mesh, *dense.topology, dense.param, alt);
+      Extraction ex2 = extractMesh(g2);
+      const int replaced2 = replaceFailedComponents(*dense.mesh, *dense.topology, g2, &ex2);
+      if (replaced2 < replaced) {
+        ex = std::move(ex2);
+        dense.graph = std::move(g2);
+        replaced = replaced2;
+      }
+    }
     ms_extract += elapsedMs(t);
     Candidate c;
     c.spacing = spacing;
@@ -200,7 +220,6 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     c.replaced = replaced;
     c.graph = std::move(dense.graph);
     c.mesh = std::move(ex.mesh);
-    const int v = c.vertices;
     if (!have_best || better(c, best)) {
       best = std::move(c);
       have_best = true;
@@ -210,6 +229,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     // Vertices ∝ spacing⁻²: secant step in log space, damped.
     const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
+    spacing = std::clamp(spacing, 0.25 * spacing0, 4.0 * spacing0);
   }
   progress("parameterization", 1.0);
   progress("tracing", 1.0);

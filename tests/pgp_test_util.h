@@ -89,24 +89,26 @@ inline TriangleMesh irregularTorus(double R, double r, int nu, int nv, unsigned 
   return m;
 }
 
-/// Field → refine → PGP → lines → extraction, as the pipeline runs it.
+/// Field → PGP (frequency multiplied, refined only when very coarse) → lines
+/// → extraction, as the pipeline's dense stage runs it.
 struct QuadRun {
-  RefinedMesh refined;
   Parameterization param;
   LineGraph graph;
   Extraction extraction;
   PolygonMeshCheck check;
+  int multiplier = 1;
+  int refinement_levels = 0;
 };
 
 inline QuadRun runQuad(const TriangleMesh& mesh, const CrossField& field, double spacing) {
   QuadRun run;
   const Topology topo(mesh);
-  run.refined = refineForSpacing(mesh, topo, field, spacing);
-  const Topology rt(run.refined.mesh);
-  PgpOptions po;
-  po.spacing = spacing;
-  run.param = computeParameterization(run.refined.mesh, rt, run.refined.field, po);
-  run.graph = traceLines(run.refined.mesh, rt, run.param);
+  DenseLineBuilder builder(mesh, topo, field);
+  DenseLines dense = builder.build(spacing);
+  run.param = std::move(dense.param);
+  run.graph = std::move(dense.graph);
+  run.multiplier = dense.frequency_multiplier;
+  run.refinement_levels = dense.refinement_levels;
   run.extraction = extractMesh(run.graph);
   run.check = checkPolygonMesh(run.extraction.mesh);
   return run;

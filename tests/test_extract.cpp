@@ -39,7 +39,7 @@ TEST(Extract, IrregularTorusIsPureQuad) {
 TEST(Extract, SphereIsValidQuadDominant) {
   const TriangleMesh m = shapes::icosphere(4);
   const Topology topo(m);
-  for (double spacing : {0.3, 0.15}) {
+  for (double spacing : {0.2, 0.1}) {
     const auto run = test::runQuad(m, test::cubeField(m, topo), spacing);
     EXPECT_TRUE(run.check.valid());
     EXPECT_EQ(run.check.euler_characteristic, 2);
@@ -169,6 +169,39 @@ TEST(ExtractTarget, SpacingChangeIsSmooth) {
       EXPECT_NEAR(v, prev, 0.06 * prev);
     }
     prev = v;
+  }
+}
+
+}  // namespace
+}  // namespace aq
+
+namespace aq {
+namespace {
+
+// The two ways of resolving a period finer than the mesh, and the multigrid
+// eigensolver, all give the pure-quad torus.
+TEST(ExtractSolvers, RefinementMultiplierAndMultigridAgreeOnTorus) {
+  const TriangleMesh m = shapes::torus(1.0, 0.3, 60, 18);  // coarse: period < 3 edges
+  const Topology topo(m);
+  const CrossField f = test::torusField(m, topo);
+  const double spacing = 2 * M_PI * 0.3 / 10;
+  for (int variant = 0; variant < 3; ++variant) {
+    DenseLinesOptions o;
+    o.refine = variant == 1;
+    o.pgp.multigrid_min_vertices = variant == 2 ? 500 : 0;
+    DenseLineBuilder builder(m, topo, f, o);
+    const DenseLines d = builder.build(spacing);
+    if (variant == 1) {
+      EXPECT_GE(d.refinement_levels, 1);
+    } else {
+      EXPECT_GE(d.frequency_multiplier, 2);
+    }
+    EXPECT_EQ(d.param.numSingularFaces(), 0) << variant;
+    const Extraction e = extractMesh(d.graph);
+    const PolygonMeshCheck c = checkPolygonMesh(e.mesh);
+    EXPECT_TRUE(c.valid());
+    EXPECT_EQ(c.euler_characteristic, 0);
+    EXPECT_EQ(test::quadFraction(e.mesh), 1.0) << variant;
   }
 }
 

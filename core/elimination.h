@@ -35,7 +35,7 @@ namespace aq {
 struct EliminationOptions {
   double alpha_n = 0.8;           // weight of the normal-variation term En; paper default 0.8
   double alpha_v = 0.2;           // weight of the volume term Ev; paper default 0.2
-  double max_aspect = 8.0;        // a removal may not make a face longer across than this × its length along; default 8
+  double max_aspect = 16.0;       // a removal may not make a face longer across than this × its length along; default 16
   int min_closed_crossings = 3;   // a closed line keeps at least this many crossings; default 3
 };
 

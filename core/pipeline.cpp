@@ -281,7 +281,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // target's vertices (a quad grid of spacing s has about area / s² vertices).
   // The dense spacing depends on the target's power-of-two bucket only, so a
   // retarget within the bucket gives exactly the mesh of a fresh run.
-  constexpr double kDenseFactor = 4.0;
+  const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
   const int bucket = denseBucket(target);
   double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
@@ -306,7 +306,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
     return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph).mesh));
   };
   if (!denseValid(dense.graph)) {
-    for (double factor : {0.985, 1.015, 0.97, 1.03, 0.955, 1.045}) {
+    for (double factor : {0.985, 1.015}) {  // each try is a full parameterization: few
       DenseLines retry = builder.build(spacing * factor);
       ms_param += retry.parameterization_ms;
       ms_trace += retry.tracing_ms;
@@ -330,6 +330,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   EliminationOptions eo;
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
+  eo.max_aspect = options.max_aspect;
   progress("elimination", 0.0);
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);

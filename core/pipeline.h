@@ -32,6 +32,8 @@ struct RemeshOptions {
   RemeshMode mode = RemeshMode::Anisotropic;
   double alpha_n = 0.8;                     // weight of the normal-variation term (paper §III)
   double alpha_v = 0.2;                     // weight of the volume term
+  double max_aspect = 16.0;                 // elimination guard: longest face side / shortest
+  double dense_factor = 4.0;                // anisotropic: dense lines have this × the budget's vertices
   CleanOptions clean;                       // repair tolerances
   CurvatureOptions curvature;               // principal curvature estimate
   CrossFieldOptions field;                  // smooth curvature-aligned cross field

@@ -19,13 +19,20 @@
 //   is a label for display; the crossing line at a node is always the other
 //   line of that node). Boundary lines have family -1 and removable = false.
 // * LineNode: a crossing of two lines inside a face, a hit of an interior line
-//   on a boundary, or the end of a line in a singular face. `around` lists the
+//   on a boundary, a sharp boundary corner, the end of a line in a singular
+//   face (SingularEnd, pruned by the extraction), or — with
+//   LineOptions::connect_singularities — the Singularity node where all lines
+//   entering a disk-shaped cluster of singular faces meet. `around` lists the
 //   directions leaving the node in counter-clockwise order (seen from the
 //   outward normal); each direction is a (line, position in line.nodes, ±1)
 //   step, so walking the graph needs nothing else.
 // * Arcs are implicit: consecutive nodes of a line.
 // Removing lines = a mask over `lines`; extract.h turns graph + mask into a
 // polygon mesh.
+//
+// Periods finer than the mesh (DenseLineBuilder): the parameterization is
+// solved at an integer multiple m of the spacing and its frequency multiplied
+// (pgp.h multiplyFrequency), refining the mesh only when m would be large.
 #pragma once
 
 #include <cstdint>

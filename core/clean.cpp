@@ -181,7 +181,9 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
   // 2. Degenerate and duplicate faces.
   TriangleMesh mesh;
   mesh.positions = soup.positions;
-  const double min_area = options.min_area * diagonal * diagonal;
+  // Areas in units of the diagonal: squares of tiny (1e-160) or huge coordinates
+  // would underflow or overflow.
+  const double min_area = options.min_area;
   std::vector<std::array<int, 3>> kept;
   kept.reserve(soup.triangles.size());
   for (const auto& t : soup.triangles) {
@@ -191,7 +193,8 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
       continue;
     }
     const Vec3& a = mesh.positions[w[0]];
-    const double area = 0.5 * (mesh.positions[w[1]] - a).cross(mesh.positions[w[2]] - a).norm();
+    const double area =
+        0.5 * ((mesh.positions[w[1]] - a) / diagonal).cross((mesh.positions[w[2]] - a) / diagonal).norm();
     if (!(area > min_area)) {
       ++report.degenerate_faces;
       continue;

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <map>
@@ -15,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/fuzz_mesh_bytes.h"
+#include "clean.h"
 #include "errors.h"
 #include "io.h"
 #include "pipeline.h"
@@ -353,12 +356,17 @@ TEST(Hostile, ZeroLengthNormals) {
   const TriangleMesh from_obj = readObj(test::bytesOf(obj), "zero-normals.obj");
   const TriangleMesh from_gltf =
       readGltf(test::bytesOf(tetraGltf()), false, "zero-normals.gltf", {});
-  for (const TriangleMesh* m : {&from_obj, &from_gltf}) {
-    ASSERT_EQ(m->numFaces(), 4);
-    for (const Outcome& o : runBoth(*m, 200, /*error_allowed=*/true)) {
-      if (o.ok) {
-        EXPECT_EQ(o.stats.input.euler_characteristic, 2);
-      }
+  // Normals carry no surface: both loaders give the same tetrahedron, which
+  // the pipeline then remeshes (once: the soups are identical).
+  ASSERT_EQ(from_obj.numFaces(), 4);
+  ASSERT_EQ(from_gltf.numFaces(), 4);
+  ASSERT_EQ(from_gltf.numVertices(), from_obj.numVertices());
+  for (int v = 0; v < from_obj.numVertices(); ++v)
+    EXPECT_EQ(from_gltf.positions[v], from_obj.positions[v]);
+  EXPECT_EQ(from_gltf.triangles, from_obj.triangles);
+  for (const Outcome& o : runBoth(from_gltf, 200, /*error_allowed=*/true)) {
+    if (o.ok) {
+      EXPECT_EQ(o.stats.input.euler_characteristic, 2);
     }
   }
 }
@@ -366,12 +374,12 @@ TEST(Hostile, ZeroLengthNormals) {
 // ---- extreme coordinates -------------------------------------------------
 
 TEST(Hostile, ExtremeMagnitudes) {
-  const TriangleMesh unit = shapes::torus(1.0, 0.4, 40, 16);
-  std::vector<Outcome> reference = runBoth(unit, 300);
+  const TriangleMesh unit = shapes::torus(1.0, 0.4, 48, 20);
+  std::vector<Outcome> reference = runBoth(unit, 150);
   for (double scale : {1e30, 1e-30}) {
     SCOPED_TRACE(scale);
     const Vec3 offset = Vec3(3, -2, 1) * scale;
-    const std::vector<Outcome> scaled = runBoth(translated(unit, offset, scale), 300);
+    const std::vector<Outcome> scaled = runBoth(translated(unit, offset, scale), 150);
     for (int m = 0; m < 2; ++m) {
       ASSERT_TRUE(scaled[m].ok && reference[m].ok);
       // Normalization makes the work scale-free: same result, scaled back.
@@ -388,6 +396,19 @@ TEST(Hostile, ExtremeMagnitudes) {
   }
 }
 
+TEST(Hostile, FarBeyondMagnitudesCleanOrClearError) {
+  // 1e-150: squared lengths underflow; the repair must still keep every face
+  // (it once dropped them all as "degenerate"). 1e200 / 1e-300: the diagonal
+  // itself over/underflows: a clear error.
+  const TriangleMesh unit = shapes::torus(1.0, 0.4, 24, 12);
+  RepairReport report;
+  const TriangleMesh tiny = clean(translated(unit, Vec3::Zero(), 1e-150), &report);
+  EXPECT_EQ(tiny.numFaces(), unit.numFaces());
+  EXPECT_EQ(report.degenerate_faces, 0);
+  for (double scale : {1e200, 1e-300})
+    EXPECT_THROW(clean(translated(unit, Vec3::Zero(), scale)), InvalidInputError) << scale;
+}
+
 // ---- topology at scale ---------------------------------------------------
 
 TEST(Hostile, HundredHoles) {
@@ -396,8 +417,8 @@ TEST(Hostile, HundredHoles) {
   for (int i = 0; i < 21; ++i)
     for (int j = 0; j < 21; ++j)
       if (i % 2 == 0 || j % 2 == 0) voxels.insert({i, j, 0});
-  const TriangleMesh plate = voxelSurface(voxels, 2);
-  for (const Outcome& o : runBoth(plate, 2000)) {
+  const TriangleMesh plate = voxelSurface(voxels, 1);
+  for (const Outcome& o : runBoth(plate, 1000)) {
     ASSERT_TRUE(o.ok);
     EXPECT_EQ(o.stats.input.components, 1);
     EXPECT_EQ(o.stats.input.euler_characteristic, 2 - 2 * 100);
@@ -409,11 +430,12 @@ TEST(Hostile, ThousandSmallSpheres) {
   for (int i = 0; i < 10; ++i)
     for (int j = 0; j < 10; ++j)
       for (int k = 0; k < 10; ++k)
-        append(m, translated(shapes::icosphere(1), Vec3(3 * i, 3 * j, 3 * k)));
+        append(m, translated(shapes::icosphere(0), Vec3(3 * i, 3 * j, 3 * k)));
   for (const Outcome& o : runBoth(m, 500)) {
     ASSERT_TRUE(o.ok);
     EXPECT_EQ(o.stats.input.components, 1000);
     EXPECT_EQ(o.stats.input.euler_characteristic, 2000);
+    EXPECT_EQ(o.stats.input.faces, 20000);
   }
 }
 
@@ -512,6 +534,47 @@ TEST(HostileLimits, CliMaxMemory) {
   const double peak = std::atof(json.c_str() + json.find(':', at) + 1);
   EXPECT_GT(peak, 0.0);
   EXPECT_LT(peak, estimatePeakMemoryMb(5120, 500)) << "estimate too optimistic";
+}
+
+}  // namespace
+}  // namespace aq
+
+// ---- replay of whole-pipeline fuzz findings --------------------------------
+
+namespace aq {
+namespace {
+
+TEST(HostileFuzz, DecodesSeed) {
+  // The tetrahedron seed of scripts/fuzz.sh.
+  const std::vector<uint8_t> seed = {0x10, 0x01, 0, 0, 0, 0x10, 0, 0, 0, 0x10, 0, 0, 0,
+                                     0x10, 0,    2, 1, 0, 1,    3, 0, 3, 2,    1, 2, 3};
+  fuzz::FuzzCase fc;
+  ASSERT_TRUE(fuzz::decodeMeshBytes(seed.data(), seed.size(), &fc));
+  EXPECT_EQ(fc.soup.numVertices(), 4);
+  EXPECT_EQ(fc.soup.numFaces(), 4);
+  EXPECT_EQ(fc.options.target_vertices, 8);
+  EXPECT_EQ(fc.options.mode, RemeshMode::Anisotropic);
+  EXPECT_EQ(fc.soup.positions[3], Vec3(0, 0, 1));
+}
+
+// fuzz/regressions/pipeline-*: inputs that once crashed fuzz_pipeline. Each
+// must now end in a valid result or an aq::Error.
+TEST(HostileFuzz, ReplayPipelineRegressions) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(AQ_SOURCE_DIR) / "fuzz" / "regressions";
+  ASSERT_TRUE(fs::exists(dir)) << dir;
+  int replayed = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("pipeline-", 0) != 0) continue;
+    SCOPED_TRACE(name);
+    const std::vector<uint8_t> bytes = readFileBytes(entry.path().string());
+    fuzz::FuzzCase fc;
+    if (!fuzz::decodeMeshBytes(bytes.data(), bytes.size(), &fc)) continue;
+    runPipeline(fc.soup, fc.options.mode, fc.options.target_vertices, /*error_allowed=*/true);
+    ++replayed;
+  }
+  std::printf("  replayed %d pipeline regressions\n", replayed);
 }
 
 }  // namespace

@@ -55,8 +55,8 @@ struct PgpOptions {
   bool curl_correction = true;    // default true
   double curl_smoothness = 0.01;  // weight of the log-scale smoothness term; default 0.01
   double max_log_scale = 1.1;     // |log-scale| clamp (density ratio e^1.1 ≈ 3); default 1.1
-  int curl_iterations = 5;        // Gauss–Newton steps; default 5
-  int curl_cg_iterations = 60;    // CG steps per Gauss–Newton step on large meshes; default 60
+  int curl_iterations = 5;  // Gauss–Newton steps (at most 2 on multigrid-sized meshes); default 5
+  int curl_cg_iterations = 30;  // CG steps per Gauss–Newton step on large meshes; default 30
 };
 
 /// Result of the parameterization on a triangle mesh.

@@ -753,6 +753,8 @@ DenseLines DenseLineBuilder::build(double spacing) {
   const int m = multiplier(want);
   PgpOptions po = options_.pgp;
   po.spacing = spacing * m;
+  while (static_cast<int>(curl_cache_.size()) <= want) curl_cache_.emplace_back();
+  if (!po.curl_cache) po.curl_cache = &curl_cache_[want];
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
                                 *out.topology, m);
   out.frequency_multiplier = m;

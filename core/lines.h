@@ -184,6 +184,7 @@ class DenseLineBuilder {
   DenseLinesOptions options_;
   std::deque<RefinedMesh> levels_;  // levels_[k]: k subdivisions (deque: stable addresses)
   std::deque<Topology> level_topology_;
+  std::deque<std::vector<double>> curl_cache_;  // per level (pgp.h PgpOptions::curl_cache)
 };
 
 }  // namespace aq

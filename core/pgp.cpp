@@ -384,7 +384,13 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   // Large meshes take the iterative path: two Gauss–Newton steps already give
   // most of the correction (torus 100k: 154 → 10 singular faces).
   const bool iterative = opt.multigrid_min_vertices > 0 && n >= opt.multigrid_min_vertices;
-  const int gn_steps = iterative ? std::min(opt.curl_iterations, 2) : opt.curl_iterations;
+  int gn_steps = iterative ? std::min(opt.curl_iterations, 2) : opt.curl_iterations;
+  // The normalized system does not depend on ω (every term scales with it),
+  // so a cached solution for this mesh and field is reused as is.
+  if (opt.curl_cache && static_cast<int>(opt.curl_cache->size()) == 2 * n) {
+    s = Eigen::Map<const Eigen::VectorXd>(opt.curl_cache->data(), 2 * n);
+    gn_steps = 0;
+  }
   for (int it = 0; it < gn_steps; ++it) {
     for (int e = 0; e < ne; ++e) {
       const int h = topo.edgeHalfedge(e);
@@ -481,6 +487,7 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     }
     for (int a = 0; a < 2 * n; ++a) s[a] = std::clamp(s[a], -opt.max_log_scale, opt.max_log_scale);
   }
+  if (opt.curl_cache) opt.curl_cache->assign(s.data(), s.data() + s.size());
   // Keep the mean density: remove the mean log-scale.
   const double ms = s.mean();
   for (int e = 0; e < ne; ++e) {

@@ -57,6 +57,10 @@ struct PgpOptions {
   double max_log_scale = 1.1;     // |log-scale| clamp (density ratio e^1.1 ≈ 3); default 1.1
   int curl_iterations = 5;  // Gauss–Newton steps (at most 2 on multigrid-sized meshes); default 5
   int curl_cg_iterations = 30;  // CG steps per Gauss–Newton step on large meshes; default 30
+  // Optional cache of the curl correction's log-scales: it depends on the mesh
+  // and field only (not on the spacing), so a spacing search solves it once.
+  // Reused when sized 2 × vertices, filled otherwise. Default none.
+  std::vector<double>* curl_cache = nullptr;
 };
 
 /// Result of the parameterization on a triangle mesh.

@@ -47,7 +47,7 @@ struct PgpOptions {
   // Meshes with at least this many vertices use the block aggregation
   // multigrid eigensolver instead of one direct LDLᵀ (0 = always direct).
   int multigrid_min_vertices = 6000;  // default 6000
-  int multigrid_refinements = 4;      // inexact inverse iterations after the cascade; default 4
+  int multigrid_refinements = 2;      // inexact inverse iterations after the cascade; default 2
   // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
   // line densities that make the scaled field as curl-free as possible, so
   // the line density may vary smoothly (e.g. around a torus) instead of

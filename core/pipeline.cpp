@@ -373,31 +373,39 @@ void Pipeline::extractForTarget(int target) {
   int prefix = 0;
   while (prefix < last && sequence_.vertex_count[prefix + 1] >= target) ++prefix;
   Candidate best = tryPrefix(prefix);
-  // 2. Whole lines are long (hundreds of nodes on a CAD part), so the next
-  //    removal can overshoot the budget: take the following lines of the
-  //    sequence, in order, whenever their removal brings the count closer.
-  Candidate current = best;
-  for (int j = prefix; j < last && j < prefix + 48 && current.valid; ++j) {
-    if (std::abs(best.vertices - target) <= 0.01 * target) break;
-    std::vector<char> keep = current.keep;
-    keep[sequence_.order[j]] = 0;
-    Candidate c = tryMask(prefix, std::move(keep));
-    if (c.valid && std::abs(c.vertices - target) < std::abs(current.vertices - target)) {
-      current = std::move(c);
-      if (better(current, best)) best = current;
+  // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
+  //    removal can jump over the budget. From the prefixes just above and
+  //    just below the target, remove later lines of the sequence or put back
+  //    earlier ones (both in sequence order) whenever that brings the count
+  //    closer. Extractions are sub-millisecond; the scan is bounded.
+  auto refine = [&](Candidate c) {
+    int budget = 160;
+    for (int j = c.prefix; j < last && budget > 0 && c.valid; ++j) {
+      if (c.vertices <= target || std::abs(c.vertices - target) <= 0.01 * target) break;
+      if (!c.keep[sequence_.order[j]]) continue;
+      std::vector<char> keep = c.keep;
+      keep[sequence_.order[j]] = 0;
+      Candidate t = tryMask(c.prefix, std::move(keep));
+      --budget;
+      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target)) c = std::move(t);
     }
-  }
-  //    Below the target: put back lines of the prefix, latest removal first,
-  //    whenever that brings the count closer.
-  current = best;
-  for (int j = prefix - 1; j >= 0 && j >= prefix - 48 && current.valid; --j) {
-    if (current.vertices >= target || std::abs(best.vertices - target) <= 0.01 * target) break;
-    std::vector<char> keep = current.keep;
-    keep[sequence_.order[j]] = 1;
-    Candidate c = tryMask(prefix, std::move(keep));
-    if (c.valid && std::abs(c.vertices - target) < std::abs(current.vertices - target)) {
-      current = std::move(c);
-      if (better(current, best)) best = current;
+    for (int j = c.prefix - 1; j >= 0 && budget > 0 && c.valid; --j) {
+      if (c.vertices >= target || std::abs(c.vertices - target) <= 0.01 * target) break;
+      if (c.keep[sequence_.order[j]]) continue;
+      std::vector<char> keep = c.keep;
+      keep[sequence_.order[j]] = 1;
+      Candidate t = tryMask(c.prefix, std::move(keep));
+      --budget;
+      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target)) c = std::move(t);
+    }
+    return c;
+  };
+  if (best.valid && std::abs(best.vertices - target) > 0.01 * target) {
+    Candidate above = refine(best);
+    if (better(above, best)) best = std::move(above);
+    if (prefix < last && std::abs(best.vertices - target) > 0.01 * target) {
+      Candidate below = refine(tryPrefix(prefix + 1));
+      if (better(below, best)) best = std::move(below);
     }
   }
   // 3. Invalid (a removal broke a cell): search neighbouring prefixes, wider if needed.

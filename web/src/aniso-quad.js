@@ -7,10 +7,11 @@
 // spacing, mode (anisotropic|uniform), alpha-n (alphaN), alpha-v (alphaV),
 // layers (comma list of: input, field, singularities, keptLines,
 // removedLines, result, edges).
-// Events: progress (detail {stage, fraction}), remeshed (detail = statistics),
-// error (detail {name, message}).
+// Events (CustomEvents that bubble and are composed): progress (detail
+// {stage, fraction}), remeshed (detail = statistics), error (detail {name, message}).
 // Methods: load(file | Blob | ArrayBuffer | typed array | URL string, name?),
-// remesh(), export(format = 'obj' | 'glb' | 'gltf') → Blob.
+// remesh(), export(format = 'obj' | 'glb' | 'gltf') → Blob, cancel().
+// Removing the element terminates its worker and frees its WebGL context.
 // Everything lives in a shadow root: no global CSS, no globals but the tag.
 import { Viewer, LAYERS } from './viewer.js';
 import { RemeshClient } from './client.js';
@@ -133,6 +134,7 @@ export class AnisoQuadElement extends HTMLElement {
 
   /** Loads a model and remeshes it. Resolves with the statistics. */
   load(input, name) {
+    if (input instanceof URL) input = input.href;
     return this._schedule(async () => {
       const { bytes, fileName } = await this._bytesOf(input, name);
       if (typeof input === 'string') this._loadedSrc = input;
@@ -195,7 +197,7 @@ export class AnisoQuadElement extends HTMLElement {
     this._stats = msg.stats;
     this._status.hidden = true;
     this._message.hidden = true;
-    this.dispatchEvent(new CustomEvent('remeshed', { detail: msg.stats }));
+    this.dispatchEvent(new CustomEvent('remeshed', { detail: msg.stats, bubbles: true, composed: true }));
     return msg.stats;
   }
 
@@ -203,12 +205,12 @@ export class AnisoQuadElement extends HTMLElement {
     this._status.hidden = true;
     this._message.textContent = e.message || String(e);
     this._message.hidden = false;
-    this.dispatchEvent(new CustomEvent('error', { detail: { name: e.name || 'Error', message: e.message || String(e) } }));
+    this.dispatchEvent(new CustomEvent('error', { detail: { name: e.name || 'Error', message: e.message || String(e) }, bubbles: true, composed: true }));
   }
 
   _onProgress({ stage, fraction }) {
     this._showStatus(stage, fraction);
-    this.dispatchEvent(new CustomEvent('progress', { detail: { stage, fraction } }));
+    this.dispatchEvent(new CustomEvent('progress', { detail: { stage, fraction }, bubbles: true, composed: true }));
   }
 
   _showStatus(stage, fraction) {

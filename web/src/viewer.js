@@ -71,6 +71,8 @@ export class Viewer {
     for (const name of LAYERS) this.clearLayer(name);
     this.controls.dispose();
     this.renderer.dispose();
+    // Give the WebGL context back now (browsers cap live contexts), not at GC.
+    this.renderer.forceContextLoss();
     this.renderer.domElement.remove();
   }
 

@@ -3,6 +3,7 @@
 # browser end-to-end tests (web/test) in Debian's Chromium.
 #   web/test/run_all.sh            builds what is missing first (npm deps, wasm, site)
 #   NO_BUILD=1 web/test/run_all.sh  use the existing web/wasm and web/dist
+# (the package in web/package/dist is always rebuilt from web/src: seconds).
 # Environment passed to the tests: AQ_SHARED_MODELS, ANISOQUAD (native CLI for
 # parity checks), CHROMIUM, AQ_SCREENSHOTS.
 set -euo pipefail
@@ -12,6 +13,8 @@ ROOT="$(cd "$WEB/.." && pwd)"
 if [ -z "${NO_BUILD:-}" ]; then
   "$ROOT/scripts/build_web.sh"
 fi
+# The npm package of the web component (a couple of seconds; needs web/wasm only).
+"$ROOT/scripts/build_package.sh"
 CHROMIUM="${CHROMIUM:-/usr/bin/chromium}"
 if [ ! -x "$CHROMIUM" ] && [ "$(id -u)" = 0 ]; then
   echo "run_all: installing Debian's chromium for the browser tests" >&2
@@ -25,4 +28,4 @@ fi
 
 cd "$ROOT"
 # One node test run over both folders: one summary for CI to read.
-node --test --test-reporter=spec --test-concurrency=1 tests/node/ web/test/browser.test.mjs
+node --test --test-reporter=spec --test-concurrency=1 tests/node/ web/test/browser.test.mjs web/test/component.test.mjs

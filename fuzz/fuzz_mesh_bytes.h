@@ -5,7 +5,10 @@
 // Byte layout (everything past the end reads as zero):
 //   [0]  flags: bit 0 uniform mode, bit 1 float32 coordinates (else lattice),
 //        bits 2-7 target vertices (4 + value)
-//   [1]  vertex count - 3 (mod 40)
+//   [1]  bits 0-5: vertex count - 3 (mod 40); bits 6-7: dense line spacing
+//        0.3, 0.15, 0.1 or 0.06 of the diagonal (explicit: the automatic
+//        spacing always builds >= 8192 dense vertices, seconds per input
+//        under the sanitizers)
 //   then per vertex 3 coordinates: a signed byte on a lattice (coincident,
 //        collinear and coplanar points are frequent; 16 = 1.0) or 4 raw
 //        float32 bytes (NaN, inf, huge and tiny magnitudes)
@@ -36,7 +39,10 @@ inline bool decodeMeshBytes(const uint8_t* data, size_t size, FuzzCase* out) {
   out->options = RemeshOptions();
   out->options.mode = (flags & 1) ? RemeshMode::Uniform : RemeshMode::Anisotropic;
   out->options.target_vertices = 4 + (flags >> 2);
-  const int nv = 3 + byte() % 40;
+  const uint8_t counts = byte();
+  const int nv = 3 + (counts & 63) % 40;
+  static constexpr double kSpacing[4] = {0.3, 0.15, 0.1, 0.06};
+  out->options.spacing = kSpacing[counts >> 6];
   out->soup = TriangleMesh();
   for (int i = 0; i < nv; ++i) {
     double xyz[3];

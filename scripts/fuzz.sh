@@ -27,18 +27,20 @@ done
 for f in $(small /usr/share/assimp/models/glTF2 -name '*.glb'); do
   { printf '\1'; cat "$f"; } >"$work/gltf/$(echo "$f" | md5sum | cut -c1-12)"
 done
-# Pipeline seeds (layout in fuzz/fuzz_pipeline.cpp): flags, vertex count - 3,
-# lattice coordinates (16 = 1.0), triangles. A tetrahedron, a square, an octahedron.
-printf '\x10\x01\x00\x00\x00\x10\x00\x00\x00\x10\x00\x00\x00\x10\x00\x02\x01\x00\x01\x03\x00\x03\x02\x01\x02\x03' >"$work/pipeline/tetra"
-printf '\x21\x01\x00\x00\x00\x10\x00\x00\x10\x10\x00\x00\x10\x00\x00\x01\x02\x00\x02\x03' >"$work/pipeline/square"
-printf '\x30\x03\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x02\x04\x02\x01\x04\x01\x03\x04\x03\x00\x04\x02\x00\x05\x01\x02\x05\x03\x01\x05\x00\x03\x05' >"$work/pipeline/octa"
+# Pipeline seeds (layout in fuzz/fuzz_mesh_bytes.h): flags, vertex count - 3
+# (+ spacing bits), lattice coordinates (16 = 1.0), triangles. A tetrahedron,
+# a square, an octahedron.
+printf '\x10\x41\x00\x00\x00\x10\x00\x00\x00\x10\x00\x00\x00\x10\x00\x02\x01\x00\x01\x03\x00\x03\x02\x01\x02\x03' >"$work/pipeline/tetra"
+printf '\x21\x81\x00\x00\x00\x10\x00\x00\x10\x10\x00\x00\x10\x00\x00\x01\x02\x00\x02\x03' >"$work/pipeline/square"
+printf '\x30\x83\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x02\x04\x02\x01\x04\x01\x03\x04\x03\x00\x04\x02\x00\x05\x01\x02\x05\x03\x01\x05\x00\x03\x05' >"$work/pipeline/octa"
 status=0
 for target in obj gltf pipeline; do
-  max_len=65536
-  [ "$target" = pipeline ] && max_len=1024
+  max_len=65536 timeout=10
+  # Whole-pipeline runs take up to seconds each under the sanitizers.
+  [ "$target" = pipeline ] && max_len=1024 timeout=30
   echo "== fuzz_$target for ${seconds}s ($(ls "$work/$target" | wc -l) seeds)" >&2
   if ! ASAN_OPTIONS=detect_leaks=1 build-fuzz/fuzz/fuzz_$target "$work/$target" -max_total_time="$seconds" \
-      -max_len=$max_len -rss_limit_mb=2048 -timeout=10 -artifact_prefix=build-fuzz/crashes/ \
+      -max_len=$max_len -rss_limit_mb=2048 -timeout=$timeout -artifact_prefix=build-fuzz/crashes/ \
       -print_final_stats=1 2>"$work/$target.log"; then
     tail -40 "$work/$target.log" >&2
     status=1

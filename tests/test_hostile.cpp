@@ -93,13 +93,14 @@ const char* modeName(RemeshMode mode) {
 // Runs load + remesh; when a result comes back it must be a valid polygon mesh
 // with the repaired input's Euler characteristic and components.
 Outcome runPipeline(const TriangleMesh& soup, RemeshMode mode, int target, bool error_allowed,
-                    const LoadLimits& limits = {}) {
+                    const LoadLimits& limits = {}, double spacing = 0.0) {
   Outcome out;
   Pipeline p;
   RemeshOptions options;
   options.mode = mode;
   options.target_vertices = target;
   options.limits = limits;
+  options.spacing = spacing;
   const auto start = std::chrono::steady_clock::now();
   try {
     p.loadSoup(soup, "hostile");
@@ -546,7 +547,7 @@ namespace {
 
 TEST(HostileFuzz, DecodesSeed) {
   // The tetrahedron seed of scripts/fuzz.sh.
-  const std::vector<uint8_t> seed = {0x10, 0x01, 0, 0, 0, 0x10, 0, 0, 0, 0x10, 0, 0, 0,
+  const std::vector<uint8_t> seed = {0x10, 0x41, 0, 0, 0, 0x10, 0, 0, 0, 0x10, 0, 0, 0,
                                      0x10, 0,    2, 1, 0, 1,    3, 0, 3, 2,    1, 2, 3};
   fuzz::FuzzCase fc;
   ASSERT_TRUE(fuzz::decodeMeshBytes(seed.data(), seed.size(), &fc));
@@ -554,6 +555,7 @@ TEST(HostileFuzz, DecodesSeed) {
   EXPECT_EQ(fc.soup.numFaces(), 4);
   EXPECT_EQ(fc.options.target_vertices, 8);
   EXPECT_EQ(fc.options.mode, RemeshMode::Anisotropic);
+  EXPECT_EQ(fc.options.spacing, 0.15);
   EXPECT_EQ(fc.soup.positions[3], Vec3(0, 0, 1));
 }
 
@@ -571,7 +573,8 @@ TEST(HostileFuzz, ReplayPipelineRegressions) {
     const std::vector<uint8_t> bytes = readFileBytes(entry.path().string());
     fuzz::FuzzCase fc;
     if (!fuzz::decodeMeshBytes(bytes.data(), bytes.size(), &fc)) continue;
-    runPipeline(fc.soup, fc.options.mode, fc.options.target_vertices, /*error_allowed=*/true);
+    runPipeline(fc.soup, fc.options.mode, fc.options.target_vertices, /*error_allowed=*/true,
+                LoadLimits(), fc.options.spacing);
     ++replayed;
   }
   std::printf("  replayed %d pipeline regressions\n", replayed);

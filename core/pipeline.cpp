@@ -424,7 +424,7 @@ void Pipeline::extractForTarget(int target) {
   // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
   if (!best.valid) best.mesh = toPolygonMesh(normalized_);
   kept_lines_ = best.keep;
-  stats_.eliminated_lines = best.prefix;
+  stats_.eliminated_lines = best.removed;
   result_ = std::move(best.mesh);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();

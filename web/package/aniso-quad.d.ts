@@ -120,6 +120,8 @@ export declare class AnisoQuadElement extends HTMLElement {
   alphaV: number;
   /** Attribute `layers`: comma-separated AnisoQuadLayer names to show. */
   layers: string;
+  /** Attribute `show`: short form, comma-separated of lines, removed, quads, field, singularities, input (`layers` wins). */
+  show: string;
   /** The last statistics, null before the first result. */
   readonly stats: AnisoQuadStatistics | null;
   /** The three.js viewer (scene, camera, renderer) for advanced use; null while disconnected. */

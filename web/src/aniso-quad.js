@@ -6,7 +6,8 @@
 // Attributes (mirrored as properties): src, target-vertices (targetVertices),
 // spacing, mode (anisotropic|uniform), alpha-n (alphaN), alpha-v (alphaV),
 // layers (comma list of: input, field, singularities, keptLines,
-// removedLines, result, edges).
+// removedLines, result, edges), show (DESIGN.md's short form: a comma list
+// of lines, removed, quads, field, singularities, input; `layers` wins when both are set).
 // Events (CustomEvents that bubble and are composed): progress (detail
 // {stage, fraction}), remeshed (detail = statistics), error (detail {name, message}).
 // Methods: load(file | Blob | ArrayBuffer | typed array | URL string, name?),
@@ -16,6 +17,16 @@
 import { Viewer, LAYERS } from './viewer.js';
 import { RemeshClient } from './client.js';
 import workerUrl from './worker.js?worker&url';
+
+// The `show` attribute's short names and the viewer layers they stand for.
+const SHOW_LAYERS = {
+  lines: ['keptLines'],
+  removed: ['removedLines'],
+  quads: ['result', 'edges'],
+  field: ['field'],
+  singularities: ['singularities'],
+  input: ['input'],
+};
 
 const STYLE = `
 :host { display: block; position: relative; width: 100%; height: 420px; overflow: hidden;
@@ -54,7 +65,7 @@ function makeWorker() {
 
 export class AnisoQuadElement extends HTMLElement {
   static get observedAttributes() {
-    return ['src', 'layers', ...Object.keys(ATTRS)];
+    return ['src', 'layers', 'show', ...Object.keys(ATTRS)];
   }
 
   constructor() {
@@ -101,7 +112,7 @@ export class AnisoQuadElement extends HTMLElement {
     if (oldValue === value || !this.isConnected || !this._client) return;
     if (name === 'src') {
       if (value && value !== this._loadedSrc) this.load(value).catch(() => {});
-    } else if (name === 'layers') {
+    } else if (name === 'layers' || name === 'show') {
       this._applyLayers();
     } else if (name === 'target-vertices') {
       if (this._summary) this._schedule(() => this._retarget());
@@ -122,6 +133,12 @@ export class AnisoQuadElement extends HTMLElement {
   }
   set layers(v) {
     this.setAttribute('layers', v);
+  }
+  get show() {
+    return this.getAttribute('show') || '';
+  }
+  set show(v) {
+    this.setAttribute('show', v);
   }
   /** The last statistics (null before the first result). */
   get stats() {
@@ -221,7 +238,8 @@ export class AnisoQuadElement extends HTMLElement {
 
   _applyLayers() {
     if (!this._viewer) return;
-    const list = this.layers.split(',').map((s) => s.trim()).filter(Boolean);
+    let list = this.layers.split(',').map((s) => s.trim()).filter(Boolean);
+    if (!list.length) list = this.show.split(',').flatMap((s) => SHOW_LAYERS[s.trim()] || []);
     if (!list.length) return;
     for (const name of LAYERS) this._viewer.setVisible(name, list.includes(name));
   }

@@ -234,7 +234,8 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       el.setAttribute('mode', 'uniform');
       el.setAttribute('src', 'models/sphere.obj');
       el.setAttribute('layers', 'result,edges');
-      const fromAttrs = { targetVertices: el.targetVertices, alphaN: el.alphaN, alphaV: el.alphaV, spacing: el.spacing, mode: el.mode, src: el.src, layers: el.layers };
+      el.setAttribute('show', 'lines,quads');
+      const fromAttrs = { targetVertices: el.targetVertices, alphaN: el.alphaN, alphaV: el.alphaV, spacing: el.spacing, mode: el.mode, src: el.src, layers: el.layers, show: el.show };
       el.targetVertices = 777;
       el.alphaN = 0.9;
       el.alphaV = 0.1;
@@ -242,6 +243,7 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       el.mode = 'anisotropic';
       el.src = 'models/torus.obj';
       el.layers = 'input';
+      el.show = 'field';
       const attrs = {};
       for (const a of el.getAttributeNames()) attrs[a] = el.getAttribute(a);
       el.setAttribute('target-vertices', 'garbage');
@@ -249,12 +251,12 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       return { defaults, fromAttrs, attrs, garbage, observed: el.constructor.observedAttributes, workers: window.__workers.length };
     });
     assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.8, alphaV: 0.2, src: '' });
-    assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', src: 'models/sphere.obj', layers: 'result,edges' });
+    assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', src: 'models/sphere.obj', layers: 'result,edges', show: 'lines,quads' });
     assert.deepEqual(r.attrs, {
-      'target-vertices': '777', 'alpha-n': '0.9', 'alpha-v': '0.1', spacing: '0.02', mode: 'anisotropic', src: 'models/torus.obj', layers: 'input',
+      'target-vertices': '777', 'alpha-n': '0.9', 'alpha-v': '0.1', spacing: '0.02', mode: 'anisotropic', src: 'models/torus.obj', layers: 'input', show: 'field',
     });
     assert.equal(r.garbage, 2000, 'an unparsable number falls back to the default');
-    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'layers']) assert.ok(r.observed.includes(a), a);
+    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'layers', 'show']) assert.ok(r.observed.includes(a), a);
     assert.equal(r.workers, 2, 'a disconnected element starts no worker');
   });
 

@@ -10,9 +10,10 @@
 // reported next to wall time because it is far less sensitive to other work
 // on a shared machine (the pipeline is single-threaded: CPU ≈ wall when idle).
 //
-//   bench_pipeline [--runs N] [--target N] [--models all|none|a,b,..] [--no-generated]
+//   bench_pipeline [--runs N] [--target N] [--models all|none|a,b,..] [--no-uniform]
+//   [--no-generated]
 //                  [--generated torus-100k,ellipsoid-330k,torus-1m] [--huge] [--quick]
-//                  [--json FILE] [--md FILE]
+//                  [--json FILE] [--md FILE] [--from-json FILE (re-render its tables)]
 #include <time.h>
 #include <unistd.h>
 
@@ -244,9 +245,9 @@ std::string markdown(const json& results) {
      << "`retarget` = re-extraction + the metrics stage (shown apart); median (min–max) of 5 "
         "repeats.\n\n"
      << "| input | triangles | full run ms (median) | retarget(1000) ms median (min–max) | "
-        "of which metrics | vertices | retarget(3000) ms median (min–max) | of which metrics | "
-        "vertices |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+        "of which metrics | CPU ms | vertices | retarget(3000) ms median (min–max) | "
+        "of which metrics | CPU ms | vertices |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : results) {
     if (r["retarget"].empty()) continue;
     md << "| " << r["name"].get<std::string>() << " | " << r["input"]["triangles"] << " | "
@@ -255,7 +256,8 @@ std::string markdown(const json& results) {
       md << " | " << fmt("%.1f", t["ms"]["median"].get<double>()) << " ("
          << fmt("%.1f", t["ms"]["min"].get<double>()) << "–"
          << fmt("%.1f", t["ms"]["max"].get<double>()) << ") | "
-         << fmt("%.1f", t["metrics_ms"]["median"].get<double>()) << " | " << t["vertices"];
+         << fmt("%.1f", t["metrics_ms"]["median"].get<double>()) << " | "
+         << fmt("%.1f", t["cpu_ms"]["median"].get<double>()) << " | " << t["vertices"];
     md << " |\n";
   }
   return md.str();
@@ -265,8 +267,8 @@ std::string markdown(const json& results) {
 
 int main(int argc, char** argv) {
   int runs = 5, target = 2000;
-  bool generated_inputs = true, huge = false, quick = false;
-  std::string models_arg = "all", json_path, md_path, child, generated_list;
+  bool generated_inputs = true, huge = false, quick = false, uniform = true;
+  std::string models_arg = "all", json_path, md_path, child, generated_list, from_json;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -296,12 +298,17 @@ int main(int argc, char** argv) {
       md_path = next();
     else if (a == "--child")
       child = next();
+    else if (a == "--from-json")
+      from_json = next();
+    else if (a == "--no-uniform")
+      uniform = false;
     else {
       std::fprintf(
           stderr,
           "usage: bench_pipeline [--runs N] [--target N] [--models all|none|a,b] "
-          "[--no-generated] [--generated torus-100k,ellipsoid-330k,torus-1m] [--huge] [--quick] "
-          "[--json FILE] [--md FILE]\n");
+          "[--no-uniform] [--no-generated] [--generated torus-100k,ellipsoid-330k,torus-1m] "
+          "[--huge] [--quick] "
+          "[--json FILE] [--md FILE] [--from-json FILE]\n");
       return 2;
     }
   }
@@ -312,6 +319,18 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s: %s\n", child.c_str(), e.what());
       return 3;
     }
+  }
+
+  if (!from_json.empty()) {  // only re-render the tables of an earlier --json
+    std::ifstream in(from_json);
+    if (!in) {
+      std::fprintf(stderr, "bench_pipeline: cannot read %s\n", from_json.c_str());
+      return 1;
+    }
+    const std::string md = markdown(json::parse(in)["inputs"]);
+    std::fputs(md.c_str(), stdout);
+    if (!md_path.empty()) std::ofstream(md_path) << md;
+    return 0;
   }
 
   // The jobs: spec and number of runs.
@@ -334,7 +353,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_pipeline: %s absent, skipping the real models\n", AQ_SHARED_MODELS);
   }
   for (const std::string& m : models) jobs.push_back({"model:anisotropic:" + m, runs});
-  for (const std::string& m : models) jobs.push_back({"model:uniform:" + m, runs});
+  if (uniform)
+    for (const std::string& m : models) jobs.push_back({"model:uniform:" + m, runs});
   if (!generated_list.empty()) {
     std::stringstream list(generated_list);
     for (std::string g; std::getline(list, g, ',');)

@@ -95,7 +95,9 @@ if [ "$HUGE" = 1 ]; then
     --json "$RES/huge.json" --md "$RES/huge.md" >/dev/null
 fi
 LOAD_END="$(loadavg)"
-MODE_FLAGS="$([ "$QUICK" = 1 ] && echo ' --quick')$([ "$HUGE" = 1 ] && echo ' --huge')"
+MODE_FLAGS=""
+if [ "$QUICK" = 1 ]; then MODE_FLAGS+=" --quick"; fi
+if [ "$HUGE" = 1 ]; then MODE_FLAGS+=" --huge"; fi
 cat >"$RES/conditions.sh" <<EOC
 START='$START' LOAD_START='$LOAD_START' LOAD_NATIVE='$LOAD_NATIVE' LOAD_WASM='$LOAD_WASM'
 LOAD_END='$LOAD_END' BUDGETS='$BUDGETS' MODE_FLAGS='$MODE_FLAGS' WASM='$WASM' WASM_DIR='$WASM_DIR'
@@ -105,6 +107,11 @@ EOC
 fi  # SKIP
 # shellcheck disable=SC1091
 . "$RES/conditions.sh"
+# Re-render the native tables from the JSON (the table layout may be newer than the run).
+"$BUILD/bench/bench_pipeline" --from-json "$RES/native.json" --md "$RES/native.md" >/dev/null
+if [ -f "$RES/huge.json" ]; then
+  "$BUILD/bench/bench_pipeline" --from-json "$RES/huge.json" --md "$RES/huge.md" >/dev/null
+fi
 
 # --- goals of issues 5 and 9 against the figures -----------------------------
 node - "$RES/native.json" "$RES/wasm.json" "$RES/huge.json" >"$RES/goals.md" <<'EOF'
@@ -134,6 +141,13 @@ console.log('| goal | measured |\n|---|---|\n' + rows.join('\n'));
 EOF
 
 # --- BENCHMARKS.md -----------------------------------------------------------
+# Hand-written notes between these markers survive regeneration.
+NOTES=""
+if [ -f "$OUT" ]; then
+  NOTES="$(sed -n '/^<!-- notes -->$/,/^<!-- \/notes -->$/p' "$OUT")"
+fi
+[ -n "$NOTES" ] || NOTES="$(printf '%s\n%s\n%s' '<!-- notes -->' \
+  '(Notes on the figures go here; this block is kept when the file is regenerated.)' '<!-- /notes -->')"
 CPU_MODEL="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')"
 {
   echo "# Benchmarks"
@@ -159,6 +173,10 @@ CPU_MODEL="$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2- | sed 's/^ *//')
   echo "Every native input runs in its own child process, so its peak memory (VmHWM) is its"
   echo "own; the wasm peak is the module's heap size (it only grows). Stage times are the"
   echo "pipeline's own \`timings_ms\`; the target is 2000 vertices unless noted."
+  echo
+  echo "## Notes"
+  echo
+  echo "$NOTES"
   echo
   echo "## Goals (issues 5 and 9)"
   echo

@@ -6,7 +6,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake pkg-config libeigen3-dev libtinygltf-dev nlohmann-json3-dev libgtest-dev
-          libbenchmark-dev assimp-testmodels)
+          libbenchmark-dev assimp-testmodels clang-14 libclang-rt-14-dev)
 if [[ "${1:-}" == "--web" ]]; then
   packages+=(emscripten chromium)
   # A nodejs that bundles npm (e.g. NodeSource's) conflicts with Debian's npm package.

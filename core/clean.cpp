@@ -7,21 +7,14 @@
 #include <string>
 
 #include "edge_sort.h"
+#include "union_find.h"
 #include "errors.h"
 #include "topology.h"
 
 namespace aq {
 namespace {
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
+using detail::UnionFind;
 
 uint64_t edgeKey(int a, int b) {
   const uint64_t lo = static_cast<uint32_t>(std::min(a, b)), hi = static_cast<uint32_t>(std::max(a, b));

@@ -6,20 +6,13 @@
 #include <string>
 
 #include "edge_sort.h"
+#include "union_find.h"
 #include "errors.h"
 
 namespace aq {
 namespace {
 
-struct UnionFind {
-  std::vector<int> parent;
-  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) { parent[find(a)] = find(b); }
-};
+using detail::UnionFind;
 
 }  // namespace
 

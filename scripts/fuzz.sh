@@ -37,7 +37,7 @@ status=0
 for target in obj gltf pipeline; do
   max_len=65536 timeout=10
   # Whole-pipeline runs take up to seconds each under the sanitizers.
-  [ "$target" = pipeline ] && max_len=1024 timeout=30
+  [ "$target" = pipeline ] && max_len=1024 timeout=120  # a whole remesh under ASan: seconds, not a hang
   echo "== fuzz_$target for ${seconds}s ($(ls "$work/$target" | wc -l) seeds)" >&2
   if ! ASAN_OPTIONS=detect_leaks=1 build-fuzz/fuzz/fuzz_$target "$work/$target" -max_total_time="$seconds" \
       -max_len=$max_len -rss_limit_mb=2048 -timeout=$timeout -artifact_prefix=build-fuzz/crashes/ \

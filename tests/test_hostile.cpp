@@ -534,7 +534,14 @@ TEST(HostileLimits, CliMaxMemory) {
   ASSERT_NE(at, std::string::npos);
   const double peak = std::atof(json.c_str() + json.find(':', at) + 1);
   EXPECT_GT(peak, 0.0);
-  EXPECT_LT(peak, estimatePeakMemoryMb(5120, 500)) << "estimate too optimistic";
+  // The estimate is fitted to uninstrumented builds; AddressSanitizer's shadow
+  // memory and redzones multiply the footprint (about 3× here).
+#if defined(__SANITIZE_ADDRESS__)
+  const double instrumentation = 4.0;
+#else
+  const double instrumentation = 1.0;
+#endif
+  EXPECT_LT(peak, instrumentation * estimatePeakMemoryMb(5120, 500)) << "estimate too optimistic";
 }
 
 }  // namespace

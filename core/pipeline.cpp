@@ -158,11 +158,7 @@ bool Pipeline::sameTopologyAsInput(const PolygonMeshCheck& c) const {
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
-  double area = 0;
-  for (const auto& t : normalized_.triangles)
-    area += 0.5 * (normalized_.positions[t[1]] - normalized_.positions[t[0]])
-                      .cross(normalized_.positions[t[2]] - normalized_.positions[t[0]])
-                      .norm();
+  const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
   double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
   DenseLineBuilder builder(normalized_, *topology_, field_);

@@ -754,7 +754,20 @@ DenseLines DenseLineBuilder::build(double spacing) {
   PgpOptions po = options_.pgp;
   po.spacing = spacing * m;
   while (static_cast<int>(curl_cache_.size()) <= want) curl_cache_.emplace_back();
-  if (!po.curl_cache) po.curl_cache = &curl_cache_[want];
+  if (!po.curl_cache) {
+    // The curl correction is solved once, on the input mesh, and
+    // interpolated to the refined levels (it is smooth; a fine-level solve
+    // costs 4^levels as much).
+    if (po.curl_correction && want > 0 && curl_cache_[want].empty()) {
+      if (curl_cache_[0].empty())
+        curl_cache_[0] = computeCurlScales(mesh_, topology_, levels_[0].field, po);
+      for (int k = 1; k <= want; ++k)
+        if (curl_cache_[k].empty())
+          curl_cache_[k] =
+              prolongCurlScales(curl_cache_[k - 1], level_topology_[k - 1], levels_[k - 1].field);
+    }
+    po.curl_cache = &curl_cache_[want];
+  }
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
                                 *out.topology, m);
   out.frequency_multiplier = m;

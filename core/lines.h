@@ -152,8 +152,11 @@ struct DenseLinesOptions {
   // swallows ~m lines per family); the working mesh is midpoint-subdivided
   // only while m would exceed max_multiplier (and the result stays under
   // hybrid_max_faces). refine = true always subdivides down to m = 1.
-  bool refine = false;            // default false
-  int max_multiplier = 3;         // default 3
+  bool refine = false;  // default false
+  // 4 rather than 3: the input-resolution solve costs a quarter of a refined
+  // one, and on the real models it gave as many or more quads at 2000 vertices
+  // (cheburashka 0.957 vs 0.938, suzanne 0.927 vs 0.890, fandisk 0.978 vs 0.976).
+  int max_multiplier = 4;         // default 4
   int hybrid_max_faces = 100000;  // default 100k
   int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
   PgpOptions pgp;                 // pgp.spacing is overridden by build()'s argument

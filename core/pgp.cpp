@@ -5,7 +5,6 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <string>
 #include <tuple>
 
@@ -59,9 +58,13 @@ class BlockEigenSolver {
   using Mat4 = Eigen::Matrix4d;
   using Vec4 = Eigen::Vector4d;
 
-  explicit BlockEigenSolver(const Eigen::SparseMatrix<double>& q) {
+  /// blocks: (row, column, 4×4 block) of the symmetric form, both triangles
+  /// given; duplicates are summed. Consumed.
+  BlockEigenSolver(int n, std::vector<std::tuple<int, int, Mat4>>* blocks) {
     levels_.emplace_back();
-    fromScalar(q, &levels_.back());
+    build(n, blocks, &levels_.back());
+    blocks->clear();
+    blocks->shrink_to_fit();
     while (levels_.back().n > kCoarsest) {
       Level& fine = levels_.back();
       const int nc = aggregate(&fine);
@@ -143,7 +146,8 @@ class BlockEigenSolver {
  private:
   static constexpr int kCoarsest = 1500;  // blocks solved directly
   static constexpr int kMaxIterations = 300;
-  static constexpr double kEigenTolerance = 1e-3;
+  static constexpr double kEigenTolerance =
+      1e-2;  // the cascade is already close: 1e-3 changed nothing measurable
   static constexpr int kCascadicSweeps = 4;
 
   struct Level {
@@ -155,51 +159,38 @@ class BlockEigenSolver {
     Eigen::VectorXd x, b;
   };
 
+  // Block CSR from unsorted triplets: bucket by row (linear), then sort each
+  // short row by column and sum duplicates.
   static void build(int n, std::vector<std::tuple<int, int, Mat4>>* t, Level* l) {
-    std::sort(t->begin(), t->end(), [](const auto& a, const auto& b) {
-      return std::get<0>(a) != std::get<0>(b) ? std::get<0>(a) < std::get<0>(b)
-                                              : std::get<1>(a) < std::get<1>(b);
-    });
+    std::vector<int> row_start(n + 1, 0);
+    for (const auto& e : *t) row_start[std::get<0>(e) + 1]++;
+    for (int i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
+    std::vector<int> order(t->size()), fill(row_start.begin(), row_start.end() - 1);
+    for (size_t k = 0; k < t->size(); ++k)
+      order[fill[std::get<0>((*t)[k])]++] = static_cast<int>(k);
     l->n = n;
     l->start.assign(n + 1, 0);
     l->col.clear();
     l->val.clear();
-    for (size_t k = 0; k < t->size();) {
-      const int i = std::get<0>((*t)[k]), j = std::get<1>((*t)[k]);
-      Mat4 sum = Mat4::Zero();
-      while (k < t->size() && std::get<0>((*t)[k]) == i && std::get<1>((*t)[k]) == j)
-        sum += std::get<2>((*t)[k++]);
-      l->col.push_back(j);
-      l->val.push_back(sum);
-      l->start[i + 1]++;
+    l->col.reserve(t->size());
+    l->val.reserve(t->size());
+    for (int i = 0; i < n; ++i) {
+      auto first = order.begin() + row_start[i], last = order.begin() + row_start[i + 1];
+      std::sort(first, last,
+                [&](int a, int b) { return std::get<1>((*t)[a]) < std::get<1>((*t)[b]); });
+      for (auto it = first; it != last;) {
+        const int j = std::get<1>((*t)[*it]);
+        Mat4 sum = Mat4::Zero();
+        while (it != last && std::get<1>((*t)[*it]) == j) sum += std::get<2>((*t)[*it++]);
+        l->col.push_back(j);
+        l->val.push_back(sum);
+      }
+      l->start[i + 1] = static_cast<int>(l->col.size());
     }
-    for (int i = 0; i < n; ++i) l->start[i + 1] += l->start[i];
     l->dinv.assign(n, Mat4::Identity());
     for (int i = 0; i < n; ++i)
       for (int k = l->start[i]; k < l->start[i + 1]; ++k)
         if (l->col[k] == i) l->dinv[i] = l->val[k].inverse();
-  }
-
-  static void fromScalar(const Eigen::SparseMatrix<double>& q, Level* l) {
-    std::vector<std::tuple<int, int, Mat4>> t;
-    t.reserve(q.nonZeros() / 8);
-    std::map<std::pair<int, int>, int> index;
-    for (int c = 0; c < q.outerSize(); ++c)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(q, c); it; ++it) {
-        const int i = static_cast<int>(it.row()) / 4, j = c / 4;
-        auto key = std::make_pair(i, j);
-        auto found = index.find(key);
-        int id;
-        if (found == index.end()) {
-          id = static_cast<int>(t.size());
-          index.emplace(key, id);
-          t.emplace_back(i, j, Mat4::Zero());
-        } else {
-          id = found->second;
-        }
-        std::get<2>(t[id])(it.row() % 4, c % 4) += it.value();
-      }
-    build(static_cast<int>(q.rows()) / 4, &t, l);
   }
 
   static Mat4 polar(const Mat4& m) {
@@ -381,15 +372,76 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   };
   Eigen::VectorXd s = Eigen::VectorXd::Zero(2 * n);
   std::vector<Vec2> cur(ne);
-  // Large meshes take the iterative path: two Gauss–Newton steps already give
-  // most of the correction (torus 100k: 154 → 10 singular faces).
+  // Large meshes take the iterative path: two Gauss–Newton steps of 30
+  // incomplete-Cholesky CG iterations, one from 20k vertices on (each costs
+  // ~6 µs per vertex; torus 100k: 104 singular faces without correction, 14
+  // after two steps, 0 after one; on a 1080-vertex torus one step leaves 2).
+  // Converged solves gave more singular faces and fewer quads on the bunny and
+  // the rocker arm: the partial solve also smooths.
   const bool iterative = opt.multigrid_min_vertices > 0 && n >= opt.multigrid_min_vertices;
-  int gn_steps = iterative ? std::min(opt.curl_iterations, 2) : opt.curl_iterations;
+  int gn_steps = iterative ? std::min(opt.curl_iterations, n < 20000 ? 2 : 1) : opt.curl_iterations;
   // The normalized system does not depend on ω (every term scales with it),
   // so a cached solution for this mesh and field is reused as is.
   if (opt.curl_cache && static_cast<int>(opt.curl_cache->size()) == 2 * n) {
     s = Eigen::Map<const Eigen::VectorXd>(opt.curl_cache->data(), 2 * n);
     gn_steps = 0;
+  }
+  // Fixed sparsity of the 2n×2n system: variable (v, c) couples with (u, c')
+  // for u = v or a neighbour of v. Vertex rows are sorted neighbour lists;
+  // scalar row 2v+c holds 2·deg(v) entries (u, 0), (u, 1) in that order.
+  std::vector<int> vstart, vcol, face_pos, diag_pos, half_pos, half_pos_twin;
+  std::vector<int> outer, inner;
+  std::vector<double> values;
+  auto slot = [&](int v, int k, int c, int c2) {
+    const int deg = vstart[v + 1] - vstart[v];
+    return 4 * vstart[v] + c * 2 * deg + 2 * (k - vstart[v]) + c2;
+  };
+  if (gn_steps > 0) {
+    std::vector<std::vector<int>> nbr(n);
+    for (int v = 0; v < n; ++v) nbr[v].push_back(v);
+    for (int h = 0; h < topo.numHalfedges(); ++h) {
+      nbr[topo.from(h)].push_back(topo.to(h));
+      nbr[topo.to(h)].push_back(topo.from(h));
+    }
+    vstart.assign(n + 1, 0);
+    for (int v = 0; v < n; ++v) {
+      std::sort(nbr[v].begin(), nbr[v].end());
+      nbr[v].erase(std::unique(nbr[v].begin(), nbr[v].end()), nbr[v].end());
+      vstart[v + 1] = vstart[v] + static_cast<int>(nbr[v].size());
+      vcol.insert(vcol.end(), nbr[v].begin(), nbr[v].end());
+    }
+    auto find = [&](int v, int u) {
+      return static_cast<int>(
+          std::lower_bound(vcol.begin() + vstart[v], vcol.begin() + vstart[v + 1], u) -
+          vcol.begin());
+    };
+    diag_pos.resize(n);
+    for (int v = 0; v < n; ++v) diag_pos[v] = find(v, v);
+    half_pos.assign(topo.numHalfedges(), 0);
+    half_pos_twin.assign(ne, 0);
+    for (int e = 0; e < ne; ++e) {
+      const int h = topo.edgeHalfedge(e);
+      half_pos[h] = find(topo.from(h), topo.to(h));
+      half_pos_twin[e] = find(topo.to(h), topo.from(h));
+    }
+    face_pos.resize(static_cast<size_t>(9) * nf);
+    for (int f = 0; f < nf; ++f)
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b)
+          face_pos[9 * f + 3 * a + b] = find(topo.from(3 * f + a), topo.from(3 * f + b));
+    outer.resize(2 * n + 1);
+    outer[0] = 0;
+    for (int v = 0; v < n; ++v) {
+      const int deg = vstart[v + 1] - vstart[v];
+      for (int c = 0; c < 2; ++c) {
+        outer[2 * v + c + 1] = outer[2 * v + c] + 2 * deg;
+        for (int k = vstart[v]; k < vstart[v + 1]; ++k) {
+          inner.push_back(2 * vcol[k]);
+          inner.push_back(2 * vcol[k] + 1);
+        }
+      }
+    }
+    values.assign(inner.size(), 0.0);
   }
   for (int it = 0; it < gn_steps; ++it) {
     for (int e = 0; e < ne; ++e) {
@@ -401,11 +453,11 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
         cur[e][c] = delta[e][c] * std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]));
       }
     }
-    std::vector<Eigen::Triplet<double>> trip;
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
-    trip.reserve(static_cast<size_t>(nf) * 24 + ne * 8 + 2 * n);
+    std::fill(values.begin(), values.end(), 0.0);
     // Rows of J (two per face), accumulated into JᵀJ and Jᵀr directly.
-    std::array<std::pair<int, double>, 12> row;
+    std::array<std::pair<int, int>, 6> row_var;  // (corner of f, component)
+    std::array<double, 6> row_coef;
     for (int f = 0; f < nf; ++f) {
       if (skip[f]) continue;
       for (int co = 0; co < 2; ++co) {
@@ -424,13 +476,19 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
           res += coef;
           int srcj, sgj;
           rotSource(matching[h0] % 4, c, &srcj, &sgj);
-          row[nrow++] = {2 * topo.from(h0) + c, 0.5 * coef};
-          row[nrow++] = {2 * topo.to(h0) + srcj, 0.5 * coef};
+          // from(h0) / to(h0) are corners k, k+1 of f (swapped when h0 is the twin).
+          const int cf = fwd ? k : (k + 1) % 3, ct = fwd ? (k + 1) % 3 : k;
+          row_var[nrow] = {cf, c};
+          row_coef[nrow++] = 0.5 * coef;
+          row_var[nrow] = {ct, srcj};
+          row_coef[nrow++] = 0.5 * coef;
         }
         for (int a = 0; a < nrow; ++a) {
-          rhs[row[a].first] -= row[a].second * res;
+          const int va = topo.from(3 * f + row_var[a].first);
+          rhs[2 * va + row_var[a].second] -= row_coef[a] * res;
           for (int b = 0; b < nrow; ++b)
-            trip.emplace_back(row[a].first, row[b].first, row[a].second * row[b].second);
+            values[slot(va, face_pos[9 * f + 3 * row_var[a].first + row_var[b].first],
+                        row_var[a].second, row_var[b].second)] += row_coef[a] * row_coef[b];
         }
       }
     }
@@ -442,22 +500,29 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
         int src, sg;
         rotSource(matching[h] % 4, c, &src, &sg);
         const int a = 2 * i + c, b = 2 * j + src;
-        trip.emplace_back(a, a, lam);
-        trip.emplace_back(b, b, lam);
-        trip.emplace_back(a, b, -lam);
-        trip.emplace_back(b, a, -lam);
+        values[slot(i, diag_pos[i], c, c)] += lam;
+        values[slot(j, diag_pos[j], src, src)] += lam;
+        values[slot(i, half_pos[h], c, src)] -= lam;
+        values[slot(j, half_pos_twin[e], src, c)] -= lam;
         const double diff = s[a] - s[b];
         rhs[a] -= lam * diff;
         rhs[b] += lam * diff;
       }
     }
     const double mu = 1e-2 * lam;
-    for (int a = 0; a < 2 * n; ++a) {
-      trip.emplace_back(a, a, mu);
-      rhs[a] -= mu * s[a];
-    }
+    for (int v = 0; v < n; ++v)
+      for (int c = 0; c < 2; ++c) {
+        values[slot(v, diag_pos[v], c, c)] += mu;
+        rhs[2 * v + c] -= mu * s[2 * v + c];
+      }
     Eigen::SparseMatrix<double> A(2 * n, 2 * n);
-    A.setFromTriplets(trip.begin(), trip.end());
+    A.resizeNonZeros(static_cast<Eigen::Index>(values.size()));
+    std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
+    std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
+    std::copy(values.begin(), values.end(), A.valuePtr());
+    // Couplings exist only between matched components: drop the pattern's
+    // structural zeros (they would double the incomplete factor).
+    A.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
     Eigen::VectorXd ds;
     if (iterative) {
       // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
@@ -498,6 +563,46 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
       rotSource(matching[h] % 4, c, &src, &sg);
       delta[e][c] *= std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]) - ms);
     }
+  }
+}
+
+// Per edge: weight and expected phase change (in periods) along the edge.
+void edgePhaseChanges(const TriangleMesh& mesh, const Topology& topology, const CrossField& f,
+                      double omega, bool cotan_weights, std::vector<double>* weight_out,
+                      std::vector<Vec2>* delta_out) {
+  const CrossField* field = &f;
+  const int ne = topology.numEdges();
+  std::vector<double>& weight = *weight_out;
+  std::vector<Vec2>& delta = *delta_out;
+  weight.assign(ne, 1.0);
+  delta.assign(ne, Vec2::Zero());
+  if (cotan_weights) {
+    std::vector<double> cot(ne, 0.0);
+    for (int h = 0; h < topology.numHalfedges(); ++h) {
+      const Vec3& a = mesh.positions[topology.from(h)];
+      const Vec3& b = mesh.positions[topology.to(h)];
+      const Vec3& c = mesh.positions[topology.from(Topology::prev(h))];
+      cot[topology.edge(h)] += 0.5 * cotan(a - c, b - c);
+    }
+    double mean = 0;
+    for (double c : cot) mean += std::abs(c);
+    mean = ne > 0 ? mean / ne : 1.0;
+    for (int e = 0; e < ne; ++e) weight[e] = std::max(cot[e], 0.01 * mean);
+  }
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    const int i = topology.from(h), j = topology.to(h);
+    const Vec3& ni = field->normals[i];
+    const Vec3& nj = field->normals[j];
+    const Vec3 dj = quarterTurn(field->directions[j], nj, field->matching[h]);
+    Vec3 nbar = ni + nj;
+    nbar = nbar.norm() > 1e-12 ? nbar.normalized() : ni;
+    Vec3 di = projectUnit(field->directions[i], nbar);
+    Vec3 djp = projectUnit(dj, nbar);
+    Vec3 dbar = di + djp;
+    dbar = dbar.norm() > 1e-12 ? dbar.normalized() : di;
+    const Vec3 edge = mesh.positions[j] - mesh.positions[i];
+    delta[e] = Vec2(dbar.dot(edge), nbar.cross(dbar).dot(edge)) * (omega / kTwoPi);
   }
 }
 
@@ -609,38 +714,10 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   const int n = mesh.numVertices();
   const double omega = kTwoPi / options.spacing;
 
-  // Per edge: weight, expected phase change (in periods) and matching.
   const int ne = topology.numEdges();
-  std::vector<double> weight(ne, 1.0);
-  std::vector<Vec2> delta(ne);
-  if (options.cotan_weights) {
-    std::vector<double> cot(ne, 0.0);
-    for (int h = 0; h < topology.numHalfedges(); ++h) {
-      const Vec3& a = mesh.positions[topology.from(h)];
-      const Vec3& b = mesh.positions[topology.to(h)];
-      const Vec3& c = mesh.positions[topology.from(Topology::prev(h))];
-      cot[topology.edge(h)] += 0.5 * cotan(a - c, b - c);
-    }
-    double mean = 0;
-    for (double c : cot) mean += std::abs(c);
-    mean = ne > 0 ? mean / ne : 1.0;
-    for (int e = 0; e < ne; ++e) weight[e] = std::max(cot[e], 0.01 * mean);
-  }
-  for (int e = 0; e < ne; ++e) {
-    const int h = topology.edgeHalfedge(e);
-    const int i = topology.from(h), j = topology.to(h);
-    const Vec3& ni = field->normals[i];
-    const Vec3& nj = field->normals[j];
-    const Vec3 dj = quarterTurn(field->directions[j], nj, field->matching[h]);
-    Vec3 nbar = ni + nj;
-    nbar = nbar.norm() > 1e-12 ? nbar.normalized() : ni;
-    Vec3 di = projectUnit(field->directions[i], nbar);
-    Vec3 djp = projectUnit(dj, nbar);
-    Vec3 dbar = di + djp;
-    dbar = dbar.norm() > 1e-12 ? dbar.normalized() : di;
-    const Vec3 edge = mesh.positions[j] - mesh.positions[i];
-    delta[e] = Vec2(dbar.dot(edge), nbar.cross(dbar).dot(edge)) * (omega / kTwoPi);
-  }
+  std::vector<double> weight;
+  std::vector<Vec2> delta;
+  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
 
   if (options.curl_correction) correctCurl(topology, field->matching, options, &delta);
 
@@ -651,8 +728,13 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
       0, 0, 0, 1,    //
       1, 0, 0, 0,    //
       0, -1, 0, 0;
+  const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
   std::vector<Eigen::Triplet<double>> trip;
-  trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
+  std::vector<std::tuple<int, int, Mat4>> blocks;
+  if (multigrid)
+    blocks.reserve(static_cast<size_t>(ne) * 2 + n);
+  else
+    trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
   std::vector<double> diag(n, 0.0);
   for (int e = 0; e < ne; ++e) {
     const int h = topology.edgeHalfedge(e);
@@ -672,6 +754,11 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     const Mat4 M = -w * (B.transpose() * A);
     diag[i] += w;
     diag[j] += w;
+    if (multigrid) {
+      blocks.emplace_back(i, j, M);
+      blocks.emplace_back(j, i, M.transpose());
+      continue;
+    }
     for (int a = 0; a < 4; ++a)
       for (int b = 0; b < 4; ++b) {
         if (M(a, b) == 0.0) continue;
@@ -682,17 +769,23 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   double mean_diag = 0;
   for (double d : diag) mean_diag += d;
   mean_diag = n > 0 ? mean_diag / n : 1.0;
-  for (int v = 0; v < n; ++v)
-    for (int a = 0; a < 4; ++a)
-      trip.emplace_back(4 * v + a, 4 * v + a, diag[v] + options.shift * mean_diag + 1e-300);
-  Eigen::SparseMatrix<double> Q(4 * n, 4 * n);
-  Q.setFromTriplets(trip.begin(), trip.end());
-  trip.clear();
-  trip.shrink_to_fit();
+  Eigen::SparseMatrix<double> Q;
+  if (multigrid) {
+    for (int v = 0; v < n; ++v)
+      blocks.emplace_back(v, v, (diag[v] + options.shift * mean_diag + 1e-300) * Mat4::Identity());
+  } else {
+    for (int v = 0; v < n; ++v)
+      for (int a = 0; a < 4; ++a)
+        trip.emplace_back(4 * v + a, 4 * v + a, diag[v] + options.shift * mean_diag + 1e-300);
+    Q.resize(4 * n, 4 * n);
+    Q.setFromTriplets(trip.begin(), trip.end());
+    trip.clear();
+    trip.shrink_to_fit();
+  }
 
   Eigen::VectorXd x(4 * n);
-  if (options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices) {
-    BlockEigenSolver solver(Q);
+  if (multigrid) {
+    BlockEigenSolver solver(n, &blocks);
     if (!solver.ok()) throw ResourceLimitError("parameterization: sparse factorization failed");
     x = solver.smallestEigenvector(options.multigrid_refinements);
   } else {
@@ -752,6 +845,44 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     param.singular[f] = loop.isIdentity() ? 0 : 1;
   }
   return param;
+}
+
+std::vector<double> computeCurlScales(const TriangleMesh& mesh, const Topology& topology,
+                                      const CrossField& field, const PgpOptions& options) {
+  checkField(mesh, topology, field);
+  if (static_cast<int>(field.matching.size()) != topology.numHalfedges())
+    throw InvalidInputError("curl correction: the field has no matchings");
+  std::vector<double> weight, scales;
+  std::vector<Vec2> delta;
+  // The normalized system does not depend on the spacing: any ω will do.
+  edgePhaseChanges(mesh, topology, field, 1.0, options.cotan_weights, &weight, &delta);
+  PgpOptions o = options;
+  o.curl_cache = &scales;
+  correctCurl(topology, field.matching, o, &delta);
+  if (scales.empty()) scales.assign(2 * static_cast<size_t>(mesh.numVertices()), 0.0);
+  return scales;
+}
+
+std::vector<double> prolongCurlScales(const std::vector<double>& scales, const Topology& coarse,
+                                      const CrossField& coarse_field) {
+  const int n = coarse.numVertices();
+  if (static_cast<int>(scales.size()) != 2 * n ||
+      static_cast<int>(coarse_field.matching.size()) != coarse.numHalfedges())
+    throw InvalidInputError("curl correction: scales do not match the mesh");
+  std::vector<double> fine(scales);
+  fine.resize(2 * (static_cast<size_t>(n) + coarse.numEdges()));
+  for (int e = 0; e < coarse.numEdges(); ++e) {
+    const int h = coarse.edgeHalfedge(e);
+    const int i = coarse.from(h), j = coarse.to(h);
+    // The midpoint's direction is i's branch (refineForSpacing): component c
+    // pairs with the matched component of j.
+    for (int c = 0; c < 2; ++c) {
+      int src, sg;
+      rotSource(coarse_field.matching[h] % 4, c, &src, &sg);
+      fine[2 * (n + e) + c] = 0.5 * (scales[2 * i + c] + scales[2 * j + src]);
+    }
+  }
+  return fine;
 }
 
 Parameterization multiplyFrequency(const Parameterization& param, const Topology& topology, int m) {

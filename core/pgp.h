@@ -47,7 +47,7 @@ struct PgpOptions {
   // Meshes with at least this many vertices use the block aggregation
   // multigrid eigensolver instead of one direct LDLᵀ (0 = always direct).
   int multigrid_min_vertices = 6000;  // default 6000
-  int multigrid_refinements = 2;      // inexact inverse iterations after the cascade; default 2
+  int multigrid_refinements = 1;      // inexact inverse iterations after the cascade; default 1
   // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
   // line densities that make the scaled field as curl-free as possible, so
   // the line density may vary smoothly (e.g. around a torus) instead of
@@ -55,7 +55,8 @@ struct PgpOptions {
   bool curl_correction = true;    // default true
   double curl_smoothness = 0.01;  // weight of the log-scale smoothness term; default 0.01
   double max_log_scale = 1.1;     // |log-scale| clamp (density ratio e^1.1 ≈ 3); default 1.1
-  int curl_iterations = 5;  // Gauss–Newton steps (at most 2 on multigrid-sized meshes); default 5
+  int curl_iterations =
+      5;  // Gauss–Newton steps (at most 2 / 1 on multigrid-sized meshes); default 5
   int curl_cg_iterations = 30;  // CG steps per Gauss–Newton step on large meshes; default 30
   // Optional cache of the curl correction's log-scales: it depends on the mesh
   // and field only (not on the spacing), so a spacing search solves it once.
@@ -96,6 +97,19 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
 /// period finer than the mesh resolves is handled without refining: solve
 /// at spacing m·s on the mesh, then multiply. Singular faces are unchanged.
 Parameterization multiplyFrequency(const Parameterization& param, const Topology& topology, int m);
+
+/// The curl correction's per-vertex log-scales of the two line densities
+/// (2 per vertex, see PgpOptions::curl_cache). They depend on the mesh and
+/// field only, not on the spacing. The field must carry its matchings.
+std::vector<double> computeCurlScales(const TriangleMesh& mesh, const Topology& topology,
+                                      const CrossField& field, const PgpOptions& options = {});
+
+/// Log-scales on the midpoint subdivision of a mesh (refineForSpacing's
+/// vertex order: old vertices, then one per edge), interpolated along the
+/// edges with the matchings. A smooth field: solving on the coarse mesh and
+/// interpolating costs a fraction of a solve on the fine one.
+std::vector<double> prolongCurlScales(const std::vector<double>& scales, const Topology& coarse,
+                                      const CrossField& coarse_field);
 
 /// A working mesh fine enough for a spacing: "the mesh must resolve the
 /// period". Midpoint-subdivides (1 → 4) until the mean edge length is at most

@@ -19,7 +19,8 @@ double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
   // a floor of ~75 MB (a 16k-triangle mesh's worth) under anisotropic runs;
   // large targets refine further (~10-20 KB per target vertex: 254 MB for
   // 20000 vertices on a 320-triangle sphere).
-  constexpr double kBase = 16.0, kPerTriangle = 5e-3, kMinTriangles = 16000, kPerTargetVertex = 2e-2;
+  constexpr double kBase = 16.0, kPerTriangle = 5e-3, kMinTriangles = 16000,
+                   kPerTargetVertex = 2e-2;
   return kBase + kPerTriangle * std::max(static_cast<double>(triangles), kMinTriangles) +
          kPerTargetVertex * std::max(target_vertices, 0);
 }
@@ -28,12 +29,11 @@ void checkMemoryLimit(size_t triangles, int target_vertices, const LoadLimits& l
                       const std::string& name) {
   const double needed = estimatePeakMemoryMb(triangles, target_vertices);
   if (needed > static_cast<double>(limits.max_memory_mb))
-    throw ResourceLimitError(name + ": " + std::to_string(triangles) + " triangles" +
-                             (target_vertices > 0 ? " at " + std::to_string(target_vertices) + " target vertices" : "") +
-                             " need about " +
-                             std::to_string(static_cast<long long>(std::ceil(needed))) +
-                             " MB, more than the limit of " + std::to_string(limits.max_memory_mb) +
-                             " MB");
+    throw ResourceLimitError(
+        name + ": " + std::to_string(triangles) + " triangles" +
+        (target_vertices > 0 ? " at " + std::to_string(target_vertices) + " target vertices" : "") +
+        " need about " + std::to_string(static_cast<long long>(std::ceil(needed))) +
+        " MB, more than the limit of " + std::to_string(limits.max_memory_mb) + " MB");
 }
 
 void Pipeline::progress(const std::string& stage, double fraction) {
@@ -152,8 +152,7 @@ std::vector<PolylineGroup> Pipeline::linePolylines() const {
 
 bool Pipeline::sameTopologyAsInput(const PolygonMeshCheck& c) const {
   return c.valid() && c.faces > 0 && c.euler_characteristic == stats_.input.euler_characteristic &&
-         c.components == stats_.input.components &&
-         c.boundary_loops == stats_.input.boundary_loops;
+         c.components == stats_.input.components && c.boundary_loops == stats_.input.boundary_loops;
 }
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
@@ -244,16 +243,18 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   const int v = result_.numVertices();
-  stats_.output.target_reached =
-      options.spacing > 0 || std::abs(v - target) <= 0.05 * target;
+  stats_.output.target_reached = options.spacing > 0 || std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid)
-    stats_.output.note = "no spacing gave a mesh with the input's topology; input triangles returned";
+    stats_.output.note =
+        "no spacing gave a mesh with the input's topology; input triangles returned";
   else if (best.replaced > 0)
-    stats_.output.note = std::to_string(best.replaced) +
-                         " component(s) too small or too holed for the spacing kept as input triangles";
+    stats_.output.note =
+        std::to_string(best.replaced) +
+        " component(s) too small or too holed for the spacing kept as input triangles";
   else if (!stats_.output.target_reached)
-    stats_.output.note = "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
+    stats_.output.note =
+        "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
 }
 
 int denseBucket(int target_vertices) {
@@ -280,7 +281,8 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
   const int bucket = denseBucket(target);
-  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
+  double spacing =
+      options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
   DenseLineBuilder builder(normalized_, *topology_, field_);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
@@ -383,7 +385,8 @@ void Pipeline::extractForTarget(int target) {
       keep[sequence_.order[j]] = 0;
       Candidate t = tryMask(c.prefix, std::move(keep));
       --budget;
-      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target)) c = std::move(t);
+      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
+        c = std::move(t);
     }
     for (int j = c.prefix - 1; j >= 0 && budget > 0 && c.valid; --j) {
       if (c.vertices >= target || std::abs(c.vertices - target) <= 0.01 * target) break;
@@ -392,7 +395,8 @@ void Pipeline::extractForTarget(int target) {
       keep[sequence_.order[j]] = 1;
       Candidate t = tryMask(c.prefix, std::move(keep));
       --budget;
-      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target)) c = std::move(t);
+      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
+        c = std::move(t);
     }
     return c;
   };
@@ -429,19 +433,21 @@ void Pipeline::extractForTarget(int target) {
   stats_.output.target_reached = std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid) {
-    stats_.output.note = "no elimination prefix gave a mesh with the input's topology; input triangles returned";
+    stats_.output.note =
+        "no elimination prefix gave a mesh with the input's topology; input triangles returned";
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
-    stats_.output.note = v < target && best.removed == 0
-                             ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
-                             : "target vertex count not reached within 5% (got " + std::to_string(v) +
-                                   ", dense " + std::to_string(dense_vertices) + ")";
+    stats_.output.note =
+        v < target && best.removed == 0
+            ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
+            : "target vertex count not reached within 5% (got " + std::to_string(v) + ", dense " +
+                  std::to_string(dense_vertices) + ")";
   }
   stats_.timings_ms["extraction"] = elapsedMs(start);
   progress("extraction", 1.0);
 }
 
-void Pipeline::retarget(int target_vertices) {
+void Pipeline::retarget(int target_vertices, bool with_metrics) {
   if (!loaded() || graph_.nodes.empty()) throw InvalidInputError("retarget needs a remeshed model");
   if (options_.mode == RemeshMode::Uniform) {
     RemeshOptions options = options_;
@@ -451,20 +457,41 @@ void Pipeline::retarget(int target_vertices) {
   }
   const auto start = Clock::now();
   extractForTarget(std::max(target_vertices, 4));
-  measure();
+  if (with_metrics)
+    measure();
+  else
+    measureMeshOnly();
   stats_.timings_ms["retarget"] = elapsedMs(start);
   stats_.peak_memory_mb = peakMemoryMb();
 }
 
+void Pipeline::measureMeshOnly() {
+  PolygonMesh output = result_;
+  for (Vec3& p : output.positions) p = (p - center_) / scale_;
+  quality_ = QualityReport();
+  quality_.mesh = measureMeshQuality(output);
+  stats_.error = Statistics::Error();
+  stats_.quality = Statistics::Quality();
+  stats_.quality.quad_fraction = quality_.mesh.quad_fraction;
+  stats_.quality.irregular_vertices = quality_.mesh.irregular_interior_vertices;
+  stats_.quality.angle_deviation_deg = quality_.mesh.quad_angle_deviation;
+  stats_.quality.min_angle_deg = quality_.mesh.corner_angle_min;
+  stats_.timings_ms.erase("metrics");
+  stats_.metrics_pending = true;
+}
+
 void Pipeline::measure() {
+  if (!loaded() || result_.numFaces() == 0)
+    throw InvalidInputError("measure needs a remeshed model");
   const auto start = Clock::now();
+  stats_.metrics_pending = false;
   progress("metrics", 0.0);
   if (!input_tree_) input_tree_.emplace(normalized_);
   // Metrics run in normalized units: the output is mapped back for them.
   PolygonMesh output = result_;
   for (Vec3& p : output.positions) p = (p - center_) / scale_;
-  quality_ = output.numFaces() > 0 ? measureQuality(normalized_, *input_tree_, output, curvature_.d1,
-                                                    curvature_.k1, curvature_.k2)
+  quality_ = output.numFaces() > 0 ? measureQuality(normalized_, *input_tree_, output,
+                                                    curvature_.d1, curvature_.k1, curvature_.k2)
                                    : QualityReport();
   fillStatistics(quality_, stats_);
   stats_.quality.quad_fraction = quality_.mesh.quad_fraction;
@@ -529,9 +556,12 @@ void Pipeline::fillOutputStatistics() {
   out.quads = out.triangles = out.other_polygons = 0;
   for (int f = 0; f < result_.numFaces(); ++f) {
     const int n = result_.faceSize(f);
-    if (n == 4) ++out.quads;
-    else if (n == 3) ++out.triangles;
-    else ++out.other_polygons;
+    if (n == 4)
+      ++out.quads;
+    else if (n == 3)
+      ++out.triangles;
+    else
+      ++out.other_polygons;
   }
   const PolygonMeshCheck check = checkPolygonMesh(result_);
   out.boundary_edges = check.boundary_edges;

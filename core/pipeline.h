@@ -11,14 +11,14 @@
 #include <vector>
 
 #include "clean.h"
-#include "extract.h"
-#include "lines.h"
 #include "cross_field.h"
-#include "elimination.h"
-#include "metrics.h"
 #include "curvature.h"
+#include "elimination.h"
+#include "extract.h"
 #include "io.h"
+#include "lines.h"
 #include "mesh.h"
+#include "metrics.h"
 #include "stats.h"
 #include "topology.h"
 
@@ -27,17 +27,17 @@ namespace aq {
 enum class RemeshMode { Anisotropic, Uniform };
 
 struct RemeshOptions {
-  int target_vertices = 2000;               // output vertex budget
-  double spacing = 0.0;                     // dense line spacing / diagonal; 0 = automatic
+  int target_vertices = 2000;  // output vertex budget
+  double spacing = 0.0;        // dense line spacing / diagonal; 0 = automatic
   RemeshMode mode = RemeshMode::Anisotropic;
-  double alpha_n = 0.8;                     // weight of the normal-variation term (paper §III)
-  double alpha_v = 0.2;                     // weight of the volume term
-  double max_aspect = 16.0;                 // elimination guard: longest face side / shortest
-  double dense_factor = 4.0;                // anisotropic: dense lines have this × the budget's vertices
-  CleanOptions clean;                       // repair tolerances
-  CurvatureOptions curvature;               // principal curvature estimate
-  CrossFieldOptions field;                  // smooth curvature-aligned cross field
-  LoadLimits limits;                        // input size limits
+  double alpha_n = 0.8;        // weight of the normal-variation term (paper §III)
+  double alpha_v = 0.2;        // weight of the volume term
+  double max_aspect = 16.0;    // elimination guard: longest face side / shortest
+  double dense_factor = 4.0;   // anisotropic: dense lines have this × the budget's vertices
+  CleanOptions clean;          // repair tolerances
+  CurvatureOptions curvature;  // principal curvature estimate
+  CrossFieldOptions field;     // smooth curvature-aligned cross field
+  LoadLimits limits;           // input size limits
 };
 
 /// Called with a stage name and a fraction in [0, 1]; return false to cancel.
@@ -63,7 +63,16 @@ class Pipeline {
   /// Re-extracts the anisotropic result for another vertex budget from the
   /// kept elimination sequence (no earlier stage re-runs); a uniform result
   /// is remeshed again. Throws InvalidInputError before remesh().
-  void retarget(int target_vertices);
+  /// with_metrics = false is the slider's fast path: the two-sided distance
+  /// and the alignment (90 % of a retarget at 100k triangles) are skipped,
+  /// statistics().metrics_pending is set and error / alignment read 0 until
+  /// measure() runs; the mesh quality counts (quads, valences, angles) are
+  /// always filled.
+  void retarget(int target_vertices, bool with_metrics = true);
+  /// The metrics stage: two-sided error, quad quality, alignment of the
+  /// current result (run by remesh() and retarget(); again after a
+  /// retarget without metrics). Clears statistics().metrics_pending.
+  void measure();
   /// The greedy elimination order of the last anisotropic run.
   const EliminationSequence& eliminationSequence() const { return sequence_; }
   /// Quality of the current result (distance, quad quality, alignment).
@@ -114,8 +123,8 @@ class Pipeline {
   void remeshAnisotropic(const RemeshOptions& options);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
-  /// The metrics stage: two-sided error, quad quality, alignment.
-  void measure();
+  /// Quad counts, valences and corner angles only (cheap).
+  void measureMeshOnly();
   double normalizedArea() const;
 
   ProgressCallback progress_;
@@ -129,10 +138,10 @@ class Pipeline {
   std::optional<Topology> topology_;  // of normalized_
   PrincipalCurvature curvature_;
   CrossField field_;
-  LineGraph graph_;                // dense lines (normalized units)
-  std::vector<char> kept_lines_;   // per line of graph_: kept in result_
-  EliminationSequence sequence_;   // greedy order of the last anisotropic run
-  RemeshOptions options_;          // options of the last remesh()
+  LineGraph graph_;                     // dense lines (normalized units)
+  std::vector<char> kept_lines_;        // per line of graph_: kept in result_
+  EliminationSequence sequence_;        // greedy order of the last anisotropic run
+  RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
   QualityReport quality_;
 };
@@ -152,7 +161,8 @@ void checkMemoryLimit(size_t triangles, int target_vertices, const LoadLimits& l
 
 /// Milliseconds since `start`.
 inline double elapsedMs(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
 }
 
 }  // namespace aq

@@ -49,6 +49,7 @@ std::string Statistics::toJson(int indent) const {
                  {"target_reached", output.target_reached},
                  {"note", output.note}};
   j["error"] = {{"hausdorff", error.hausdorff}, {"mean", error.mean}, {"rms", error.rms}};
+  j["metrics_pending"] = metrics_pending;
   j["quality"] = {{"quad_fraction", quality.quad_fraction},
                   {"irregular_vertices", quality.irregular_vertices},
                   {"angle_deviation_deg", quality.angle_deviation_deg},
@@ -56,8 +57,8 @@ std::string Statistics::toJson(int indent) const {
                   {"alignment_deg", quality.alignment_deg},
                   {"alignment_edges", quality.alignment_edges}};
   json t = json::object();
-  for (const char* stage : {"load", "clean", "curvature", "cross_field", "parameterization", "tracing",
-                            "elimination", "extraction", "metrics", "total"})
+  for (const char* stage : {"load", "clean", "curvature", "cross_field", "parameterization",
+                            "tracing", "elimination", "extraction", "metrics", "total"})
     t[stage] = 0.0;
   for (const auto& [stage, ms] : timings_ms) t[stage] = ms;
   j["timings_ms"] = t;

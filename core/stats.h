@@ -48,13 +48,16 @@ struct Statistics {
     double hausdorff = 0, mean = 0, rms = 0;  // two-sided, relative to the bounding-box diagonal
   } error;
   struct Quality {
-    double quad_fraction = 0;         // quads / faces
-    int irregular_vertices = 0;       // interior vertices of valence != 4
-    double angle_deviation_deg = 0;   // mean |quad corner angle - 90°|
-    double min_angle_deg = 0;         // smallest corner angle of any face
-    double alignment_deg = 0;         // mean angle of edges to the nearest principal direction
-    int alignment_edges = 0;          // edges measured (in anisotropic regions)
+    double quad_fraction = 0;        // quads / faces
+    int irregular_vertices = 0;      // interior vertices of valence != 4
+    double angle_deviation_deg = 0;  // mean |quad corner angle - 90°|
+    double min_angle_deg = 0;        // smallest corner angle of any face
+    double alignment_deg = 0;        // mean angle of edges to the nearest principal direction
+    int alignment_edges = 0;         // edges measured (in anisotropic regions)
   } quality;
+  // The error and alignment are not computed yet (Pipeline::retarget without
+  // metrics); they read 0 until Pipeline::measure() runs.
+  bool metrics_pending = false;
   std::map<std::string, double> timings_ms;  // per stage + "total"
   double peak_memory_mb = 0;
   std::string mode = "anisotropic";

@@ -3,6 +3,7 @@
 // exact retargeting from the kept elimination sequence.
 #include <gtest/gtest.h>
 
+#include "errors.h"
 #include "pipeline.h"
 #include "shapes.h"
 #include "test_util.h"
@@ -13,9 +14,9 @@ namespace {
 void expectSameTopologyAsInput(const aq::Pipeline& p, const std::string& what) {
   const aq::PolygonMeshCheck c = aq::checkPolygonMesh(p.result());
   const auto& in = p.statistics().input;
-  EXPECT_TRUE(c.valid()) << what << ": nonmanifold edges " << c.nonmanifold_edges << ", inconsistent "
-                         << c.inconsistent_edges << ", nonmanifold vertices " << c.nonmanifold_vertices
-                         << ", degenerate faces " << c.degenerate_faces;
+  EXPECT_TRUE(c.valid()) << what << ": nonmanifold edges " << c.nonmanifold_edges
+                         << ", inconsistent " << c.inconsistent_edges << ", nonmanifold vertices "
+                         << c.nonmanifold_vertices << ", degenerate faces " << c.degenerate_faces;
   EXPECT_EQ(c.euler_characteristic, in.euler_characteristic) << what;
   EXPECT_EQ(c.components, in.components) << what;
   EXPECT_EQ(c.boundary_loops, in.boundary_loops) << what;
@@ -59,8 +60,11 @@ TEST(AnisotropicPipeline, BeatsUniformOnFandisk) {
     expectSameTopologyAsInput(p, "anisotropic");
     const double anisotropic_rms = p.statistics().error.rms;
     const int anisotropic_vertices = p.statistics().output.vertices;
-    std::printf("fandisk @%d: uniform %d vertices RMS %.5f, anisotropic %d vertices RMS %.5f (ratio %.2f)\n", budget,
-                uniform_vertices, uniform_rms, anisotropic_vertices, anisotropic_rms, anisotropic_rms / uniform_rms);
+    std::printf(
+        "fandisk @%d: uniform %d vertices RMS %.5f, anisotropic %d vertices RMS %.5f (ratio "
+        "%.2f)\n",
+        budget, uniform_vertices, uniform_rms, anisotropic_vertices, anisotropic_rms,
+        anisotropic_rms / uniform_rms);
     // Same budget (both within 5 % of it), lower error.
     EXPECT_NEAR(uniform_vertices, budget, 0.05 * budget);
     EXPECT_NEAR(anisotropic_vertices, budget, 0.05 * budget);
@@ -122,6 +126,47 @@ TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
   ASSERT_EQ(a.offsets, b.offsets);
   for (int v = 0; v < a.numVertices(); ++v) ASSERT_EQ(a.positions[v], b.positions[v]);
   EXPECT_EQ(retargeted.statistics().error.rms, fresh.statistics().error.rms);
+}
+
+TEST(AnisotropicPipeline, RetargetWithoutMetricsThenMeasure) {
+  // The slider's fast path: same mesh, metrics pending, then measured on demand.
+  aq::Pipeline fast, full;
+  const aq::TriangleMesh shape = aq::shapes::ellipsoid(1.0, 0.7, 0.4, 4);
+  fast.loadSoup(shape, "ellipsoid");
+  full.loadSoup(shape, "ellipsoid");
+  aq::RemeshOptions options;
+  options.target_vertices = 700;
+  fast.remesh(options);
+  full.remesh(options);
+  ASSERT_GT(fast.statistics().error.rms, 0.0);
+  fast.retarget(500, false);
+  full.retarget(500, true);
+  ASSERT_EQ(fast.result().indices, full.result().indices);
+  ASSERT_EQ(fast.result().offsets, full.result().offsets);
+  const aq::Statistics& pending = fast.statistics();
+  EXPECT_TRUE(pending.metrics_pending);
+  EXPECT_FALSE(full.statistics().metrics_pending);
+  EXPECT_EQ(pending.error.rms, 0.0);
+  EXPECT_EQ(pending.error.hausdorff, 0.0);
+  EXPECT_EQ(pending.quality.alignment_deg, 0.0);
+  EXPECT_EQ(pending.timings_ms.count("metrics"), 0u);
+  EXPECT_NE(pending.toJson().find("\"metrics_pending\": true"), std::string::npos);
+  // Mesh quality counts are filled on the fast path and agree with the full one.
+  EXPECT_GT(pending.quality.quad_fraction, 0.5);
+  EXPECT_EQ(pending.quality.quad_fraction, full.statistics().quality.quad_fraction);
+  EXPECT_EQ(pending.quality.irregular_vertices, full.statistics().quality.irregular_vertices);
+  fast.measure();
+  EXPECT_FALSE(fast.statistics().metrics_pending);
+  EXPECT_EQ(fast.statistics().error.rms, full.statistics().error.rms);
+  EXPECT_EQ(fast.statistics().quality.alignment_deg, full.statistics().quality.alignment_deg);
+  EXPECT_GT(fast.statistics().timings_ms.at("metrics"), 0.0);
+}
+
+TEST(AnisotropicPipeline, MeasureBeforeRemeshIsAClearError) {
+  aq::Pipeline p;
+  EXPECT_THROW(p.measure(), aq::InvalidInputError);
+  p.loadSoup(aq::shapes::icosphere(2), "sphere");
+  EXPECT_THROW(p.measure(), aq::InvalidInputError);
 }
 
 TEST(AnisotropicPipeline, KeptAndRemovedLinesArePartitioned) {

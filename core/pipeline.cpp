@@ -172,15 +172,28 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   };
   Candidate best;
   bool have_best = false;
+  auto within = [&](const Candidate& c, double tolerance) {
+    return std::abs(c.vertices - target) <= tolerance * target;
+  };
   auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
     if (a.valid != b.valid) return a.valid;
+    // A whole quad mesh within 10 % beats a closer one with components left
+    // as triangles (they are the worst of the output).
+    const bool whole_a = a.replaced == 0 && within(a, 0.1),
+               whole_b = b.replaced == 0 && within(b, 0.1);
+    if (whole_a != whole_b) return whole_a;
     // A tiny or huge mesh with the right topology is no answer: closeness first.
-    const bool far_a = std::abs(a.vertices - target) > 0.3 * target;
-    const bool far_b = std::abs(b.vertices - target) > 0.3 * target;
+    const bool far_a = !within(a, 0.3), far_b = !within(b, 0.3);
     if (far_a != far_b) return !far_a;
     if (a.replaced != b.replaced) return a.replaced < b.replaced;
     return std::abs(a.vertices - target) < std::abs(b.vertices - target);
   };
+  // Where a spacing gives the right count but a component does not close
+  // (coarse boundary-heavy parts: suzanne's head at 2000 vertices fails for
+  // 6 of 8 spacings between 0.017 and 0.021 and works at 0.018 and 0.022),
+  // nearby spacings are tried: the cells change with the phase alignment.
+  const double kJitter[] = {0.965, 1.035, 0.93, 1.07, 0.9, 1.1};
+  int jitter = 0;
   const double spacing0 = spacing;
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
@@ -220,7 +233,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       have_best = true;
     }
     progress("extraction", static_cast<double>(it + 1) / max_tries);
-    if (best.valid && std::abs(best.vertices - target) <= 0.04 * target) break;
+    if (best.valid && best.replaced == 0 && within(best, 0.04)) break;
+    if (best.valid && best.replaced > 0 && within(best, 0.1) && jitter < 6) {
+      spacing = best.spacing * kJitter[jitter++];
+      continue;
+    }
     // Vertices ∝ spacing⁻²: secant step in log space, damped.
     const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);

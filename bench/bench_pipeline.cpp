@@ -149,7 +149,7 @@ int runChild(const std::string& spec, int runs, int target, int retarget_runs) {
   json rt = json::array();
   if (options.mode == aq::RemeshMode::Anisotropic) {
     for (int t : {1000, 3000}) {
-      std::vector<double> ms, metrics, cpu_rt;
+      std::vector<double> ms, metrics, cpu_rt, fast;
       int vertices = 0;
       for (int r = 0; r < retarget_runs; ++r) {
         pipeline->retarget(t == 1000 ? 3000 : 1000);  // start from the other target
@@ -159,11 +159,16 @@ int runChild(const std::string& spec, int runs, int target, int retarget_runs) {
         ms.push_back(pipeline->statistics().timings_ms.at("retarget"));
         metrics.push_back(pipeline->statistics().timings_ms.at("metrics"));
         vertices = pipeline->statistics().output.vertices;
+        // The slider's path: extraction and mesh counts, metrics after release.
+        pipeline->retarget(t == 1000 ? 3000 : 1000, false);
+        pipeline->retarget(t, false);
+        fast.push_back(pipeline->statistics().timings_ms.at("retarget"));
       }
       rt.push_back({{"target", t},
                     {"ms", summary(ms)},
                     {"metrics_ms", summary(metrics)},
                     {"cpu_ms", summary(cpu_rt)},
+                    {"fast_ms", summary(fast)},
                     {"vertices", vertices}});
     }
   }
@@ -243,11 +248,11 @@ std::string markdown(const json& results) {
   }
   md << "\n### Retargeting from the kept elimination sequence (anisotropic)\n\n"
      << "`retarget` = re-extraction + the metrics stage (shown apart); median (min–max) of 5 "
-        "repeats.\n\n"
+        "repeats. `fast` = `retarget(n, false)`, the slider's path (metrics after release).\n\n"
      << "| input | triangles | full run ms (median) | retarget(1000) ms median (min–max) | "
-        "of which metrics | CPU ms | vertices | retarget(3000) ms median (min–max) | "
-        "of which metrics | CPU ms | vertices |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|\n";
+        "of which metrics | CPU ms | fast ms | vertices | retarget(3000) ms median (min–max) | "
+        "of which metrics | CPU ms | fast ms | vertices |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const json& r : results) {
     if (r["retarget"].empty()) continue;
     md << "| " << r["name"].get<std::string>() << " | " << r["input"]["triangles"] << " | "
@@ -257,7 +262,9 @@ std::string markdown(const json& results) {
          << fmt("%.1f", t["ms"]["min"].get<double>()) << "–"
          << fmt("%.1f", t["ms"]["max"].get<double>()) << ") | "
          << fmt("%.1f", t["metrics_ms"]["median"].get<double>()) << " | "
-         << fmt("%.1f", t["cpu_ms"]["median"].get<double>()) << " | " << t["vertices"];
+         << fmt("%.1f", t["cpu_ms"]["median"].get<double>()) << " | "
+         << (t.contains("fast_ms") ? fmt("%.1f", t["fast_ms"]["median"].get<double>()) : "")
+         << " | " << t["vertices"];
     md << " |\n";
   }
   return md.str();

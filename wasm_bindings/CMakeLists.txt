@@ -19,6 +19,10 @@ target_link_options(aniso_quad PRIVATE
   -sEXPORT_NAME=createAnisoQuad
   -sALLOW_MEMORY_GROWTH=1
   -sMAXIMUM_MEMORY=4GB
+  # malloc returns null at the heap's limit (growth implies it; explicit here):
+  # operator new then throws std::bad_alloc, which the bindings catch and
+  # report, and the module stays usable (tests/node/bad_alloc.test.mjs).
+  -sABORTING_MALLOC=0
   -sENVIRONMENT=web,worker,node
   -sFILESYSTEM=0
   -sASSERTIONS=0)

@@ -9,6 +9,7 @@
 // message the command-line tool prints. The JS wrapper (web/src/remesher.js)
 // turns that into a thrown Error whose name is the C++ class name.
 #include <emscripten/bind.h>
+#include <emscripten/heap.h>
 #include <emscripten/val.h>
 
 #include <algorithm>
@@ -86,7 +87,12 @@ std::string guarded(const std::string& what, F&& body) {
   } catch (const aq::Error& e) {
     return errorJson("Error", e.what());
   } catch (const std::bad_alloc&) {
-    return errorJson("ResourceLimitError", what + ": out of memory");
+    // The heap cannot grow further (MAXIMUM_MEMORY, ABORTING_MALLOC=0): every
+    // allocation of the failed stage is unwound and freed, the module stays usable.
+    return errorJson("ResourceLimitError",
+                     what + ": out of memory (the WebAssembly heap is limited to " +
+                         std::to_string((uint64_t{emscripten_get_heap_max()} + (1u << 20) - 1) >> 20) +
+                         " MB); try a smaller model or a lower target");
   } catch (const json::exception& e) {
     return errorJson("UsageError", std::string("bad options: ") + e.what());
   } catch (const std::exception& e) {
@@ -204,6 +210,13 @@ aq::RemeshOptions parseOptions(const std::string& text, const aq::RemeshOptions&
   }
   if (const json* v = number("maxTriangles", "max_triangles"))
     o.limits.max_triangles = static_cast<size_t>(v->get<double>());
+  // The memory guard's limit (MB, estimated need): raising it past the 4 GB
+  // heap lets a run reach a real allocation failure (std::bad_alloc), which
+  // guarded() reports as ResourceLimitError.
+  if (const json* v = number("maxMemoryMb", "max_memory_mb")) {
+    if (!(v->get<double>() >= 1)) throw aq::InvalidInputError("max_memory_mb must be at least 1");
+    o.limits.max_memory_mb = static_cast<size_t>(std::min(v->get<double>(), 1e15));
+  }
   return o;
 }
 
@@ -260,7 +273,8 @@ class Remesher {
   }
 
   /// Runs every stage after load. optionsJson: {targetVertices, spacing,
-  /// alphaN, alphaV, mode}; missing fields keep their previous values.
+  /// alphaN, alphaV, mode, maxTriangles, maxMemoryMb}; missing fields keep
+  /// their previous values.
   std::string remesh(const std::string& optionsJson) {
     return guarded(name_, [&] {
       if (!pipeline_->loaded()) throw aq::InvalidInputError("no mesh loaded");

@@ -55,7 +55,8 @@ export class Remesher {
     return unwrap(this.native.load(toBytes(bytes), name, format || formatOf(name)));
   }
 
-  /** options: {targetVertices, spacing, alphaN, alphaV, mode}. Returns the statistics. */
+  /** options: {targetVertices, spacing, alphaN, alphaV, mode, maxTriangles, maxMemoryMb}
+   * (the last two: the resource guards' limits). Returns the statistics. */
   remesh(options = {}) {
     return unwrap(this.native.remesh(JSON.stringify(options)));
   }

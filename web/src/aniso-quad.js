@@ -157,9 +157,21 @@ export class AnisoQuadElement extends HTMLElement {
       if (typeof input === 'string') this._loadedSrc = input;
       this._showStatus('load', 0);
       const loaded = await this._client.load(fileName, bytes);
+      const previous = { summary: this._summary, src: this._loadedSrc };
       this._summary = loaded.stats;
       this._viewer.beginModel(loaded.buffers.input);
-      return this._remesh();
+      try {
+        return await this._remesh();
+      } catch (e) {
+        // A failed or cancelled remesh of the new model: back to the previous
+        // model and result, as the client is (see client.js).
+        if (this._stats) {
+          this._summary = previous.summary;
+          this._loadedSrc = previous.src;
+          this._viewer?.abandonModel();
+        }
+        throw e;
+      }
     });
   }
 

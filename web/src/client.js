@@ -2,6 +2,14 @@
 // component. Requests are answered in order; cancel() terminates the worker
 // (the only way to stop a synchronous wasm run), starts a fresh one and
 // restores the last good model into it on the next request.
+//
+// "Good" is the model and options of the last result (remesh or retarget
+// that succeeded). A failed remesh/retarget, a cancel or a worker restart
+// returns the client to it: the next request first reloads and remeshes that
+// model (same result as before), so a failing run never leaves the worker on
+// a half-computed or different model while the page still shows the good
+// result. Before any result there is nothing to return to: the loaded model
+// stays, so the caller may retry with other options.
 
 export class RemeshClient extends EventTarget {
   /** makeWorker: () => Worker (so bundlers can resolve the worker URL at the call site). */
@@ -10,8 +18,9 @@ export class RemeshClient extends EventTarget {
     this.makeWorker = makeWorker;
     this.nextId = 1;
     this.pending = new Map();
-    this.lastModel = null; // {name, bytes: ArrayBuffer copy, resources}
+    this.lastModel = null; // what requests run on: {name, bytes: ArrayBuffer copy, resources}
     this.lastOptions = null;
+    this.good = null; // {model, options} of the last result
     this.needsRestore = false;
     this.busy = false;
     this.start();
@@ -23,6 +32,7 @@ export class RemeshClient extends EventTarget {
       this.readyResolve = resolve;
       this.readyReject = reject;
     });
+    this.ready.catch(() => {}); // rejected when the worker fails or is replaced; send() reports it
     this.worker.onmessage = (e) => this.onMessage(e.data);
     this.worker.onerror = (e) => {
       e.preventDefault?.();
@@ -50,8 +60,8 @@ export class RemeshClient extends EventTarget {
     }
     this.pending.delete(msg.id);
     if (msg.type === 'error') {
-      p.reject(Object.assign(new Error(msg.message), { name: msg.name || 'Error' }));
       if (msg.fatal) this.restart();
+      p.reject(Object.assign(new Error(msg.message), { name: msg.name || 'Error' }));
     } else {
       p.resolve(msg);
     }
@@ -74,6 +84,31 @@ export class RemeshClient extends EventTarget {
     if (this.lastOptions) await this.send({ type: 'remesh', options: this.lastOptions });
   }
 
+  // Back to the last result's model and options (see the header).
+  revert() {
+    if (this.good) {
+      this.lastModel = this.good.model;
+      this.lastOptions = { ...this.good.options };
+    }
+    this.needsRestore = true;
+  }
+
+  // Runs one remesh/retarget request: a success becomes the good state, a
+  // failure reverts to the previous one.
+  async run(message, options) {
+    await this.restore();
+    let msg;
+    try {
+      msg = await this.send(message);
+    } catch (e) {
+      if (!this.needsRestore) this.revert(); // a cancel or restart has reverted already
+      throw e;
+    }
+    this.lastOptions = options;
+    this.good = { model: this.lastModel, options: { ...options } };
+    return msg;
+  }
+
   rawLoad(model) {
     const bytes = model.bytes.slice(0);
     const resources = model.resources.map((r) => ({ name: r.name, bytes: r.bytes.slice(0) }));
@@ -83,25 +118,28 @@ export class RemeshClient extends EventTarget {
   /** Loads file bytes (ArrayBuffer); resources: [{name, bytes: ArrayBuffer}] for a .gltf. */
   async load(name, bytes, resources = []) {
     const model = { name, bytes: bytes.slice(0), resources: resources.map((r) => ({ name: r.name, bytes: r.bytes.slice(0) })) };
+    // A new model replaces whatever the worker holds: nothing to restore first,
+    // unless this load fails (the worker may be a fresh, empty one).
+    const restorePending = this.needsRestore;
     this.needsRestore = false;
-    const msg = await this.rawLoad(model);
+    let msg;
+    try {
+      msg = await this.rawLoad(model);
+    } catch (e) {
+      if (restorePending) this.needsRestore = true;
+      throw e;
+    }
     this.lastModel = model;
     this.lastOptions = null;
     return msg;
   }
 
   async remesh(options) {
-    await this.restore();
-    const msg = await this.send({ type: 'remesh', options });
-    this.lastOptions = { ...options };
-    return msg;
+    return this.run({ type: 'remesh', options }, { ...options });
   }
 
   async retarget(targetVertices) {
-    await this.restore();
-    const msg = await this.send({ type: 'retarget', targetVertices });
-    if (this.lastOptions) this.lastOptions.targetVertices = targetVertices;
-    return msg;
+    return this.run({ type: 'retarget', targetVertices }, { ...(this.lastOptions || {}), targetVertices });
   }
 
   /** 'obj' | 'gltf' | 'glb' | 'lines' | 'field' → Uint8Array. */
@@ -120,10 +158,12 @@ export class RemeshClient extends EventTarget {
   restart(reason) {
     this.worker.terminate();
     const err = reason || Object.assign(new Error('the remeshing worker was restarted'), { name: 'InternalError' });
+    // A request still waiting for the old worker to start fails too.
+    this.readyReject(err);
     for (const p of this.pending.values()) p.reject(err);
     this.pending.clear();
     this.start();
-    this.needsRestore = true;
+    this.revert();
   }
 
   dispose() {

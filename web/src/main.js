@@ -18,6 +18,8 @@ const state = {
   lastError: null,
   results: 0,
   errors: 0,
+  cancels: 0,
+  progress: null, // the last {stage, fraction}
   timings: {},
 };
 window.__aq = state;
@@ -35,6 +37,7 @@ const params = {
   mode: 'anisotropic',
   remesh: () => runRemesh(),
 };
+state.params = params;
 
 // ---- parameters panel ----
 const gui = new GUI({ container: $('gui'), title: 'Parameters' });
@@ -132,22 +135,29 @@ function setProgress(stage, fraction) {
   li.querySelector('.pct').textContent = `${Math.round(fraction * 100)}%`;
   if (fraction >= 1) li.classList.add('done');
 }
-client.addEventListener('progress', (e) => setProgress(e.detail.stage, e.detail.fraction));
+client.addEventListener('progress', (e) => {
+  state.progress = { stage: e.detail.stage, fraction: e.detail.fraction };
+  setProgress(e.detail.stage, e.detail.fraction);
+});
 client.addEventListener('error', (e) => fail(e.detail));
 
 let busyCount = 0;
 function setBusy(on) {
-  busyCount += on ? 1 : -1;
+  busyCount = Math.max(0, busyCount + (on ? 1 : -1));
   const busy = busyCount > 0;
   state.status = busy ? 'busy' : state.stats ? 'ready' : 'error';
   $('progress').hidden = !busy;
   for (const id of ['export-obj', 'export-glb']) $(id).disabled = busy || !state.stats;
 }
+// Cancel terminates the worker: every request in flight rejects with
+// CancelledError at once, and each run's own error path puts the previous
+// result back (see openModel) and ends its busy state. A retarget asked for
+// meanwhile (slider) is dropped too.
 $('cancel').addEventListener('click', () => {
+  state.cancels++;
+  clearTimeout(dragTimer);
+  retargetWanted = null;
   client.cancel();
-  busyCount = 0;
-  setBusy(false);
-  state.status = state.stats ? 'ready' : 'error';
 });
 
 // ---- statistics ----
@@ -241,8 +251,14 @@ async function openModel(name, bytes, resources = []) {
       state.timings.dropToResult = performance.now() - t0;
       showResult(msg);
     } catch (e) {
-      // Keep showing the previous result's statistics name if remeshing fails.
-      if (!state.stats) Object.assign(state, previous);
+      // A failed or cancelled remesh of the new model: back to the previous
+      // model and its result (the client reverts the worker to it too). With
+      // no previous result the new model stays, to retry with other options.
+      if (state.stats) {
+        Object.assign(state, previous);
+        viewer.abandonModel();
+        renderStats(state.stats, state.summary);
+      }
       throw e;
     }
   } catch (e) {

@@ -69,6 +69,7 @@ export class Viewer {
     cancelAnimationFrame(this.frame);
     this.resizeObserver.disconnect();
     for (const name of LAYERS) this.clearLayer(name);
+    this.dropPreviousInput();
     this.controls.dispose();
     this.renderer.dispose();
     // Give the WebGL context back now (browsers cap live contexts), not at GC.
@@ -122,11 +123,54 @@ export class Viewer {
     }
   }
 
-  /** A newly loaded model: shows its input mesh, framed, until setResult(). */
+  /** A newly loaded model: shows its input mesh, framed, until setResult()
+   * keeps it or abandonModel() goes back to the model shown before. */
   beginModel(input) {
+    if (!this.waiting) {
+      // Keep the shown input (the other layers stay as they are) for abandonModel().
+      const c = this.camera;
+      this.previousInput = {
+        children: [...this.layers.input.children],
+        sphere: this.sphere,
+        view: { position: c.position.clone(), target: this.controls.target.clone(), near: c.near, far: c.far },
+      };
+      for (const child of this.previousInput.children) this.layers.input.remove(child);
+    }
     this.waiting = true;
     this.setInput(input, true);
     this.applyVisibility();
+  }
+
+  /** The new model of beginModel() failed or was cancelled: show the previous
+   * model and its result again, framed as before. */
+  abandonModel() {
+    if (!this.waiting) return;
+    this.waiting = false;
+    const prev = this.previousInput;
+    this.previousInput = null;
+    this.clearLayer('input');
+    if (prev) {
+      for (const child of prev.children) this.layers.input.add(child);
+      this.sphere = prev.sphere;
+      // The camera where the user left it.
+      this.camera.position.copy(prev.view.position);
+      this.camera.near = prev.view.near;
+      this.camera.far = prev.view.far;
+      this.camera.updateProjectionMatrix();
+      this.controls.target.copy(prev.view.target);
+      this.controls.update();
+    }
+    this.applyVisibility();
+  }
+
+  // Frees the input kept by beginModel() once a result replaces it.
+  dropPreviousInput() {
+    if (!this.previousInput) return;
+    for (const child of this.previousInput.children) {
+      child.geometry?.dispose();
+      child.material?.dispose();
+    }
+    this.previousInput = null;
   }
 
   /** The repaired input {positions, triangles}: also frames the camera on it. */
@@ -165,6 +209,7 @@ export class Viewer {
   /** Buffers of a remesh/retarget result (see worker.js). */
   setResult(buffers) {
     this.waiting = false;
+    this.dropPreviousInput();
     this.applyVisibility();
     if (buffers.result) this.setPolygonResult(buffers.result);
     if (buffers.lines) this.setLines(buffers.lines);

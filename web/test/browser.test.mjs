@@ -43,6 +43,26 @@ function bunnyObj() {
   return lines.join('\n') + '\n';
 }
 
+// A bumpy torus of 2·nu·nv triangles as OBJ text (a large model made here).
+function bumpyTorusObj(nu, nv) {
+  const lines = [];
+  for (let i = 0; i < nu; ++i)
+    for (let j = 0; j < nv; ++j) {
+      const u = (2 * Math.PI * i) / nu;
+      const v = (2 * Math.PI * j) / nv;
+      const r = 0.35 + 0.03 * Math.sin(7 * u) * Math.cos(5 * v);
+      const R = 1 + r * Math.cos(v);
+      lines.push(`v ${(R * Math.cos(u)).toFixed(6)} ${(R * Math.sin(u)).toFixed(6)} ${(r * Math.sin(v)).toFixed(6)}`);
+    }
+  const id = (i, j) => ((i + nu) % nu) * nv + ((j + nv) % nv) + 1;
+  for (let i = 0; i < nu; ++i)
+    for (let j = 0; j < nv; ++j) {
+      lines.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`);
+      lines.push(`f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+    }
+  return lines.join('\n') + '\n';
+}
+
 // A model to drop: a real one when ../shared/models exists, else a shipped one.
 function dropModel() {
   const real = path.join(modelsDir, 'spot.obj');
@@ -369,24 +389,141 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     assert.equal(await page.isVisible('#message'), false, 'the old error is cleared by a good result');
   });
 
-  test('cancel stops the worker; the page keeps its result and remeshes again', async () => {
-    const previous = await aq(() => window.__aq.stats.output.vertices);
-    const big = fs.existsSync(path.join(modelsDir, 'stanford-bunny.obj'))
-      ? path.join(modelsDir, 'stanford-bunny.obj')
-      : path.join(repo, 'models', 'torus.obj');
-    const before = await counts();
-    await setInputFile(big);
-    await page.waitForSelector('#progress:not([hidden])', { timeout: 10_000 }).catch(() => {});
-    if (await page.isVisible('#cancel')) await page.click('#cancel').catch(() => {});
-    await waitFor(() => window.__aq.status !== 'busy');
-    const after = await counts();
-    if (after.results === before.results) {
-      assert.equal(await aq(() => window.__aq.stats.output.vertices), previous, 'previous result kept');
+  // What the page shows of its current result, to compare before/after a failing run.
+  async function shown() {
+    return {
+      ...(await aq(() => ({
+        model: window.__aq.model,
+        stats: window.__aq.stats,
+        summary: window.__aq.summary,
+        table: document.getElementById('stats').innerHTML,
+        waiting: !!window.__aq.viewer.waiting,
+      }))),
+      pixels: (await canvasPixels(['result'])).drawn,
+    };
+  }
+  function sameShown(now, previous, what) {
+    assert.equal(now.model, previous.model, `${what}: model`);
+    assert.deepEqual(now.stats, previous.stats, `${what}: statistics`);
+    assert.deepEqual(now.summary, previous.summary, `${what}: input summary`);
+    assert.equal(now.table, previous.table, `${what}: statistics panel`);
+    assert.equal(now.waiting, false, `${what}: the viewer shows a result, not a new input`);
+    // Same layers, same camera: the same picture (a little slack for the rasterizer).
+    assert.ok(Math.abs(now.pixels - previous.pixels) <= previous.pixels * 0.01 && previous.pixels > 0,
+      `${what}: result pixels ${now.pixels} vs ${previous.pixels}`);
+  }
+  async function clickRemesh() {
+    await page.locator('#gui').getByText('Remesh', { exact: true }).click();
+  }
+
+  test('cancel from the UI during a long run on a large model: idle at once, result kept, next run works', async () => {
+    const previous = await shown();
+    const b0 = await counts();
+    // A bumpy torus of 300 000 triangles: tens of seconds of wasm work.
+    await setInputFile({ name: 'big-torus.obj', mimeType: 'text/plain', buffer: Buffer.from(bumpyTorusObj(300, 500)) });
+    // Past the load (the viewer shows the new input) and into the remesh.
+    const stages = ['cross_field', 'parameterization', 'tracing', 'elimination', 'extraction', 'metrics'];
+    await waitFor((s) => window.__aq.model === 'big-torus.obj' && s.includes(window.__aq.progress?.stage), stages, 120_000);
+    const during = await aq(() => ({ status: window.__aq.status, stage: window.__aq.progress.stage, waiting: window.__aq.viewer.waiting }));
+    assert.deepEqual([during.status, during.waiting], ['busy', true], 'the large model is being remeshed');
+    assert.ok(await page.isVisible('#cancel'), 'a Cancel button is visible during the run');
+    await shot('cancel-before');
+    const t0 = Date.now();
+    await page.click('#cancel');
+    await waitFor(() => window.__aq.status !== 'busy', null, 5_000);
+    const cancelMs = Date.now() - t0;
+    console.log(`# cancelled during ${during.stage}: idle ${cancelMs} ms after the click`);
+    assert.ok(cancelMs < 5_000);
+    assert.equal(await aq(() => window.__aq.status), 'ready');
+    assert.equal(await page.isVisible('#progress'), false, 'progress panel closed');
+    assert.equal((await counts()).results, b0.results, 'the cancelled run gave no result');
+    assert.equal(await aq(() => window.__aq.lastError?.name), 'CancelledError');
+    assert.match(await page.textContent('#message'), /Cancelled/);
+    await shot('cancel-after');
+    sameShown(await shown(), previous, 'after cancel');
+    // The terminated run never comes back later.
+    await page.waitForTimeout(1500);
+    assert.equal((await counts()).results, b0.results, 'no late result');
+    assert.equal(await aq(() => window.__aq.status), 'ready');
+
+    // A new run completes, on the previous model (restored into the fresh worker).
+    const b1 = await counts();
+    const t1 = Date.now();
+    await clickRemesh();
+    const again = await waitForResult(b1);
+    console.log(`# remesh after cancel: ${Date.now() - t1} ms (fresh worker, model restored)`);
+    assert.deepEqual(again.input, previous.stats.input, 'the previous model, not the cancelled one');
+    assert.deepEqual(again.output, previous.stats.output, 'the same result as before the cancel');
+  });
+
+  test('cancel while the large file is still loading keeps the result too', async () => {
+    const previous = await shown();
+    const b0 = await counts();
+    await setInputFile({ name: 'big-torus.obj', mimeType: 'text/plain', buffer: Buffer.from(bumpyTorusObj(300, 500)) });
+    await waitFor(() => window.__aq.status === 'busy', null, 10_000);
+    const t0 = Date.now();
+    await page.click('#cancel');
+    await waitFor(() => window.__aq.status !== 'busy', null, 5_000);
+    console.log(`# cancelled at ${await aq(() => window.__aq.progress?.stage)}: idle ${Date.now() - t0} ms after the click`);
+    assert.equal((await counts()).results, b0.results);
+    sameShown(await shown(), previous, 'after a cancelled load');
+    const b1 = await counts();
+    await setInputFile(path.join(repo, 'models', 'torus.obj'));
+    const stats = await waitForResult(b1);
+    assert.equal(await aq(() => window.__aq.model), 'torus.obj');
+    assert.ok(stats.output.vertices > 0);
+  });
+
+  test('a remesh that fails after its model loaded keeps the previous model and result', async () => {
+    const previous = await shown();
+    // A target beyond the slider's range trips the memory guard in the remesh,
+    // after the new file has loaded and is being shown.
+    await aq(() => (window.__aq.params.targetVertices = 1e8));
+    const b0 = await counts();
+    try {
+      await setInputFile(path.join(repo, 'models', 'ellipsoid.obj'));
+      const err = await waitForError(b0);
+      assert.equal(err.name, 'ResourceLimitError');
+      assert.match(err.message, /^ellipsoid\.obj: .*more than the limit/);
+      assert.match(await page.textContent('#message'), /ellipsoid\.obj/);
+    } finally {
+      await aq(() => (window.__aq.params.targetVertices = 2000));
     }
-    // The restarted worker serves the next request.
-    const b2 = await counts();
-    await setInputFile(path.join(repo, 'models', 'sphere.obj'));
-    await waitForResult(b2);
+    assert.equal((await counts()).results, b0.results);
+    sameShown(await shown(), previous, 'after the failed remesh');
+    // The worker is back on the previous model: the next run gives its result.
+    const b1 = await counts();
+    await clickRemesh();
+    const again = await waitForResult(b1);
+    assert.deepEqual(again.input, previous.stats.input, 'the previous model');
+    assert.deepEqual(again.output, previous.stats.output);
+  });
+
+  test('an out-of-memory remesh (std::bad_alloc in wasm) is an error message; the same worker goes on', async () => {
+    const previous = await shown();
+    const r = await aq(async () => {
+      const client = window.__aq.client;
+      const worker = (window.__aqWorker = client.worker);
+      const t0 = performance.now();
+      // Past the memory guard: the 4 GB heap fills up and an allocation fails.
+      const error = await client.remesh({ targetVertices: 1e8, maxMemoryMb: 1e9 }).then(() => null, (e) => ({ name: e.name, message: e.message }));
+      return { error, ms: performance.now() - t0, sameWorker: client.worker === worker };
+    });
+    console.log(`# bad_alloc in the worker after ${r.ms.toFixed(0)} ms: ${r.error && r.error.message}`);
+    assert.ok(r.error, 'the run failed');
+    assert.equal(r.error.name, 'ResourceLimitError', r.error.message);
+    assert.match(r.error.message, /: out of memory \(the WebAssembly heap is limited to \d+ MB\)/);
+    assert.equal(r.sameWorker, true, 'the worker survived (not restarted)');
+    sameShown(await shown(), previous, 'after bad_alloc');
+    // The page's next run works in that worker.
+    const b1 = await counts();
+    await clickRemesh();
+    const again = await waitForResult(b1);
+    assert.deepEqual(again.input, previous.stats.input);
+    assert.deepEqual(again.output, previous.stats.output);
+    assert.equal(await aq(() => window.__aq.client.worker === window.__aqWorker), true, 'still the same worker');
+    // A wasm heap never shrinks: give the 4 GB back (a fresh worker) for the tests after this one.
+    await aq(() => window.__aq.client.cancel());
   });
 
   test('the <aniso-quad> component demo remeshes, mirrors attributes and exports', async () => {

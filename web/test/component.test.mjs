@@ -323,6 +323,45 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
     assert.ok(r.next > 0, 'the fresh worker remeshes (model restored)');
   });
 
+  test('cancel() while a new large model is remeshed goes back to the previous model and result', async () => {
+    const r = await page.evaluate(async () => {
+      const a = document.getElementById('a');
+      const before = { stats: a.stats, summary: a._summary };
+      // A bumpy torus of 160 000 triangles: seconds of remeshing after its load.
+      const nu = 200, nv = 400;
+      const lines = [];
+      for (let i = 0; i < nu; ++i)
+        for (let j = 0; j < nv; ++j) {
+          const u = (2 * Math.PI * i) / nu, v = (2 * Math.PI * j) / nv;
+          const rr = 0.35 + 0.03 * Math.sin(7 * u) * Math.cos(5 * v), R = 1 + rr * Math.cos(v);
+          lines.push(`v ${R * Math.cos(u)} ${R * Math.sin(u)} ${rr * Math.sin(v)}`);
+        }
+      const id = (i, j) => (i % nu) * nv + (j % nv) + 1;
+      for (let i = 0; i < nu; ++i)
+        for (let j = 0; j < nv; ++j) lines.push(`f ${id(i, j)} ${id(i + 1, j)} ${id(i + 1, j + 1)}`, `f ${id(i, j)} ${id(i + 1, j + 1)} ${id(i, j + 1)}`);
+      const remeshing = new Promise((resolve) =>
+        a.addEventListener('progress', function on(e) {
+          if (['cross_field', 'parameterization', 'tracing'].includes(e.detail.stage)) {
+            a.removeEventListener('progress', on);
+            resolve(e.detail.stage);
+          }
+        }),
+      );
+      const running = a.load(new TextEncoder().encode(lines.join('\n')), 'big-torus.obj').then(() => 'finished', (e) => e.name);
+      const stage = await remeshing;
+      const during = { waiting: a.viewer.waiting, summary: a._summary.name };
+      a.cancel();
+      const outcome = await running;
+      const after = { stats: a.stats === before.stats, summary: a._summary === before.summary, waiting: a.viewer.waiting };
+      const next = await a.remesh();
+      return { stage, during, outcome, after, sameInput: JSON.stringify(next.input) === JSON.stringify(before.stats.input) };
+    });
+    assert.deepEqual(r.during, { waiting: true, summary: 'big-torus.obj' }, `cancelled during ${r.stage}, with the new model shown`);
+    assert.equal(r.outcome, 'CancelledError');
+    assert.deepEqual(r.after, { stats: true, summary: true, waiting: false }, 'previous statistics, model and view');
+    assert.equal(r.sameInput, true, 'the next remesh runs on the previous model');
+  });
+
   test('removing an element terminates its worker and frees its viewer; no console errors', async () => {
     const r = await page.evaluate(async () => {
       const b = document.getElementById('b');

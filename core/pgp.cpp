@@ -145,7 +145,11 @@ class BlockEigenSolver {
 
  private:
   static constexpr int kCoarsest = 1500;  // blocks solved directly
-  static constexpr int kMaxIterations = 300;
+  // An inexact inverse-iteration step needs a better direction, not a solve:
+  // capped because the multigrid convergence weakens with size (torus 1M:
+  // residual 0.13 after 25 iterations, 4.7 s; after 10 the output is as good:
+  // 99.2 % quads, 28 irregular vertices). The real models reach 1e-2 in 7–9.
+  static constexpr int kMaxIterations = 10;
   static constexpr double kEigenTolerance =
       1e-2;  // the cascade is already close: 1e-3 changed nothing measurable
   static constexpr int kCascadicSweeps = 4;

@@ -289,7 +289,20 @@ class Remesher {
 
   /// A new vertex target: re-extracts from the kept elimination sequence
   /// (milliseconds); a uniform run is remeshed again.
-  std::string retarget(int targetVertices) {
+  std::string retarget(int targetVertices) { return retargetImpl(targetVertices, true); }
+  /// The slider's path: the same without the metrics stage (distance and
+  /// alignment read 0, stats.metrics_pending is true until measure()).
+  std::string retargetFast(int targetVertices) { return retargetImpl(targetVertices, false); }
+  /// Runs the metrics stage on the current result.
+  std::string measure() {
+    return guarded(name_, [&] {
+      if (!pipeline_->loaded() || !remeshed_) throw aq::InvalidInputError("no remeshed model");
+      pipeline_->measure();
+      return pipeline_->statistics().toJson(-1);
+    });
+  }
+
+  std::string retargetImpl(int targetVertices, bool withMetrics) {
     return guarded(name_, [&] {
       if (!pipeline_->loaded()) throw aq::InvalidInputError("no mesh loaded");
       if (targetVertices < 4) throw aq::InvalidInputError("target vertices must be at least 4");
@@ -300,7 +313,7 @@ class Remesher {
         options_ = o;
         remeshed_ = true;
       } else {
-        pipeline_->retarget(targetVertices);
+        pipeline_->retarget(targetVertices, withMetrics);
         options_.target_vertices = targetVertices;
       }
       return pipeline_->statistics().toJson(-1);
@@ -459,6 +472,8 @@ EMSCRIPTEN_BINDINGS(aniso_quad) {
       .function("load", &Remesher::load)
       .function("remesh", &Remesher::remesh)
       .function("retarget", &Remesher::retarget)
+      .function("retargetFast", &Remesher::retargetFast)
+      .function("measure", &Remesher::measure)
       .function("statsJson", &Remesher::statsJson)
       .function("summaryJson", &Remesher::summaryJson)
       .function("loaded", &Remesher::loaded)

@@ -86,6 +86,32 @@ describe('wasm module', { skip: noWasm }, () => {
     for (const [, f] of progress) assert.ok(f >= 0 && f <= 1);
   });
 
+  test('retargetFast skips the metrics, measure() fills them, the mesh is the same', () => {
+    const ellipsoid = fs.readFileSync(path.join(repoRoot, 'models', 'ellipsoid.obj'));
+    r.load(new Uint8Array(ellipsoid), 'ellipsoid.obj');
+    r.remesh({ targetVertices: 900 });
+    const full = r.retarget(600);
+    const fullResult = r.result();
+    assert.equal(full.metrics_pending, false);
+    assert.ok(full.error.rms > 0);
+    r.retarget(900);
+    const fast = r.retargetFast(600);
+    assert.equal(fast.metrics_pending, true);
+    assert.equal(fast.error.rms, 0);
+    assert.equal(fast.output.vertices, full.output.vertices);
+    assert.equal(fast.quality.quad_fraction, full.quality.quad_fraction);
+    assert.deepEqual(r.result().faceIndices, fullResult.faceIndices);
+    const measured = r.measure();
+    assert.equal(measured.metrics_pending, false);
+    assert.equal(measured.error.rms, full.error.rms);
+    assert.equal(measured.quality.alignment_deg, full.quality.alignment_deg);
+  });
+
+  test('measure before any remesh is a named error', async () => {
+    const fresh = await createRemesher();
+    assert.throws(() => fresh.measure(), (e) => e.name === 'InvalidInputError');
+  });
+
   test('singularities and cross field: Poincaré–Hopf on closed meshes', () => {
     for (const model of ['sphere.obj', 'torus.obj', 'ellipsoid.obj']) {
       const file = path.join(repoRoot, 'models', model);

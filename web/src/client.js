@@ -138,8 +138,9 @@ export class RemeshClient extends EventTarget {
     return this.run({ type: 'remesh', options }, { ...options });
   }
 
-  async retarget(targetVertices) {
-    return this.run({ type: 'retarget', targetVertices }, { ...(this.lastOptions || {}), targetVertices });
+  /** metrics: false skips the distance/alignment metrics (stats.metrics_pending): for a slider. */
+  async retarget(targetVertices, { metrics = true } = {}) {
+    return this.run({ type: 'retarget', targetVertices, metrics }, { ...(this.lastOptions || {}), targetVertices });
   }
 
   /** 'obj' | 'gltf' | 'glb' | 'lines' | 'field' → Uint8Array. */

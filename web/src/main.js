@@ -21,6 +21,7 @@ const state = {
   cancels: 0,
   progress: null, // the last {stage, fraction}
   timings: {},
+  retargets: [], // {target, vertices, metrics, ms} per finished retarget (the tests read it)
 };
 window.__aq = state;
 
@@ -42,11 +43,12 @@ state.params = params;
 // ---- parameters panel ----
 const gui = new GUI({ container: $('gui'), title: 'Parameters' });
 const targetCtl = gui.add(params, 'targetVertices', 50, 20000, 10).name('target vertices');
-// Retarget while dragging (latest value wins) and once more on release.
+// Retarget while dragging (latest value wins; re-extraction only, a few ms)
+// and once more on release with the distance metrics.
 let dragTimer = 0;
 targetCtl.onChange(() => {
   clearTimeout(dragTimer);
-  dragTimer = setTimeout(() => retarget(), 150);
+  dragTimer = setTimeout(() => retarget({ metrics: false }), 30);
 });
 targetCtl.onFinishChange(() => {
   clearTimeout(dragTimer);
@@ -205,12 +207,16 @@ function renderStats(stats, summary) {
       row('irregular interior vertices', fmt(q.irregular_vertices));
       row('mean |corner − 90°|', fmt(q.angle_deviation_deg, 1) + '°');
       row('min corner angle', fmt(q.min_angle_deg, 1) + '°');
-      row('alignment to curvature', fmt(q.alignment_deg, 1) + '°');
+      row('alignment to curvature', stats.metrics_pending ? 'measured on release' : fmt(q.alignment_deg, 1) + '°');
     }
     section('Error (/ diagonal)');
-    row('Hausdorff', fmt(stats.error.hausdorff, 5));
-    row('mean', fmt(stats.error.mean, 5));
-    row('RMS', fmt(stats.error.rms, 5));
+    if (stats.metrics_pending) {
+      row('distance', 'measured on release');
+    } else {
+      row('Hausdorff', fmt(stats.error.hausdorff, 5));
+      row('mean', fmt(stats.error.mean, 5));
+      row('RMS', fmt(stats.error.rms, 5));
+    }
     section('Time (ms, WebAssembly)');
     for (const s of [...STAGES, 'total']) if (stats.timings_ms[s] > 0 || s === 'total') row(s.replace('_', ' '), fmt(stats.timings_ms[s], 1));
     if (stats.timings_ms.retarget > 0) row('last retarget', fmt(stats.timings_ms.retarget, 1));
@@ -285,21 +291,24 @@ async function runRemesh() {
 }
 
 let retargeting = null; // the target being computed
-let retargetWanted = null; // the latest target asked for meanwhile
-async function retarget() {
+let retargetWanted = null; // the latest request asked for meanwhile: {metrics}
+async function retarget({ metrics = true } = {}) {
   if (!state.summary) return;
   if (retargeting !== null) {
-    retargetWanted = params.targetVertices;
+    // A measured request (release) outranks a fast one (drag) queued before it.
+    retargetWanted = { metrics: metrics || (retargetWanted && retargetWanted.metrics) };
     return;
   }
-  if (state.stats && state.stats.output.target_vertices === params.targetVertices) return;
+  const current = state.stats && state.stats.output.target_vertices === params.targetVertices;
+  if (current && (!metrics || !state.stats.metrics_pending)) return;
   retargeting = params.targetVertices;
   const t0 = performance.now();
-  resetProgress('Retargeting', ['elimination', 'extraction', 'metrics']);
+  resetProgress('Retargeting', metrics ? ['elimination', 'extraction', 'metrics'] : ['elimination', 'extraction']);
   setBusy(true);
   try {
-    const msg = await client.retarget(retargeting);
+    const msg = await client.retarget(retargeting, { metrics });
     state.timings.retarget = performance.now() - t0;
+    state.retargets.push({ target: retargeting, vertices: msg.stats.output.vertices, metrics: !msg.stats.metrics_pending, ms: state.timings.retarget });
     showResult(msg);
   } catch (e) {
     fail(e);
@@ -308,8 +317,9 @@ async function retarget() {
     setBusy(false);
   }
   if (retargetWanted !== null) {
+    const wanted = retargetWanted;
     retargetWanted = null;
-    retarget();
+    retarget(wanted);
   }
 }
 

@@ -66,6 +66,17 @@ export class Remesher {
     return unwrap(this.native.retarget(Math.round(targetVertices)));
   }
 
+  /** The same without the distance / alignment metrics (a few ms: for a
+   * slider); the statistics carry metrics_pending = true until measure(). */
+  retargetFast(targetVertices) {
+    return unwrap(this.native.retargetFast(Math.round(targetVertices)));
+  }
+
+  /** Runs the metrics stage on the current result. Returns the statistics. */
+  measure() {
+    return unwrap(this.native.measure());
+  }
+
   stats() {
     return JSON.parse(this.native.statsJson());
   }

@@ -66,7 +66,8 @@ const handlers = {
   },
   retarget(msg) {
     const t0 = performance.now();
-    const stats = remesher.retarget(msg.targetVertices);
+    // metrics: false is the slider's path (stats.metrics_pending; measured on release).
+    const stats = msg.metrics === false ? remesher.retargetFast(msg.targetVertices) : remesher.retarget(msg.targetVertices);
     stats.worker_ms = performance.now() - t0;
     post({ type: 'result', stage: 'retarget', stats, buffers: resultBuffers(false), id: msg.id });
   },

@@ -308,7 +308,9 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     await box.fill(String(target));
     await box.press('Enter');
     await box.blur();
-    const stats = await waitForResult(before);
+    await waitForResult(before);
+    await waitFor(() => window.__aq.stats.metrics_pending === false && window.__aq.status !== 'busy');
+    const stats = await aq(() => window.__aq.stats);
     assert.equal(stats.output.target_vertices, target);
     await shot('retargeted');
     if (cli) {
@@ -328,6 +330,46 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     await box.press('Enter');
     await box.blur();
     await waitForResult(before);
+  });
+
+  test('dragging the slider re-extracts without metrics and measures on release', async () => {
+    const before = await aq(() => window.__aq.retargets.length);
+    const slider = page.locator('#gui .lil-controller', { hasText: 'target vertices' }).locator('.lil-slider');
+    const box = await slider.boundingBox();
+    const y = box.y + box.height / 2;
+    // 2000 of 50…20000 sits near 10 % of the track; drag from there to ~5 % in steps.
+    await page.mouse.move(box.x + box.width * 0.1, y);
+    await page.mouse.down();
+    for (let i = 1; i <= 8; ++i) {
+      await page.mouse.move(box.x + box.width * (0.1 - 0.006 * i), y);
+      await page.waitForTimeout(120); // longer than the 30 ms drag debounce
+    }
+    await page.mouse.up();
+    await waitFor((n) => {
+      const r = window.__aq.retargets;
+      return r.length > n && r[r.length - 1].metrics && window.__aq.status !== 'busy';
+    }, before);
+    const log = (await aq(() => window.__aq.retargets)).slice(before);
+    const fast = log.filter((r) => !r.metrics);
+    assert.ok(fast.length >= 2, `fast retargets while dragging: ${JSON.stringify(log)}`);
+    const last = log[log.length - 1];
+    assert.ok(last.metrics, 'the release measures');
+    const stats = await aq(() => window.__aq.stats);
+    assert.equal(stats.metrics_pending, false);
+    assert.ok(stats.error.rms > 0 && stats.error.hausdorff >= stats.error.rms, 'distance measured after release');
+    assert.equal(stats.output.target_vertices, last.target);
+    assert.equal(await aq(() => window.__aq.params.targetVertices), last.target);
+    assert.ok(new Set(log.map((r) => r.target)).size >= 2, 'the target moved');
+    const ms = fast.map((r) => r.ms).sort((a, b) => a - b);
+    console.log(`# drag: ${fast.length} fast retargets, ${ms[0].toFixed(0)}–${ms[ms.length - 1].toFixed(0)} ms; release (with metrics) ${last.ms.toFixed(0)} ms`);
+    // Back to the default for the next tests.
+    const b = await counts();
+    const input = page.locator('#gui .lil-controller', { hasText: 'target vertices' }).locator('input');
+    await input.fill('2000');
+    await input.press('Enter');
+    await input.blur();
+    await waitForResult(b);
+    await waitFor(() => window.__aq.stats.metrics_pending === false && window.__aq.status !== 'busy');
   });
 
   test('export OBJ and GLB produce files that three.js parses', async () => {

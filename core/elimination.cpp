@@ -17,7 +17,10 @@ struct Occurrence {
 class LiveGraph {
  public:
   LiveGraph(const LineGraph& graph, const EliminationOptions& options)
-      : g_(graph), options_(options), kept_(graph.lines.size(), 1), occurrences_(graph.nodes.size()) {
+      : g_(graph),
+        options_(options),
+        kept_(graph.lines.size(), 1),
+        occurrences_(graph.nodes.size()) {
     const int nl = static_cast<int>(graph.lines.size());
     prev_.resize(nl);
     next_.resize(nl);
@@ -36,7 +39,8 @@ class LiveGraph {
     }
     node_alive_.assign(graph.nodes.size(), 1);
     for (const LineNode& node : graph.nodes)
-      if (node.kind == NodeKind::Crossing || node.kind == NodeKind::Boundary || node.kind == NodeKind::Corner)
+      if (node.kind == NodeKind::Crossing || node.kind == NodeKind::Boundary ||
+          node.kind == NodeKind::Corner)
         ++vertex_count_;
   }
 
@@ -50,11 +54,13 @@ class LiveGraph {
     return {-1, -1};
   }
 
-  const Vec3& position(int line, int index) const { return g_.nodes[g_.lines[line].nodes[index]].position; }
+  const Vec3& position(int line, int index) const {
+    return g_.nodes[g_.lines[line].nodes[index]].position;
+  }
 
   double error(int l) const {
     const DenseLine& line = g_.lines[l];
-    double sum_en = 0, sum_ev = 0;
+    double sum_en = 0, sum_ev = 0, sum_gap = 0;
     int count = 0;
     const int n = static_cast<int>(line.nodes.size());
     forEachAlive(l, [&](int i) {
@@ -75,9 +81,11 @@ class LiveGraph {
       const double along = i6 >= 0 && i6 != i ? (position(l, i6) - v2).norm() : 0.0;
       sum_en += en;
       sum_ev += 0.5 * a.cross(b).norm() * along;
+      sum_gap += na + nb;
       ++count;
     });
     (void)n;
+    if (options_.uniform) return count ? sum_gap / count : 0.0;
     const double en = count ? sum_en / count : 0.0;
     return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-sum_ev));
   }
@@ -94,12 +102,17 @@ class LiveGraph {
       if (g_.nodes[node].kind != NodeKind::Crossing) return;
       const Occurrence other = crossing(node, l, i);
       if (other.line < 0 || other.line == l) return;
-      auto it = std::find_if(lost.begin(), lost.end(), [&](const auto& p) { return p.first == other.line; });
-      if (it == lost.end()) lost.push_back({other.line, 1});
-      else ++it->second;
+      auto it = std::find_if(lost.begin(), lost.end(),
+                             [&](const auto& p) { return p.first == other.line; });
+      if (it == lost.end())
+        lost.push_back({other.line, 1});
+      else
+        ++it->second;
       const int p1 = prev_[other.line][other.index], p3 = next_[other.line][other.index];
-      if (p1 < 0 || p3 < 0 || options_.max_aspect <= 0) return;
+      if (p1 < 0 || p3 < 0) return;
       const double across = (position(other.line, p3) - position(other.line, p1)).norm();
+      if (options_.max_gap > 0 && across > options_.max_gap) ok = false;
+      if (options_.max_aspect <= 0) return;
       const Vec3& v2 = g_.nodes[node].position;
       double along = 0;
       int sides = 0;
@@ -112,7 +125,8 @@ class LiveGraph {
     });
     if (!ok) return false;
     for (const auto& [m, count] : lost)
-      if (g_.lines[m].closed && alive_crossings_[m] - count < options_.min_closed_crossings) return false;
+      if (g_.lines[m].closed && alive_crossings_[m] - count < options_.min_closed_crossings)
+        return false;
     return true;
   }
 
@@ -145,7 +159,8 @@ class LiveGraph {
         if (c.line >= 0 && kept_[c.line]) touched.push_back(c.line);
       }
       unlink(o.line, o.index);
-      if (g_.nodes[g_.lines[o.line].nodes[o.index]].kind == NodeKind::Crossing) --alive_crossings_[o.line];
+      if (g_.nodes[g_.lines[o.line].nodes[o.index]].kind == NodeKind::Crossing)
+        --alive_crossings_[o.line];
       touched.push_back(o.line);
     }
     std::sort(touched.begin(), touched.end());
@@ -241,6 +256,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     }
   EliminationSequence seq;
   seq.vertex_count.push_back(live.vertexCount());
+  std::vector<char> keep(options.accept ? nl : 0, 1);  // mirror of the live mask for accept()
   while (!queue.empty()) {
     const Entry top = queue.top();
     queue.pop();
@@ -248,6 +264,14 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     if (!live.removalAllowed(top.line)) {
       ++seq.blocked;
       continue;  // re-queued if its neighbourhood changes later
+    }
+    if (options.accept) {
+      keep[top.line] = 0;
+      if (!options.accept(keep)) {
+        keep[top.line] = 1;
+        ++seq.blocked;
+        continue;
+      }
     }
     const std::vector<int> touched = live.remove(top.line);
     seq.order.push_back(top.line);
@@ -257,7 +281,8 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
       if (!live.kept(m) || !graph.lines[m].removable) continue;
       queue.push({live.error(m), m, ++version[m]});
     }
-    if (progress && seq.order.size() % 64 == 0) progress(double(seq.order.size()) / std::max(removable, 1));
+    if (progress && seq.order.size() % 64 == 0)
+      progress(double(seq.order.size()) / std::max(removable, 1));
   }
   if (progress) progress(1.0);
   return seq;

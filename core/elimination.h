@@ -33,17 +33,34 @@
 namespace aq {
 
 struct EliminationOptions {
-  double alpha_n = 0.8;           // weight of the normal-variation term En; paper default 0.8
-  double alpha_v = 0.2;           // weight of the volume term Ev; paper default 0.2
-  double max_aspect = 16.0;       // a removal may not make a face longer across than this × its length along; default 16
-  int min_closed_crossings = 3;   // a closed line keeps at least this many crossings; default 3
+  // Uniform: instead of E(L), a line costs the mean gap its removal opens
+  // (|v1v2| + |v2v3| over its crossings), so the densest lines go first and
+  // the spacing evens out — the isotropic mode's fallback where a direct
+  // extraction at the target spacing does not close. Default false.
+  bool uniform = false;
+  double alpha_n = 0.8;  // weight of the normal-variation term En; paper default 0.8
+  double alpha_v = 0.2;  // weight of the volume term Ev; paper default 0.2
+  double max_aspect =
+      16.0;  // a removal may not make a face longer across than this × its length along; default 16
+  int min_closed_crossings = 3;  // a closed line keeps at least this many crossings; default 3
+  // A removal may not open a gap (distance between the neighbouring lines
+  // across it) wider than this, in normalized units; 0 = no bound (default).
+  // The uniform mode bounds it by its target spacing, so that small parts
+  // that must stay dense do not starve the rest of the budget.
+  double max_gap = 0.0;
+  // Optional check of every removal: given the keep mask after it, false
+  // refuses the removal like a guard (e.g. "the extraction keeps the input's
+  // topology", which makes every prefix of the sequence valid). One call per
+  // removal; default none.
+  std::function<bool(const std::vector<char>& keep)> accept;
 };
 
 struct EliminationSequence {
-  std::vector<int> order;          // removed lines, in removal order
-  std::vector<double> cost;        // E(L) of each line when it was removed
-  std::vector<int> vertex_count;   // estimated output vertices after each prefix (size order.size() + 1)
-  int blocked = 0;                 // removals refused by the guards (counted once per refusal)
+  std::vector<int> order;    // removed lines, in removal order
+  std::vector<double> cost;  // E(L) of each line when it was removed
+  std::vector<int>
+      vertex_count;  // estimated output vertices after each prefix (size order.size() + 1)
+  int blocked = 0;   // removals refused by the guards (counted once per refusal)
 
   /// Keep mask (per line) after removing the first `prefix` lines of `order`.
   std::vector<char> keepMask(int prefix, int num_lines) const;

@@ -243,6 +243,39 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
     spacing = std::clamp(spacing, 0.25 * spacing0, 4.0 * spacing0);
   }
+  // Fallback where no spacing gave a whole quad mesh near the target (small
+  // holes and thin parts at coarse spacings: suzanne at 1000 and 2000
+  // vertices, the teapot at 500): dense lines at half the spacing, then the
+  // densest lines removed first, with the elimination's validity back-off.
+  const bool whole = best.valid && best.replaced == 0 && within(best, 0.1);
+  // A closed part needs about 8 vertices for quads (a cube): below that the
+  // budget cannot be met by any line set, and the fallback would only spend time.
+  const bool feasible = target >= 8 * stats_.input.components;
+  if (!whole && feasible && options.spacing <= 0) {
+    remeshAnisotropic(options, true);
+    const int v = result_.numVertices();
+    // Quads beat components left as triangles; otherwise the closer count wins.
+    const bool closer =
+        std::abs(v - target) <= std::max(0.1 * target, 1.0 * std::abs(best.vertices - target));
+    if (extraction_valid_ && (closer || !best.valid || best.replaced > 0)) {
+      stats_.timings_ms["parameterization"] += ms_param;
+      stats_.timings_ms["tracing"] += ms_trace;
+      stats_.timings_ms["extraction"] += ms_extract;
+      const std::string why = !best.valid ? "no line set closed"
+                              : best.replaced > 0
+                                  ? std::to_string(best.replaced) + " component(s) did not close"
+                                  : "no spacing came within 10%";
+      stats_.output.note = (stats_.output.note.empty() ? "" : stats_.output.note + "; ") +
+                           "uniform lines by removing the densest of a twice as dense set (at the "
+                           "target spacing " +
+                           why + ")";
+      return;
+    }
+    ms_param += stats_.timings_ms["parameterization"];
+    ms_trace += stats_.timings_ms["tracing"];
+    ms_extract += stats_.timings_ms["extraction"];
+  }
+  stats_.timings_ms.erase("elimination");
   progress("parameterization", 1.0);
   progress("tracing", 1.0);
   progress("extraction", 1.0);
@@ -289,7 +322,13 @@ double Pipeline::normalizedArea() const {
   return area;
 }
 
-void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
+// The uniform fallback's widest gap, in target spacings (a quad grid of the
+// target spacing has gaps of 1).
+// 1.6 lets a removal merge a full and a half gap; 2.0 reached the targets
+// but starved the teapot's body at 500 vertices (RMS 0.052 instead of 0.003).
+constexpr double kMaxUniformGap = 1.6;
+
+void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_lines) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
   // target's vertices (a quad grid of spacing s has about area / s² vertices).
@@ -343,6 +382,20 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
 
   const auto start = Clock::now();
   EliminationOptions eo;
+  eo.uniform = uniform_lines;
+  if (uniform_lines) {
+    // Uniform removal does not keep the lines around small holes and thin
+    // parts as E(L) does: every removal is checked by an extraction
+    // (sub-millisecond to a few ms each), so every prefix is valid.
+    eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
+    // Bounded work (deterministic): about 2·10⁷ node visits, then no more removals.
+    const long max_checks =
+        std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
+    eo.accept = [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
+      if (++checks > max_checks) return false;
+      return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
+    };
+  }
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
@@ -440,6 +493,7 @@ void Pipeline::extractForTarget(int target) {
   // Last resort (no line set closes into the input's topology, e.g. a genus-100
   // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
   if (!best.valid) best.mesh = toPolygonMesh(normalized_);
+  extraction_valid_ = best.valid;
   kept_lines_ = best.keep;
   stats_.eliminated_lines = best.removed;
   result_ = std::move(best.mesh);

@@ -120,7 +120,9 @@ class Pipeline {
   bool sameTopologyAsInput(const PolygonMeshCheck& check) const;
   /// Dense lines at a spacing a few times finer than the target needs, then
   /// the greedy elimination (paper §III), then extractForTarget().
-  void remeshAnisotropic(const RemeshOptions& options);
+  /// uniform_lines: remove the densest lines first instead of by E(L) (the
+  /// uniform mode's fallback, see remeshUniform).
+  void remeshAnisotropic(const RemeshOptions& options, bool uniform_lines = false);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
   /// Quad counts, valences and corner angles only (cheap).
@@ -140,6 +142,7 @@ class Pipeline {
   CrossField field_;
   LineGraph graph_;                     // dense lines (normalized units)
   std::vector<char> kept_lines_;        // per line of graph_: kept in result_
+  bool extraction_valid_ = false;       // the last extractForTarget found a valid line set
   EliminationSequence sequence_;        // greedy order of the last anisotropic run
   RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <vector>
 
 #include "elimination.h"
 
@@ -9,7 +10,18 @@ namespace {
 
 // The parallels (family 0, fixed v, around the axis) and meridians (family 1,
 // fixed u, around the tube) of a torus as a line graph of closed lines.
+aq::LineGraph torusGraph(int parallels, const std::vector<double>& us, double R = 2.0,
+                         double r = 0.5);
+
 aq::LineGraph torusGraph(int parallels, int meridians, double R = 2.0, double r = 0.5) {
+  std::vector<double> us(meridians);
+  for (int m = 0; m < meridians; ++m) us[m] = 2 * M_PI * m / meridians;
+  return torusGraph(parallels, us, R, r);
+}
+
+// Meridians at the given angles u (increasing, in [0, 2π)).
+aq::LineGraph torusGraph(int parallels, const std::vector<double>& us, double R, double r) {
+  const int meridians = static_cast<int>(us.size());
   aq::LineGraph g;
   g.lines.resize(parallels + meridians);
   for (int p = 0; p < parallels; ++p) {
@@ -23,10 +35,11 @@ aq::LineGraph torusGraph(int parallels, int meridians, double R = 2.0, double r 
   // Node (p, m) at v = 2πp/parallels, u = 2πm/meridians.
   for (int p = 0; p < parallels; ++p)
     for (int m = 0; m < meridians; ++m) {
-      const double v = 2 * M_PI * p / parallels, u = 2 * M_PI * m / meridians;
+      const double v = 2 * M_PI * p / parallels, u = us[m];
       aq::LineNode node;
       node.kind = aq::NodeKind::Crossing;
-      node.position = aq::Vec3((R + r * std::cos(v)) * std::cos(u), (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+      node.position = aq::Vec3((R + r * std::cos(v)) * std::cos(u),
+                               (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
       node.lines = {p, parallels + m};
       g.nodes.push_back(node);
     }
@@ -56,7 +69,7 @@ TEST(Elimination, ErrorMatchesTheTurningAngleOfTheCrossingLines) {
   const double R = 0.2, r = 0.05;
   const aq::LineGraph small = torusGraph(parallels, meridians, R, r);
   const double dv = 2 * M_PI / parallels, du = 2 * M_PI / meridians;
-  const double chord = 2 * r * std::sin(dv / 2);                       // |v1v2| = |v2v3|
+  const double chord = 2 * r * std::sin(dv / 2);  // |v1v2| = |v2v3|
   const double prism = 0.5 * chord * chord * std::sin(dv) * 2 * (R + r) * std::sin(du / 2);
   const std::vector<double> d = aq::lineErrors(small);
   EXPECT_NEAR(d[0], 0.8 * (1.0 - std::exp(-dv)) + 0.2 * (1.0 - std::exp(-meridians * prism)), 1e-9);
@@ -80,9 +93,11 @@ TEST(Elimination, RemovesLinesAcrossTheFlatDirectionFirst) {
   EXPECT_GE(meridians_removed_first, meridians / 2);
   // Every prefix count is an exact count of surviving crossings.
   EXPECT_EQ(seq.vertex_count.front(), parallels * meridians);
-  for (size_t i = 1; i < seq.vertex_count.size(); ++i) EXPECT_LT(seq.vertex_count[i], seq.vertex_count[i - 1]);
+  for (size_t i = 1; i < seq.vertex_count.size(); ++i)
+    EXPECT_LT(seq.vertex_count[i], seq.vertex_count[i - 1]);
   for (size_t p = 0; p < seq.vertex_count.size(); p += 7) {
-    const std::vector<char> keep = seq.keepMask(static_cast<int>(p), static_cast<int>(g.lines.size()));
+    const std::vector<char> keep =
+        seq.keepMask(static_cast<int>(p), static_cast<int>(g.lines.size()));
     int kp = 0, km = 0;
     for (int l = 0; l < parallels; ++l) kp += keep[l];
     for (int l = parallels; l < parallels + meridians; ++l) km += keep[l];
@@ -116,7 +131,8 @@ TEST(Elimination, PrefixForTargetAndDeterminism) {
   const aq::EliminationSequence b = aq::eliminateLines(g);
   EXPECT_EQ(a.order, b.order);
   const int p = a.prefixForTarget(300);
-  for (int count : a.vertex_count) EXPECT_GE(std::abs(count - 300), std::abs(a.vertex_count[p] - 300));
+  for (int count : a.vertex_count)
+    EXPECT_GE(std::abs(count - 300), std::abs(a.vertex_count[p] - 300));
   EXPECT_EQ(a.prefixForTarget(1000000), 0);
   EXPECT_EQ(a.keepMask(0, 60), std::vector<char>(60, 1));
 }
@@ -126,4 +142,57 @@ TEST(Elimination, BoundaryLinesAreNeverRemoved) {
   for (int l = 0; l < 10; ++l) g.lines[l].removable = false;
   const aq::EliminationSequence seq = aq::eliminateLines(g);
   for (int l : seq.order) EXPECT_GE(l, 10);
+}
+
+TEST(Elimination, UniformEnergyRemovesTheDensestLinesFirstWithinTheGapBound) {
+  // Meridians every 5° on one half of the torus, every 15° on the other.
+  std::vector<double> us;
+  for (int d = 0; d < 180; d += 5) us.push_back(d * M_PI / 180);
+  for (int d = 180; d < 360; d += 15) us.push_back(d * M_PI / 180);
+  const int parallels = 12, meridians = static_cast<int>(us.size());
+  const aq::LineGraph g = torusGraph(parallels, us);
+  aq::EliminationOptions options;
+  options.uniform = true;
+  options.max_aspect = 0;
+  // The outer equator has radius 2.5: a 15° gap there is 0.654 long.
+  options.max_gap = 0.7;
+  const aq::EliminationSequence seq = aq::eliminateLines(g, options);
+  int first_meridians = 0;
+  for (int l : seq.order) {
+    if (l < parallels) continue;  // parallels (around the axis) are far apart already
+    EXPECT_LT(us[l - parallels], M_PI)
+        << "a line of the sparse half went before the dense half was thinned";
+    if (++first_meridians == 12) break;
+  }
+  EXPECT_EQ(first_meridians, 12);
+  // No gap between kept meridians exceeds the bound on the outer equator.
+  const std::vector<char> keep =
+      seq.keepMask(static_cast<int>(seq.order.size()), parallels + meridians);
+  std::vector<double> kept;
+  for (int m = 0; m < meridians; ++m)
+    if (keep[parallels + m]) kept.push_back(us[m]);
+  ASSERT_GE(kept.size(), 3u);
+  for (size_t i = 0; i < kept.size(); ++i) {
+    const double next = i + 1 < kept.size() ? kept[i + 1] : kept[0] + 2 * M_PI;
+    EXPECT_LE(2 * 2.5 * std::sin((next - kept[i]) / 2), options.max_gap + 1e-9);
+  }
+  // Without the bound, more lines go.
+  options.max_gap = 0;
+  EXPECT_GT(aq::eliminateLines(g, options).order.size(), seq.order.size());
+}
+
+TEST(Elimination, AcceptCanRefuseRemovals) {
+  const aq::LineGraph g = torusGraph(10, 20);
+  aq::EliminationOptions options;
+  int calls = 0;
+  options.accept = [&](const std::vector<char>& keep) {
+    ++calls;
+    EXPECT_EQ(keep.size(), g.lines.size());
+    return keep[3] != 0;  // line 3 must stay
+  };
+  const aq::EliminationSequence seq = aq::eliminateLines(g, options);
+  EXPECT_FALSE(seq.order.empty());
+  for (int l : seq.order) EXPECT_NE(l, 3);
+  EXPECT_GE(calls, static_cast<int>(seq.order.size()) + 1);
+  EXPECT_GT(seq.blocked, 0);
 }

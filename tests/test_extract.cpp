@@ -114,11 +114,36 @@ TEST_P(ExtractModels, UniformRemeshKeepsTopology) {
     EXPECT_NEAR(s.output.vertices, 800, 80);
     EXPECT_GE(test::quadFraction(p.result()), 0.9);
   }
-  // Known limitation: on teapot and suzanne a component whose cells do not
-  // close (boundary loops no line reaches) is kept as input triangles by
-  // replaceFailedComponents, so only the topology is asserted there.
+  // Open models too: quad-dominant, no component left as input triangles
+  // (suzanne and the teapot needed the uniform fallback at coarse budgets).
+  EXPECT_GE(test::quadFraction(p.result()), 0.8);
+  EXPECT_EQ(s.output.note.find("input triangles"), std::string::npos) << s.output.note;
   EXPECT_GT(s.dense.lines, 0);
   EXPECT_EQ(p.linePolylines().size(), 4u);
+}
+
+// Suzanne at 1000 vertices: no spacing closes every cell of the head (small
+// eye holes); the fallback removes the densest lines of a twice as dense set,
+// each removal checked, and returns quads where a direct extraction returned
+// triangles (1816 vertices, 0.8 % quads before the fallback existed).
+TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
+  AQ_REQUIRE_SHARED_MODEL(path, "suzanne.obj");
+  Pipeline p;
+  p.loadFile(path);
+  RemeshOptions o;
+  o.mode = RemeshMode::Uniform;
+  o.target_vertices = 1000;
+  p.remesh(o);
+  const Statistics& s = p.statistics();
+  const PolygonMeshCheck c = checkPolygonMesh(p.result());
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.euler_characteristic, s.input.euler_characteristic);
+  EXPECT_EQ(c.components, s.input.components);
+  EXPECT_EQ(c.boundary_loops, s.input.boundary_loops);
+  EXPECT_NE(s.output.note.find("removing the densest"), std::string::npos) << s.output.note;
+  EXPECT_GE(test::quadFraction(p.result()), 0.85);
+  EXPECT_NEAR(s.output.vertices, 1000, 250);
+  EXPECT_LT(s.error.rms, 0.01);
 }
 
 INSTANTIATE_TEST_SUITE_P(

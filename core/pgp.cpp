@@ -337,20 +337,21 @@ class BlockEigenSolver {
   bool ok_ = false;
 };
 
-// Component c' of P^r y is sign * y[src]: P(y) = (y1, −y0).
-inline void rotSource(int r, int c_out, int* src, int* sign) {
-  int c = c_out, sg = 1;
-  // Walk backwards: out = P(in) ⇒ out0 = in1, out1 = −in0.
+// Follows a component through r quarter turns P(u, v) = (v, −u), i.e.
+// out0 = in1, out1 = −in0. Forward: where input component c lands in P^r x;
+// backward: which input component output component c reads. *sign: the sign.
+int turnComponent(int r, int c, bool forward, int* sign) {
+  *sign = 1;
   for (int i = 0; i < r; ++i) {
-    if (c == 0) {
-      c = 1;
-    } else {
-      c = 0;
-      sg = -sg;
-    }
+    if (c == (forward ? 0 : 1)) *sign = -*sign;
+    c = 1 - c;
   }
-  *src = c;
-  *sign = sg;
+  return c;
+}
+
+// Component c' of P^r y is sign * y[src].
+inline void rotSource(int r, int c_out, int* src, int* sign) {
+  *src = turnComponent(r, c_out, false, sign);
 }
 
 // Rescales the expected per-edge phase changes by exp(mean log-scale of the
@@ -447,16 +448,22 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     }
     values.assign(inner.size(), 0.0);
   }
-  for (int it = 0; it < gn_steps; ++it) {
-    for (int e = 0; e < ne; ++e) {
-      const int h = topo.edgeHalfedge(e);
-      const int i = topo.from(h), j = topo.to(h);
-      for (int c = 0; c < 2; ++c) {
-        int src, sg;
-        rotSource(matching[h] % 4, c, &src, &sg);
-        cur[e][c] = delta[e][c] * std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]));
-      }
+  // The unknowns an edge's component couples: (i, c) with j's matched component.
+  std::vector<std::array<std::pair<int, int>, 2>> coupled(ne);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topo.edgeHalfedge(e);
+    for (int c = 0; c < 2; ++c) {
+      int src, sg;
+      rotSource(matching[h] % 4, c, &src, &sg);
+      coupled[e][c] = {2 * topo.from(h) + c, 2 * topo.to(h) + src};
     }
+  }
+  auto scaleOf = [&](int e, int c, double shift = 0.0) {
+    return std::exp(0.5 * (s[coupled[e][c].first] + s[coupled[e][c].second]) - shift);
+  };
+  for (int it = 0; it < gn_steps; ++it) {
+    for (int e = 0; e < ne; ++e)
+      for (int c = 0; c < 2; ++c) cur[e][c] = delta[e][c] * scaleOf(e, c);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
     std::fill(values.begin(), values.end(), 0.0);
     // Rows of J (two per face), accumulated into JᵀJ and Jᵀr directly.
@@ -501,9 +508,8 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
       const int h = topo.edgeHalfedge(e);
       const int i = topo.from(h), j = topo.to(h);
       for (int c = 0; c < 2; ++c) {
-        int src, sg;
-        rotSource(matching[h] % 4, c, &src, &sg);
-        const int a = 2 * i + c, b = 2 * j + src;
+        const auto [a, b] = coupled[e][c];
+        const int src = b - 2 * j;
         values[slot(i, diag_pos[i], c, c)] += lam;
         values[slot(j, diag_pos[j], src, src)] += lam;
         values[slot(i, half_pos[h], c, src)] -= lam;
@@ -559,15 +565,8 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   if (opt.curl_cache) opt.curl_cache->assign(s.data(), s.data() + s.size());
   // Keep the mean density: remove the mean log-scale.
   const double ms = s.mean();
-  for (int e = 0; e < ne; ++e) {
-    const int h = topo.edgeHalfedge(e);
-    const int i = topo.from(h), j = topo.to(h);
-    for (int c = 0; c < 2; ++c) {
-      int src, sg;
-      rotSource(matching[h] % 4, c, &src, &sg);
-      delta[e][c] *= std::exp(0.5 * (s[2 * i + c] + s[2 * j + src]) - ms);
-    }
-  }
+  for (int e = 0; e < ne; ++e)
+    for (int c = 0; c < 2; ++c) delta[e][c] *= scaleOf(e, c, ms);
 }
 
 // Per edge: weight and expected phase change (in periods) along the edge.
@@ -659,17 +658,8 @@ FrameTransform FrameTransform::inverse() const {
 }
 
 void FrameTransform::mapIsoLine(int c, long level, int* c_out, long* level_out) const {
-  // P(u, v) = (v, −u): component 1 moves to 0 unchanged, component 0 to 1 negated.
-  int comp = c;
-  long sign = 1;
-  for (int i = 0; i < r; ++i) {
-    if (comp == 1) {
-      comp = 0;
-    } else {
-      comp = 1;
-      sign = -sign;
-    }
-  }
+  int sign;
+  const int comp = turnComponent(r, c, true, &sign);
   *c_out = comp;
   *level_out = sign * level + k[comp];
 }

@@ -448,25 +448,22 @@ void Pipeline::extractForTarget(int target) {
   //    closer. Extractions are sub-millisecond; the scan is bounded.
   auto refine = [&](Candidate c) {
     int budget = 160;
-    for (int j = c.prefix; j < last && budget > 0 && c.valid; ++j) {
-      if (c.vertices <= target || std::abs(c.vertices - target) <= 0.01 * target) break;
-      if (!c.keep[sequence_.order[j]]) continue;
-      std::vector<char> keep = c.keep;
-      keep[sequence_.order[j]] = 0;
-      Candidate t = tryMask(c.prefix, std::move(keep));
-      --budget;
-      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
-        c = std::move(t);
-    }
-    for (int j = c.prefix - 1; j >= 0 && budget > 0 && c.valid; --j) {
-      if (c.vertices >= target || std::abs(c.vertices - target) <= 0.01 * target) break;
-      if (c.keep[sequence_.order[j]]) continue;
-      std::vector<char> keep = c.keep;
-      keep[sequence_.order[j]] = 1;
-      Candidate t = tryMask(c.prefix, std::move(keep));
-      --budget;
-      if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
-        c = std::move(t);
+    // remove: drop later lines while above the target; else restore earlier ones while below.
+    for (const bool remove : {true, false}) {
+      for (int j = remove ? c.prefix : c.prefix - 1; j >= 0 && j < last && budget > 0 && c.valid;
+           j += remove ? 1 : -1) {
+        if ((remove ? c.vertices <= target : c.vertices >= target) ||
+            std::abs(c.vertices - target) <= 0.01 * target)
+          break;
+        const int line = sequence_.order[j];
+        if ((c.keep[line] != 0) != remove) continue;
+        std::vector<char> keep = c.keep;
+        keep[line] = remove ? 0 : 1;
+        Candidate t = tryMask(c.prefix, std::move(keep));
+        --budget;
+        if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
+          c = std::move(t);
+      }
     }
     return c;
   };

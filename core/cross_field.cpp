@@ -7,6 +7,7 @@
 #include <string>
 
 #include "errors.h"
+#include "pcg.h"
 
 namespace aq {
 namespace {
@@ -138,32 +139,16 @@ class HermitianSolver {
   Eigen::VectorXcd solve(const Eigen::VectorXcd& b, const Eigen::VectorXcd& guess,
                          double tolerance = kTolerance) {
     if (levels_.size() == 1) return direct_.solve(b);
-    // Preconditioned conjugate gradients; the preconditioner is Hermitian (forward
-    // Gauss–Seidel before the coarse correction, backward after).
-    const SparseMatrix& a = levels_[0].a;
-    const Eigen::Index n = b.size();
-    Eigen::VectorXcd x = guess.size() == n ? guess : Eigen::VectorXcd::Zero(n);
-    Eigen::VectorXcd r(n), ap(n);
-    multiply(a, x, ap);
-    r = b - ap;
-    const double bnorm = b.norm();
-    if (!(bnorm > 0.0)) return Eigen::VectorXcd::Zero(n);
-    levels_[0].b = r;
-    vcycle(0);
-    Eigen::VectorXcd p = levels_[0].x;
-    Complex rz = r.dot(levels_[0].x);
-    for (int it = 0; it < kMaxIterations && r.norm() > tolerance * bnorm; ++it) {
-      multiply(a, p, ap);
-      const Complex alpha = rz / p.dot(ap);
-      x += alpha * p;
-      r -= alpha * ap;
-      levels_[0].b = r;
-      vcycle(0);
-      const Complex rz_next = r.dot(levels_[0].x);
-      p = levels_[0].x + (rz_next / rz) * p;
-      rz = rz_next;
-    }
-    return x;
+    // The preconditioner is Hermitian (forward Gauss–Seidel before the coarse
+    // correction, backward after).
+    return preconditionedConjugateGradient(
+        b, guess, tolerance, kMaxIterations,
+        [this](const Eigen::VectorXcd& x, Eigen::VectorXcd& y) { multiply(levels_[0].a, x, y); },
+        [this](const Eigen::VectorXcd& r) {
+          levels_[0].b = r;
+          vcycle(0);
+          return levels_[0].x;
+        });
   }
 
  private:

@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "errors.h"
+#include "pcg.h"
 
 namespace aq {
 
@@ -306,30 +307,14 @@ class BlockEigenSolver {
   }
 
   Eigen::VectorXd pcg(const Eigen::VectorXd& b, const Eigen::VectorXd& guess, double tol) {
-    const Level& l0 = levels_[0];
-    const Eigen::Index n = b.size();
-    Eigen::VectorXd x = guess.size() == n ? guess : Eigen::VectorXd::Zero(n);
-    Eigen::VectorXd r(n), ap(n);
-    multiply(l0, x, ap);
-    r = b - ap;
-    const double bnorm = b.norm();
-    if (!(bnorm > 0.0)) return Eigen::VectorXd::Zero(n);
-    levels_[0].b = r;
-    vcycle(0);
-    Eigen::VectorXd p = levels_[0].x;
-    double rz = r.dot(levels_[0].x);
-    for (int it = 0; it < kMaxIterations && r.norm() > tol * bnorm; ++it) {
-      multiply(l0, p, ap);
-      const double alpha = rz / p.dot(ap);
-      x += alpha * p;
-      r -= alpha * ap;
-      levels_[0].b = r;
-      vcycle(0);
-      const double rz_next = r.dot(levels_[0].x);
-      p = levels_[0].x + (rz_next / rz) * p;
-      rz = rz_next;
-    }
-    return x;
+    return preconditionedConjugateGradient(
+        b, guess, tol, kMaxIterations,
+        [this](const Eigen::VectorXd& x, Eigen::VectorXd& y) { multiply(levels_[0], x, y); },
+        [this](const Eigen::VectorXd& r) {
+          levels_[0].b = r;
+          vcycle(0);
+          return levels_[0].x;
+        });
   }
 
   std::vector<Level> levels_;

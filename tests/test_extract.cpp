@@ -103,13 +103,7 @@ TEST_P(ExtractModels, UniformRemeshKeepsTopology) {
   o.target_vertices = 800;
   p.remesh(o);
   const Statistics& s = p.statistics();
-  const PolygonMeshCheck c = checkPolygonMesh(p.result());
-  EXPECT_TRUE(c.valid()) << c.nonmanifold_edges << " " << c.inconsistent_edges << " "
-                         << c.nonmanifold_vertices << " " << c.degenerate_faces;
-  EXPECT_EQ(c.euler_characteristic, s.input.euler_characteristic);
-  EXPECT_EQ(c.components, s.input.components);
-  EXPECT_EQ(c.boundary_loops, s.input.boundary_loops);
-  EXPECT_EQ(c.degenerate_faces, 0);
+  test::expectSameTopologyAsInput(p, GetParam().file);
   if (GetParam().closed) {
     EXPECT_NEAR(s.output.vertices, 800, 80);
     EXPECT_GE(test::quadFraction(p.result()), 0.9);
@@ -135,11 +129,7 @@ TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
   o.target_vertices = 1000;
   p.remesh(o);
   const Statistics& s = p.statistics();
-  const PolygonMeshCheck c = checkPolygonMesh(p.result());
-  EXPECT_TRUE(c.valid());
-  EXPECT_EQ(c.euler_characteristic, s.input.euler_characteristic);
-  EXPECT_EQ(c.components, s.input.components);
-  EXPECT_EQ(c.boundary_loops, s.input.boundary_loops);
+  test::expectSameTopologyAsInput(p, "suzanne uniform @1000");
   EXPECT_NE(s.output.note.find("removing the densest"), std::string::npos) << s.output.note;
   EXPECT_GE(test::quadFraction(p.result()), 0.85);
   EXPECT_NEAR(s.output.vertices, 1000, 250);

@@ -11,16 +11,7 @@
 
 namespace {
 
-void expectSameTopologyAsInput(const aq::Pipeline& p, const std::string& what) {
-  const aq::PolygonMeshCheck c = aq::checkPolygonMesh(p.result());
-  const auto& in = p.statistics().input;
-  EXPECT_TRUE(c.valid()) << what << ": nonmanifold edges " << c.nonmanifold_edges
-                         << ", inconsistent " << c.inconsistent_edges << ", nonmanifold vertices "
-                         << c.nonmanifold_vertices << ", degenerate faces " << c.degenerate_faces;
-  EXPECT_EQ(c.euler_characteristic, in.euler_characteristic) << what;
-  EXPECT_EQ(c.components, in.components) << what;
-  EXPECT_EQ(c.boundary_loops, in.boundary_loops) << what;
-}
+using aq::test::expectSameTopologyAsInput;
 
 double quadFraction(const aq::Pipeline& p) {
   const auto& o = p.statistics().output;

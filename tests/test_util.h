@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "io.h"
+#include "pipeline.h"
+#include "topology.h"
 
 namespace aq::test {
 
@@ -22,9 +24,23 @@ inline std::vector<uint8_t> bytesOf(const std::string& text) {
   return std::vector<uint8_t>(text.begin(), text.end());
 }
 
+/// The result is a manifold, oriented polygon mesh with the repaired input's
+/// Euler characteristic, components and boundary loops (no holes).
+inline void expectSameTopologyAsInput(const Pipeline& p, const std::string& what) {
+  const PolygonMeshCheck c = checkPolygonMesh(p.result());
+  const auto& in = p.statistics().input;
+  EXPECT_TRUE(c.valid()) << what << ": nonmanifold edges " << c.nonmanifold_edges
+                         << ", inconsistent " << c.inconsistent_edges << ", nonmanifold vertices "
+                         << c.nonmanifold_vertices << ", degenerate faces " << c.degenerate_faces;
+  EXPECT_EQ(c.euler_characteristic, in.euler_characteristic) << what;
+  EXPECT_EQ(c.components, in.components) << what;
+  EXPECT_EQ(c.boundary_loops, in.boundary_loops) << what;
+  EXPECT_EQ(c.degenerate_faces, 0) << what;
+}
+
 }  // namespace aq::test
 
 /// Skips the current test when ../shared/models/FILE is absent; sets `var` to its path.
-#define AQ_REQUIRE_SHARED_MODEL(var, file)                                                 \
-  const std::string var = ::aq::test::sharedModel(file);                                   \
+#define AQ_REQUIRE_SHARED_MODEL(var, file)               \
+  const std::string var = ::aq::test::sharedModel(file); \
   if (var.empty()) GTEST_SKIP() << "../shared/models/" << file << " absent: skipping test"

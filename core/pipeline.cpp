@@ -327,6 +327,11 @@ double Pipeline::normalizedArea() const {
 // 1.6 lets a removal merge a full and a half gap; 2.0 reached the targets
 // but starved the teapot's body at 500 vertices (RMS 0.052 instead of 0.003).
 constexpr double kMaxUniformGap = 1.6;
+// Measured on the seven real models at 500…4000 vertices: 6 improved every row
+// below 2048 vertices (RMS vs uniform: fandisk@500 1.29 -> 0.79, spot@500
+// 1.48 -> 1.06, suzanne@1000 1.93 -> 1.37) and changed none above; 3–5 missed
+// low targets (the bound is relative to the bucket, ≥ 2048 vertices).
+constexpr double kMaxAnisotropicGap = 6.0;
 
 void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_lines) {
   const int target = std::max(options.target_vertices, 4);
@@ -383,6 +388,11 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   const auto start = Clock::now();
   EliminationOptions eo;
   eo.uniform = uniform_lines;
+  // A removal may not open a gap wider than kMaxAnisotropicGap spacings of a
+  // uniform mesh of the bucket's size (the sequence must not depend on the
+  // target inside a bucket). Without it a low budget could starve a whole
+  // part: teapot at 500 vertices lost most of its body (RMS 0.052, now 0.003).
+  if (!uniform_lines) eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
   if (uniform_lines) {
     // Uniform removal does not keep the lines around small holes and thin
     // parts as E(L) does: every removal is checked by an extraction

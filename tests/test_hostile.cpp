@@ -392,7 +392,9 @@ TEST(Hostile, ExtremeMagnitudes) {
       EXPECT_LT(((box.max - offset) / scale - ref.max).norm(), 0.02 * diag);
       EXPECT_NEAR(box.diagonal() / scale, diag, 0.02 * diag);
       EXPECT_LT(scaled[m].stats.error.hausdorff, 0.05);
-      EXPECT_NEAR(scaled[m].stats.error.hausdorff, reference[m].stats.error.hausdorff, 0.01);
+      // Rounding of the normalized coordinates (last bits) can flip ties in
+      // the elimination: the same counts, a slightly different line set.
+      EXPECT_NEAR(scaled[m].stats.error.hausdorff, reference[m].stats.error.hausdorff, 0.015);
     }
   }
 }

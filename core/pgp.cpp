@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
-#include <tuple>
 
 #include "errors.h"
 #include "pcg.h"
@@ -48,6 +47,45 @@ void checkField(const TriangleMesh& mesh, const Topology& topology, const CrossF
     throw InvalidInputError("parameterization: topology does not match the mesh");
 }
 
+// Sorted vertex adjacency including the vertex itself, as CSR: the sparsity
+// of every per-vertex system here (row v couples v with its neighbours).
+struct VertexStars {
+  std::vector<int> start, col;
+  /// Index in col of u within v's row (u must be v or a neighbour).
+  int find(int v, int u) const {
+    return static_cast<int>(
+        std::lower_bound(col.begin() + start[v], col.begin() + start[v + 1], u) - col.begin());
+  }
+};
+
+VertexStars vertexStars(const Topology& topo) {
+  const int n = topo.numVertices();
+  std::vector<int> count(n + 1, 1);  // capacity: self + one per halfedge incidence
+  for (int h = 0; h < topo.numHalfedges(); ++h) {
+    ++count[topo.from(h)];
+    ++count[topo.to(h)];
+  }
+  std::vector<int> cap_start(n + 1, 0);
+  for (int v = 0; v < n; ++v) cap_start[v + 1] = cap_start[v] + count[v];
+  std::vector<int> raw(cap_start[n]), fill(cap_start.begin(), cap_start.end() - 1);
+  for (int v = 0; v < n; ++v) raw[fill[v]++] = v;
+  for (int h = 0; h < topo.numHalfedges(); ++h) {
+    raw[fill[topo.from(h)]++] = topo.to(h);
+    raw[fill[topo.to(h)]++] = topo.from(h);
+  }
+  VertexStars stars;
+  stars.start.assign(n + 1, 0);
+  stars.col.reserve(raw.size() / 2 + n);
+  for (int v = 0; v < n; ++v) {
+    auto first = raw.begin() + cap_start[v], last = raw.begin() + cap_start[v + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    stars.col.insert(stars.col.end(), first, last);
+    stars.start[v + 1] = static_cast<int>(stars.col.size());
+  }
+  return stars;
+}
+
 // Smallest eigenvector of the 4n×4n PGP form for large meshes: aggregation
 // multigrid over 4×4 blocks (the counterpart of the cross field's complex
 // solver: every unknown carries an orthogonal 4×4 "phase" to its aggregate
@@ -59,27 +97,31 @@ class BlockEigenSolver {
   using Mat4 = Eigen::Matrix4d;
   using Vec4 = Eigen::Vector4d;
 
-  /// blocks: (row, column, 4×4 block) of the symmetric form, both triangles
-  /// given; duplicates are summed. Consumed.
-  BlockEigenSolver(int n, std::vector<std::tuple<int, int, Mat4>>* blocks) {
+  /// The symmetric form as block CSR (rows sorted by column, both triangles).
+  struct Matrix {
+    int n = 0;
+    std::vector<int> start, col;
+    std::vector<Mat4> val;
+  };
+
+  /// Consumes the matrix.
+  explicit BlockEigenSolver(Matrix&& form) {
     levels_.emplace_back();
-    build(n, blocks, &levels_.back());
-    blocks->clear();
-    blocks->shrink_to_fit();
+    Level& l0 = levels_.back();
+    l0.n = form.n;
+    l0.start = std::move(form.start);
+    l0.col = std::move(form.col);
+    l0.val = std::move(form.val);
+    l0.dinv.assign(l0.n, Mat4::Identity());
+    for (int i = 0; i < l0.n; ++i)
+      for (int k = l0.start[i]; k < l0.start[i + 1]; ++k)
+        if (l0.col[k] == i) l0.dinv[i] = l0.val[k].inverse();
     while (levels_.back().n > kCoarsest) {
       Level& fine = levels_.back();
       const int nc = aggregate(&fine);
       if (nc * 10 > fine.n * 9) break;
-      std::vector<std::tuple<int, int, Mat4>> t;
-      t.reserve(fine.val.size());
-      for (int i = 0; i < fine.n; ++i)
-        for (int k = fine.start[i]; k < fine.start[i + 1]; ++k) {
-          const int j = fine.col[k];
-          t.emplace_back(fine.agg[i], fine.agg[j],
-                         fine.orient[i].transpose() * fine.val[k] * fine.orient[j]);
-        }
       Level coarse;
-      build(nc, &t, &coarse);
+      galerkin(fine, nc, &coarse);
       levels_.push_back(std::move(coarse));
     }
     for (Level& l : levels_) {
@@ -164,38 +206,53 @@ class BlockEigenSolver {
     Eigen::VectorXd x, b;
   };
 
-  // Block CSR from unsorted triplets: bucket by row (linear), then sort each
-  // short row by column and sum duplicates.
-  static void build(int n, std::vector<std::tuple<int, int, Mat4>>* t, Level* l) {
-    std::vector<int> row_start(n + 1, 0);
-    for (const auto& e : *t) row_start[std::get<0>(e) + 1]++;
-    for (int i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
-    std::vector<int> order(t->size()), fill(row_start.begin(), row_start.end() - 1);
-    for (size_t k = 0; k < t->size(); ++k)
-      order[fill[std::get<0>((*t)[k])]++] = static_cast<int>(k);
-    l->n = n;
-    l->start.assign(n + 1, 0);
-    l->col.clear();
-    l->val.clear();
-    l->col.reserve(t->size());
-    l->val.reserve(t->size());
-    for (int i = 0; i < n; ++i) {
-      auto first = order.begin() + row_start[i], last = order.begin() + row_start[i + 1];
-      std::sort(first, last,
-                [&](int a, int b) { return std::get<1>((*t)[a]) < std::get<1>((*t)[b]); });
-      for (auto it = first; it != last;) {
-        const int j = std::get<1>((*t)[*it]);
-        Mat4 sum = Mat4::Zero();
-        while (it != last && std::get<1>((*t)[*it]) == j) sum += std::get<2>((*t)[*it++]);
-        l->col.push_back(j);
-        l->val.push_back(sum);
+  // Galerkin operator Pᵀ A P of the aggregation (P: orient blocks), one
+  // coarse row at a time: no triplet list (at a million triangles one would
+  // hold every fine block again, ~0.5 GB).
+  static void galerkin(const Level& fine, int nc, Level* coarse) {
+    std::vector<int> member_start(nc + 1, 0), members(fine.n);
+    for (int i = 0; i < fine.n; ++i) ++member_start[fine.agg[i] + 1];
+    for (int c = 0; c < nc; ++c) member_start[c + 1] += member_start[c];
+    std::vector<int> fill(member_start.begin(), member_start.end() - 1);
+    for (int i = 0; i < fine.n; ++i) members[fill[fine.agg[i]]++] = i;
+    coarse->n = nc;
+    coarse->start.assign(nc + 1, 0);
+    coarse->col.clear();
+    coarse->val.clear();
+    std::vector<int> slot(nc, -1), cols, order;
+    std::vector<Mat4> acc;
+    for (int c = 0; c < nc; ++c) {
+      cols.clear();
+      acc.clear();
+      for (int m = member_start[c]; m < member_start[c + 1]; ++m) {
+        const int i = members[m];
+        const Mat4 left = fine.orient[i].transpose();
+        for (int k = fine.start[i]; k < fine.start[i + 1]; ++k) {
+          const int j = fine.col[k], cj = fine.agg[j];
+          const Mat4 block = left * fine.val[k] * fine.orient[j];
+          if (slot[cj] < 0) {
+            slot[cj] = static_cast<int>(cols.size());
+            cols.push_back(cj);
+            acc.push_back(block);
+          } else {
+            acc[slot[cj]] += block;
+          }
+        }
       }
-      l->start[i + 1] = static_cast<int>(l->col.size());
+      order.resize(cols.size());
+      for (size_t q = 0; q < order.size(); ++q) order[q] = static_cast<int>(q);
+      std::sort(order.begin(), order.end(), [&](int a, int b) { return cols[a] < cols[b]; });
+      for (int q : order) {
+        coarse->col.push_back(cols[q]);
+        coarse->val.push_back(acc[q]);
+        slot[cols[q]] = -1;
+      }
+      coarse->start[c + 1] = static_cast<int>(coarse->col.size());
     }
-    l->dinv.assign(n, Mat4::Identity());
-    for (int i = 0; i < n; ++i)
-      for (int k = l->start[i]; k < l->start[i + 1]; ++k)
-        if (l->col[k] == i) l->dinv[i] = l->val[k].inverse();
+    coarse->dinv.assign(nc, Mat4::Identity());
+    for (int c = 0; c < nc; ++c)
+      for (int k = coarse->start[c]; k < coarse->start[c + 1]; ++k)
+        if (coarse->col[k] == c) coarse->dinv[c] = coarse->val[k].inverse();
   }
 
   static Mat4 polar(const Mat4& m) {
@@ -387,19 +444,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     return 4 * vstart[v] + c * 2 * deg + 2 * (k - vstart[v]) + c2;
   };
   if (gn_steps > 0) {
-    std::vector<std::vector<int>> nbr(n);
-    for (int v = 0; v < n; ++v) nbr[v].push_back(v);
-    for (int h = 0; h < topo.numHalfedges(); ++h) {
-      nbr[topo.from(h)].push_back(topo.to(h));
-      nbr[topo.to(h)].push_back(topo.from(h));
-    }
-    vstart.assign(n + 1, 0);
-    for (int v = 0; v < n; ++v) {
-      std::sort(nbr[v].begin(), nbr[v].end());
-      nbr[v].erase(std::unique(nbr[v].begin(), nbr[v].end()), nbr[v].end());
-      vstart[v + 1] = vstart[v] + static_cast<int>(nbr[v].size());
-      vcol.insert(vcol.end(), nbr[v].begin(), nbr[v].end());
-    }
+    VertexStars stars = vertexStars(topo);
+    vstart = std::move(stars.start);
+    vcol = std::move(stars.col);
     auto find = [&](int v, int u) {
       return static_cast<int>(
           std::lower_bound(vcol.begin() + vstart[v], vcol.begin() + vstart[v + 1], u) -
@@ -709,11 +756,17 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
       0, -1, 0, 0;
   const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
   std::vector<Eigen::Triplet<double>> trip;
-  std::vector<std::tuple<int, int, Mat4>> blocks;
-  if (multigrid)
-    blocks.reserve(static_cast<size_t>(ne) * 2 + n);
-  else
+  // Multigrid: the block CSR is filled in place (no triplets: at a million
+  // triangles they alone would take ~0.5 GB).
+  BlockEigenSolver::Matrix blocks;
+  VertexStars stars;
+  if (multigrid) {
+    stars = vertexStars(topology);
+    blocks.n = n;
+    blocks.val.assign(stars.col.size(), Mat4::Zero());
+  } else {
     trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
+  }
   std::vector<double> diag(n, 0.0);
   for (int e = 0; e < ne; ++e) {
     const int h = topology.edgeHalfedge(e);
@@ -734,8 +787,8 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     diag[i] += w;
     diag[j] += w;
     if (multigrid) {
-      blocks.emplace_back(i, j, M);
-      blocks.emplace_back(j, i, M.transpose());
+      blocks.val[stars.find(i, j)] += M;
+      blocks.val[stars.find(j, i)] += M.transpose();
       continue;
     }
     for (int a = 0; a < 4; ++a)
@@ -751,7 +804,10 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   Eigen::SparseMatrix<double> Q;
   if (multigrid) {
     for (int v = 0; v < n; ++v)
-      blocks.emplace_back(v, v, (diag[v] + options.shift * mean_diag + 1e-300) * Mat4::Identity());
+      blocks.val[stars.find(v, v)] =
+          (diag[v] + options.shift * mean_diag + 1e-300) * Mat4::Identity();
+    blocks.start = std::move(stars.start);
+    blocks.col = std::move(stars.col);
   } else {
     for (int v = 0; v < n; ++v)
       for (int a = 0; a < 4; ++a)
@@ -764,7 +820,7 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
 
   Eigen::VectorXd x(4 * n);
   if (multigrid) {
-    BlockEigenSolver solver(n, &blocks);
+    BlockEigenSolver solver(std::move(blocks));
     if (!solver.ok()) throw ResourceLimitError("parameterization: sparse factorization failed");
     x = solver.smallestEigenvector(options.multigrid_refinements);
   } else {

@@ -13,14 +13,14 @@ using Clock = std::chrono::steady_clock;
 Pipeline::Pipeline(ProgressCallback progress) : progress_(std::move(progress)) {}
 
 double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
-  // Fitted above VmHWM of whole runs (Release, x86-64): icospheres of 20k to
-  // 330k triangles and the bunny peak at 3.7-4.7 KB per input triangle (1538
-  // MB for 327680); smaller inputs are refined for the dense lines, which puts
-  // a floor of ~75 MB (a 16k-triangle mesh's worth) under anisotropic runs;
-  // large targets refine further (~10-20 KB per target vertex: 254 MB for
-  // 20000 vertices on a 320-triangle sphere).
-  constexpr double kBase = 16.0, kPerTriangle = 5e-3, kMinTriangles = 16000,
-                   kPerTargetVertex = 2e-2;
+  // Fitted above VmHWM of whole runs (Release, x86-64, after the in-place
+  // block assembly): tori of 100k and 1M triangles peak at 125 and 1181 MB
+  // (1.2 KB per input triangle), the bunny (69k) at 93 MB; smaller inputs are
+  // refined for the dense lines, a floor of a 16k-triangle mesh's worth; large
+  // targets refine further (a 5120-triangle sphere: 140 MB at 20000 target
+  // vertices, 373 MB at 100000: ~3.6-5 KB per target vertex). ~30 % margin.
+  constexpr double kBase = 16.0, kPerTriangle = 1.6e-3, kMinTriangles = 16000,
+                   kPerTargetVertex = 6e-3;
   return kBase + kPerTriangle * std::max(static_cast<double>(triangles), kMinTriangles) +
          kPerTargetVertex * std::max(target_vertices, 0);
 }

@@ -451,8 +451,8 @@ namespace aq {
 namespace {
 
 TEST(HostileLimits, MemoryEstimateGrowsWithSize) {
-  EXPECT_GT(estimatePeakMemoryMb(1'000'000), 4000.0);  // measured ~4.7 GB per million triangles
-  EXPECT_LT(estimatePeakMemoryMb(1'000'000), 8000.0);
+  EXPECT_GT(estimatePeakMemoryMb(1'000'000), 1200.0);  // measured 1181 MB for a 1M-triangle torus
+  EXPECT_LT(estimatePeakMemoryMb(1'000'000), 2400.0);
   EXPECT_GT(estimatePeakMemoryMb(2'000'000), 1.9 * estimatePeakMemoryMb(1'000'000) - 20);
   EXPECT_GT(estimatePeakMemoryMb(1000, 1'000'000), estimatePeakMemoryMb(1000, 1000));
   // The default limit admits the real models and the 1M-triangle meshes.
@@ -463,8 +463,8 @@ TEST(HostileLimits, MemoryEstimateGrowsWithSize) {
 TEST(HostileLimits, RemeshRefusedBeforeWork) {
   const TriangleMesh sphere = shapes::icosphere(4);  // 5120 triangles
   LoadLimits limits;
-  limits.max_memory_mb = 60;
-  ASSERT_GT(estimatePeakMemoryMb(sphere.triangles.size(), 300), 60.0);
+  limits.max_memory_mb = 30;
+  ASSERT_GT(estimatePeakMemoryMb(sphere.triangles.size(), 300), 30.0);
   bool progressed_past_clean = false;
   Pipeline p([&](const std::string& stage, double) {
     if (stage != "load" && stage != "clean") progressed_past_clean = true;
@@ -480,7 +480,7 @@ TEST(HostileLimits, RemeshRefusedBeforeWork) {
   } catch (const ResourceLimitError& e) {
     const std::string message = e.what();
     EXPECT_NE(message.find("big.obj: 5120 triangles"), std::string::npos) << message;
-    EXPECT_NE(message.find("MB, more than the limit of 60 MB"), std::string::npos) << message;
+    EXPECT_NE(message.find("MB, more than the limit of 30 MB"), std::string::npos) << message;
   }
   EXPECT_FALSE(progressed_past_clean);
   // A huge target on a small mesh is refused too (the dense lines would not fit).

@@ -210,7 +210,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
 }
 
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
-                            Extraction* ex) {
+                            int levels, Extraction* ex) {
   const int nc = topo.numComponents();
   if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
@@ -220,7 +220,8 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
   for (int f = 0; f < out.numFaces(); ++f) {
     const int node = ex->vertex_node[out.face(f)[0]];
     const int tri = g.nodes[node].face;
-    face_comp[f] = tri >= 0 ? comp[tri] : -1;
+    const int input_tri = tri >= 0 ? tri >> (2 * levels) : -1;
+    face_comp[f] = input_tri >= 0 && input_tri < mesh.numFaces() ? comp[input_tri] : -1;
   }
   std::vector<char> bad(nc, 0);
   for (int c = 0; c < nc; ++c) {
@@ -240,8 +241,6 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
   }
   int replaced = 0;
   for (char b : bad) replaced += b;
-  for (int f = 0; f < out.numFaces(); ++f)
-    if (face_comp[f] < 0) replaced += 0;  // faces without a component cannot happen
   if (replaced == 0) return 0;
   PolygonMesh res;
   std::vector<int> vmap(out.numVertices(), -1);

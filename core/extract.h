@@ -43,9 +43,11 @@ Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {
 /// component's Euler characteristic and boundary loops; a component that
 /// fails (e.g. too small for the spacing: no lines cross it, or a hole that
 /// no line reaches) is replaced by its input triangles, so the result always
-/// has the input's topology. `mesh` is the mesh the graph was traced on.
+/// has the input's topology. The graph was traced on `mesh` midpoint-
+/// subdivided `levels` times (refineForSpacing: face f of level k+1 lies in
+/// face f / 4 of level k); replaced components get `mesh`'s own triangles.
 /// Returns the number of replaced components.
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
-                            const LineGraph& graph, Extraction* extraction);
+                            const LineGraph& graph, int levels, Extraction* extraction);
 
 }  // namespace aq

@@ -205,7 +205,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     const auto t = Clock::now();
     Extraction ex = extractMesh(dense.graph);
     const int v = ex.mesh.numVertices();  // before any fallback: drives the secant
-    int replaced = replaceFailedComponents(*dense.mesh, *dense.topology, dense.graph, &ex);
+    int replaced =
+        replaceFailedComponents(normalized_, *topology_, dense.graph, dense.refinement_levels, &ex);
     if (replaced > 0) {
       // Some component's cells do not close with pruned singular ends: retry
       // with the lines joined at singularity nodes (tracing is cheap).
@@ -213,7 +214,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       alt.connect_singularities = !alt.connect_singularities;
       LineGraph g2 = traceLines(*dense.mesh, *dense.topology, dense.param, alt);
       Extraction ex2 = extractMesh(g2);
-      const int replaced2 = replaceFailedComponents(*dense.mesh, *dense.topology, g2, &ex2);
+      const int replaced2 =
+          replaceFailedComponents(normalized_, *topology_, g2, dense.refinement_levels, &ex2);
       if (replaced2 < replaced) {
         ex = std::move(ex2);
         dense.graph = std::move(g2);
@@ -381,6 +383,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
   graph_ = std::move(dense.graph);
+  refinement_levels_ = dense.refinement_levels;
   stats_.dense.lines = graph_.numInteriorLines();
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
   stats_.dense.spacing = spacing;
@@ -497,6 +500,28 @@ void Pipeline::extractForTarget(int target) {
     Candidate dense = tryPrefix(0);
     if (dense.valid) best = std::move(dense);
   }
+  // 4. A part no line set closes (too small or too holed for the dense
+  //    lines) makes every prefix near the target invalid: the nearest prefix
+  //    with such components as input triangles, when no valid line set comes
+  //    within 10 % of the target.
+  int replaced = 0;
+  if (!best.valid || std::abs(best.vertices - target) > 0.1 * target) {
+    const int p = sequence_.prefixForTarget(target);
+    std::vector<char> keep = sequence_.keepMask(p, nl);
+    Extraction ex = extractMesh(graph_, keep);
+    const int r = replaceFailedComponents(normalized_, *topology_, graph_, refinement_levels_, &ex);
+    const int v = ex.mesh.numVertices();
+    if (r > 0 && sameTopologyAsInput(checkPolygonMesh(ex.mesh)) &&
+        (!best.valid || std::abs(v - target) < std::abs(best.vertices - target))) {
+      best.prefix = p;
+      best.removed = static_cast<int>(std::count(keep.begin(), keep.end(), 0));
+      best.keep = std::move(keep);
+      best.vertices = v;
+      best.valid = true;
+      best.mesh = std::move(ex.mesh);
+      replaced = r;
+    }
+  }
   // Last resort (no line set closes into the input's topology, e.g. a genus-100
   // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
   if (!best.valid) best.mesh = toPolygonMesh(normalized_);
@@ -513,6 +538,10 @@ void Pipeline::extractForTarget(int target) {
   if (!best.valid) {
     stats_.output.note =
         "no elimination prefix gave a mesh with the input's topology; input triangles returned";
+  } else if (replaced > 0) {
+    stats_.output.note = std::to_string(replaced) +
+                         " component(s) too small or too holed for the dense lines kept as input "
+                         "triangles";
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note =

@@ -143,6 +143,7 @@ class Pipeline {
   LineGraph graph_;                     // dense lines (normalized units)
   std::vector<char> kept_lines_;        // per line of graph_: kept in result_
   bool extraction_valid_ = false;       // the last extractForTarget found a valid line set
+  int refinement_levels_ = 0;           // subdivisions of the mesh graph_ was traced on
   EliminationSequence sequence_;        // greedy order of the last anisotropic run
   RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load

@@ -428,6 +428,31 @@ TEST(Hostile, HundredHoles) {
   }
 }
 
+TEST(Hostile, PartTooSmallForTheLinesIsKeptAsTrianglesAlone) {
+  // A unit sphere and one 50 times smaller: no dense line set closes the small
+  // one, so every prefix near the target is invalid there. Only that part
+  // falls back to its input triangles; the large one is still quads near the
+  // budget (it used to shrink to 151 vertices, the nearest valid line set).
+  const TriangleMesh big = shapes::icosphere(4), tiny = shapes::icosphere(2);
+  TriangleMesh m = big;
+  append(m, translated(tiny, Vec3(3, 0, 0), 0.02));
+  Pipeline p;
+  p.loadSoup(m, "big-and-tiny.obj");
+  RemeshOptions options;
+  options.target_vertices = 500;
+  p.remesh(options);
+  const Statistics& s = p.statistics();
+  test::expectSameTopologyAsInput(p, "big and tiny sphere");
+  if (s.output.note.find("kept as input triangles") != std::string::npos) {
+    // The tiny sphere as its own triangles, the rest quads near the budget.
+    EXPECT_NEAR(s.output.vertices - tiny.numVertices(), 500, 50) << s.output.note;
+    EXPECT_GE(s.output.quads, 0.9 * (s.output.faces - tiny.numFaces())) << s.output.note;
+  } else {
+    EXPECT_NEAR(s.output.vertices, 500, 50) << s.output.note;  // lines closed it after all
+  }
+  EXPECT_LT(s.error.rms, 0.01);
+}
+
 TEST(Hostile, ThousandSmallSpheres) {
   TriangleMesh m;
   for (int i = 0; i < 10; ++i)

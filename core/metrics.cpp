@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <future>
 #include <random>
 #include <string>
 #include <utility>
@@ -175,8 +176,19 @@ DistanceReport measureDistance(const TriangleMesh& input, const AabbTree& input_
     throw InvalidInputError("quality metrics: input bounding box has zero diagonal");
   const AabbTree output_tree(out_tris);
 
+  // The two sides are independent (own trees, own seeds): natively the second
+  // runs on another thread. The wasm build is single-threaded.
+  auto inputSide = [&] {
+    return measureSide(input, output_tree, options, options.seed ^ 0x9e3779b97f4a7c15ULL);
+  };
+#ifdef __EMSCRIPTEN__
+  const SideSums b = inputSide();
   const SideSums a = measureSide(out_tris, input_tree, options, options.seed);
-  const SideSums b = measureSide(input, output_tree, options, options.seed ^ 0x9e3779b97f4a7c15ULL);
+#else
+  std::future<SideSums> b_future = std::async(std::launch::async, inputSide);
+  const SideSums a = measureSide(out_tris, input_tree, options, options.seed);
+  const SideSums b = b_future.get();
+#endif
   DistanceReport report;
   report.diagonal = diagonal;
   report.output_to_input = toSide(a, diagonal);
@@ -347,8 +359,17 @@ QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tr
                              const PolygonMesh& output, const std::vector<Vec3>& d1,
                              const std::vector<double>& k1, const std::vector<double>& k2,
                              const QualityOptions& options) {
+#ifdef __EMSCRIPTEN__
   QualityReport report = measureQuality(input, input_tree, output, options);
   report.alignment = measureAlignment(input, input_tree, output, d1, k1, k2, options.alignment);
+#else
+  // Alignment alongside the distance (read-only inputs; natively only).
+  std::future<AlignmentReport> alignment = std::async(std::launch::async, [&] {
+    return measureAlignment(input, input_tree, output, d1, k1, k2, options.alignment);
+  });
+  QualityReport report = measureQuality(input, input_tree, output, options);
+  report.alignment = alignment.get();
+#endif
   report.has_alignment = true;
   return report;
 }

@@ -561,14 +561,16 @@ TEST(HostileLimits, CliMaxMemory) {
   ASSERT_NE(at, std::string::npos);
   const double peak = std::atof(json.c_str() + json.find(':', at) + 1);
   EXPECT_GT(peak, 0.0);
-  // The estimate is fitted to uninstrumented builds; AddressSanitizer's shadow
-  // memory and redzones multiply the footprint (about 3× here).
+  // The estimate is fitted to uninstrumented builds (28 MB measured here, 45
+  // estimated); AddressSanitizer's shadow memory, redzones and quarantine add
+  // a multiple plus a fixed part (194 MB measured for this run).
 #if defined(__SANITIZE_ADDRESS__)
-  const double instrumentation = 4.0;
+  const double instrumentation = 4.0, fixed_mb = 256.0;
 #else
-  const double instrumentation = 1.0;
+  const double instrumentation = 1.0, fixed_mb = 0.0;
 #endif
-  EXPECT_LT(peak, instrumentation * estimatePeakMemoryMb(5120, 500)) << "estimate too optimistic";
+  EXPECT_LT(peak, instrumentation * estimatePeakMemoryMb(5120, 500) + fixed_mb)
+      << "estimate too optimistic";
 }
 
 }  // namespace

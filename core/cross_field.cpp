@@ -154,7 +154,7 @@ class HermitianSolver {
  private:
   static constexpr int kCoarsest = 2000;  // unknowns solved directly in the multigrid
   static constexpr int kMaxIterations = 500;
-  static constexpr double kTolerance = 1e-4;       // relative residual: directions to ~1e-3 rad
+  static constexpr double kTolerance = 1e-6;       // relative residual: directions to ~1e-5 rad
   static constexpr double kEigenTolerance = 1e-3;  // inexact solves in inverse iteration
   static constexpr int kCascadicSweeps = 4;
   // Piecewise-constant prolongation underestimates smooth errors; scaling the coarse

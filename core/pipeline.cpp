@@ -511,7 +511,11 @@ void Pipeline::extractForTarget(int target) {
     Extraction ex = extractMesh(graph_, keep);
     const int r = replaceFailedComponents(normalized_, *topology_, graph_, refinement_levels_, &ex);
     const int v = ex.mesh.numVertices();
-    if (r > 0 && sameTopologyAsInput(checkPolygonMesh(ex.mesh)) &&
+    // Only small parts may stay triangles: a main part that fails (suzanne's
+    // head at 500 vertices) is better as quads off the target.
+    const int input_vertices =
+        static_cast<int>(std::count(ex.vertex_node.begin(), ex.vertex_node.end(), -1));
+    if (r > 0 && 4 * input_vertices <= v && sameTopologyAsInput(checkPolygonMesh(ex.mesh)) &&
         (!best.valid || std::abs(v - target) < std::abs(best.vertices - target))) {
       best.prefix = p;
       best.removed = static_cast<int>(std::count(keep.begin(), keep.end(), 0));

@@ -1,6 +1,10 @@
 // OBJ reader/writer: syntax variants, errors, round trips.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <cstring>
+#include <random>
+
 #include "errors.h"
 #include "io.h"
 #include "test_util.h"
@@ -39,7 +43,8 @@ TEST(ObjReader, NegativeIndicesAreRelative) {
 
 TEST(ObjReader, CornerForms) {
   const std::string head = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nvn 0 0 1\n";
-  for (const std::string face : {"f 1/1 2/2 3/3\n", "f 1//1 2//1 3//1\n", "f 1/1/1 2/2/1 3/3/1\n"}) {
+  for (const std::string face :
+       {"f 1/1 2/2 3/3\n", "f 1//1 2//1 3//1\n", "f 1/1/1 2/2/1 3/3/1\n"}) {
     const aq::TriangleMesh m = parse(head + face);
     ASSERT_EQ(m.numFaces(), 1) << face;
     EXPECT_EQ(m.triangles[0], (std::array<int, 3>{0, 1, 2})) << face;
@@ -48,8 +53,9 @@ TEST(ObjReader, CornerForms) {
 
 TEST(ObjReader, PolygonsAreTriangulated) {
   aq::LoadInfo info;
-  const aq::TriangleMesh m = aq::readObj(
-      bytesOf("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\nf 1 2 3 4\nf 1 4 5\n"), "t.obj", &info);
+  const aq::TriangleMesh m =
+      aq::readObj(bytesOf("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv -1 0.5 0\nf 1 2 3 4\nf 1 4 5\n"),
+                  "t.obj", &info);
   EXPECT_EQ(m.numFaces(), 3);
   EXPECT_EQ(info.polygons_triangulated, 1);
   // A pentagon gives 3 triangles.
@@ -58,7 +64,8 @@ TEST(ObjReader, PolygonsAreTriangulated) {
 
 TEST(ObjReader, CommentsCrlfNoTrailingNewlineScientific) {
   const aq::TriangleMesh m = parse(
-      "# a comment\r\nmtllib x.mtl\r\no thing\r\nv 1e-3 -2.5E+2 3.\r\nv 1 0 0 # trailing comment\r\n"
+      "# a comment\r\nmtllib x.mtl\r\no thing\r\nv 1e-3 -2.5E+2 3.\r\nv 1 0 0 # trailing "
+      "comment\r\n"
       "v 0 1 0\r\ns off\r\ng group\r\nusemtl m\r\nf 1 2 3");
   ASSERT_EQ(m.numFaces(), 1);
   EXPECT_DOUBLE_EQ(m.positions[0].x(), 1e-3);
@@ -75,8 +82,9 @@ TEST(ObjReader, ExtraVertexComponentsIgnored) {
 TEST(ObjReader, ErrorsNameTheFileAndProblem) {
   EXPECT_NE(errorOf("").find("test.obj: empty file"), std::string::npos);
   EXPECT_NE(errorOf("v 0 0 0\nv 1 0 0\nv 0 1 0\n").find("no triangles"), std::string::npos);
-  EXPECT_NE(errorOf("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").find("test.obj:4: face index 4 out of range"),
-            std::string::npos);
+  EXPECT_NE(
+      errorOf("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4\n").find("test.obj:4: face index 4 out of range"),
+      std::string::npos);
   EXPECT_NE(errorOf("v 0 0 0\nf 1 -2 1\n").find("out of range"), std::string::npos);
   EXPECT_NE(errorOf("v 0 0\n").find("test.obj:1: malformed vertex"), std::string::npos);
   EXPECT_NE(errorOf("v nan 0 0\n").find("not finite"), std::string::npos);
@@ -95,8 +103,8 @@ TEST(ObjReader, ErrorsNameTheFileAndProblem) {
 TEST(ObjReader, TriangleLimitIsEnforced) {
   aq::LoadLimits limits;
   limits.max_triangles = 1;
-  EXPECT_THROW(aq::readObj(bytesOf("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"), "t.obj",
-                           nullptr, limits),
+  EXPECT_THROW(aq::readObj(bytesOf("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\nf 2 4 3\n"),
+                           "t.obj", nullptr, limits),
                aq::ResourceLimitError);
 }
 
@@ -117,11 +125,63 @@ TEST(ObjWriter, RoundTripKeepsPolygons) {
 }
 
 TEST(ObjWriter, PolylinesAsLElements) {
-  const std::vector<aq::PolylineGroup> groups = {
-      {"family0", {{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}}}, {"family1", {{{0, 0, 0}, {0, 1, 0}}}}};
+  const std::vector<aq::PolylineGroup> groups = {{"family0", {{{0, 0, 0}, {1, 0, 0}, {2, 0, 0}}}},
+                                                 {"family1", {{{0, 0, 0}, {0, 1, 0}}}}};
   const std::vector<uint8_t> bytes = aq::writeObjPolylines(groups);
   const std::string text(bytes.begin(), bytes.end());
   EXPECT_NE(text.find("g family0\n"), std::string::npos);
   EXPECT_NE(text.find("l 1 2 3\n"), std::string::npos);
   EXPECT_NE(text.find("l 4 5\n"), std::string::npos);
+}
+
+TEST(ObjReader, NumbersAreExactlyStrtods) {
+  // The reader's fast decimal path must give strtod's correctly rounded value
+  // bit for bit, and hand everything else to strtod: short and long mantissas,
+  // leading and trailing zeros, exponents inside and outside ±22, signs.
+  std::mt19937_64 rng(7);
+  std::vector<std::string> numbers = {"0",
+                                      "-0",
+                                      "+1",
+                                      "0.1",
+                                      "-0.000",
+                                      "1e5",
+                                      "1.5E-3",
+                                      "2e22",
+                                      "2e23",
+                                      "1e-22",
+                                      "1e-23",
+                                      "123456789012345",
+                                      "1234567890123456",
+                                      "0.30000000000000004",
+                                      "7.",
+                                      ".5",
+                                      "-.25e+2",
+                                      "9007199254740993",
+                                      "1e-320",
+                                      "4.9e-324"};
+  for (int i = 0; i < 3000; ++i) {
+    std::string t = rng() % 2 ? "-" : "";
+    const int int_digits = static_cast<int>(rng() % 8), frac_digits = static_cast<int>(rng() % 12);
+    for (int d = 0; d < int_digits; ++d) t += static_cast<char>('0' + rng() % 10);
+    if (int_digits == 0) t += "0";
+    if (frac_digits > 0) t += ".";
+    for (int d = 0; d < frac_digits; ++d) t += static_cast<char>('0' + rng() % 10);
+    if (rng() % 4 == 0) t += "e" + std::to_string(static_cast<int>(rng() % 60) - 30);
+    numbers.push_back(t);
+  }
+  std::string text;
+  for (size_t i = 0; i + 2 < numbers.size(); i += 3)
+    text += "v " + numbers[i] + " " + numbers[i + 1] + " " + numbers[i + 2] + "\n";
+  text += "f 1 2 3\n";
+  aq::LoadInfo info;
+  const aq::TriangleMesh m = aq::readObj(bytesOf(text), "numbers.obj", &info);
+  ASSERT_EQ(m.numVertices(), static_cast<int>(numbers.size() / 3));
+  for (int v = 0; v < m.numVertices(); ++v)
+    for (int c = 0; c < 3; ++c) {
+      const std::string& t = numbers[3 * v + c];
+      const double expected = std::strtod(t.c_str(), nullptr);
+      const double got = m.positions[v][c];
+      EXPECT_EQ(std::memcmp(&expected, &got, sizeof got), 0)
+          << t << ": " << got << " vs " << expected;
+    }
 }

@@ -329,6 +329,8 @@ double Pipeline::normalizedArea() const {
 // 1.6 lets a removal merge a full and a half gap; 2.0 reached the targets
 // but starved the teapot's body at 500 vertices (RMS 0.052 instead of 0.003).
 constexpr double kMaxUniformGap = 1.6;
+// The wider bound tried where the strict one leaves the count over the target.
+constexpr double kRelaxedUniformGap = 2.2;
 // Measured on the seven real models at 500…4000 vertices: 6 improved every row
 // below 2048 vertices (RMS vs uniform: fandisk@500 1.29 -> 0.79, spot@500
 // 1.48 -> 1.06, suzanne@1000 1.93 -> 1.37) and changed none above; 3–5 missed
@@ -401,22 +403,58 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     // parts as E(L) does: every removal is checked by an extraction
     // (sub-millisecond to a few ms each), so every prefix is valid.
     eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
-    // Bounded work (deterministic): about 2·10⁷ node visits, then no more removals.
-    const long max_checks =
-        std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
-    eo.accept = [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
+  }
+  // Bounded work (deterministic): about 2·10⁷ node visits, then no more removals.
+  const long max_checks = std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
+  auto checkedRemovals = [this, max_checks]() {
+    return [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
       if (++checks > max_checks) return false;
       return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
     };
-  }
+  };
+  if (uniform_lines) eo.accept = checkedRemovals();
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
   progress("elimination", 0.0);
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
-  stats_.timings_ms["elimination"] = elapsedMs(start);
   extractForTarget(target);
+  const int strict_vertices = result_.numVertices();
+  if (uniform_lines && extraction_valid_ && strict_vertices > 1.1 * target) {
+    // Parts that must stay dense can push the count over the target under
+    // the strict gap bound (suzanne at 1000: 1214 vertices). A wider bound is
+    // kept only if the distance to the input does not grow by more than half:
+    // on the teapot at 500 it starved the body (Hausdorff 0.033 -> 0.14).
+    const double strict_hausdorff = hausdorffToInput(result_);
+    const PolygonMesh strict_result = result_;
+    const Statistics strict_stats = stats_;
+    const EliminationSequence strict_sequence = sequence_;
+    const std::vector<char> strict_kept = kept_lines_;
+    eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
+    eo.accept = checkedRemovals();
+    sequence_ = eliminateLines(graph_, eo);
+    extractForTarget(target);
+    const int v = result_.numVertices();
+    const bool keep_relaxed = extraction_valid_ &&
+                              std::abs(v - target) < std::abs(strict_vertices - target) &&
+                              hausdorffToInput(result_) <= 1.5 * strict_hausdorff;
+    if (!keep_relaxed) {
+      result_ = strict_result;
+      stats_ = strict_stats;
+      sequence_ = strict_sequence;
+      kept_lines_ = strict_kept;
+      extraction_valid_ = true;
+    }
+  }
+  stats_.timings_ms["elimination"] = elapsedMs(start) - stats_.timings_ms["extraction"];
+}
+
+double Pipeline::hausdorffToInput(const PolygonMesh& result) {
+  if (!input_tree_) input_tree_.emplace(normalized_);
+  PolygonMesh output = result;
+  for (Vec3& p : output.positions) p = (p - center_) / scale_;
+  return measureDistance(normalized_, *input_tree_, output).hausdorff;
 }
 
 void Pipeline::extractForTarget(int target) {

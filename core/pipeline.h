@@ -125,6 +125,9 @@ class Pipeline {
   void remeshAnisotropic(const RemeshOptions& options, bool uniform_lines = false);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
+  /// Two-sided Hausdorff distance of a result (original units) to the input,
+  /// relative to the diagonal.
+  double hausdorffToInput(const PolygonMesh& result);
   /// Quad counts, valences and corner angles only (cheap).
   void measureMeshOnly();
   double normalizedArea() const;

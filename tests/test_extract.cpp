@@ -132,7 +132,7 @@ TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
   test::expectSameTopologyAsInput(p, "suzanne uniform @1000");
   EXPECT_NE(s.output.note.find("removing the densest"), std::string::npos) << s.output.note;
   EXPECT_GE(test::quadFraction(p.result()), 0.85);
-  EXPECT_NEAR(s.output.vertices, 1000, 250);
+  EXPECT_NEAR(s.output.vertices, 1000, 100);  // the wider gap bound passed its distance check
   EXPECT_LT(s.error.rms, 0.01);
 }
 

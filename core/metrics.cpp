@@ -393,6 +393,12 @@ void fillStatistics(const QualityReport& report, Statistics& stats) {
   stats.error.hausdorff = report.distance.hausdorff;
   stats.error.mean = report.distance.mean;
   stats.error.rms = report.distance.rms;
+  stats.quality.quad_fraction = report.mesh.quad_fraction;
+  stats.quality.irregular_vertices = report.mesh.irregular_interior_vertices;
+  stats.quality.angle_deviation_deg = report.mesh.quad_angle_deviation;
+  stats.quality.min_angle_deg = report.mesh.corner_angle_min;
+  stats.quality.alignment_deg = report.alignment.mean_deg;
+  stats.quality.alignment_edges = report.alignment.edges_measured;
 }
 
 }  // namespace aq

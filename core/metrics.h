@@ -133,7 +133,9 @@ QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tr
                              const std::vector<double>& k1, const std::vector<double>& k2,
                              const QualityOptions& options = {});
 
-/// Copies the two-sided distance into stats.error (hausdorff, mean, rms).
+/// Copies the two-sided distance into stats.error (hausdorff, mean, rms) and
+/// the mesh quality and alignment into stats.quality (zeros where the report
+/// has none).
 void fillStatistics(const QualityReport& report, Statistics& stats);
 
 }  // namespace aq

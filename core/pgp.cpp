@@ -436,45 +436,39 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   // Fixed sparsity of the 2n×2n system: variable (v, c) couples with (u, c')
   // for u = v or a neighbour of v. Vertex rows are sorted neighbour lists;
   // scalar row 2v+c holds 2·deg(v) entries (u, 0), (u, 1) in that order.
-  std::vector<int> vstart, vcol, face_pos, diag_pos, half_pos, half_pos_twin;
+  VertexStars stars;
+  std::vector<int> face_pos, diag_pos, half_pos, half_pos_twin;
   std::vector<int> outer, inner;
   std::vector<double> values;
   auto slot = [&](int v, int k, int c, int c2) {
-    const int deg = vstart[v + 1] - vstart[v];
-    return 4 * vstart[v] + c * 2 * deg + 2 * (k - vstart[v]) + c2;
+    const int deg = stars.start[v + 1] - stars.start[v];
+    return 4 * stars.start[v] + c * 2 * deg + 2 * (k - stars.start[v]) + c2;
   };
   if (gn_steps > 0) {
-    VertexStars stars = vertexStars(topo);
-    vstart = std::move(stars.start);
-    vcol = std::move(stars.col);
-    auto find = [&](int v, int u) {
-      return static_cast<int>(
-          std::lower_bound(vcol.begin() + vstart[v], vcol.begin() + vstart[v + 1], u) -
-          vcol.begin());
-    };
+    stars = vertexStars(topo);
     diag_pos.resize(n);
-    for (int v = 0; v < n; ++v) diag_pos[v] = find(v, v);
+    for (int v = 0; v < n; ++v) diag_pos[v] = stars.find(v, v);
     half_pos.assign(topo.numHalfedges(), 0);
     half_pos_twin.assign(ne, 0);
     for (int e = 0; e < ne; ++e) {
       const int h = topo.edgeHalfedge(e);
-      half_pos[h] = find(topo.from(h), topo.to(h));
-      half_pos_twin[e] = find(topo.to(h), topo.from(h));
+      half_pos[h] = stars.find(topo.from(h), topo.to(h));
+      half_pos_twin[e] = stars.find(topo.to(h), topo.from(h));
     }
     face_pos.resize(static_cast<size_t>(9) * nf);
     for (int f = 0; f < nf; ++f)
       for (int a = 0; a < 3; ++a)
         for (int b = 0; b < 3; ++b)
-          face_pos[9 * f + 3 * a + b] = find(topo.from(3 * f + a), topo.from(3 * f + b));
+          face_pos[9 * f + 3 * a + b] = stars.find(topo.from(3 * f + a), topo.from(3 * f + b));
     outer.resize(2 * n + 1);
     outer[0] = 0;
     for (int v = 0; v < n; ++v) {
-      const int deg = vstart[v + 1] - vstart[v];
+      const int deg = stars.start[v + 1] - stars.start[v];
       for (int c = 0; c < 2; ++c) {
         outer[2 * v + c + 1] = outer[2 * v + c] + 2 * deg;
-        for (int k = vstart[v]; k < vstart[v + 1]; ++k) {
-          inner.push_back(2 * vcol[k]);
-          inner.push_back(2 * vcol[k] + 1);
+        for (int k = stars.start[v]; k < stars.start[v + 1]; ++k) {
+          inner.push_back(2 * stars.col[k]);
+          inner.push_back(2 * stars.col[k] + 1);
         }
       }
     }

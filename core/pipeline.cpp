@@ -397,14 +397,10 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   // uniform mesh of the bucket's size (the sequence must not depend on the
   // target inside a bucket). Without it a low budget could starve a whole
   // part: teapot at 500 vertices lost most of its body (RMS 0.052, now 0.003).
-  if (!uniform_lines) eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
-  if (uniform_lines) {
-    // Uniform removal does not keep the lines around small holes and thin
-    // parts as E(L) does: every removal is checked by an extraction
-    // (sub-millisecond to a few ms each), so every prefix is valid.
-    eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
-  }
-  // Bounded work (deterministic): about 2·10⁷ node visits, then no more removals.
+  // Uniform removal does not keep the lines around small holes and thin parts
+  // as E(L) does: every removal is checked by an extraction (sub-millisecond
+  // to a few ms each), so every prefix is valid. Bounded work (deterministic):
+  // about 2·10⁷ node visits, then no more removals.
   const long max_checks = std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
   auto checkedRemovals = [this, max_checks]() {
     return [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
@@ -412,7 +408,12 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
       return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
     };
   };
-  if (uniform_lines) eo.accept = checkedRemovals();
+  if (uniform_lines) {
+    eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
+    eo.accept = checkedRemovals();
+  } else {
+    eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
+  }
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
@@ -426,19 +427,20 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     // the strict gap bound (suzanne at 1000: 1214 vertices). A wider bound is
     // kept only if the distance to the input does not grow by more than half:
     // on the teapot at 500 it starved the body (Hausdorff 0.033 -> 0.14).
-    const double strict_hausdorff = hausdorffToInput(result_);
+    const double strict_hausdorff = resultHausdorff();
     const PolygonMesh strict_result = result_;
     const Statistics strict_stats = stats_;
     const EliminationSequence strict_sequence = sequence_;
     const std::vector<char> strict_kept = kept_lines_;
     eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
     eo.accept = checkedRemovals();
-    sequence_ = eliminateLines(graph_, eo);
+    // The stage already reported 1: only the cancellation check is wanted here.
+    sequence_ = eliminateLines(graph_, eo, [this](double) { progress("elimination", 1.0); });
     extractForTarget(target);
     const int v = result_.numVertices();
     const bool keep_relaxed = extraction_valid_ &&
                               std::abs(v - target) < std::abs(strict_vertices - target) &&
-                              hausdorffToInput(result_) <= 1.5 * strict_hausdorff;
+                              resultHausdorff() <= 1.5 * strict_hausdorff;
     if (!keep_relaxed) {
       result_ = strict_result;
       stats_ = strict_stats;
@@ -450,11 +452,9 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   stats_.timings_ms["elimination"] = elapsedMs(start) - stats_.timings_ms["extraction"];
 }
 
-double Pipeline::hausdorffToInput(const PolygonMesh& result) {
+double Pipeline::resultHausdorff() {
   if (!input_tree_) input_tree_.emplace(normalized_);
-  PolygonMesh output = result;
-  for (Vec3& p : output.positions) p = (p - center_) / scale_;
-  return measureDistance(normalized_, *input_tree_, output).hausdorff;
+  return measureDistance(normalized_, *input_tree_, normalizedResult()).hausdorff;
 }
 
 void Pipeline::extractForTarget(int target) {
@@ -614,17 +614,16 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
   stats_.peak_memory_mb = peakMemoryMb();
 }
 
-void Pipeline::measureMeshOnly() {
+PolygonMesh Pipeline::normalizedResult() const {
   PolygonMesh output = result_;
   for (Vec3& p : output.positions) p = (p - center_) / scale_;
-  quality_ = QualityReport();
-  quality_.mesh = measureMeshQuality(output);
-  stats_.error = Statistics::Error();
-  stats_.quality = Statistics::Quality();
-  stats_.quality.quad_fraction = quality_.mesh.quad_fraction;
-  stats_.quality.irregular_vertices = quality_.mesh.irregular_interior_vertices;
-  stats_.quality.angle_deviation_deg = quality_.mesh.quad_angle_deviation;
-  stats_.quality.min_angle_deg = quality_.mesh.corner_angle_min;
+  return output;
+}
+
+void Pipeline::measureMeshOnly() {
+  quality_ = QualityReport();  // distance and alignment stay zero
+  quality_.mesh = measureMeshQuality(normalizedResult());
+  fillStatistics(quality_, stats_);
   stats_.timings_ms.erase("metrics");
   stats_.metrics_pending = true;
 }
@@ -637,18 +636,9 @@ void Pipeline::measure() {
   progress("metrics", 0.0);
   if (!input_tree_) input_tree_.emplace(normalized_);
   // Metrics run in normalized units: the output is mapped back for them.
-  PolygonMesh output = result_;
-  for (Vec3& p : output.positions) p = (p - center_) / scale_;
-  quality_ = output.numFaces() > 0 ? measureQuality(normalized_, *input_tree_, output,
-                                                    curvature_.d1, curvature_.k1, curvature_.k2)
-                                   : QualityReport();
+  quality_ = measureQuality(normalized_, *input_tree_, normalizedResult(), curvature_.d1,
+                            curvature_.k1, curvature_.k2);
   fillStatistics(quality_, stats_);
-  stats_.quality.quad_fraction = quality_.mesh.quad_fraction;
-  stats_.quality.irregular_vertices = quality_.mesh.irregular_interior_vertices;
-  stats_.quality.angle_deviation_deg = quality_.mesh.quad_angle_deviation;
-  stats_.quality.min_angle_deg = quality_.mesh.corner_angle_min;
-  stats_.quality.alignment_deg = quality_.alignment.mean_deg;
-  stats_.quality.alignment_edges = quality_.alignment.edges_measured;
   stats_.timings_ms["metrics"] = elapsedMs(start);
   progress("metrics", 1.0);
 }

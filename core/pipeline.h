@@ -125,9 +125,10 @@ class Pipeline {
   void remeshAnisotropic(const RemeshOptions& options, bool uniform_lines = false);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
-  /// Two-sided Hausdorff distance of a result (original units) to the input,
-  /// relative to the diagonal.
-  double hausdorffToInput(const PolygonMesh& result);
+  /// result_ in the normalized units the metrics use.
+  PolygonMesh normalizedResult() const;
+  /// Two-sided Hausdorff distance of result_ to the input, relative to the diagonal.
+  double resultHausdorff();
   /// Quad counts, valences and corner angles only (cheap).
   void measureMeshOnly();
   double normalizedArea() const;

@@ -381,6 +381,10 @@ TEST(MetricsAlignment, TorusGridFollowsPrincipalDirections) {
   EXPECT_EQ(stats.error.hausdorff, report.distance.hausdorff);
   EXPECT_EQ(stats.error.mean, report.distance.mean);
   EXPECT_EQ(stats.error.rms, report.distance.rms);
+  EXPECT_EQ(stats.quality.quad_fraction, report.mesh.quad_fraction);
+  EXPECT_EQ(stats.quality.irregular_vertices, report.mesh.irregular_interior_vertices);
+  EXPECT_EQ(stats.quality.alignment_deg, report.alignment.mean_deg);
+  EXPECT_EQ(stats.quality.alignment_edges, report.alignment.edges_measured);
 }
 
 TEST(MetricsAlignment, DiagonalGridOnCylinderIs45Degrees) {

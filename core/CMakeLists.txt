@@ -14,6 +14,7 @@ add_library(aq_core STATIC
   metrics.cpp
   curvature.cpp
   cross_field.cpp
+  incomplete_cholesky.cpp
   pgp.cpp
   lines.cpp
   extract.cpp

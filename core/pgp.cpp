@@ -1,6 +1,5 @@
 #include "pgp.h"
 
-#include <Eigen/IterativeLinearSolvers>
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <algorithm>
@@ -8,6 +7,7 @@
 #include <string>
 
 #include "errors.h"
+#include "incomplete_cholesky.h"
 #include "pcg.h"
 
 namespace aq {
@@ -563,14 +563,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     if (iterative) {
       // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
       // in as n^1.5); the Gauss–Newton loop continues from the partial step.
-      Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper,
-                               Eigen::IncompleteCholesky<double>>
-          cg;
-      cg.setTolerance(1e-3);
-      cg.setMaxIterations(opt.curl_cg_iterations);
-      cg.compute(A);
-      if (cg.info() != Eigen::Success) return;
-      ds = cg.solve(rhs);
+      IncompleteCholesky ic;
+      if (!ic.factorize(A)) return;
+      ds = conjugateGradient(A, rhs, ic, opt.curl_cg_iterations, 1e-3).x;
     } else {
       Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(A);
       if (solver.info() != Eigen::Success) return;

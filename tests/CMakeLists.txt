@@ -18,6 +18,7 @@ add_executable(aq_tests
   test_elimination.cpp
   test_pipeline.cpp
   test_pgp.cpp
+  test_incomplete_cholesky.cpp
   test_lines.cpp
   test_extract.cpp
   test_hostile.cpp

@@ -4,6 +4,8 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <future>
+#include <optional>
 #include <string>
 
 #include "errors.h"
@@ -85,6 +87,34 @@ VertexStars vertexStars(const Topology& topo) {
   }
   return stars;
 }
+
+// The stars with the position of every diagonal and of both directions of
+// every halfedge, so that assemblies index their entries without searching.
+struct StarIndex {
+  VertexStars stars;
+  std::vector<int> diagonal;  // (v, v)
+  std::vector<int> forward;   // per halfedge h: (from(h), to(h))
+  std::vector<int> backward;  // per halfedge h: (to(h), from(h))
+
+  explicit StarIndex(const Topology& topo) : stars(vertexStars(topo)) {
+    const int n = topo.numVertices(), nh = topo.numHalfedges();
+    diagonal.resize(n);
+    for (int v = 0; v < n; ++v) diagonal[v] = stars.find(v, v);
+    forward.resize(nh);
+    backward.resize(nh);
+    for (int h = 0; h < nh; ++h) forward[h] = stars.find(topo.from(h), topo.to(h));
+    for (int h = 0; h < nh; ++h) {
+      const int t = topo.twin(h);
+      backward[h] = t >= 0 ? forward[t] : stars.find(topo.to(h), topo.from(h));
+    }
+  }
+  /// Position of (from(3f+a), from(3f+b)) for corners a, b of face f;
+  /// v_a = from(3f+a).
+  int facePair(int f, int a, int b, int v_a) const {
+    if (a == b) return diagonal[v_a];
+    return b == (a + 1) % 3 ? forward[3 * f + a] : backward[3 * f + b];
+  }
+};
 
 // Smallest eigenvector of the 4n×4n PGP form for large meshes: aggregation
 // multigrid over 4×4 blocks (the counterpart of the cross field's complex
@@ -399,8 +429,9 @@ inline void rotSource(int r, int c_out, int* src, int* sign) {
 // Rescales the expected per-edge phase changes by exp(mean log-scale of the
 // endpoints) so that their circulation around every non-singular face is as
 // close to zero as possible (least squares, smoothness-regularized).
+// star_index: the topology's, or null to build it here when needed.
 void correctCurl(const Topology& topo, const std::vector<int>& matching, const PgpOptions& opt,
-                 std::vector<Vec2>* delta_io) {
+                 const StarIndex* star_index, std::vector<Vec2>* delta_io) {
   std::vector<Vec2>& delta = *delta_io;
   const int n = topo.numVertices(), nf = topo.numFaces(), ne = topo.numEdges();
   if (n == 0 || nf == 0) return;
@@ -436,32 +467,21 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   // Fixed sparsity of the 2n×2n system: variable (v, c) couples with (u, c')
   // for u = v or a neighbour of v. Vertex rows are sorted neighbour lists;
   // scalar row 2v+c holds 2·deg(v) entries (u, 0), (u, 1) in that order.
-  VertexStars stars;
-  std::vector<int> face_pos, diag_pos, half_pos, half_pos_twin;
+  std::optional<StarIndex> own_index;
+  const StarIndex* index = star_index;
   std::vector<int> outer, inner;
   std::vector<double> values;
   auto slot = [&](int v, int k, int c, int c2) {
-    const int deg = stars.start[v + 1] - stars.start[v];
-    return 4 * stars.start[v] + c * 2 * deg + 2 * (k - stars.start[v]) + c2;
+    const int row = index->stars.start[v];
+    const int deg = index->stars.start[v + 1] - row;
+    return 4 * row + c * 2 * deg + 2 * (k - row) + c2;
   };
   if (gn_steps > 0) {
-    stars = vertexStars(topo);
-    diag_pos.resize(n);
-    for (int v = 0; v < n; ++v) diag_pos[v] = stars.find(v, v);
-    half_pos.assign(topo.numHalfedges(), 0);
-    half_pos_twin.assign(ne, 0);
-    for (int e = 0; e < ne; ++e) {
-      const int h = topo.edgeHalfedge(e);
-      half_pos[h] = stars.find(topo.from(h), topo.to(h));
-      half_pos_twin[e] = stars.find(topo.to(h), topo.from(h));
-    }
-    face_pos.resize(static_cast<size_t>(9) * nf);
-    for (int f = 0; f < nf; ++f)
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b)
-          face_pos[9 * f + 3 * a + b] = stars.find(topo.from(3 * f + a), topo.from(3 * f + b));
+    if (!index) index = &own_index.emplace(topo);
+    const VertexStars& stars = index->stars;
     outer.resize(2 * n + 1);
     outer[0] = 0;
+    inner.reserve(4 * stars.col.size());
     for (int v = 0; v < n; ++v) {
       const int deg = stars.start[v + 1] - stars.start[v];
       for (int c = 0; c < 2; ++c) {
@@ -487,46 +507,115 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   auto scaleOf = [&](int e, int c, double shift = 0.0) {
     return std::exp(0.5 * (s[coupled[e][c].first] + s[coupled[e][c].second]) - shift);
   };
+  // Edge k of face f in the circulation of face component co: the edge's
+  // component `comp` (sign `sign`), coupling (corner_from, comp) with
+  // (corner_to, comp_to) through the edge's matching.
+  struct EdgeTerm {
+    int e, comp, corner_from, corner_to, comp_to;
+    double sign;
+  };
+  auto edgeTerm = [&](int f, int co, int k) {
+    const int hk = 3 * f + k;
+    EdgeTerm t;
+    t.e = topo.edge(hk);
+    const int h0 = topo.edgeHalfedge(t.e);
+    const bool fwd = h0 == hk;
+    // from(h0) / to(h0) are corners k, k+1 of f (swapped when h0 is the twin).
+    t.corner_from = fwd ? k : (k + 1) % 3;
+    t.corner_to = fwd ? (k + 1) % 3 : k;
+    int sg, sgj;
+    rotSource(cornerRot(f, t.corner_from), co, &t.comp, &sg);
+    rotSource(matching[h0] % 4, t.comp, &t.comp_to, &sgj);
+    t.sign = (fwd ? 1.0 : -1.0) * sg;
+    return t;
+  };
+  using FaceTerms = std::array<EdgeTerm, 3>;
+  auto faceTerms = [&](int f, int co) {
+    return FaceTerms{edgeTerm(f, co, 0), edgeTerm(f, co, 1), edgeTerm(f, co, 2)};
+  };
+  // Visits the system entries of one face row: visit(slot, a, b) for the
+  // product of the row's variables a and b (2k: corner_from of term k,
+  // 2k+1: its corner_to).
+  auto forEachFaceEntry = [&](int f, const FaceTerms& t, auto&& visit) {
+    for (int a = 0; a < 6; ++a) {
+      const EdgeTerm& ta = t[a / 2];
+      const int corner_a = a % 2 ? ta.corner_to : ta.corner_from;
+      const int comp_a = a % 2 ? ta.comp_to : ta.comp;
+      const int va = topo.from(3 * f + corner_a);
+      for (int b = 0; b < 6; ++b) {
+        const EdgeTerm& tb = t[b / 2];
+        const int corner_b = b % 2 ? tb.corner_to : tb.corner_from;
+        const int comp_b = b % 2 ? tb.comp_to : tb.comp;
+        visit(slot(va, index->facePair(f, corner_a, corner_b, va), comp_a, comp_b), a, b);
+      }
+    }
+  };
+
+  // The pruned pattern depends on the topology and the matchings only, so
+  // natively its fill-reducing ordering is computed on a second thread while
+  // the first assembles the values (it is a third of the solve's cost).
+  IncompleteCholesky ic;
+  std::vector<char> structural;
+  const bool iterative_solve = iterative && gn_steps > 0;
+#ifndef __EMSCRIPTEN__
+  std::future<void> ordering;
+  if (iterative_solve) {
+    structural.assign(values.size(), 0);
+    for (int f = 0; f < nf; ++f)
+      if (!skip[f])
+        for (int co = 0; co < 2; ++co)
+          forEachFaceEntry(f, faceTerms(f, co), [&](int p, int, int) { structural[p] = 1; });
+    for (int e = 0; e < ne; ++e) {
+      const int h = topo.edgeHalfedge(e);
+      const int i = topo.from(h), j = topo.to(h);
+      for (int c = 0; c < 2; ++c) {
+        const int src = coupled[e][c].second - 2 * j;
+        structural[slot(i, index->diagonal[i], c, c)] = 1;
+        structural[slot(j, index->diagonal[j], src, src)] = 1;
+        structural[slot(i, index->forward[h], c, src)] = 1;
+        structural[slot(j, index->backward[h], src, c)] = 1;
+      }
+    }
+    for (int v = 0; v < n; ++v)
+      for (int c = 0; c < 2; ++c) structural[slot(v, index->diagonal[v], c, c)] = 1;
+    ordering = std::async(std::launch::async, [&] {
+      Eigen::SparseMatrix<double> pattern(2 * n, 2 * n);
+      pattern.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
+      std::copy(outer.begin(), outer.end(), pattern.outerIndexPtr());
+      std::copy(inner.begin(), inner.end(), pattern.innerIndexPtr());
+      for (size_t p = 0; p < structural.size(); ++p) pattern.valuePtr()[p] = structural[p];
+      pattern.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+      ic.analyzePattern(pattern);
+    });
+  }
+#endif
+  bool ordered_structural = iterative_solve && !structural.empty();  // what ic holds
+
   for (int it = 0; it < gn_steps; ++it) {
     for (int e = 0; e < ne; ++e)
       for (int c = 0; c < 2; ++c) cur[e][c] = delta[e][c] * scaleOf(e, c);
     Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * n);
     std::fill(values.begin(), values.end(), 0.0);
     // Rows of J (two per face), accumulated into JᵀJ and Jᵀr directly.
-    std::array<std::pair<int, int>, 6> row_var;  // (corner of f, component)
     std::array<double, 6> row_coef;
     for (int f = 0; f < nf; ++f) {
       if (skip[f]) continue;
       for (int co = 0; co < 2; ++co) {
-        int nrow = 0;
+        const FaceTerms terms = faceTerms(f, co);
         double res = 0;
         for (int k = 0; k < 3; ++k) {
-          const int hk = 3 * f + k;
-          const int e = topo.edge(hk);
-          const int h0 = topo.edgeHalfedge(e);
-          const bool fwd = h0 == hk;
-          const int corner = fwd ? k : (k + 1) % 3;
-          const double sgn = fwd ? 1.0 : -1.0;
-          int c, sg;
-          rotSource(cornerRot(f, corner), co, &c, &sg);
-          const double coef = sgn * sg * cur[e][c] / mean;
+          const EdgeTerm& t = terms[k];
+          const double coef = t.sign * cur[t.e][t.comp] / mean;
           res += coef;
-          int srcj, sgj;
-          rotSource(matching[h0] % 4, c, &srcj, &sgj);
-          // from(h0) / to(h0) are corners k, k+1 of f (swapped when h0 is the twin).
-          const int cf = fwd ? k : (k + 1) % 3, ct = fwd ? (k + 1) % 3 : k;
-          row_var[nrow] = {cf, c};
-          row_coef[nrow++] = 0.5 * coef;
-          row_var[nrow] = {ct, srcj};
-          row_coef[nrow++] = 0.5 * coef;
+          row_coef[2 * k] = row_coef[2 * k + 1] = 0.5 * coef;
         }
-        for (int a = 0; a < nrow; ++a) {
-          const int va = topo.from(3 * f + row_var[a].first);
-          rhs[2 * va + row_var[a].second] -= row_coef[a] * res;
-          for (int b = 0; b < nrow; ++b)
-            values[slot(va, face_pos[9 * f + 3 * row_var[a].first + row_var[b].first],
-                        row_var[a].second, row_var[b].second)] += row_coef[a] * row_coef[b];
+        for (int k = 0; k < 3; ++k) {
+          const EdgeTerm& t = terms[k];
+          rhs[2 * topo.from(3 * f + t.corner_from) + t.comp] -= row_coef[2 * k] * res;
+          rhs[2 * topo.from(3 * f + t.corner_to) + t.comp_to] -= row_coef[2 * k + 1] * res;
         }
+        forEachFaceEntry(f, terms,
+                         [&](int p, int a, int b) { values[p] += row_coef[a] * row_coef[b]; });
       }
     }
     const double lam = opt.curl_smoothness;
@@ -536,10 +625,10 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
       for (int c = 0; c < 2; ++c) {
         const auto [a, b] = coupled[e][c];
         const int src = b - 2 * j;
-        values[slot(i, diag_pos[i], c, c)] += lam;
-        values[slot(j, diag_pos[j], src, src)] += lam;
-        values[slot(i, half_pos[h], c, src)] -= lam;
-        values[slot(j, half_pos_twin[e], src, c)] -= lam;
+        values[slot(i, index->diagonal[i], c, c)] += lam;
+        values[slot(j, index->diagonal[j], src, src)] += lam;
+        values[slot(i, index->forward[h], c, src)] -= lam;
+        values[slot(j, index->backward[h], src, c)] -= lam;
         const double diff = s[a] - s[b];
         rhs[a] -= lam * diff;
         rhs[b] += lam * diff;
@@ -548,22 +637,32 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     const double mu = 1e-2 * lam;
     for (int v = 0; v < n; ++v)
       for (int c = 0; c < 2; ++c) {
-        values[slot(v, diag_pos[v], c, c)] += mu;
+        values[slot(v, index->diagonal[v], c, c)] += mu;
         rhs[2 * v + c] -= mu * s[2 * v + c];
       }
+    // Couplings exist only between matched components: drop the pattern's
+    // structural zeros (they would double the incomplete factor).
+    bool same_pattern = !structural.empty();
+    for (size_t p = 0; p < values.size() && same_pattern; ++p)
+      same_pattern = structural[p] == (values[p] != 0.0);
     Eigen::SparseMatrix<double> A(2 * n, 2 * n);
     A.resizeNonZeros(static_cast<Eigen::Index>(values.size()));
     std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
     std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
     std::copy(values.begin(), values.end(), A.valuePtr());
-    // Couplings exist only between matched components: drop the pattern's
-    // structural zeros (they would double the incomplete factor).
     A.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
     Eigen::VectorXd ds;
     if (iterative) {
       // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
       // in as n^1.5); the Gauss–Newton loop continues from the partial step.
-      IncompleteCholesky ic;
+#ifndef __EMSCRIPTEN__
+      if (ordering.valid()) ordering.get();
+#endif
+      // An exact zero off the structure (a cancellation) changes the pattern.
+      if (!same_pattern || !ordered_structural) {
+        ic.analyzePattern(A);
+        ordered_structural = same_pattern;
+      }
       if (!ic.factorize(A)) return;
       ds = conjugateGradient(A, rhs, ic, opt.curl_cg_iterations, 1e-3).x;
     } else {
@@ -734,7 +833,11 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   std::vector<Vec2> delta;
   edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
 
-  if (options.curl_correction) correctCurl(topology, field->matching, options, &delta);
+  const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
+  std::optional<StarIndex> star_index;  // shared by the curl system and the multigrid blocks
+  if (multigrid) star_index.emplace(topology);
+  if (options.curl_correction)
+    correctCurl(topology, field->matching, options, star_index ? &*star_index : nullptr, &delta);
 
   // Quadratic form Q with x_ᵀ Q x = Σ w |P^r X_j − R(Δ) X_i|².
   using Mat4 = Eigen::Matrix4d;
@@ -743,16 +846,13 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
       0, 0, 0, 1,    //
       1, 0, 0, 0,    //
       0, -1, 0, 0;
-  const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
   std::vector<Eigen::Triplet<double>> trip;
   // Multigrid: the block CSR is filled in place (no triplets: at a million
   // triangles they alone would take ~0.5 GB).
   BlockEigenSolver::Matrix blocks;
-  VertexStars stars;
   if (multigrid) {
-    stars = vertexStars(topology);
     blocks.n = n;
-    blocks.val.assign(stars.col.size(), Mat4::Zero());
+    blocks.val.assign(star_index->stars.col.size(), Mat4::Zero());
   } else {
     trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
   }
@@ -776,8 +876,8 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     diag[i] += w;
     diag[j] += w;
     if (multigrid) {
-      blocks.val[stars.find(i, j)] += M;
-      blocks.val[stars.find(j, i)] += M.transpose();
+      blocks.val[star_index->forward[h]] += M;
+      blocks.val[star_index->backward[h]] += M.transpose();
       continue;
     }
     for (int a = 0; a < 4; ++a)
@@ -793,10 +893,10 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   Eigen::SparseMatrix<double> Q;
   if (multigrid) {
     for (int v = 0; v < n; ++v)
-      blocks.val[stars.find(v, v)] =
+      blocks.val[star_index->diagonal[v]] =
           (diag[v] + options.shift * mean_diag + 1e-300) * Mat4::Identity();
-    blocks.start = std::move(stars.start);
-    blocks.col = std::move(stars.col);
+    blocks.start = std::move(star_index->stars.start);
+    blocks.col = std::move(star_index->stars.col);
   } else {
     for (int v = 0; v < n; ++v)
       for (int a = 0; a < 4; ++a)
@@ -882,7 +982,7 @@ std::vector<double> computeCurlScales(const TriangleMesh& mesh, const Topology& 
   edgePhaseChanges(mesh, topology, field, 1.0, options.cotan_weights, &weight, &delta);
   PgpOptions o = options;
   o.curl_cache = &scales;
-  correctCurl(topology, field.matching, o, &delta);
+  correctCurl(topology, field.matching, o, nullptr, &delta);
   if (scales.empty()) scales.assign(2 * static_cast<size_t>(mesh.numVertices()), 0.0);
   return scales;
 }

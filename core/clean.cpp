@@ -146,7 +146,8 @@ double signedVolume(const TriangleMesh& mesh, const std::vector<int>& faces) {
 
 }  // namespace
 
-TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const CleanOptions& options) {
+TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const CleanOptions& options,
+                   Topology* topology_out) {
   RepairReport report;
   for (const Vec3& p : soup.positions)
     if (!p.allFinite()) throw InvalidInputError("vertex coordinate is not finite");
@@ -264,11 +265,13 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
       drop.assign(mesh.triangles.size(), 0);
       continue;
     }
-    report.split_vertices += splitFans(&mesh, pairs);
+    const int copies = splitFans(&mesh, pairs);
+    report.split_vertices += copies;
     if (overfull) continue;
 
-    // Orientation by breadth-first search over paired edges.
-    uses = collectEdges(mesh.triangles, mesh.numVertices());
+    // Orientation by breadth-first search over paired edges. Without split
+    // vertices the faces are unchanged, and so are their edges.
+    if (copies > 0) uses = collectEdges(mesh.triangles, mesh.numVertices());
     const int nf = mesh.numFaces();
     // Flat adjacency: after splitting every face has at most 3 neighbours,
     // (neighbour, same direction?) per side, -1 for none.
@@ -354,10 +357,11 @@ TriangleMesh clean(const TriangleMesh& soup, RepairReport* report_out, const Cle
   for (char u : used) input_used += u;
   report.unreferenced_vertices = soup.numVertices() - input_used;
 
-  const Topology topology(result);  // also asserts the result is manifold and oriented
+  Topology topology(result);  // also asserts the result is manifold and oriented
   report.components = topology.numComponents();
   report.boundary_loops = static_cast<int>(topology.boundaryLoops().size());
   if (report_out) *report_out = report;
+  if (topology_out) *topology_out = std::move(topology);
   return result;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "mesh.h"
+#include "topology.h"
 
 namespace aq {
 
@@ -26,8 +27,9 @@ struct RepairReport {
   int boundary_loops = 0;              // boundary loops of the result
 };
 
-/// Repairs `mesh`. Throws InvalidInputError if nothing survives.
+/// Repairs `mesh`. Throws InvalidInputError if nothing survives. The
+/// result's topology is built to check it; `topology` receives it when given.
 TriangleMesh clean(const TriangleMesh& soup, RepairReport* report = nullptr,
-                   const CleanOptions& options = {});
+                   const CleanOptions& options = {}, Topology* topology = nullptr);
 
 }  // namespace aq

@@ -81,8 +81,10 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   progress("clean", 0.0);
   stats_.input.raw_vertices = soup.numVertices();
   stats_.input.raw_faces = soup.numFaces();
+  topology_.reset();
+  Topology topology;
   try {
-    mesh_ = clean(soup, &stats_.input.repairs, clean_options);
+    mesh_ = clean(soup, &stats_.input.repairs, clean_options, &topology);
   } catch (const InvalidInputError& e) {
     mesh_ = TriangleMesh();
     throw InvalidInputError(name_ + ": " + e.what());
@@ -91,7 +93,9 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   stats_.input.faces = mesh_.numFaces();
   stats_.input.components = stats_.input.repairs.components;
   stats_.input.boundary_loops = stats_.input.repairs.boundary_loops;
-  stats_.input.euler_characteristic = eulerCharacteristic(toPolygonMesh(mesh_));
+  // clean() leaves no unreferenced vertex: V − E + F of its topology.
+  stats_.input.euler_characteristic =
+      topology.numVertices() - topology.numEdges() + topology.numFaces();
 
   // Normalize: every threshold downstream is relative to the unit diagonal.
   const BoundingBox box = boundingBox(mesh_.positions);
@@ -100,7 +104,7 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   normalized_ = mesh_;
   for (Vec3& p : normalized_.positions) p = (p - center_) / scale_;
   result_ = PolygonMesh();
-  topology_.reset();
+  topology_.emplace(std::move(topology));  // normalizing moves no vertex between faces
   curvature_ = PrincipalCurvature();
   field_ = CrossField();
   input_tree_.reset();

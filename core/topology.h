@@ -14,6 +14,7 @@ class Topology {
   /// Builds connectivity. Throws InvalidInputError when the mesh is not
   /// edge-manifold or not consistently oriented.
   explicit Topology(const TriangleMesh& mesh);
+  Topology() = default;  // no vertices, no faces
 
   int numVertices() const { return num_vertices_; }
   int numFaces() const { return static_cast<int>(twin_.size()) / 3; }

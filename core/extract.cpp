@@ -209,72 +209,116 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   return result;
 }
 
-int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
-                            int levels, Extraction* ex) {
-  const int nc = topo.numComponents();
-  if (nc == 0) return 0;
+namespace {
+
+// Component of the input under every face of an extraction (of its first
+// vertex's node), -1 where unknown.
+std::vector<int> faceComponents(const TriangleMesh& mesh, const Topology& topo,
+                                const ComponentSource& src) {
   const std::vector<int>& comp = topo.faceComponent();
-  // Component of every output face (of its first vertex's node).
-  PolygonMesh& out = ex->mesh;
+  const PolygonMesh& out = src.extraction->mesh;
   std::vector<int> face_comp(out.numFaces(), -1);
   for (int f = 0; f < out.numFaces(); ++f) {
-    const int node = ex->vertex_node[out.face(f)[0]];
-    const int tri = g.nodes[node].face;
-    const int input_tri = tri >= 0 ? tri >> (2 * levels) : -1;
+    const int node = src.extraction->vertex_node[out.face(f)[0]];
+    const int tri = node >= 0 ? src.graph->nodes[node].face : -1;
+    const int input_tri = tri >= 0 ? tri >> (2 * src.levels) : -1;
     face_comp[f] = input_tri >= 0 && input_tri < mesh.numFaces() ? comp[input_tri] : -1;
   }
-  std::vector<char> bad(nc, 0);
+  return face_comp;
+}
+
+}  // namespace
+
+int composeComponents(const TriangleMesh& mesh, const Topology& topo,
+                      const std::vector<ComponentSource>& sources, Extraction* result,
+                      std::vector<int>* source_of_out) {
+  const int nc = topo.numComponents();
+  const std::vector<int>& comp = topo.faceComponent();
+  // What every component must be: its input triangles' topology.
+  std::vector<PolygonMeshCheck> want(nc);
   for (int c = 0; c < nc; ++c) {
-    PolygonMesh in_c, out_c;
+    PolygonMesh in_c;
     in_c.positions = mesh.positions;
     for (int t = 0; t < mesh.numFaces(); ++t)
       if (comp[t] == c)
         in_c.addFace({mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]});
-    out_c.positions = out.positions;
-    for (int f = 0; f < out.numFaces(); ++f)
-      if (face_comp[f] == c)
-        out_c.addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
-    const PolygonMeshCheck a = checkPolygonMesh(in_c), b = checkPolygonMesh(out_c);
-    bad[c] = !b.valid() || b.faces == 0 || b.components != 1 ||
-             b.euler_characteristic != a.euler_characteristic ||
-             b.boundary_loops != a.boundary_loops;
+    want[c] = checkPolygonMesh(in_c);
+  }
+  std::vector<int> source_of(nc, -1);
+  std::vector<std::vector<int>> face_comps(sources.size());
+  for (size_t s = 0; s < sources.size(); ++s) {
+    face_comps[s] = faceComponents(mesh, topo, sources[s]);
+    const PolygonMesh& out = sources[s].extraction->mesh;
+    for (int c = 0; c < nc; ++c) {
+      if (source_of[c] >= 0) continue;
+      PolygonMesh out_c;
+      out_c.positions = out.positions;
+      for (int f = 0; f < out.numFaces(); ++f)
+        if (face_comps[s][f] == c)
+          out_c.addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
+      const PolygonMeshCheck b = checkPolygonMesh(out_c);
+      const bool ok = b.valid() && b.faces > 0 && b.components == 1 &&
+                      b.euler_characteristic == want[c].euler_characteristic &&
+                      b.boundary_loops == want[c].boundary_loops;
+      if (ok) source_of[c] = static_cast<int>(s);
+    }
+  }
+  Extraction res;
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const Extraction& ex = *sources[s].extraction;
+    const PolygonMesh& out = ex.mesh;
+    std::vector<int> vmap(out.numVertices(), -1);
+    for (int f = 0; f < out.numFaces(); ++f) {
+      const int c = face_comps[s][f];
+      if (c < 0 || source_of[c] != static_cast<int>(s)) continue;
+      std::vector<int> face;
+      for (int i = 0; i < out.faceSize(f); ++i) {
+        const int v = out.face(f)[i];
+        if (vmap[v] < 0) {
+          vmap[v] = static_cast<int>(res.mesh.positions.size());
+          res.mesh.positions.push_back(out.positions[v]);
+          // Node indices refer to the first source's graph only.
+          res.vertex_node.push_back(s == 0 ? ex.vertex_node[v] : -1);
+        }
+        face.push_back(vmap[v]);
+      }
+      res.mesh.addFace(face);
+    }
   }
   int replaced = 0;
-  for (char b : bad) replaced += b;
-  if (replaced == 0) return 0;
-  PolygonMesh res;
-  std::vector<int> vmap(out.numVertices(), -1);
-  std::vector<int> node_of;
-  for (int f = 0; f < out.numFaces(); ++f) {
-    if (face_comp[f] < 0 || bad[face_comp[f]]) continue;
-    std::vector<int> face;
-    for (int i = 0; i < out.faceSize(f); ++i) {
-      const int v = out.face(f)[i];
-      if (vmap[v] < 0) {
-        vmap[v] = static_cast<int>(res.positions.size());
-        res.positions.push_back(out.positions[v]);
-        node_of.push_back(ex->vertex_node[v]);
-      }
-      face.push_back(vmap[v]);
-    }
-    res.addFace(face);
-  }
   std::vector<int> imap(mesh.numVertices(), -1);
-  for (int t = 0; t < mesh.numFaces(); ++t) {
-    if (!bad[comp[t]]) continue;
+  for (int c = 0; c < nc; ++c) replaced += source_of[c] < 0;
+  for (int t = 0; t < mesh.numFaces() && replaced > 0; ++t) {
+    if (source_of[comp[t]] >= 0) continue;
     std::vector<int> face;
     for (int v : mesh.triangles[t]) {
       if (imap[v] < 0) {
-        imap[v] = static_cast<int>(res.positions.size());
-        res.positions.push_back(mesh.positions[v]);
-        node_of.push_back(-1);
+        imap[v] = static_cast<int>(res.mesh.positions.size());
+        res.mesh.positions.push_back(mesh.positions[v]);
+        res.vertex_node.push_back(-1);
       }
       face.push_back(imap[v]);
     }
-    res.addFace(face);
+    res.mesh.addFace(face);
   }
-  out = std::move(res);
-  ex->vertex_node = std::move(node_of);
+  if (!sources.empty()) {
+    const Extraction& first = *sources[0].extraction;
+    res.pruned_arcs = first.pruned_arcs;
+    res.collapsed_faces = first.collapsed_faces;
+    res.boundary_cycles = first.boundary_cycles;
+  }
+  if (source_of_out) *source_of_out = std::move(source_of);
+  *result = std::move(res);
+  return replaced;
+}
+
+int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
+                            int levels, Extraction* ex) {
+  if (topo.numComponents() == 0) return 0;
+  const Extraction original = *ex;
+  std::vector<int> source_of;
+  const int replaced = composeComponents(mesh, topo, {{&g, &original, levels}}, ex, &source_of);
+  if (replaced == 0) *ex = original;  // untouched: the extraction's own vertex order
   return replaced;
 }
 

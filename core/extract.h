@@ -50,4 +50,21 @@ Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
                             const LineGraph& graph, int levels, Extraction* extraction);
 
+/// An extraction offered to composeComponents.
+struct ComponentSource {
+  const LineGraph* graph = nullptr;
+  const Extraction* extraction = nullptr;  // extractMesh of *graph, unchanged
+  int levels = 0;                          // subdivision levels of the mesh *graph lies on
+};
+
+/// The same check per component over several extractions (of different
+/// spacings, say): every component takes its faces from the first source
+/// that is valid on it, and its input triangles where none is. *result's
+/// vertex_node holds nodes of the first source's graph (-1 elsewhere);
+/// source_of, when given, gets each component's source (-1: triangles).
+/// Returns the number of components left as triangles.
+int composeComponents(const TriangleMesh& mesh, const Topology& topology,
+                      const std::vector<ComponentSource>& sources, Extraction* result,
+                      std::vector<int>* source_of = nullptr);
+
 }  // namespace aq

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "errors.h"
 #include "topology.h"
@@ -170,7 +171,9 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     double spacing = 0;
     int vertices = 0;
     bool valid = false;
-    int replaced = 0;  // components left as input triangles
+    int replaced = 0;        // components left as input triangles
+    int levels = 0;          // refinement levels of the mesh the graph lies on
+    double fine_factor = 0;  // > 0: failed components meshed at this × spacing
     LineGraph graph;
     PolygonMesh mesh;
   };
@@ -232,6 +235,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     c.vertices = ex.mesh.numVertices();
     c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
     c.replaced = replaced;
+    c.levels = dense.refinement_levels;
     c.graph = std::move(dense.graph);
     c.mesh = std::move(ex.mesh);
     if (!have_best || better(c, best)) {
@@ -248,6 +252,39 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
     spacing = std::clamp(spacing, 0.25 * spacing0, 4.0 * spacing0);
+  }
+  // A part that does not close at the target spacing (a thin tube: the
+  // teapot's spout at 500 vertices) can take its cells from a finer spacing
+  // while the others keep the target's: parts share no edge, and the count
+  // grows only by the small part's share.
+  if (best.valid && best.replaced > 0 && options.spacing <= 0) {
+    const Extraction coarse = extractMesh(best.graph);  // before any replacement
+    for (double factor : {0.8, 0.65, 0.5, 0.4}) {
+      DenseLines fine = builder.build(best.spacing * factor);
+      ms_param += fine.parameterization_ms;
+      ms_trace += fine.tracing_ms;
+      const auto t = Clock::now();
+      const Extraction fine_ex = extractMesh(fine.graph);
+      Extraction composed;
+      const int left = composeComponents(
+          normalized_, *topology_,
+          {{&best.graph, &coarse, best.levels}, {&fine.graph, &fine_ex, fine.refinement_levels}},
+          &composed);
+      ms_extract += elapsedMs(t);
+      if (left >= best.replaced) continue;
+      Candidate c;
+      c.spacing = best.spacing;
+      c.vertices = composed.mesh.numVertices();
+      c.valid = sameTopologyAsInput(checkPolygonMesh(composed.mesh));
+      c.replaced = left;
+      c.levels = best.levels;
+      c.fine_factor = factor;
+      c.graph = best.graph;
+      c.mesh = std::move(composed.mesh);
+      if (!better(c, best)) continue;
+      best = std::move(c);
+      if (best.replaced == 0) break;
+    }
   }
   // Fallback where no spacing gave a whole quad mesh near the target (small
   // holes and thin parts at coarse spacings: suzanne at 1000 and 2000
@@ -308,7 +345,13 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     stats_.output.note =
         std::to_string(best.replaced) +
         " component(s) too small or too holed for the spacing kept as input triangles";
-  else if (!stats_.output.target_reached)
+  if (best.valid && best.fine_factor > 0) {
+    char factor[16];
+    std::snprintf(factor, sizeof factor, "%.2f", best.fine_factor);
+    stats_.output.note = (stats_.output.note.empty() ? "" : stats_.output.note + "; ") +
+                         "part(s) too thin for the target spacing meshed at " + factor +
+                         "× the spacing";
+  } else if (!stats_.output.target_reached)
     stats_.output.note =
         "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
 }

@@ -136,6 +136,82 @@ TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
   EXPECT_LT(s.error.rms, 0.01);
 }
 
+// Two parts sharing no edge: a torus and a thin one above it. At the big
+// torus's spacing no line runs around the thin tube, so that part fails; a
+// finer extraction closes it, and the composition takes each part from the
+// first extraction that is valid on it.
+TEST(ComposeComponents, EachPartFromTheFirstExtractionValidOnIt) {
+  TriangleMesh m = shapes::torus(1.0, 0.3, 90, 30);
+  const TriangleMesh thin = shapes::torus(0.2, 0.06, 60, 12);
+  const int offset = m.numVertices();
+  for (Vec3 p : thin.positions) m.positions.push_back(p + Vec3(0, 0, 2.0));
+  for (auto t : thin.triangles)
+    m.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  const Topology topo(m);
+  ASSERT_EQ(topo.numComponents(), 2);
+  const CrossField field = test::torusField(m, topo);
+  const double coarse_spacing = 2 * M_PI * 0.3 / 6;
+  const test::QuadRun coarse = test::runQuad(m, field, coarse_spacing);
+  const test::QuadRun fine = test::runQuad(m, field, coarse_spacing / 4);
+  ASSERT_FALSE(coarse.check.valid() && coarse.check.components == 2)
+      << "the thin part should not close at the coarse spacing";
+
+  Extraction replaced = coarse.extraction;
+  EXPECT_EQ(replaceFailedComponents(m, topo, coarse.graph, coarse.refinement_levels, &replaced), 1);
+
+  Extraction composed;
+  std::vector<int> source_of;
+  const int left = composeComponents(m, topo,
+                                     {{&coarse.graph, &coarse.extraction, coarse.refinement_levels},
+                                      {&fine.graph, &fine.extraction, fine.refinement_levels}},
+                                     &composed, &source_of);
+  EXPECT_EQ(left, 0);
+  EXPECT_EQ(source_of, (std::vector<int>{0, 1}));
+  const PolygonMeshCheck c = checkPolygonMesh(composed.mesh);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.components, 2);
+  EXPECT_EQ(c.euler_characteristic, 0);
+  EXPECT_EQ(c.boundary_edges, 0);
+  EXPECT_EQ(test::quadFraction(composed.mesh), 1.0);
+  // The big torus keeps the coarse cells: far fewer vertices than the fine run.
+  EXPECT_LT(composed.mesh.numVertices(), fine.extraction.mesh.numVertices() / 4);
+  EXPECT_GT(composed.mesh.numVertices(), replaced.mesh.numVertices() - thin.numVertices());
+  ASSERT_EQ(composed.vertex_node.size(), composed.mesh.positions.size());
+  // Nodes are kept for the first source's vertices only.
+  const auto from_fine = std::count(composed.vertex_node.begin(), composed.vertex_node.end(), -1);
+  EXPECT_GT(from_fine, 0);
+  EXPECT_LT(from_fine, composed.mesh.numVertices());
+
+  // With the coarse extraction alone the thin part keeps its triangles.
+  const int left_alone =
+      composeComponents(m, topo, {{&coarse.graph, &coarse.extraction, coarse.refinement_levels}},
+                        &composed, &source_of);
+  EXPECT_EQ(left_alone, 1);
+  EXPECT_EQ(source_of, (std::vector<int>{0, -1}));
+  EXPECT_EQ(composed.mesh.numVertices(), replaced.mesh.numVertices());
+}
+
+// The teapot at 500 uniform vertices: its spout does not close at the target
+// spacing; it is meshed at a finer one while the other parts keep the target's
+// (before: the densest-line fallback, 967 vertices for 500).
+TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
+  AQ_REQUIRE_SHARED_MODEL(path, "teapot.obj");
+  Pipeline p;
+  p.loadFile(path);
+  RemeshOptions o;
+  o.mode = RemeshMode::Uniform;
+  o.target_vertices = 500;
+  p.remesh(o);
+  const Statistics& s = p.statistics();
+  test::expectSameTopologyAsInput(p, "teapot uniform @500");
+  EXPECT_NEAR(s.output.vertices, 500, 50) << s.output.note;
+  EXPECT_NE(s.output.note.find("meshed at"), std::string::npos) << s.output.note;
+  EXPECT_EQ(s.output.note.find("input triangles"), std::string::npos) << s.output.note;
+  EXPECT_GE(test::quadFraction(p.result()), 0.9);
+  EXPECT_LT(s.error.rms, 0.006);  // 0.0041 measured (0.0040 with 967 vertices before)
+  EXPECT_LT(s.error.hausdorff, 0.05);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Models, ExtractModels,
     ::testing::Values(ModelCase{"spot.obj", true}, ModelCase{"fandisk.obj", true},

@@ -111,6 +111,8 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   input_tree_.reset();
   graph_ = LineGraph();
   kept_lines_.clear();
+  hidden_lines_.clear();
+  fine_lines_.clear();
   sequence_ = EliminationSequence();
   quality_ = QualityReport();
   stats_.timings_ms["clean"] = elapsedMs(start);
@@ -142,10 +144,12 @@ void Pipeline::remesh(const RemeshOptions& options) {
 std::vector<PolylineGroup> Pipeline::linePolylines() const {
   std::vector<PolylineGroup> groups{
       {"family0_kept", {}}, {"family1_kept", {}}, {"family0_removed", {}}, {"family1_removed", {}}};
-  for (size_t l = 0; l < graph_.lines.size(); ++l) {
-    const DenseLine& line = graph_.lines[l];
+  const size_t n = graph_.lines.size();
+  for (size_t l = 0; l < n + fine_lines_.size(); ++l) {
+    if (l < hidden_lines_.size() && hidden_lines_[l]) continue;
+    const DenseLine& line = l < n ? graph_.lines[l] : fine_lines_[l - n];
     if (line.family < 0 || line.points.size() < 2) continue;  // boundary loops: the mesh border
-    const bool kept = l >= kept_lines_.size() || kept_lines_[l];
+    const bool kept = l >= n || l >= kept_lines_.size() || kept_lines_[l];
     std::vector<Vec3> poly;
     poly.reserve(line.points.size() + 1);
     for (const LinePoint& p : line.points) poly.push_back(denormalize(p.position));
@@ -171,9 +175,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     double spacing = 0;
     int vertices = 0;
     bool valid = false;
-    int replaced = 0;        // components left as input triangles
-    int levels = 0;          // refinement levels of the mesh the graph lies on
-    double fine_factor = 0;  // > 0: failed components meshed at this × spacing
+    int replaced = 0;                   // components left as input triangles
+    int levels = 0;                     // refinement levels of the mesh the graph lies on
+    double fine_factor = 0;             // > 0: failed components meshed at this × spacing
+    std::vector<char> hidden_lines;     // per line of graph: on a part meshed finer
+    std::vector<DenseLine> fine_lines;  // the finer lines of those parts
     LineGraph graph;
     PolygonMesh mesh;
   };
@@ -259,6 +265,13 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // grows only by the small part's share.
   if (best.valid && best.replaced > 0 && options.spacing <= 0) {
     const Extraction coarse = extractMesh(best.graph);  // before any replacement
+    // The input component a line runs on (lines stay on their part).
+    const std::vector<int>& component = topology_->faceComponent();
+    auto lineComponent = [&](const DenseLine& line, int levels) {
+      for (const LinePoint& p : line.points)
+        if (p.face >= 0) return component[p.face >> (2 * levels)];
+      return -1;
+    };
     for (double factor : {0.8, 0.65, 0.5, 0.4}) {
       DenseLines fine = builder.build(best.spacing * factor);
       ms_param += fine.parameterization_ms;
@@ -266,10 +279,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       const auto t = Clock::now();
       const Extraction fine_ex = extractMesh(fine.graph);
       Extraction composed;
+      std::vector<int> source_of;
       const int left = composeComponents(
           normalized_, *topology_,
           {{&best.graph, &coarse, best.levels}, {&fine.graph, &fine_ex, fine.refinement_levels}},
-          &composed);
+          &composed, &source_of);
       ms_extract += elapsedMs(t);
       if (left >= best.replaced) continue;
       Candidate c;
@@ -279,9 +293,20 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       c.replaced = left;
       c.levels = best.levels;
       c.fine_factor = factor;
-      c.graph = best.graph;
       c.mesh = std::move(composed.mesh);
       if (!better(c, best)) continue;
+      c.graph = best.graph;
+      c.hidden_lines.assign(c.graph.lines.size(), 0);
+      for (size_t l = 0; l < c.graph.lines.size(); ++l) {
+        const int part = lineComponent(c.graph.lines[l], c.levels);
+        c.hidden_lines[l] = part >= 0 && source_of[part] != 0;
+      }
+      for (DenseLine& line : fine.graph.lines) {
+        const int part = lineComponent(line, fine.refinement_levels);
+        if (part < 0 || source_of[part] != 1) continue;
+        for (LinePoint& p : line.points) p.node = p.face = p.edge = -1;  // of another graph
+        c.fine_lines.push_back(std::move(line));
+      }
       best = std::move(c);
       if (best.replaced == 0) break;
     }
@@ -327,6 +352,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.timings_ms["extraction"] = ms_extract;
   graph_ = std::move(best.graph);
   kept_lines_.assign(graph_.lines.size(), 1);
+  hidden_lines_ = std::move(best.hidden_lines);
+  fine_lines_ = std::move(best.fine_lines);
   stats_.dense.lines = graph_.numInteriorLines();
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
   stats_.dense.spacing = best.spacing;
@@ -432,6 +459,8 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
   graph_ = std::move(dense.graph);
+  hidden_lines_.clear();
+  fine_lines_.clear();
   refinement_levels_ = dense.refinement_levels;
   stats_.dense.lines = graph_.numInteriorLines();
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());

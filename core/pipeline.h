@@ -144,8 +144,12 @@ class Pipeline {
   std::optional<Topology> topology_;  // of normalized_
   PrincipalCurvature curvature_;
   CrossField field_;
-  LineGraph graph_;                     // dense lines (normalized units)
-  std::vector<char> kept_lines_;        // per line of graph_: kept in result_
+  LineGraph graph_;               // dense lines (normalized units)
+  std::vector<char> kept_lines_;  // per line of graph_: kept in result_
+  // Uniform parts meshed at a finer spacing: graph_'s lines there are not
+  // shown (hidden_lines_, per line of graph_ or empty), the finer ones are.
+  std::vector<char> hidden_lines_;
+  std::vector<DenseLine> fine_lines_;
   bool extraction_valid_ = false;       // the last extractForTarget found a valid line set
   int refinement_levels_ = 0;           // subdivisions of the mesh graph_ was traced on
   EliminationSequence sequence_;        // greedy order of the last anisotropic run

@@ -210,6 +210,12 @@ TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
   EXPECT_GE(test::quadFraction(p.result()), 0.9);
   EXPECT_LT(s.error.rms, 0.006);  // 0.0041 measured (0.0040 with 967 vertices before)
   EXPECT_LT(s.error.hausdorff, 0.05);
+  // The lines shown are those of the cells: the spout's come from the finer set.
+  size_t shown = 0, interior = 0;
+  for (const PolylineGroup& g : p.linePolylines()) shown += g.polylines.size();
+  for (const DenseLine& l : p.denseLines().lines) interior += l.family >= 0 && l.points.size() >= 2;
+  EXPECT_GT(shown, 0u);
+  EXPECT_NE(shown, interior);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -4,10 +4,98 @@
 
 #include <Eigen/OrderingMethods>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <future>
 #include <limits>
 
 namespace aq {
+
+namespace {
+
+// One attempt of the factorization at `shift` on the scaled lower triangle
+// (vals, rows), which it overwrites with the factor. False at the first pivot
+// that is not positive.
+bool factorAttempt(int n, const int* col_ptr, double* vals, int* rows, double shift) {
+  // Columns waiting to update column j: a list per j threaded through
+  // `next` (a column waits in one list at a time), in the order Eigen's
+  // std::list would hold them.
+  std::vector<int> first(n), head(n, -1), tail(n, -1), next(n);
+  std::vector<double> col_vals(n);
+  std::vector<int> col_rows(n), col_slot(n, -1);
+  auto enqueue = [&](int col, int k) {
+    if (k >= col_ptr[col + 1]) return;
+    // Move the smallest remaining row to position k: the column it updates next.
+    int min_pos = k;
+    for (int i = k + 1; i < col_ptr[col + 1]; ++i)
+      if (rows[i] < rows[min_pos]) min_pos = i;
+    if (rows[min_pos] != rows[k]) {
+      std::swap(rows[k], rows[min_pos]);
+      std::swap(vals[k], vals[min_pos]);
+    }
+    first[col] = k;
+    const int target = rows[k];
+    next[col] = -1;
+    if (tail[target] < 0)
+      head[target] = col;
+    else
+      next[tail[target]] = col;
+    tail[target] = col;
+  };
+  for (int j = 0; j < n; ++j) vals[col_ptr[j]] += shift;
+  for (int j = 0; j < n; ++j) {
+    // Left-looking: column j minus the updates of the columns waiting for it.
+    double diagonal = vals[col_ptr[j]];
+    int count = 0;
+    for (int i = col_ptr[j] + 1; i < col_ptr[j + 1]; ++i) {
+      col_vals[count] = vals[i];
+      col_rows[count] = rows[i];
+      col_slot[rows[i]] = count++;
+    }
+    for (int k = head[j]; k >= 0;) {
+      const int k_next = next[k];
+      const int jk = first[k];
+      const double v_jk = vals[jk];
+      for (int i = jk + 1; i < col_ptr[k + 1]; ++i) {
+        const int l = rows[i];
+        if (col_slot[l] < 0) {
+          col_vals[count] = vals[i] * v_jk;
+          col_rows[count] = l;
+          col_slot[l] = count++;
+        } else {
+          col_vals[col_slot[l]] -= vals[i] * v_jk;
+        }
+      }
+      enqueue(k, jk + 1);
+      k = k_next;
+    }
+    if (diagonal <= 0.0) return false;  // not positive definite at this shift
+    const double root = std::sqrt(diagonal);
+    vals[col_ptr[j]] = root;
+    for (int k = 0; k < count; ++k) {
+      col_vals[k] /= root;
+      vals[col_ptr[col_rows[k]]] -= col_vals[k] * col_vals[k];
+    }
+    // Keep the p largest entries, p = the column's entries in the matrix.
+    const int keep = col_ptr[j + 1] - col_ptr[j] - 1;
+    Eigen::Map<Eigen::VectorXd> cv(col_vals.data(), count);
+    Eigen::Map<Eigen::VectorXi> cr(col_rows.data(), count);
+    Eigen::internal::QuickSplit(cv, cr, keep);
+    // Eigen 3.4 clears the slot of the kept entries only: a dropped row
+    // keeps a stale slot, which a later column's update then lands in.
+    // Done the same way, so the curl correction (tuned with Eigen's solver)
+    // keeps its results bit for bit.
+    for (int i = col_ptr[j] + 1, c = 0; i < col_ptr[j + 1]; ++i, ++c) {
+      vals[i] = col_vals[c];
+      rows[i] = col_rows[c];
+      col_slot[col_rows[c]] = -1;
+    }
+    enqueue(j, col_ptr[j] + 1);
+  }
+  return true;
+}
+
+}  // namespace
 
 void IncompleteCholesky::analyzePattern(const SparseMatrix& a) {
   Eigen::AMDOrdering<int> ordering;
@@ -55,96 +143,54 @@ bool IncompleteCholesky::factorize(const SparseMatrix& a) {
   const std::vector<double> saved_vals(vals, vals + nnz);
   const std::vector<int> saved_rows(rows, rows + nnz);
 
-  // Columns waiting to update column j: a list per j threaded through
-  // `next` (a column waits in one list at a time), in the order Eigen's
-  // std::list would hold them.
-  std::vector<int> first(n), head(n), tail(n), next(n);
-  std::vector<double> col_vals(n);
-  std::vector<int> col_rows(n), col_slot(n, -1);
-  auto enqueue = [&](int col, int k) {
-    if (k >= col_ptr[col + 1]) return;
-    // Move the smallest remaining row to position k: the column it updates next.
-    int min_pos = k;
-    for (int i = k + 1; i < col_ptr[col + 1]; ++i)
-      if (rows[i] < rows[min_pos]) min_pos = i;
-    if (rows[min_pos] != rows[k]) {
-      std::swap(rows[k], rows[min_pos]);
-      std::swap(vals[k], vals[min_pos]);
+  // Eigen's shifts: 0 (or enough to make the diagonal positive), then
+  // doubled from kInitialShift at every failure, ten attempts in all.
+  std::array<double, kMaxAttempts> shifts;
+  shifts[0] = min_diagonal <= 0.0 ? kInitialShift - min_diagonal : 0.0;
+  for (int k = 1; k < kMaxAttempts; ++k) shifts[k] = std::max(kInitialShift, 2.0 * shifts[k - 1]);
+  // The result is the first attempt that succeeds. The attempts are
+  // independent, so natively two run at a time (the curl systems fail about
+  // eight times, the last failures late in the matrix).
+  for (int k = 0; k < kMaxAttempts; k += 2) {
+    const bool pair = k + 1 < kMaxAttempts;
+    std::vector<double> vals_next;
+    std::vector<int> rows_next;
+    bool next_ok = false;
+#ifndef __EMSCRIPTEN__
+    std::future<bool> next;
+    if (pair) {
+      vals_next = saved_vals;
+      rows_next = saved_rows;
+      next = std::async(std::launch::async, [&] {
+        return factorAttempt(n, col_ptr, vals_next.data(), rows_next.data(), shifts[k + 1]);
+      });
     }
-    first[col] = k;
-    const int target = rows[k];
-    next[col] = -1;
-    if (tail[target] < 0)
-      head[target] = col;
-    else
-      next[tail[target]] = col;
-    tail[target] = col;
-  };
-
-  double shift = min_diagonal <= 0.0 ? kInitialShift - min_diagonal : 0.0;
-  restarts_ = 0;
-  for (int attempt = 0;; ++attempt) {
-    std::fill(head.begin(), head.end(), -1);
-    std::fill(tail.begin(), tail.end(), -1);
-    for (int j = 0; j < n; ++j) vals[col_ptr[j]] += shift;
-    int j = 0;
-    for (; j < n; ++j) {
-      // Left-looking: column j minus the updates of the columns waiting for it.
-      double diagonal = vals[col_ptr[j]];
-      int count = 0;
-      for (int i = col_ptr[j] + 1; i < col_ptr[j + 1]; ++i) {
-        col_vals[count] = vals[i];
-        col_rows[count] = rows[i];
-        col_slot[rows[i]] = count++;
-      }
-      for (int k = head[j]; k >= 0;) {
-        const int k_next = next[k];
-        const int jk = first[k];
-        const double v_jk = vals[jk];
-        for (int i = jk + 1; i < col_ptr[k + 1]; ++i) {
-          const int l = rows[i];
-          if (col_slot[l] < 0) {
-            col_vals[count] = vals[i] * v_jk;
-            col_rows[count] = l;
-            col_slot[l] = count++;
-          } else {
-            col_vals[col_slot[l]] -= vals[i] * v_jk;
-          }
-        }
-        enqueue(k, jk + 1);
-        k = k_next;
-      }
-      if (diagonal <= 0.0) break;  // not positive definite at this shift
-      const double root = std::sqrt(diagonal);
-      vals[col_ptr[j]] = root;
-      for (int k = 0; k < count; ++k) {
-        col_vals[k] /= root;
-        vals[col_ptr[col_rows[k]]] -= col_vals[k] * col_vals[k];
-      }
-      // Keep the p largest entries, p = the column's entries in the matrix.
-      const int keep = col_ptr[j + 1] - col_ptr[j] - 1;
-      Eigen::Map<Eigen::VectorXd> cv(col_vals.data(), count);
-      Eigen::Map<Eigen::VectorXi> cr(col_rows.data(), count);
-      Eigen::internal::QuickSplit(cv, cr, keep);
-      // Eigen 3.4 clears the slot of the kept entries only: a dropped row
-      // keeps a stale slot, which a later column's update then lands in.
-      // Done the same way, so the curl correction (tuned with Eigen's solver)
-      // keeps its results bit for bit.
-      for (int i = col_ptr[j] + 1, c = 0; i < col_ptr[j + 1]; ++i, ++c) {
-        vals[i] = col_vals[c];
-        rows[i] = col_rows[c];
-        col_slot[col_rows[c]] = -1;
-      }
-      enqueue(j, col_ptr[j] + 1);
-    }
-    if (j == n) return true;
-    if (attempt + 1 >= 10) return false;
-    ++restarts_;
-    shift = std::max(kInitialShift, 2.0 * shift);
+#endif
     std::copy(saved_vals.begin(), saved_vals.end(), vals);
     std::copy(saved_rows.begin(), saved_rows.end(), rows);
-    std::fill(col_slot.begin(), col_slot.end(), -1);
+    const bool ok = factorAttempt(n, col_ptr, vals, rows, shifts[k]);
+#ifndef __EMSCRIPTEN__
+    if (next.valid()) next_ok = next.get();
+#else
+    if (pair && !ok) {
+      vals_next = saved_vals;
+      rows_next = saved_rows;
+      next_ok = factorAttempt(n, col_ptr, vals_next.data(), rows_next.data(), shifts[k + 1]);
+    }
+#endif
+    if (ok) {
+      restarts_ = k;
+      return true;
+    }
+    if (next_ok) {
+      std::copy(vals_next.begin(), vals_next.end(), vals);
+      std::copy(rows_next.begin(), rows_next.end(), rows);
+      restarts_ = k + 1;
+      return true;
+    }
   }
+  restarts_ = kMaxAttempts;
+  return false;
 }
 
 void IncompleteCholesky::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {

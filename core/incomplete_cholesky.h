@@ -26,17 +26,19 @@ class IncompleteCholesky {
   void analyzePattern(const SparseMatrix& a);
   /// Factorizes `a` (its lower triangle is read) with the ordering of the
   /// last analyzePattern, which must have seen the same pattern. False when
-  /// no shift up to 2⁹·10⁻³ made every pivot positive.
+  /// no shift up to 2⁸·10⁻³ made every pivot positive.
   bool factorize(const SparseMatrix& a);
   /// x ≈ A⁻¹ b. x and b may not alias.
   void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
 
   int size() const { return static_cast<int>(scale_.size()); }
   /// Failed attempts before the successful shift (diagnostics, tests).
+  /// kMaxAttempts when none succeeded.
   int restarts() const { return restarts_; }
 
  private:
   static constexpr double kInitialShift = 1e-3;  // Eigen's default
+  static constexpr int kMaxAttempts = 10;        // Eigen's limit
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> perm_;
   SparseMatrix factor_;  // lower triangular, diagonal first in every column
   Eigen::VectorXd scale_;

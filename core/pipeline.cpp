@@ -98,6 +98,8 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   stats_.input.euler_characteristic =
       topology.numVertices() - topology.numEdges() + topology.numFaces();
 
+  if (input_tree_task_.valid()) input_tree_task_.wait();  // it reads normalized_
+  input_tree_task_ = std::future<AabbTree>();
   // Normalize: every threshold downstream is relative to the unit diagonal.
   const BoundingBox box = boundingBox(mesh_.positions);
   center_ = box.center();
@@ -207,6 +209,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // nearby spacings are tried: the cells change with the phase alignment.
   const double kJitter[] = {0.965, 1.035, 0.93, 1.07, 0.9, 1.1};
   int jitter = 0;
+  double jitter_base = 0;
   const double spacing0 = spacing;
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
@@ -252,6 +255,14 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     if (best.valid && best.replaced == 0 && within(best, 0.04)) break;
     if (best.valid && best.replaced > 0 && within(best, 0.1) && jitter < 6) {
       spacing = best.spacing * kJitter[jitter++];
+      continue;
+    }
+    // The same where this spacing's count is near the target but a part did
+    // not close (a hole no line reached: the bunny at 600 vertices), while
+    // the best so far is a whole mesh too far from the target.
+    if (replaced > 0 && std::abs(v - target) <= 0.1 * target && !within(best, 0.1) && jitter < 6) {
+      if (jitter == 0) jitter_base = spacing;
+      spacing = jitter_base * kJitter[jitter++];
       continue;
     }
     // Vertices ∝ spacing⁻²: secant step in log space, damped.
@@ -529,8 +540,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
 }
 
 double Pipeline::resultHausdorff() {
-  if (!input_tree_) input_tree_.emplace(normalized_);
-  return measureDistance(normalized_, *input_tree_, normalizedResult()).hausdorff;
+  return measureDistance(normalized_, inputTree(), normalizedResult()).hausdorff;
 }
 
 void Pipeline::extractForTarget(int target) {
@@ -710,16 +720,30 @@ void Pipeline::measure() {
   const auto start = Clock::now();
   stats_.metrics_pending = false;
   progress("metrics", 0.0);
-  if (!input_tree_) input_tree_.emplace(normalized_);
   // Metrics run in normalized units: the output is mapped back for them.
-  quality_ = measureQuality(normalized_, *input_tree_, normalizedResult(), curvature_.d1,
+  quality_ = measureQuality(normalized_, inputTree(), normalizedResult(), curvature_.d1,
                             curvature_.k1, curvature_.k2);
   fillStatistics(quality_, stats_);
   stats_.timings_ms["metrics"] = elapsedMs(start);
   progress("metrics", 1.0);
 }
 
+const AabbTree& Pipeline::inputTree() {
+  if (!input_tree_) {
+    if (input_tree_task_.valid())
+      input_tree_.emplace(input_tree_task_.get());
+    else
+      input_tree_.emplace(normalized_);
+  }
+  return *input_tree_;
+}
+
 void Pipeline::computeField(const RemeshOptions& options) {
+#ifndef __EMSCRIPTEN__
+  // The metrics' tree over the input does not depend on the remesh.
+  if (!input_tree_ && !input_tree_task_.valid())
+    input_tree_task_ = std::async(std::launch::async, [this] { return AabbTree(normalized_); });
+#endif
   auto start = Clock::now();
   progress("curvature", 0.0);
   if (!topology_) topology_.emplace(normalized_);

@@ -242,6 +242,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     Candidate c;
     c.spacing = spacing;
     c.vertices = ex.mesh.numVertices();
+    const int c_vertices = c.vertices;
     c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
     c.replaced = replaced;
     c.levels = dense.refinement_levels;
@@ -257,10 +258,13 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       spacing = best.spacing * kJitter[jitter++];
       continue;
     }
-    // The same where this spacing's count is near the target but a part did
-    // not close (a hole no line reached: the bunny at 600 vertices), while
-    // the best so far is a whole mesh too far from the target.
-    if (replaced > 0 && std::abs(v - target) <= 0.1 * target && !within(best, 0.1) && jitter < 6) {
+    // The same where this spacing's count is near the target but a large
+    // part did not close (a hole no line reached: the whole bunny at 600
+    // vertices), while the best so far is a whole mesh too far from the
+    // target. Small failed parts are left to the finer spacing below.
+    const bool large_part_open = replaced > 0 && c_vertices > 2 * target;
+    if (large_part_open && std::abs(v - target) <= 0.1 * target && !within(best, 0.1) &&
+        jitter < 6) {
       if (jitter == 0) jitter_base = spacing;
       spacing = jitter_base * kJitter[jitter++];
       continue;

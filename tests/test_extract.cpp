@@ -218,6 +218,25 @@ TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
   EXPECT_NE(shown, interior);
 }
 
+// The bunny at 600 uniform vertices: the spacings whose count is near the
+// target leave a hole that no line reaches, so the whole bunny fails there;
+// nearby spacings are tried (before: 790 vertices, the nearest whole mesh).
+TEST(UniformNearTarget, BunnyAt600IsWithinTenPercent) {
+  AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
+  Pipeline p;
+  p.loadFile(path);
+  RemeshOptions o;
+  o.mode = RemeshMode::Uniform;
+  o.target_vertices = 600;
+  p.remesh(o);
+  const Statistics& s = p.statistics();
+  test::expectSameTopologyAsInput(p, "bunny uniform @600");
+  EXPECT_NEAR(s.output.vertices, 600, 60) << s.output.note;
+  EXPECT_EQ(s.output.note.find("input triangles"), std::string::npos) << s.output.note;
+  EXPECT_GE(test::quadFraction(p.result()), 0.8);  // 82 % measured (open, holed scan)
+  EXPECT_LT(s.error.rms, 0.01);
+}
+
 INSTANTIATE_TEST_SUITE_P(
     Models, ExtractModels,
     ::testing::Values(ModelCase{"spot.obj", true}, ModelCase{"fandisk.obj", true},

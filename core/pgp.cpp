@@ -733,50 +733,6 @@ void edgePhaseChanges(const TriangleMesh& mesh, const Topology& topology, const 
 
 // ---- FrameTransform -------------------------------------------------------
 
-Vec2 FrameTransform::rotate(const Vec2& x, int r) {
-  switch (((r % 4) + 4) % 4) {
-    case 0:
-      return x;
-    case 1:
-      return Vec2(x[1], -x[0]);
-    case 2:
-      return Vec2(-x[0], -x[1]);
-    default:
-      return Vec2(-x[1], x[0]);
-  }
-}
-
-std::array<int, 2> FrameTransform::rotate(const std::array<int, 2>& x, int r) {
-  switch (((r % 4) + 4) % 4) {
-    case 0:
-      return x;
-    case 1:
-      return {x[1], -x[0]};
-    case 2:
-      return {-x[0], -x[1]};
-    default:
-      return {-x[1], x[0]};
-  }
-}
-
-Vec2 FrameTransform::apply(const Vec2& x) const { return rotate(x, r) + Vec2(k[0], k[1]); }
-
-FrameTransform FrameTransform::compose(const FrameTransform& other) const {
-  FrameTransform t;
-  t.r = (r + other.r) % 4;
-  const std::array<int, 2> k2 = rotate(other.k, r);
-  t.k = {k2[0] + k[0], k2[1] + k[1]};
-  return t;
-}
-
-FrameTransform FrameTransform::inverse() const {
-  FrameTransform t;
-  t.r = (4 - r) % 4;
-  const std::array<int, 2> kk = rotate(k, t.r);
-  t.k = {-kk[0], -kk[1]};
-  return t;
-}
-
 void FrameTransform::mapIsoLine(int c, long level, int* c_out, long* level_out) const {
   int sign;
   const int comp = turnComponent(r, c, true, &sign);
@@ -790,12 +746,6 @@ int Parameterization::numSingularFaces() const {
   int n = 0;
   for (char s : singular) n += s ? 1 : 0;
   return n;
-}
-
-FrameTransform Parameterization::cornerToFace(int f, int c) const {
-  if (c == 0) return FrameTransform();
-  if (c == 1) return transform[3 * f];
-  return transform[3 * f + 2].inverse();
 }
 
 std::array<Vec2, 3> Parameterization::faceCoords(const Topology& topology, int f) const {

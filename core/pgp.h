@@ -26,12 +26,47 @@ struct FrameTransform {
   int r = 0;                   // quarter turns, 0..3
   std::array<int, 2> k{0, 0};  // integer offset in periods
 
-  static Vec2 rotate(const Vec2& x, int r);  // P^r x
-  static std::array<int, 2> rotate(const std::array<int, 2>& x, int r);
-  Vec2 apply(const Vec2& x) const;
+  // Inline: the tracing applies them for every crossing of every face.
+  static Vec2 rotate(const Vec2& x, int r) {  // P^r x
+    switch (((r % 4) + 4) % 4) {
+      case 0:
+        return x;
+      case 1:
+        return Vec2(x[1], -x[0]);
+      case 2:
+        return Vec2(-x[0], -x[1]);
+      default:
+        return Vec2(-x[1], x[0]);
+    }
+  }
+  static std::array<int, 2> rotate(const std::array<int, 2>& x, int r) {
+    switch (((r % 4) + 4) % 4) {
+      case 0:
+        return x;
+      case 1:
+        return {x[1], -x[0]};
+      case 2:
+        return {-x[0], -x[1]};
+      default:
+        return {-x[1], x[0]};
+    }
+  }
+  Vec2 apply(const Vec2& x) const { return rotate(x, r) + Vec2(k[0], k[1]); }
   /// (this ∘ other)(x) = this(other(x)).
-  FrameTransform compose(const FrameTransform& other) const;
-  FrameTransform inverse() const;
+  FrameTransform compose(const FrameTransform& other) const {
+    FrameTransform t;
+    t.r = (r + other.r) % 4;
+    const std::array<int, 2> k2 = rotate(other.k, r);
+    t.k = {k2[0] + k[0], k2[1] + k[1]};
+    return t;
+  }
+  FrameTransform inverse() const {
+    FrameTransform t;
+    t.r = (4 - r) % 4;
+    const std::array<int, 2> kk = rotate(k, t.r);
+    t.k = {-kk[0], -kk[1]};
+    return t;
+  }
   bool isIdentity() const { return r == 0 && k[0] == 0 && k[1] == 0; }
   /// Where the iso-line "component c of the source chart = level" goes:
   /// component *c_out of the target chart at level *level_out.
@@ -82,7 +117,11 @@ struct Parameterization {
   /// a regular face).
   std::array<Vec2, 3> faceCoords(const Topology& topology, int f) const;
   /// Chart change from corner c (0..2) of face f to corner 0.
-  FrameTransform cornerToFace(int f, int c) const;
+  FrameTransform cornerToFace(int f, int c) const {
+    if (c == 0) return FrameTransform();
+    if (c == 1) return transform[3 * f];
+    return transform[3 * f + 2].inverse();
+  }
 };
 
 /// Computes θ, φ. Uses field.matching when sized to the halfedges, otherwise

@@ -561,24 +561,24 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   std::future<void> ordering;
   if (iterative_solve) {
     structural.assign(values.size(), 0);
-    for (int f = 0; f < nf; ++f)
-      if (!skip[f])
-        for (int co = 0; co < 2; ++co)
-          forEachFaceEntry(f, faceTerms(f, co), [&](int p, int, int) { structural[p] = 1; });
-    for (int e = 0; e < ne; ++e) {
-      const int h = topo.edgeHalfedge(e);
-      const int i = topo.from(h), j = topo.to(h);
-      for (int c = 0; c < 2; ++c) {
-        const int src = coupled[e][c].second - 2 * j;
-        structural[slot(i, index->diagonal[i], c, c)] = 1;
-        structural[slot(j, index->diagonal[j], src, src)] = 1;
-        structural[slot(i, index->forward[h], c, src)] = 1;
-        structural[slot(j, index->backward[h], src, c)] = 1;
-      }
-    }
-    for (int v = 0; v < n; ++v)
-      for (int c = 0; c < 2; ++c) structural[slot(v, index->diagonal[v], c, c)] = 1;
     ordering = std::async(std::launch::async, [&] {
+      for (int f = 0; f < nf; ++f)
+        if (!skip[f])
+          for (int co = 0; co < 2; ++co)
+            forEachFaceEntry(f, faceTerms(f, co), [&](int p, int, int) { structural[p] = 1; });
+      for (int e = 0; e < ne; ++e) {
+        const int h = topo.edgeHalfedge(e);
+        const int i = topo.from(h), j = topo.to(h);
+        for (int c = 0; c < 2; ++c) {
+          const int src = coupled[e][c].second - 2 * j;
+          structural[slot(i, index->diagonal[i], c, c)] = 1;
+          structural[slot(j, index->diagonal[j], src, src)] = 1;
+          structural[slot(i, index->forward[h], c, src)] = 1;
+          structural[slot(j, index->backward[h], src, c)] = 1;
+        }
+      }
+      for (int v = 0; v < n; ++v)
+        for (int c = 0; c < 2; ++c) structural[slot(v, index->diagonal[v], c, c)] = 1;
       Eigen::SparseMatrix<double> pattern(2 * n, 2 * n);
       pattern.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
       std::copy(outer.begin(), outer.end(), pattern.outerIndexPtr());
@@ -642,6 +642,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
       }
     // Couplings exist only between matched components: drop the pattern's
     // structural zeros (they would double the incomplete factor).
+#ifndef __EMSCRIPTEN__
+    if (ordering.valid()) ordering.get();  // structural is complete
+#endif
     bool same_pattern = !structural.empty();
     for (size_t p = 0; p < values.size() && same_pattern; ++p)
       same_pattern = structural[p] == (values[p] != 0.0);
@@ -655,9 +658,6 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     if (iterative) {
       // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
       // in as n^1.5); the Gauss–Newton loop continues from the partial step.
-#ifndef __EMSCRIPTEN__
-      if (ordering.valid()) ordering.get();
-#endif
       // An exact zero off the structure (a cancellation) changes the pattern.
       if (!same_pattern || !ordered_structural) {
         ic.analyzePattern(A);

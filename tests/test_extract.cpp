@@ -116,6 +116,15 @@ TEST_P(ExtractModels, UniformRemeshKeepsTopology) {
   EXPECT_EQ(p.linePolylines().size(), 4u);
 }
 
+// Loads `path` and remeshes it in uniform mode to `target` vertices.
+void remeshUniform(Pipeline* p, const std::string& path, int target) {
+  p->loadFile(path);
+  RemeshOptions o;
+  o.mode = RemeshMode::Uniform;
+  o.target_vertices = target;
+  p->remesh(o);
+}
+
 // Suzanne at 1000 vertices: no spacing closes every cell of the head (small
 // eye holes); the fallback removes the densest lines of a twice as dense set,
 // each removal checked, and returns quads where a direct extraction returned
@@ -123,11 +132,7 @@ TEST_P(ExtractModels, UniformRemeshKeepsTopology) {
 TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
   AQ_REQUIRE_SHARED_MODEL(path, "suzanne.obj");
   Pipeline p;
-  p.loadFile(path);
-  RemeshOptions o;
-  o.mode = RemeshMode::Uniform;
-  o.target_vertices = 1000;
-  p.remesh(o);
+  remeshUniform(&p, path, 1000);
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "suzanne uniform @1000");
   EXPECT_NE(s.output.note.find("removing the densest"), std::string::npos) << s.output.note;
@@ -197,11 +202,7 @@ TEST(ComposeComponents, EachPartFromTheFirstExtractionValidOnIt) {
 TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
   AQ_REQUIRE_SHARED_MODEL(path, "teapot.obj");
   Pipeline p;
-  p.loadFile(path);
-  RemeshOptions o;
-  o.mode = RemeshMode::Uniform;
-  o.target_vertices = 500;
-  p.remesh(o);
+  remeshUniform(&p, path, 500);
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "teapot uniform @500");
   EXPECT_NEAR(s.output.vertices, 500, 50) << s.output.note;
@@ -224,11 +225,7 @@ TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
 TEST(UniformNearTarget, BunnyAt600IsWithinTenPercent) {
   AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
   Pipeline p;
-  p.loadFile(path);
-  RemeshOptions o;
-  o.mode = RemeshMode::Uniform;
-  o.target_vertices = 600;
-  p.remesh(o);
+  remeshUniform(&p, path, 600);
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "bunny uniform @600");
   EXPECT_NEAR(s.output.vertices, 600, 60) << s.output.note;

@@ -10,6 +10,7 @@
 
 #include "errors.h"
 #include "incomplete_cholesky.h"
+#include "parallel.h"
 #include "pcg.h"
 
 namespace aq {
@@ -640,8 +641,8 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
         values[slot(v, index->diagonal[v], c, c)] += mu;
         rhs[2 * v + c] -= mu * s[2 * v + c];
       }
-    // Couplings exist only between matched components: drop the pattern's
-    // structural zeros (they would double the incomplete factor).
+      // Couplings exist only between matched components: drop the pattern's
+      // structural zeros (they would double the incomplete factor).
 #ifndef __EMSCRIPTEN__
     if (ordering.valid()) ordering.get();  // structural is complete
 #endif
@@ -781,11 +782,18 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   const int ne = topology.numEdges();
   std::vector<double> weight;
   std::vector<Vec2> delta;
-  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
-
   const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
   std::optional<StarIndex> star_index;  // shared by the curl system and the multigrid blocks
+#ifndef __EMSCRIPTEN__
+  // Independent of the phases: natively built on a second thread meanwhile.
+  std::future<void> index_task;
+  if (multigrid) index_task = std::async(std::launch::async, [&] { star_index.emplace(topology); });
+  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
+  if (index_task.valid()) index_task.get();
+#else
+  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
   if (multigrid) star_index.emplace(topology);
+#endif
   if (options.curl_correction)
     correctCurl(topology, field->matching, options, star_index ? &*star_index : nullptr, &delta);
 
@@ -806,11 +814,9 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   } else {
     trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
   }
-  std::vector<double> diag(n, 0.0);
-  for (int e = 0; e < ne; ++e) {
+  // Edge e's block −w Bᵀ P^r between its endpoints.
+  auto edgeBlock = [&](int e) {
     const int h = topology.edgeHalfedge(e);
-    const int i = topology.from(h), j = topology.to(h);
-    const double w = weight[e];
     Mat4 A = Mat4::Identity();
     for (int r = 0; r < field->matching[h]; ++r) A = P1 * A;
     Mat4 B = Mat4::Zero();
@@ -822,20 +828,34 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
       B(2 * c + 1, 2 * c) = si;
       B(2 * c + 1, 2 * c + 1) = co;
     }
-    const Mat4 M = -w * (B.transpose() * A);
-    diag[i] += w;
-    diag[j] += w;
-    if (multigrid) {
+    return Mat4(-weight[e] * (B.transpose() * A));
+  };
+  std::vector<double> diag(n, 0.0);
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    diag[topology.from(h)] += weight[e];
+    diag[topology.to(h)] += weight[e];
+  }
+  if (multigrid) {
+    // Every edge owns its two block positions: the edges fill them in parallel.
+    parallelFor(0, ne, [&](int e) {
+      const int h = topology.edgeHalfedge(e);
+      const Mat4 M = edgeBlock(e);
       blocks.val[star_index->forward[h]] += M;
       blocks.val[star_index->backward[h]] += M.transpose();
-      continue;
+    });
+  } else {
+    for (int e = 0; e < ne; ++e) {
+      const int h = topology.edgeHalfedge(e);
+      const int i = topology.from(h), j = topology.to(h);
+      const Mat4 M = edgeBlock(e);
+      for (int a = 0; a < 4; ++a)
+        for (int b = 0; b < 4; ++b) {
+          if (M(a, b) == 0.0) continue;
+          trip.emplace_back(4 * i + a, 4 * j + b, M(a, b));
+          trip.emplace_back(4 * j + b, 4 * i + a, M(a, b));
+        }
     }
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b) {
-        if (M(a, b) == 0.0) continue;
-        trip.emplace_back(4 * i + a, 4 * j + b, M(a, b));
-        trip.emplace_back(4 * j + b, 4 * i + a, M(a, b));
-      }
   }
   double mean_diag = 0;
   for (double d : diag) mean_diag += d;
@@ -887,14 +907,14 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   Parameterization param;
   param.spacing = options.spacing;
   param.coords.resize(n);
-  for (int v = 0; v < n; ++v) {
+  parallelFor(0, n, [&](int v) {
     for (int c = 0; c < 2; ++c) {
       double a = std::atan2(x[4 * v + 2 * c + 1], x[4 * v + 2 * c]) / kTwoPi;
       if (a < 0) a += 1.0;
       if (a >= 1.0) a -= 1.0;
       param.coords[v][c] = a;
     }
-  }
+  });
 
   // Per-edge integer jumps: one unwrap per edge, twins get the exact inverse.
   param.transform.assign(topology.numHalfedges(), FrameTransform());

@@ -326,6 +326,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       if (best.replaced == 0) break;
     }
   }
+  startInputTree();  // the fallback's checks and the metrics need it
   // Fallback where no spacing gave a whole quad mesh near the target (small
   // holes and thin parts at coarse spacings: suzanne at 1000 and 2000
   // vertices, the teapot at 500): dense lines at half the spacing, then the
@@ -481,6 +482,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
   stats_.dense.spacing = spacing;
 
+  startInputTree();  // on a second thread during the elimination
   const auto start = Clock::now();
   EliminationOptions eo;
   eo.uniform = uniform_lines;
@@ -742,12 +744,16 @@ const AabbTree& Pipeline::inputTree() {
   return *input_tree_;
 }
 
-void Pipeline::computeField(const RemeshOptions& options) {
+void Pipeline::startInputTree() {
 #ifndef __EMSCRIPTEN__
-  // The metrics' tree over the input does not depend on the remesh.
+  // The metrics' tree over the input does not depend on the remesh. Started
+  // once the parameterization's systems are freed, so it adds no peak memory.
   if (!input_tree_ && !input_tree_task_.valid())
     input_tree_task_ = std::async(std::launch::async, [this] { return AabbTree(normalized_); });
 #endif
+}
+
+void Pipeline::computeField(const RemeshOptions& options) {
   auto start = Clock::now();
   progress("curvature", 0.0);
   if (!topology_) topology_.emplace(normalized_);

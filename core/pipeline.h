@@ -156,10 +156,12 @@ class Pipeline {
   EliminationSequence sequence_;        // greedy order of the last anisotropic run
   RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
-  // Natively the tree is built on a second thread while the field is computed;
-  // inputTree() takes it. The task reads normalized_: joined before it changes.
+  // Natively the tree is built on a second thread (startInputTree) while the
+  // lines are eliminated; inputTree() takes it. The task reads normalized_: joined before it
+  // changes.
   std::future<AabbTree> input_tree_task_;
   const AabbTree& inputTree();
+  void startInputTree();
   QualityReport quality_;
 };
 

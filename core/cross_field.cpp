@@ -7,6 +7,7 @@
 #include <string>
 
 #include "errors.h"
+#include "parallel.h"
 #include "pcg.h"
 
 namespace aq {
@@ -331,7 +332,8 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
   std::vector<double> rho(nh, 0.0);
   std::vector<int> k(nh, 0);
   field->matching.assign(nh, 0);
-  for (int e = 0; e < topology.numEdges(); ++e) {
+  // Every edge writes its two halfedges only.
+  parallelFor(0, topology.numEdges(), [&](int e) {
     const int h = topology.edgeHalfedge(e);
     const int i = topology.from(h), j = topology.to(h);
     const Vec3& nj = field->normals[j];
@@ -348,9 +350,10 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
       k[g] = -kr;
       field->matching[g] = ((-kr % 4) + 4) % 4;
     }
-  }
-  field->singularities.clear();
-  for (int f = 0; f < topology.numFaces(); ++f) {
+  });
+  // Index (in quarters) of every face, then the singular ones in face order.
+  std::vector<int> face_index(topology.numFaces(), 0);
+  parallelFor(0, topology.numFaces(), [&](int f) {
     double sum_rho = 0.0;
     int sum_k = 0;
     for (int c = 0; c < 3; ++c) {
@@ -376,9 +379,11 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
     if (std::abs(holonomy) > kHalfPi && face_normal.dot(na + nb + nc) < 0.0)
       holonomy += holonomy < 0.0 ? 4 * kPi : -4 * kPi;
     const int m = static_cast<int>(std::lround((holonomy - sum_rho) / (2 * kPi)));
-    const int q = sum_k + 4 * m;
-    if (q != 0) field->singularities.push_back({f, q});
-  }
+    face_index[f] = sum_k + 4 * m;
+  });
+  field->singularities.clear();
+  for (int f = 0; f < topology.numFaces(); ++f)
+    if (face_index[f] != 0) field->singularities.push_back({f, face_index[f]});
 }
 
 CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
@@ -434,12 +439,12 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
 
   // Transport per edge in the 4th-power representation: z at i ↦ r z at j.
   std::vector<Complex> transport(ne);
-  for (int e = 0; e < ne; ++e) {
+  parallelFor(0, ne, [&](int e) {
     const int h = topology.edgeHalfedge(e);
     const int i = topology.from(h), j = topology.to(h);
     const Vec3 t = transportVector(basis[i], field.normals[i], field.normals[j]);
     transport[e] = std::polar(1.0, 4.0 * angleFrom(basis[j], t, field.normals[j]));
-  }
+  });
 
   // Target crosses: the anisotropy density κ_v = (k1 − k2)² d1⁴ (d1 ↦ 1 in v's basis),
   // optionally averaged over 1-rings with the transport: incoherent (noise) directions cancel,

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "errors.h"
+#include "parallel.h"
 
 namespace aq {
 
@@ -121,35 +122,42 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
   const int nf = topo.numFaces();
 
   // ---- crossings, once per edge ------------------------------------------
-  std::vector<Crossing> cross;
+  // This loop and the chords' run natively as two halves whose outputs are
+  // joined in order (ids offset): the serial loop's result.
+  std::vector<Crossing> cross, cross_high;
   std::vector<int> edge_begin(ne + 1, 0);
-  for (int e = 0; e < ne; ++e) {
-    edge_begin[e] = static_cast<int>(cross.size());
-    const int h = topo.edgeHalfedge(e);
-    const int i = topo.from(h), j = topo.to(h);
-    const Vec2& xi = param.coords[i];
-    const FrameTransform& tj = param.transform[h];
-    const Vec2 xj = tj.apply(param.coords[j]);
-    const FrameTransform id;
-    for (int c = 0; c < 2; ++c) {
-      const double a = xi[c], b = xj[c];
-      const long lo = static_cast<long>(std::floor(std::min(a, b))) - 1;
-      const long hi = static_cast<long>(std::ceil(std::max(a, b))) + 1;
-      if (hi - lo > 1000000) throw ResourceLimitError("tracing: too many lines on one edge");
-      for (long L = lo; L <= hi; ++L) {
-        const bool ai = aboveInChart(param.coords[i], id, c, L);
-        const bool bj = aboveInChart(param.coords[j], tj, c, L);
-        if (ai == bj) continue;
-        Crossing x;
-        x.edge = e;
-        x.family = c;
-        x.level = L;
-        x.t = b != a ? std::clamp((static_cast<double>(L) - a) / (b - a), 0.0, 1.0) : 0.5;
-        x.pos = (1.0 - x.t) * mesh.positions[i] + x.t * mesh.positions[j];
-        cross.push_back(x);
+  const int mid_edge = inTwoHalves(ne, [&](int e0, int e1, int half) {
+    std::vector<Crossing>& out = half ? cross_high : cross;
+    for (int e = e0; e < e1; ++e) {
+      edge_begin[e] = static_cast<int>(out.size());
+      const int h = topo.edgeHalfedge(e);
+      const int i = topo.from(h), j = topo.to(h);
+      const Vec2& xi = param.coords[i];
+      const FrameTransform& tj = param.transform[h];
+      const Vec2 xj = tj.apply(param.coords[j]);
+      const FrameTransform id;
+      for (int c = 0; c < 2; ++c) {
+        const double a = xi[c], b = xj[c];
+        const long lo = static_cast<long>(std::floor(std::min(a, b))) - 1;
+        const long hi = static_cast<long>(std::ceil(std::max(a, b))) + 1;
+        if (hi - lo > 1000000) throw ResourceLimitError("tracing: too many lines on one edge");
+        for (long L = lo; L <= hi; ++L) {
+          const bool ai = aboveInChart(param.coords[i], id, c, L);
+          const bool bj = aboveInChart(param.coords[j], tj, c, L);
+          if (ai == bj) continue;
+          Crossing x;
+          x.edge = e;
+          x.family = c;
+          x.level = L;
+          x.t = b != a ? std::clamp((static_cast<double>(L) - a) / (b - a), 0.0, 1.0) : 0.5;
+          x.pos = (1.0 - x.t) * mesh.positions[i] + x.t * mesh.positions[j];
+          out.push_back(x);
+        }
       }
     }
-  }
+  });
+  for (int e = mid_edge; e < ne; ++e) edge_begin[e] += static_cast<int>(cross.size());
+  cross.insert(cross.end(), cross_high.begin(), cross_high.end());
   edge_begin[ne] = static_cast<int>(cross.size());
 
   // ---- chords per regular face ---------------------------------------------
@@ -163,59 +171,69 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
     double other;
   };
   std::vector<std::vector<int>> face_segs(nf);
-  std::vector<Entry> entries;
-  int inconsistent = 0;
-  for (int f = 0; f < nf; ++f) {
-    if (singular[f]) continue;
-    entries.clear();
-    const std::array<Vec2, 3> xf = param.faceCoords(topo, f);
-    for (int k = 0; k < 3; ++k) {
-      const int h = 3 * f + k;
-      const int e = topo.edge(h);
-      const bool forward = topo.edgeHalfedge(e) == h;
-      const int corner = forward ? k : (k + 1) % 3;
-      const FrameTransform t = param.cornerToFace(f, corner);
-      for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x) {
-        const IsoMap m = mapIso(t, cross[x].family, cross[x].level);
-        const double th = forward ? cross[x].t : 1.0 - cross[x].t;
-        const Vec2 val = (1.0 - th) * xf[k] + th * xf[(k + 1) % 3];
-        entries.push_back({m.c, m.level, x, k + th, val[1 - m.c]});
+  std::vector<Segment> segs_high;
+  int inconsistent_halves[2] = {0, 0};
+  const int mid_face = inTwoHalves(nf, [&](int f0, int f1, int half) {
+    std::vector<Segment>& out = half ? segs_high : segs;
+    int& bad = inconsistent_halves[half];
+    std::vector<Entry> entries;
+    for (int f = f0; f < f1; ++f) {
+      if (singular[f]) continue;
+      entries.clear();
+      const std::array<Vec2, 3> xf = param.faceCoords(topo, f);
+      for (int k = 0; k < 3; ++k) {
+        const int h = 3 * f + k;
+        const int e = topo.edge(h);
+        const bool forward = topo.edgeHalfedge(e) == h;
+        const int corner = forward ? k : (k + 1) % 3;
+        const FrameTransform t = param.cornerToFace(f, corner);
+        for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x) {
+          const IsoMap m = mapIso(t, cross[x].family, cross[x].level);
+          const double th = forward ? cross[x].t : 1.0 - cross[x].t;
+          const Vec2 val = (1.0 - th) * xf[k] + th * xf[(k + 1) % 3];
+          entries.push_back({m.c, m.level, x, k + th, val[1 - m.c]});
+        }
+      }
+      std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+        if (a.fam != b.fam) return a.fam < b.fam;
+        if (a.level != b.level) return a.level < b.level;
+        return a.key < b.key;
+      });
+      bool ok = true;
+      for (size_t a = 0; a < entries.size(); a += 2) {
+        if (a + 1 >= entries.size() || entries[a].fam != entries[a + 1].fam ||
+            entries[a].level != entries[a + 1].level ||
+            (a + 2 < entries.size() && entries[a + 2].fam == entries[a].fam &&
+             entries[a + 2].level == entries[a].level)) {
+          ok = false;
+          break;
+        }
+      }
+      if (!ok) {  // cannot happen with exact charts; treat as singular rather than fail
+        singular[f] = 1;
+        ++bad;
+        continue;
+      }
+      for (size_t a = 0; a < entries.size(); a += 2) {
+        Segment s;
+        s.face = f;
+        s.fam = entries[a].fam;
+        s.level = entries[a].level;
+        for (int q = 0; q < 2; ++q) {
+          s.cr[q] = entries[a + q].cr;
+          s.key[q] = entries[a + q].key;
+          s.other[q] = entries[a + q].other;
+        }
+        face_segs[f].push_back(static_cast<int>(out.size()));
+        out.push_back(s);
       }
     }
-    std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
-      if (a.fam != b.fam) return a.fam < b.fam;
-      if (a.level != b.level) return a.level < b.level;
-      return a.key < b.key;
-    });
-    bool ok = true;
-    for (size_t a = 0; a < entries.size(); a += 2) {
-      if (a + 1 >= entries.size() || entries[a].fam != entries[a + 1].fam ||
-          entries[a].level != entries[a + 1].level ||
-          (a + 2 < entries.size() && entries[a + 2].fam == entries[a].fam &&
-           entries[a + 2].level == entries[a].level)) {
-        ok = false;
-        break;
-      }
-    }
-    if (!ok) {  // cannot happen with exact charts; treat as singular rather than fail
-      singular[f] = 1;
-      ++inconsistent;
-      continue;
-    }
-    for (size_t a = 0; a < entries.size(); a += 2) {
-      Segment s;
-      s.face = f;
-      s.fam = entries[a].fam;
-      s.level = entries[a].level;
-      for (int q = 0; q < 2; ++q) {
-        s.cr[q] = entries[a + q].cr;
-        s.key[q] = entries[a + q].key;
-        s.other[q] = entries[a + q].other;
-      }
-      face_segs[f].push_back(static_cast<int>(segs.size()));
-      segs.push_back(s);
-    }
-  }
+  });
+  const int inconsistent = inconsistent_halves[0] + inconsistent_halves[1];
+  for (int f = mid_face; f < nf; ++f)
+    for (int& id : face_segs[f]) id += static_cast<int>(segs.size());
+  segs.insert(segs.end(), std::make_move_iterator(segs_high.begin()),
+              std::make_move_iterator(segs_high.end()));
   for (int s = 0; s < static_cast<int>(segs.size()); ++s) {
     for (int q = 0; q < 2; ++q) {
       Crossing& x = cross[segs[s].cr[q]];

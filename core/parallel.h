@@ -28,4 +28,23 @@ void parallelFor(int begin, int end, Body&& body, int min_parallel = 16384) {
   for (int i = begin; i < end; ++i) body(i);
 }
 
+/// For loops that append to their output: body(begin, end, half) runs on
+/// [0, mid) with half 0 and [mid, n) with half 1, natively concurrently when n
+/// is large; the caller joins half 1's output after half 0's. Returns mid (n
+/// when the range was not split: half 1 then never runs).
+template <typename Body>
+int inTwoHalves(int n, Body&& body, int min_parallel = 16384) {
+#ifndef __EMSCRIPTEN__
+  if (n >= min_parallel) {
+    const int mid = n / 2;
+    auto second = std::async(std::launch::async, [&] { body(mid, n, 1); });
+    body(0, mid, 0);
+    second.get();
+    return mid;
+  }
+#endif
+  body(0, n, 0);
+  return n;
+}
+
 }  // namespace aq

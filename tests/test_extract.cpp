@@ -148,10 +148,7 @@ TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
 TEST(ComposeComponents, EachPartFromTheFirstExtractionValidOnIt) {
   TriangleMesh m = shapes::torus(1.0, 0.3, 90, 30);
   const TriangleMesh thin = shapes::torus(0.2, 0.06, 60, 12);
-  const int offset = m.numVertices();
-  for (Vec3 p : thin.positions) m.positions.push_back(p + Vec3(0, 0, 2.0));
-  for (auto t : thin.triangles)
-    m.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  test::append(m, test::translated(thin, Vec3(0, 0, 2.0)));
   const Topology topo(m);
   ASSERT_EQ(topo.numComponents(), 2);
   const CrossField field = test::torusField(m, topo);

@@ -28,17 +28,8 @@
 namespace aq {
 namespace {
 
-TriangleMesh translated(TriangleMesh m, const Vec3& offset, double scale = 1.0) {
-  for (Vec3& p : m.positions) p = p * scale + offset;
-  return m;
-}
-
-void append(TriangleMesh& to, const TriangleMesh& from) {
-  const int base = to.numVertices();
-  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
-  for (const auto& t : from.triangles)
-    to.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
-}
+using test::append;
+using test::translated;
 
 // Boundary surface of a set of unit voxels, each face split into k x k quads
 // (two triangles each), outward oriented. The soup is welded by clean().

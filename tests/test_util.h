@@ -20,6 +20,20 @@ inline std::string sharedModel(const std::string& file) {
   return probe ? path : std::string();
 }
 
+/// m with every position p replaced by p · scale + offset.
+inline TriangleMesh translated(TriangleMesh m, const Vec3& offset, double scale = 1.0) {
+  for (Vec3& p : m.positions) p = p * scale + offset;
+  return m;
+}
+
+/// Appends `from` to `to` as a separate part (indices shifted).
+inline void append(TriangleMesh& to, const TriangleMesh& from) {
+  const int base = to.numVertices();
+  to.positions.insert(to.positions.end(), from.positions.begin(), from.positions.end());
+  for (const auto& t : from.triangles)
+    to.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+}
+
 inline std::vector<uint8_t> bytesOf(const std::string& text) {
   return std::vector<uint8_t>(text.begin(), text.end());
 }

@@ -315,10 +315,9 @@ int composeComponents(const TriangleMesh& mesh, const Topology& topo,
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
                             int levels, Extraction* ex) {
   if (topo.numComponents() == 0) return 0;
-  const Extraction original = *ex;
-  std::vector<int> source_of;
-  const int replaced = composeComponents(mesh, topo, {{&g, &original, levels}}, ex, &source_of);
-  if (replaced == 0) *ex = original;  // untouched: the extraction's own vertex order
+  Extraction composed;
+  const int replaced = composeComponents(mesh, topo, {{&g, ex, levels}}, &composed);
+  if (replaced > 0) *ex = std::move(composed);  // else untouched: its own vertex order
   return replaced;
 }
 

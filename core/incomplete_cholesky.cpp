@@ -148,35 +148,30 @@ bool IncompleteCholesky::factorize(const SparseMatrix& a) {
   std::array<double, kMaxAttempts> shifts;
   shifts[0] = min_diagonal <= 0.0 ? kInitialShift - min_diagonal : 0.0;
   for (int k = 1; k < kMaxAttempts; ++k) shifts[k] = std::max(kInitialShift, 2.0 * shifts[k - 1]);
+  // Attempt k on a copy of the scaled matrix in (v, r).
+  auto attempt = [&](int k, double* v, int* r) {
+    std::copy(saved_vals.begin(), saved_vals.end(), v);
+    std::copy(saved_rows.begin(), saved_rows.end(), r);
+    return factorAttempt(n, col_ptr, v, r, shifts[k]);
+  };
   // The result is the first attempt that succeeds. The attempts are
   // independent, so natively two run at a time (the curl systems fail about
   // eight times, the last failures late in the matrix).
+  std::vector<double> vals_next(nnz);
+  std::vector<int> rows_next(nnz);
   for (int k = 0; k < kMaxAttempts; k += 2) {
     const bool pair = k + 1 < kMaxAttempts;
-    std::vector<double> vals_next;
-    std::vector<int> rows_next;
     bool next_ok = false;
 #ifndef __EMSCRIPTEN__
     std::future<bool> next;
-    if (pair) {
-      vals_next = saved_vals;
-      rows_next = saved_rows;
-      next = std::async(std::launch::async, [&] {
-        return factorAttempt(n, col_ptr, vals_next.data(), rows_next.data(), shifts[k + 1]);
-      });
-    }
-#endif
-    std::copy(saved_vals.begin(), saved_vals.end(), vals);
-    std::copy(saved_rows.begin(), saved_rows.end(), rows);
-    const bool ok = factorAttempt(n, col_ptr, vals, rows, shifts[k]);
-#ifndef __EMSCRIPTEN__
+    if (pair)
+      next = std::async(std::launch::async,
+                        [&] { return attempt(k + 1, vals_next.data(), rows_next.data()); });
+    const bool ok = attempt(k, vals, rows);
     if (next.valid()) next_ok = next.get();
 #else
-    if (pair && !ok) {
-      vals_next = saved_vals;
-      rows_next = saved_rows;
-      next_ok = factorAttempt(n, col_ptr, vals_next.data(), rows_next.data(), shifts[k + 1]);
-    }
+    const bool ok = attempt(k, vals, rows);
+    if (pair && !ok) next_ok = attempt(k + 1, vals_next.data(), rows_next.data());
 #endif
     if (ok) {
       restarts_ = k;

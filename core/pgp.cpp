@@ -143,10 +143,7 @@ class BlockEigenSolver {
     l0.start = std::move(form.start);
     l0.col = std::move(form.col);
     l0.val = std::move(form.val);
-    l0.dinv.assign(l0.n, Mat4::Identity());
-    for (int i = 0; i < l0.n; ++i)
-      for (int k = l0.start[i]; k < l0.start[i + 1]; ++k)
-        if (l0.col[k] == i) l0.dinv[i] = l0.val[k].inverse();
+    invertDiagonal(&l0);
     while (levels_.back().n > kCoarsest) {
       Level& fine = levels_.back();
       const int nc = aggregate(&fine);
@@ -280,10 +277,15 @@ class BlockEigenSolver {
       }
       coarse->start[c + 1] = static_cast<int>(coarse->col.size());
     }
-    coarse->dinv.assign(nc, Mat4::Identity());
-    for (int c = 0; c < nc; ++c)
-      for (int k = coarse->start[c]; k < coarse->start[c + 1]; ++k)
-        if (coarse->col[k] == c) coarse->dinv[c] = coarse->val[k].inverse();
+    invertDiagonal(coarse);
+  }
+
+  // The Gauss–Seidel sweeps' inverse diagonal blocks.
+  static void invertDiagonal(Level* l) {
+    l->dinv.assign(l->n, Mat4::Identity());
+    for (int i = 0; i < l->n; ++i)
+      for (int k = l->start[i]; k < l->start[i + 1]; ++k)
+        if (l->col[k] == i) l->dinv[i] = l->val[k].inverse();
   }
 
   static Mat4 polar(const Mat4& m) {
@@ -552,6 +554,19 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     }
   };
 
+  // The smoothness term of edge e's component c: visit(slot, sign) for the
+  // entries (i, c)–(i, c), (j, c')–(j, c') with +1 and (i, c)–(j, c'),
+  // (j, c')–(i, c) with −1, c' the matched component at j.
+  auto forEachEdgeEntry = [&](int e, int c, auto&& visit) {
+    const int h = topo.edgeHalfedge(e);
+    const int i = topo.from(h), j = topo.to(h);
+    const int src = coupled[e][c].second - 2 * j;
+    visit(slot(i, index->diagonal[i], c, c), 1.0);
+    visit(slot(j, index->diagonal[j], src, src), 1.0);
+    visit(slot(i, index->forward[h], c, src), -1.0);
+    visit(slot(j, index->backward[h], src, c), -1.0);
+  };
+
   // The pruned pattern depends on the topology and the matchings only, so
   // natively its fill-reducing ordering is computed on a second thread while
   // the first assembles the values (it is a third of the solve's cost).
@@ -567,17 +582,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
         if (!skip[f])
           for (int co = 0; co < 2; ++co)
             forEachFaceEntry(f, faceTerms(f, co), [&](int p, int, int) { structural[p] = 1; });
-      for (int e = 0; e < ne; ++e) {
-        const int h = topo.edgeHalfedge(e);
-        const int i = topo.from(h), j = topo.to(h);
-        for (int c = 0; c < 2; ++c) {
-          const int src = coupled[e][c].second - 2 * j;
-          structural[slot(i, index->diagonal[i], c, c)] = 1;
-          structural[slot(j, index->diagonal[j], src, src)] = 1;
-          structural[slot(i, index->forward[h], c, src)] = 1;
-          structural[slot(j, index->backward[h], src, c)] = 1;
-        }
-      }
+      for (int e = 0; e < ne; ++e)
+        for (int c = 0; c < 2; ++c)
+          forEachEdgeEntry(e, c, [&](int p, double) { structural[p] = 1; });
       for (int v = 0; v < n; ++v)
         for (int c = 0; c < 2; ++c) structural[slot(v, index->diagonal[v], c, c)] = 1;
       Eigen::SparseMatrix<double> pattern(2 * n, 2 * n);
@@ -621,15 +628,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     }
     const double lam = opt.curl_smoothness;
     for (int e = 0; e < ne; ++e) {
-      const int h = topo.edgeHalfedge(e);
-      const int i = topo.from(h), j = topo.to(h);
       for (int c = 0; c < 2; ++c) {
         const auto [a, b] = coupled[e][c];
-        const int src = b - 2 * j;
-        values[slot(i, index->diagonal[i], c, c)] += lam;
-        values[slot(j, index->diagonal[j], src, src)] += lam;
-        values[slot(i, index->forward[h], c, src)] -= lam;
-        values[slot(j, index->backward[h], src, c)] -= lam;
+        forEachEdgeEntry(e, c, [&](int p, double sign) { values[p] += sign * lam; });
         const double diff = s[a] - s[b];
         rhs[a] -= lam * diff;
         rhs[b] += lam * diff;
@@ -641,8 +642,6 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
         values[slot(v, index->diagonal[v], c, c)] += mu;
         rhs[2 * v + c] -= mu * s[2 * v + c];
       }
-      // Couplings exist only between matched components: drop the pattern's
-      // structural zeros (they would double the incomplete factor).
 #ifndef __EMSCRIPTEN__
     if (ordering.valid()) ordering.get();  // structural is complete
 #endif
@@ -654,6 +653,8 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
     std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
     std::copy(values.begin(), values.end(), A.valuePtr());
+    // Couplings exist only between matched components: drop the pattern's
+    // structural zeros (they would double the incomplete factor).
     A.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
     Eigen::VectorXd ds;
     if (iterative) {

@@ -242,7 +242,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     Candidate c;
     c.spacing = spacing;
     c.vertices = ex.mesh.numVertices();
-    const int c_vertices = c.vertices;
+    // A large part did not close when its input triangles put the count over twice the target.
+    const bool large_part_open = replaced > 0 && c.vertices > 2 * target;
     c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
     c.replaced = replaced;
     c.levels = dense.refinement_levels;
@@ -262,7 +263,6 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     // part did not close (a hole no line reached: the whole bunny at 600
     // vertices), while the best so far is a whole mesh too far from the
     // target. Small failed parts are left to the finer spacing below.
-    const bool large_part_open = replaced > 0 && c_vertices > 2 * target;
     if (large_part_open && std::abs(v - target) <= 0.1 * target && !within(best, 0.1) &&
         jitter < 6) {
       if (jitter == 0) jitter_base = spacing;

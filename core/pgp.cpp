@@ -128,11 +128,24 @@ class BlockEigenSolver {
   using Mat4 = Eigen::Matrix4d;
   using Vec4 = Eigen::Vector4d;
 
-  /// The symmetric form as block CSR (rows sorted by column, both triangles).
+  /// Block k of the form in compact form: u = gather(x_col) (a signed
+  /// permutation, `kGather`), then the rotation pair y = (c0 u0 + s0 u1,
+  /// c0 u1 − s0 u0, c1 u2 + s1 u3, c1 u3 − s1 u2). Every block of the PGP form
+  /// is one: −w Bᵀ Pʳ, its transpose, or d·I. A quarter of a Mat4's memory,
+  /// and the same bits: each output sums the same two products.
+  struct RotationBlock {
+    double c0, s0, c1, s1;
+  };
+  static constexpr int kGatherIdentity = 4;  // the diagonal's gather: u = x
+
+  /// The symmetric form as block CSR (rows sorted by column, both triangles):
+  /// `val` (general blocks), or `rot` and `gather` (compact blocks).
   struct Matrix {
     int n = 0;
     std::vector<int> start, col;
     std::vector<Mat4> val;
+    std::vector<RotationBlock> rot;
+    std::vector<uint8_t> gather;
   };
 
   /// Consumes the matrix.
@@ -143,6 +156,8 @@ class BlockEigenSolver {
     l0.start = std::move(form.start);
     l0.col = std::move(form.col);
     l0.val = std::move(form.val);
+    l0.rot = std::move(form.rot);
+    l0.gather = std::move(form.gather);
     invertDiagonal(&l0);
     while (levels_.back().n > kCoarsest) {
       Level& fine = levels_.back();
@@ -162,8 +177,8 @@ class BlockEigenSolver {
       for (int k = last.start[i]; k < last.start[i + 1]; ++k)
         for (int a = 0; a < 4; ++a)
           for (int b = 0; b < 4; ++b)
-            if (last.val[k](a, b) != 0.0)
-              trip.emplace_back(4 * i + a, 4 * last.col[k] + b, last.val[k](a, b));
+            if (const double v = last.block(k)(a, b); v != 0.0)
+              trip.emplace_back(4 * i + a, 4 * last.col[k] + b, v);
     Eigen::SparseMatrix<double> a(4 * last.n, 4 * last.n);
     a.setFromTriplets(trip.begin(), trip.end());
     direct_.compute(a);
@@ -225,13 +240,52 @@ class BlockEigenSolver {
       1e-2;  // the cascade is already close: 1e-3 changed nothing measurable
   static constexpr int kCascadicSweeps = 4;
 
+  // u = gather(x): u_a = kGatherSign[g][a] x[kGatherIndex[g][a]]; g = r < 4
+  // is −Pʳ, g = 4 the identity.
+  static constexpr int kGatherIndex[5][4] = {
+      {0, 1, 2, 3}, {2, 3, 0, 1}, {0, 1, 2, 3}, {2, 3, 0, 1}, {0, 1, 2, 3}};
+  static constexpr double kGatherSign[5][4] = {
+      {-1, -1, -1, -1}, {-1, -1, -1, 1}, {-1, 1, -1, 1}, {-1, 1, -1, -1}, {1, 1, 1, 1}};
+
   struct Level {
     int n = 0;
     std::vector<int> start, col;
-    std::vector<Mat4> val, dinv;
+    std::vector<Mat4> val, dinv;      // general blocks (coarse levels)
+    std::vector<Vec4> dinv_diagonal;  // compact blocks: dinv is diagonal
+    std::vector<RotationBlock> rot;   // compact blocks (the finest level)
+    std::vector<uint8_t> gather;
     std::vector<int> agg;
     std::vector<Mat4> orient;  // X_i ≈ orient[i] X_coarse[agg[i]]
     Eigen::VectorXd x, b;
+
+    bool compact() const { return !rot.empty(); }
+    /// Block k times x's segment of its column.
+    Vec4 times(int k, const Eigen::VectorXd& x) const {
+      if (!compact()) return val[k] * x.segment<4>(4 * col[k]);
+      const double* xc = x.data() + 4 * col[k];
+      const int g = gather[k];
+      const double u0 = kGatherSign[g][0] * xc[kGatherIndex[g][0]];
+      const double u1 = kGatherSign[g][1] * xc[kGatherIndex[g][1]];
+      const double u2 = kGatherSign[g][2] * xc[kGatherIndex[g][2]];
+      const double u3 = kGatherSign[g][3] * xc[kGatherIndex[g][3]];
+      const RotationBlock& q = rot[k];
+      return Vec4(q.c0 * u0 + q.s0 * u1, q.c0 * u1 - q.s0 * u0, q.c1 * u2 + q.s1 * u3,
+                  q.c1 * u3 - q.s1 * u2);
+    }
+    /// Block k as a matrix (zeros +0, as the general blocks hold them).
+    Mat4 block(int k) const {
+      if (!compact()) return val[k];
+      const int g = gather[k];
+      const RotationBlock& q = rot[k];
+      const double rows[4][2] = {{q.c0, q.s0}, {-q.s0, q.c0}, {q.c1, q.s1}, {-q.s1, q.c1}};
+      Mat4 m = Mat4::Zero();
+      for (int a = 0; a < 4; ++a)
+        for (int t = 0; t < 2; ++t) {
+          const int j = (a / 2) * 2 + t;  // the row's two inputs: u_j
+          m(a, kGatherIndex[g][j]) += rows[a][t] * kGatherSign[g][j];
+        }
+      return m;
+    }
   };
 
   // Galerkin operator Pᵀ A P of the aggregation (P: orient blocks), one
@@ -257,7 +311,7 @@ class BlockEigenSolver {
         const Mat4 left = fine.orient[i].transpose();
         for (int k = fine.start[i]; k < fine.start[i + 1]; ++k) {
           const int j = fine.col[k], cj = fine.agg[j];
-          const Mat4 block = left * fine.val[k] * fine.orient[j];
+          const Mat4 block = left * fine.block(k) * fine.orient[j];
           if (slot[cj] < 0) {
             slot[cj] = static_cast<int>(cols.size());
             cols.push_back(cj);
@@ -285,7 +339,12 @@ class BlockEigenSolver {
     l->dinv.assign(l->n, Mat4::Identity());
     for (int i = 0; i < l->n; ++i)
       for (int k = l->start[i]; k < l->start[i + 1]; ++k)
-        if (l->col[k] == i) l->dinv[i] = l->val[k].inverse();
+        if (l->col[k] == i) l->dinv[i] = l->block(k).inverse();
+    if (l->compact()) {
+      l->dinv_diagonal.resize(l->n);
+      for (int i = 0; i < l->n; ++i) l->dinv_diagonal[i] = l->dinv[i].diagonal();
+      std::vector<Mat4>().swap(l->dinv);
+    }
   }
 
   static Mat4 polar(const Mat4& m) {
@@ -309,10 +368,12 @@ class BlockEigenSolver {
       agg[i] = count;
       for (int k = level->start[i]; k < level->start[i + 1]; ++k) {
         const int j = level->col[k];
-        if (j == i || level->val[k].squaredNorm() == 0.0) continue;
+        if (j == i) continue;
+        const Mat4 q = level->block(k);
+        if (q.squaredNorm() == 0.0) continue;
         agg[j] = count;
         // Row i holds Q_ij = −w R with X_i ≈ R X_j, so X_j ≈ polar(−Q_ij)ᵀ X_i.
-        orient[j] = polar(-level->val[k]).transpose();
+        orient[j] = polar(-q).transpose();
       }
       ++count;
     }
@@ -322,8 +383,9 @@ class BlockEigenSolver {
       double strength = 0.0;
       for (int k = level->start[i]; k < level->start[i + 1]; ++k) {
         const int j = level->col[k];
-        const double s = level->val[k].squaredNorm();
-        if (j == i || agg[j] < 0 || s <= strength) continue;
+        if (j == i || agg[j] < 0) continue;
+        const double s = level->block(k).squaredNorm();
+        if (s <= strength) continue;
         best = j;
         best_k = k;
         strength = s;
@@ -332,7 +394,7 @@ class BlockEigenSolver {
         agg[i] = count++;
       } else {
         agg[i] = agg[best];
-        orient[i] = polar(-level->val[best_k]) * orient[best];
+        orient[i] = polar(-level->block(best_k)) * orient[best];
       }
     }
     return count;
@@ -341,8 +403,7 @@ class BlockEigenSolver {
   static void multiply(const Level& l, const Eigen::VectorXd& x, Eigen::VectorXd& y) {
     for (int i = 0; i < l.n; ++i) {
       Vec4 sum = Vec4::Zero();
-      for (int k = l.start[i]; k < l.start[i + 1]; ++k)
-        sum += l.val[k] * x.segment<4>(4 * l.col[k]);
+      for (int k = l.start[i]; k < l.start[i + 1]; ++k) sum += l.times(k, x);
       y.segment<4>(4 * i) = sum;
     }
   }
@@ -353,21 +414,43 @@ class BlockEigenSolver {
       const int i = forward ? q : l.n - 1 - q;
       Vec4 sum = b.segment<4>(4 * i);
       for (int k = l.start[i]; k < l.start[i + 1]; ++k)
-        if (l.col[k] != i) sum -= l.val[k] * x.segment<4>(4 * l.col[k]);
-      x.segment<4>(4 * i) = l.dinv[i] * sum;
+        if (l.col[k] != i) sum -= l.times(k, x);
+      if (l.compact())
+        x.segment<4>(4 * i) = l.dinv_diagonal[i].cwiseProduct(sum);
+      else
+        x.segment<4>(4 * i) = l.dinv[i] * sum;
     }
   }
 
   static void shiftedGaussSeidel(const Level& l, double mu, Eigen::VectorXd* x, bool forward) {
+    if (l.compact()) {
+      // The diagonal block is d·I: its Cholesky factor is √(d − μ)·I.
+      for (int q = 0; q < l.n; ++q) {
+        const int i = forward ? q : l.n - 1 - q;
+        Vec4 sum = Vec4::Zero();
+        double d = 1.0;
+        for (int k = l.start[i]; k < l.start[i + 1]; ++k) {
+          if (l.col[k] == i)
+            d = l.rot[k].c0 - mu;
+          else
+            sum -= l.times(k, *x);
+        }
+        if (d > 0.0) {
+          const double root = std::sqrt(d);
+          x->segment<4>(4 * i) = (sum / root) / root;
+        }
+      }
+      return;
+    }
     for (int q = 0; q < l.n; ++q) {
       const int i = forward ? q : l.n - 1 - q;
       Vec4 sum = Vec4::Zero();
       Mat4 d = Mat4::Identity();
       for (int k = l.start[i]; k < l.start[i + 1]; ++k) {
         if (l.col[k] == i)
-          d = l.val[k] - mu * Mat4::Identity();
+          d = l.block(k) - mu * Mat4::Identity();
         else
-          sum -= l.val[k] * x->segment<4>(4 * l.col[k]);
+          sum -= l.times(k, *x);
       }
       Eigen::LLT<Mat4> llt(d);
       if (llt.info() == Eigen::Success) x->segment<4>(4 * i) = llt.solve(sum);
@@ -386,8 +469,7 @@ class BlockEigenSolver {
     coarse.b.setZero();
     for (int i = 0; i < level.n; ++i) {
       Vec4 r = level.b.segment<4>(4 * i);
-      for (int k = level.start[i]; k < level.start[i + 1]; ++k)
-        r -= level.val[k] * level.x.segment<4>(4 * level.col[k]);
+      for (int k = level.start[i]; k < level.start[i + 1]; ++k) r -= level.times(k, level.x);
       coarse.b.segment<4>(4 * level.agg[i]) += level.orient[i].transpose() * r;
     }
     vcycle(li + 1);
@@ -809,9 +891,23 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   // Multigrid: the block CSR is filled in place (no triplets: at a million
   // triangles they alone would take ~0.5 GB).
   BlockEigenSolver::Matrix blocks;
+  // Two edges between the same vertices (possible on a manifold) share a
+  // block, a sum the compact form cannot hold: such meshes take general blocks.
+  bool compact = multigrid;
   if (multigrid) {
     blocks.n = n;
-    blocks.val.assign(star_index->stars.col.size(), Mat4::Zero());
+    std::vector<char> used(star_index->stars.col.size(), 0);
+    for (int e = 0; e < ne && compact; ++e) {
+      const int h = topology.edgeHalfedge(e);
+      compact = !used[star_index->forward[h]] && !used[star_index->backward[h]];
+      used[star_index->forward[h]] = used[star_index->backward[h]] = 1;
+    }
+    if (compact) {
+      blocks.rot.resize(star_index->stars.col.size());
+      blocks.gather.resize(star_index->stars.col.size());
+    } else {
+      blocks.val.assign(star_index->stars.col.size(), Mat4::Zero());
+    }
   } else {
     trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
   }
@@ -837,7 +933,32 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     diag[topology.from(h)] += weight[e];
     diag[topology.to(h)] += weight[e];
   }
-  if (multigrid) {
+  if (compact) {
+    // Edge e's forward block −w Bᵀ Pʳ: gather −Pʳ, then the rotations wBᵀ.
+    // Its transpose −w Pʳᵀ B = (Pʳᵀ wB Pʳ)(−Pʳᵀ): gather −P⁻ʳ, then the
+    // rotations of wB conjugated by Pʳ (exact: Pʳ is a signed permutation).
+    // Every edge owns its two block positions: the edges fill them in parallel.
+    parallelFor(0, ne, [&](int e) {
+      const int h = topology.edgeHalfedge(e);
+      const int r = field->matching[h] % 4;
+      Mat4 A = Mat4::Identity();
+      for (int k = 0; k < r; ++k) A = P1 * A;
+      Mat4 wB = Mat4::Zero();
+      for (int c = 0; c < 2; ++c) {
+        const double ang = kTwoPi * delta[e][c];
+        const double wc = weight[e] * std::cos(ang), ws = weight[e] * std::sin(ang);
+        wB(2 * c, 2 * c) = wB(2 * c + 1, 2 * c + 1) = wc;
+        wB(2 * c, 2 * c + 1) = -ws;
+        wB(2 * c + 1, 2 * c) = ws;
+      }
+      const int f = star_index->forward[h], b = star_index->backward[h];
+      blocks.rot[f] = {wB(0, 0), wB(1, 0), wB(2, 2), wB(3, 2)};
+      blocks.gather[f] = static_cast<uint8_t>(r);
+      const Mat4 conj = A.transpose() * wB * A;
+      blocks.rot[b] = {conj(0, 0), conj(0, 1), conj(2, 2), conj(2, 3)};
+      blocks.gather[b] = static_cast<uint8_t>((4 - r) % 4);
+    });
+  } else if (multigrid) {
     // Every edge owns its two block positions: the edges fill them in parallel.
     parallelFor(0, ne, [&](int e) {
       const int h = topology.edgeHalfedge(e);
@@ -863,9 +984,15 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   mean_diag = n > 0 ? mean_diag / n : 1.0;
   Eigen::SparseMatrix<double> Q;
   if (multigrid) {
-    for (int v = 0; v < n; ++v)
-      blocks.val[star_index->diagonal[v]] =
-          (diag[v] + options.shift * mean_diag + 1e-300) * Mat4::Identity();
+    for (int v = 0; v < n; ++v) {
+      const double d = diag[v] + options.shift * mean_diag + 1e-300;
+      if (compact) {
+        blocks.rot[star_index->diagonal[v]] = {d, 0.0, d, 0.0};
+        blocks.gather[star_index->diagonal[v]] = BlockEigenSolver::kGatherIdentity;
+      } else {
+        blocks.val[star_index->diagonal[v]] = d * Mat4::Identity();
+      }
+    }
     blocks.start = std::move(star_index->stars.start);
     blocks.col = std::move(star_index->stars.col);
   } else {

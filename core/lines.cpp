@@ -786,6 +786,8 @@ DenseLines DenseLineBuilder::build(double spacing) {
     }
     po.curl_cache = &curl_cache_[want];
   }
+  // The given star index is the input topology's (level 0).
+  if (want > 0) po.star_index = nullptr;
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
                                 *out.topology, m);
   out.frequency_multiplier = m;

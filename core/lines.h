@@ -159,7 +159,8 @@ struct DenseLinesOptions {
   int max_multiplier = 4;         // default 4
   int hybrid_max_faces = 100000;  // default 100k
   int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
-  PgpOptions pgp;                 // pgp.spacing is overridden by build()'s argument
+  PgpOptions pgp;  // pgp.spacing is overridden by build()'s argument; pgp.star_index, if
+                   // set, must be the input topology's (used on it, not on refined levels)
   LineOptions lines;
 };
 

@@ -4,6 +4,7 @@
 #include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <future>
 #include <optional>
 #include <string>
@@ -50,17 +51,6 @@ void checkField(const TriangleMesh& mesh, const Topology& topology, const CrossF
     throw InvalidInputError("parameterization: topology does not match the mesh");
 }
 
-// Sorted vertex adjacency including the vertex itself, as CSR: the sparsity
-// of every per-vertex system here (row v couples v with its neighbours).
-struct VertexStars {
-  std::vector<int> start, col;
-  /// Index in col of u within v's row (u must be v or a neighbour).
-  int find(int v, int u) const {
-    return static_cast<int>(
-        std::lower_bound(col.begin() + start[v], col.begin() + start[v + 1], u) - col.begin());
-  }
-};
-
 VertexStars vertexStars(const Topology& topo) {
   const int n = topo.numVertices();
   std::vector<int> count(n + 1, 1);  // capacity: self + one per halfedge incidence
@@ -88,34 +78,6 @@ VertexStars vertexStars(const Topology& topo) {
   }
   return stars;
 }
-
-// The stars with the position of every diagonal and of both directions of
-// every halfedge, so that assemblies index their entries without searching.
-struct StarIndex {
-  VertexStars stars;
-  std::vector<int> diagonal;  // (v, v)
-  std::vector<int> forward;   // per halfedge h: (from(h), to(h))
-  std::vector<int> backward;  // per halfedge h: (to(h), from(h))
-
-  explicit StarIndex(const Topology& topo) : stars(vertexStars(topo)) {
-    const int n = topo.numVertices(), nh = topo.numHalfedges();
-    diagonal.resize(n);
-    for (int v = 0; v < n; ++v) diagonal[v] = stars.find(v, v);
-    forward.resize(nh);
-    backward.resize(nh);
-    for (int h = 0; h < nh; ++h) forward[h] = stars.find(topo.from(h), topo.to(h));
-    for (int h = 0; h < nh; ++h) {
-      const int t = topo.twin(h);
-      backward[h] = t >= 0 ? forward[t] : stars.find(topo.to(h), topo.from(h));
-    }
-  }
-  /// Position of (from(3f+a), from(3f+b)) for corners a, b of face f;
-  /// v_a = from(3f+a).
-  int facePair(int f, int a, int b, int v_a) const {
-    if (a == b) return diagonal[v_a];
-    return b == (a + 1) % 3 ? forward[3 * f + a] : backward[3 * f + b];
-  }
-};
 
 // Smallest eigenvector of the 4n×4n PGP form for large meshes: aggregation
 // multigrid over 4×4 blocks (the counterpart of the cross field's complex
@@ -515,15 +477,17 @@ inline void rotSource(int r, int c_out, int* src, int* sign) {
 // endpoints) so that their circulation around every non-singular face is as
 // close to zero as possible (least squares, smoothness-regularized).
 // star_index: the topology's, or null to build it here when needed.
+// compute_phases() fills *delta_io: it is called once the system's ordering
+// is under way (natively on a second thread), since it needs the matchings only.
 void correctCurl(const Topology& topo, const std::vector<int>& matching, const PgpOptions& opt,
-                 const StarIndex* star_index, std::vector<Vec2>* delta_io) {
+                 const StarIndex* star_index, const std::function<void()>& compute_phases,
+                 std::vector<Vec2>* delta_io) {
   std::vector<Vec2>& delta = *delta_io;
   const int n = topo.numVertices(), nf = topo.numFaces(), ne = topo.numEdges();
-  if (n == 0 || nf == 0) return;
-  double mean = 0;
-  for (const Vec2& d : delta) mean += d.norm();
-  mean = mean / std::max(ne, 1);
-  if (!(mean > 0)) return;
+  if (n == 0 || nf == 0) {
+    compute_phases();
+    return;
+  }
   std::vector<char> skip(nf, 0);
   for (int f = 0; f < nf; ++f)
     skip[f] = (matching[3 * f] + matching[3 * f + 1] + matching[3 * f + 2]) % 4 != 0;
@@ -554,30 +518,40 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   // scalar row 2v+c holds 2·deg(v) entries (u, 0), (u, 1) in that order.
   std::optional<StarIndex> own_index;
   const StarIndex* index = star_index;
-  std::vector<int> outer, inner;
   std::vector<double> values;
   auto slot = [&](int v, int k, int c, int c2) {
     const int row = index->stars.start[v];
     const int deg = index->stars.start[v + 1] - row;
     return 4 * row + c * 2 * deg + 2 * (k - row) + c2;
   };
+  // The system as a sparse matrix: the entries p with value(p) != 0, in slot
+  // order (sorted rows), which drops the slots' structural zeros.
+  auto sparseOf = [&](auto&& value) {
+    const VertexStars& stars = index->stars;
+    Eigen::SparseMatrix<double> m(2 * n, 2 * n);
+    m.resizeNonZeros(static_cast<Eigen::Index>(4 * stars.col.size()));
+    int* outer = m.outerIndexPtr();
+    int* inner = m.innerIndexPtr();
+    double* val = m.valuePtr();
+    int nnz = 0;
+    outer[0] = 0;
+    for (int v = 0; v < n; ++v)
+      for (int c = 0; c < 2; ++c) {
+        for (int k = stars.start[v]; k < stars.start[v + 1]; ++k)
+          for (int c2 = 0; c2 < 2; ++c2) {
+            const double x = value(slot(v, k, c, c2));
+            if (x == 0.0) continue;
+            inner[nnz] = 2 * stars.col[k] + c2;
+            val[nnz++] = x;
+          }
+        outer[2 * v + c + 1] = nnz;
+      }
+    m.resizeNonZeros(nnz);
+    return m;
+  };
   if (gn_steps > 0) {
     if (!index) index = &own_index.emplace(topo);
-    const VertexStars& stars = index->stars;
-    outer.resize(2 * n + 1);
-    outer[0] = 0;
-    inner.reserve(4 * stars.col.size());
-    for (int v = 0; v < n; ++v) {
-      const int deg = stars.start[v + 1] - stars.start[v];
-      for (int c = 0; c < 2; ++c) {
-        outer[2 * v + c + 1] = outer[2 * v + c] + 2 * deg;
-        for (int k = stars.start[v]; k < stars.start[v + 1]; ++k) {
-          inner.push_back(2 * stars.col[k]);
-          inner.push_back(2 * stars.col[k] + 1);
-        }
-      }
-    }
-    values.assign(inner.size(), 0.0);
+    values.assign(4 * index->stars.col.size(), 0.0);
   }
   // The unknowns an edge's component couples: (i, c) with j's matched component.
   std::vector<std::array<std::pair<int, int>, 2>> coupled(ne);
@@ -660,26 +634,26 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
   if (iterative_solve) {
     structural.assign(values.size(), 0);
     ordering = std::async(std::launch::async, [&] {
-      for (int f = 0; f < nf; ++f)
-        if (!skip[f])
-          for (int co = 0; co < 2; ++co)
-            forEachFaceEntry(f, faceTerms(f, co), [&](int p, int, int) { structural[p] = 1; });
+      // A face row couples the corners' variables of its chart: on a face
+      // that is not skipped (its matchings close up) those are the pairs its
+      // edges couple, so the edges' entries hold the faces' too.
       for (int e = 0; e < ne; ++e)
         for (int c = 0; c < 2; ++c)
           forEachEdgeEntry(e, c, [&](int p, double) { structural[p] = 1; });
       for (int v = 0; v < n; ++v)
         for (int c = 0; c < 2; ++c) structural[slot(v, index->diagonal[v], c, c)] = 1;
-      Eigen::SparseMatrix<double> pattern(2 * n, 2 * n);
-      pattern.resizeNonZeros(static_cast<Eigen::Index>(inner.size()));
-      std::copy(outer.begin(), outer.end(), pattern.outerIndexPtr());
-      std::copy(inner.begin(), inner.end(), pattern.innerIndexPtr());
-      for (size_t p = 0; p < structural.size(); ++p) pattern.valuePtr()[p] = structural[p];
-      pattern.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+      const Eigen::SparseMatrix<double> pattern =
+          sparseOf([&](int p) { return structural[p] ? 1.0 : 0.0; });
       ic.analyzePattern(pattern);
     });
   }
 #endif
   bool ordered_structural = iterative_solve && !structural.empty();  // what ic holds
+  compute_phases();
+  double mean = 0;
+  for (const Vec2& d : delta) mean += d.norm();
+  mean = mean / std::max(ne, 1);
+  if (!(mean > 0)) return;
 
   for (int it = 0; it < gn_steps; ++it) {
     for (int e = 0; e < ne; ++e)
@@ -730,14 +704,9 @@ void correctCurl(const Topology& topo, const std::vector<int>& matching, const P
     bool same_pattern = !structural.empty();
     for (size_t p = 0; p < values.size() && same_pattern; ++p)
       same_pattern = structural[p] == (values[p] != 0.0);
-    Eigen::SparseMatrix<double> A(2 * n, 2 * n);
-    A.resizeNonZeros(static_cast<Eigen::Index>(values.size()));
-    std::copy(outer.begin(), outer.end(), A.outerIndexPtr());
-    std::copy(inner.begin(), inner.end(), A.innerIndexPtr());
-    std::copy(values.begin(), values.end(), A.valuePtr());
-    // Couplings exist only between matched components: drop the pattern's
-    // structural zeros (they would double the incomplete factor).
-    A.prune([](Eigen::Index, Eigen::Index, double v) { return v != 0.0; });
+    // Couplings exist only between matched components: the slots' structural
+    // zeros are dropped (they would double the incomplete factor).
+    const Eigen::SparseMatrix<double> A = sparseOf([&](int p) { return values[p]; });
     Eigen::VectorXd ds;
     if (iterative) {
       // Large meshes: a few incomplete-Cholesky CG steps (a direct LDLᵀ fills
@@ -817,6 +786,24 @@ void edgePhaseChanges(const TriangleMesh& mesh, const Topology& topology, const 
 
 // ---- FrameTransform -------------------------------------------------------
 
+int VertexStars::find(int v, int u) const {
+  return static_cast<int>(std::lower_bound(col.begin() + start[v], col.begin() + start[v + 1], u) -
+                          col.begin());
+}
+
+StarIndex::StarIndex(const Topology& topo) : stars(vertexStars(topo)) {
+  const int n = topo.numVertices(), nh = topo.numHalfedges();
+  diagonal.resize(n);
+  for (int v = 0; v < n; ++v) diagonal[v] = stars.find(v, v);
+  forward.resize(nh);
+  backward.resize(nh);
+  for (int h = 0; h < nh; ++h) forward[h] = stars.find(topo.from(h), topo.to(h));
+  for (int h = 0; h < nh; ++h) {
+    const int t = topo.twin(h);
+    backward[h] = t >= 0 ? forward[t] : stars.find(topo.to(h), topo.from(h));
+  }
+}
+
 void FrameTransform::mapIsoLine(int c, long level, int* c_out, long* level_out) const {
   int sign;
   const int comp = turnComponent(r, c, true, &sign);
@@ -866,19 +853,19 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   std::vector<double> weight;
   std::vector<Vec2> delta;
   const bool multigrid = options.multigrid_min_vertices > 0 && n >= options.multigrid_min_vertices;
-  std::optional<StarIndex> star_index;  // shared by the curl system and the multigrid blocks
-#ifndef __EMSCRIPTEN__
-  // Independent of the phases: natively built on a second thread meanwhile.
-  std::future<void> index_task;
-  if (multigrid) index_task = std::async(std::launch::async, [&] { star_index.emplace(topology); });
-  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
-  if (index_task.valid()) index_task.get();
-#else
-  edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
-  if (multigrid) star_index.emplace(topology);
-#endif
+  // The star index is shared by the curl system and the multigrid blocks.
+  std::optional<StarIndex> own_index;
+  const StarIndex* star_index = options.star_index;
+  if (star_index && !star_index->fits(topology))
+    throw InvalidInputError("parameterization: the star index is not this topology's");
+  if (!star_index && multigrid) star_index = &own_index.emplace(topology);
+  auto computePhases = [&] {
+    edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
+  };
   if (options.curl_correction)
-    correctCurl(topology, field->matching, options, star_index ? &*star_index : nullptr, &delta);
+    correctCurl(topology, field->matching, options, star_index, computePhases, &delta);
+  else
+    computePhases();
 
   // Quadratic form Q with x_ᵀ Q x = Σ w |P^r X_j − R(Δ) X_i|².
   using Mat4 = Eigen::Matrix4d;
@@ -893,7 +880,7 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   BlockEigenSolver::Matrix blocks;
   // Two edges between the same vertices (possible on a manifold) share a
   // block, a sum the compact form cannot hold: such meshes take general blocks.
-  bool compact = multigrid;
+  bool compact = multigrid && options.compact_blocks;
   if (multigrid) {
     blocks.n = n;
     std::vector<char> used(star_index->stars.col.size(), 0);
@@ -993,8 +980,8 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
         blocks.val[star_index->diagonal[v]] = d * Mat4::Identity();
       }
     }
-    blocks.start = std::move(star_index->stars.start);
-    blocks.col = std::move(star_index->stars.col);
+    blocks.start = star_index->stars.start;
+    blocks.col = star_index->stars.col;
   } else {
     for (int v = 0; v < n; ++v)
       for (int a = 0; a < 4; ++a)
@@ -1076,11 +1063,15 @@ std::vector<double> computeCurlScales(const TriangleMesh& mesh, const Topology& 
     throw InvalidInputError("curl correction: the field has no matchings");
   std::vector<double> weight, scales;
   std::vector<Vec2> delta;
-  // The normalized system does not depend on the spacing: any ω will do.
-  edgePhaseChanges(mesh, topology, field, 1.0, options.cotan_weights, &weight, &delta);
+  if (options.star_index && !options.star_index->fits(topology))
+    throw InvalidInputError("curl correction: the star index is not this topology's");
   PgpOptions o = options;
   o.curl_cache = &scales;
-  correctCurl(topology, field.matching, o, nullptr, &delta);
+  // The normalized system does not depend on the spacing: any ω will do.
+  correctCurl(
+      topology, field.matching, o, options.star_index,
+      [&] { edgePhaseChanges(mesh, topology, field, 1.0, options.cotan_weights, &weight, &delta); },
+      &delta);
   if (scales.empty()) scales.assign(2 * static_cast<size_t>(mesh.numVertices()), 0.0);
   return scales;
 }

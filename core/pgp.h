@@ -73,6 +73,39 @@ struct FrameTransform {
   void mapIsoLine(int c, long level, int* c_out, long* level_out) const;
 };
 
+/// Sorted vertex adjacency including the vertex itself, as CSR: the sparsity
+/// of every per-vertex system of the parameterization (row v couples v with
+/// its neighbours).
+struct VertexStars {
+  std::vector<int> start, col;
+  /// Index in col of u within v's row (u must be v or a neighbour).
+  int find(int v, int u) const;
+};
+
+/// The stars with the position of every diagonal and of both directions of
+/// every halfedge, so that assemblies index their entries without searching.
+/// Depends on the connectivity only: the pipeline builds it while the cross
+/// field is solved and reuses it for every spacing.
+struct StarIndex {
+  VertexStars stars;
+  std::vector<int> diagonal;  // (v, v)
+  std::vector<int> forward;   // per halfedge h: (from(h), to(h))
+  std::vector<int> backward;  // per halfedge h: (to(h), from(h))
+
+  explicit StarIndex(const Topology& topology);
+  /// Whether it was built from a topology with these counts.
+  bool fits(const Topology& topology) const {
+    return static_cast<int>(diagonal.size()) == topology.numVertices() &&
+           static_cast<int>(forward.size()) == topology.numHalfedges();
+  }
+  /// Position of (from(3f+a), from(3f+b)) for corners a, b of face f;
+  /// v_a = from(3f+a).
+  int facePair(int f, int a, int b, int v_a) const {
+    if (a == b) return diagonal[v_a];
+    return b == (a + 1) % 3 ? forward[3 * f + a] : backward[3 * f + b];
+  }
+};
+
 struct PgpOptions {
   double spacing = 0.05;  // line spacing (period 2π/ω) in mesh units; default 0.05
   bool cotan_weights =
@@ -83,6 +116,10 @@ struct PgpOptions {
   // multigrid eigensolver instead of one direct LDLᵀ (0 = always direct).
   int multigrid_min_vertices = 6000;  // default 6000
   int multigrid_refinements = 1;      // inexact inverse iterations after the cascade; default 1
+  // The multigrid's finest level stores each 4×4 block as two rotations and a
+  // signed permutation (a quarter of the memory, the same bits); false stores
+  // general blocks, as meshes with two edges between one vertex pair need.
+  bool compact_blocks = true;  // default true
   // Curl correction (Ray et al. 2006, §5): per vertex log-scales of the two
   // line densities that make the scaled field as curl-free as possible, so
   // the line density may vary smoothly (e.g. around a torus) instead of
@@ -97,6 +134,9 @@ struct PgpOptions {
   // and field only (not on the spacing), so a spacing search solves it once.
   // Reused when sized 2 × vertices, filled otherwise. Default none.
   std::vector<double>* curl_cache = nullptr;
+  // Optional StarIndex of the topology, built ahead (it must be this
+  // topology's: checked by counts); built here when none. Default none.
+  const StarIndex* star_index = nullptr;
 };
 
 /// Result of the parameterization on a triangle mesh.

@@ -82,6 +82,9 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   progress("clean", 0.0);
   stats_.input.raw_vertices = soup.numVertices();
   stats_.input.raw_faces = soup.numFaces();
+  if (star_index_task_.valid()) star_index_task_.wait();  // it reads topology_
+  star_index_task_ = std::future<StarIndex>();
+  star_index_.reset();
   topology_.reset();
   Topology topology;
   try {
@@ -171,7 +174,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
   double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
-  DenseLineBuilder builder(normalized_, *topology_, field_);
+  DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   struct Candidate {
     double spacing = 0;
@@ -438,7 +441,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   const int bucket = denseBucket(target);
   double spacing =
       options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
-  DenseLineBuilder builder(normalized_, *topology_, field_);
+  DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -753,10 +756,35 @@ void Pipeline::startInputTree() {
 #endif
 }
 
+const StarIndex& Pipeline::starIndex() {
+  if (!star_index_) {
+    if (star_index_task_.valid())
+      star_index_.emplace(star_index_task_.get());
+    else
+      star_index_.emplace(*topology_);
+  }
+  return *star_index_;
+}
+
+DenseLinesOptions Pipeline::denseOptions() {
+  DenseLinesOptions options;
+  options.pgp.star_index = &starIndex();
+  return options;
+}
+
+void Pipeline::startStarIndex() {
+#ifndef __EMSCRIPTEN__
+  // Connectivity only, and the field's solves leave the second core idle.
+  if (!star_index_ && !star_index_task_.valid())
+    star_index_task_ = std::async(std::launch::async, [this] { return StarIndex(*topology_); });
+#endif
+}
+
 void Pipeline::computeField(const RemeshOptions& options) {
   auto start = Clock::now();
   progress("curvature", 0.0);
   if (!topology_) topology_.emplace(normalized_);
+  startStarIndex();
   curvature_ = computeCurvature(normalized_, *topology_, options.curvature);
   stats_.timings_ms["curvature"] = elapsedMs(start);
   progress("curvature", 1.0);

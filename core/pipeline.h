@@ -162,6 +162,15 @@ class Pipeline {
   std::future<AabbTree> input_tree_task_;
   const AabbTree& inputTree();
   void startInputTree();
+  // The parameterization's star index of topology_ (pgp.h), built once per
+  // load: natively on a second thread while the field is computed
+  // (startStarIndex), joined by starIndex(). The task reads topology_.
+  std::optional<StarIndex> star_index_;
+  std::future<StarIndex> star_index_task_;
+  const StarIndex& starIndex();
+  void startStarIndex();
+  /// The dense lines' options: the defaults with starIndex().
+  DenseLinesOptions denseOptions();
   QualityReport quality_;
 };
 

@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstring>
+
 #include "errors.h"
 #include "pgp.h"
 #include "pgp_test_util.h"
@@ -88,6 +91,64 @@ TEST(Pgp, SphereSingularitiesAreFew) {
   const Parameterization p = computeParameterization(m, topo, f, o);
   EXPECT_GE(p.numSingularFaces(), 8);
   EXPECT_LE(p.numSingularFaces(), 40);
+}
+
+bool sameBits(const Parameterization& a, const Parameterization& b) {
+  if (a.coords.size() != b.coords.size() || a.transform.size() != b.transform.size() ||
+      a.singular != b.singular)
+    return false;
+  if (std::memcmp(a.coords.data(), b.coords.data(), a.coords.size() * sizeof(Vec2)) != 0)
+    return false;
+  for (size_t h = 0; h < a.transform.size(); ++h)
+    if (a.transform[h].r != b.transform[h].r || a.transform[h].k != b.transform[h].k) return false;
+  return true;
+}
+
+// The multigrid's compact finest-level blocks (rotations after a signed
+// gather) must reproduce the general 4×4 blocks bit for bit, for every
+// matching: the cube field on a sphere, each vertex's branch turned by
+// v mod 4 quarter turns (the same crosses), has all four.
+TEST(Pgp, CompactBlocksGiveTheGeneralBlocksBits) {
+  const TriangleMesh m = shapes::icosphere(4);
+  const Topology topo(m);
+  CrossField f = test::cubeField(m, topo);
+  for (int v = 0; v < m.numVertices(); ++v)
+    for (int q = 0; q < v % 4; ++q) f.directions[v] = f.normals[v].cross(f.directions[v]);
+  computeMatchingsAndSingularities(m, topo, &f);
+  std::array<int, 4> seen{};
+  for (int r : f.matching) ++seen[r % 4];
+  for (int r = 0; r < 4; ++r) EXPECT_GT(seen[r], 0) << "matching " << r;
+  PgpOptions o;
+  o.spacing = 0.1;
+  o.multigrid_min_vertices = 500;  // the multigrid path on a small mesh
+  const Parameterization compact = computeParameterization(m, topo, f, o);
+  o.compact_blocks = false;
+  const Parameterization general = computeParameterization(m, topo, f, o);
+  EXPECT_TRUE(sameBits(compact, general));
+  EXPECT_GE(compact.numSingularFaces(), 8);
+}
+
+// A star index built ahead (as the pipeline does during the cross field)
+// gives the same parameterization; one of another topology is refused.
+TEST(Pgp, StarIndexBuiltAheadGivesTheSameResult) {
+  const TriangleMesh m = shapes::torus(1.0, 0.3, 120, 36);
+  const Topology topo(m);
+  const CrossField f = test::torusField(m, topo);
+  PgpOptions o;
+  o.spacing = 2 * M_PI * 0.3 / 8;
+  o.multigrid_min_vertices = 500;
+  const Parameterization own = computeParameterization(m, topo, f, o);
+  const StarIndex index(topo);
+  o.star_index = &index;
+  const Parameterization ahead = computeParameterization(m, topo, f, o);
+  EXPECT_TRUE(sameBits(own, ahead));
+  EXPECT_EQ(ahead.numSingularFaces(), 0);
+  const TriangleMesh other = shapes::torus(1.0, 0.3, 60, 18);
+  const Topology other_topology(other);
+  const StarIndex wrong(other_topology);
+  o.star_index = &wrong;
+  EXPECT_THROW(computeParameterization(m, topo, f, o), InvalidInputError);
+  EXPECT_THROW(computeCurlScales(m, topo, f, o), InvalidInputError);
 }
 
 TEST(Pgp, RefinementResolvesThePeriod) {

@@ -39,6 +39,15 @@ double angleFrom(const Vec3& reference, const Vec3& v, const Vec3& n_to) {
 using Complex = std::complex<double>;
 using SparseMatrix = Eigen::SparseMatrix<Complex>;  // column-major, Hermitian
 
+// conj(a)·b and a·b as std::complex forms them for finite operands, without
+// the branch to __muldc3's NaN recovery that keeps the solver's loops scalar.
+inline Complex conjTimes(const Complex& a, const Complex& b) {
+  return {a.real() * b.real() + a.imag() * b.imag(), a.real() * b.imag() - a.imag() * b.real()};
+}
+inline Complex times(const Complex& a, const Complex& b) {
+  return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+}
+
 // Solver of a Hermitian positive definite system: a direct sparse LDLT for
 // small systems; for large ones conjugate gradients preconditioned by one
 // W-cycle of aggregation multigrid (symmetric Gauss–Seidel smoothing, Galerkin
@@ -62,7 +71,7 @@ class HermitianSolver {
         for (SparseMatrix::InnerIterator it(fine.a, j); it; ++it) {
           const int i = static_cast<int>(it.row());
           t.emplace_back(fine.agg[i], fine.agg[j],
-                         std::conj(fine.phase[i]) * it.value() * fine.phase[j]);
+                         times(conjTimes(fine.phase[i], it.value()), fine.phase[j]));
         }
       Level coarse;
       coarse.a.resize(coarse_size, coarse_size);
@@ -174,7 +183,7 @@ class HermitianSolver {
     for (int i = 0; i < a.outerSize(); ++i) {
       Complex sum = 0.0;
       for (SparseMatrix::InnerIterator it(a, i); it; ++it)
-        sum += std::conj(it.value()) * x[it.row()];
+        sum += conjTimes(it.value(), x[it.row()]);
       y[i] = sum;
     }
   }
@@ -240,7 +249,7 @@ class HermitianSolver {
         if (it.row() == i)
           diag = it.value().real();
         else
-          sum -= std::conj(it.value()) * x[it.row()];
+          sum -= conjTimes(it.value(), x[it.row()]);
       }
       x[i] = sum / diag;
     }
@@ -258,7 +267,7 @@ class HermitianSolver {
         if (it.row() == i)
           diag = it.value().real() - mu * m[i];
         else
-          sum -= std::conj(it.value()) * x[it.row()];
+          sum -= conjTimes(it.value(), x[it.row()]);
       }
       if (diag > 0.0) x[i] = sum / diag;
     }
@@ -278,8 +287,8 @@ class HermitianSolver {
     for (int i = 0; i < level.a.outerSize(); ++i) {
       Complex r = level.b[i];
       for (SparseMatrix::InnerIterator it(level.a, i); it; ++it)
-        r -= std::conj(it.value()) * level.x[it.row()];
-      coarse.b[level.agg[i]] += std::conj(level.phase[i]) * r;
+        r -= conjTimes(it.value(), level.x[it.row()]);
+      coarse.b[level.agg[i]] += conjTimes(level.phase[i], r);
     }
     vcycle(l + 1);
     if (l + 2 < levels_.size()) {
@@ -294,7 +303,7 @@ class HermitianSolver {
       coarse.b = b;
     }
     for (int i = 0; i < level.a.outerSize(); ++i)
-      level.x[i] += kOverCorrection * level.phase[i] * coarse.x[level.agg[i]];
+      level.x[i] += times(kOverCorrection * level.phase[i], coarse.x[level.agg[i]]);
     gaussSeidel(level.a, level.b, level.x, false);
   }
 

@@ -15,8 +15,10 @@ Pipeline::Pipeline(ProgressCallback progress) : progress_(std::move(progress)) {
 
 double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
   // Fitted above VmHWM of whole runs (Release, x86-64, after the in-place
-  // block assembly): tori of 100k and 1M triangles peak at 125 and 1181 MB
-  // (1.2 KB per input triangle), the bunny (69k) at 93 MB; smaller inputs are
+  // block assembly): tori of 100k and 1M triangles peaked at 125 and 1181 MB
+  // (1.2 KB per input triangle), the bunny (69k) at 93 MB. The compact PGP
+  // blocks brought them to 128, 876 and 93 MB (in-process): the fit is now
+  // conservative at large inputs, kept so as not to loosen the refusal. Smaller inputs are
   // refined for the dense lines, a floor of a 16k-triangle mesh's worth; large
   // targets refine further (a 5120-triangle sphere: 140 MB at 20000 target
   // vertices, 373 MB at 100000: ~3.6-5 KB per target vertex). ~30 % margin.

@@ -784,7 +784,7 @@ void edgePhaseChanges(const TriangleMesh& mesh, const Topology& topology, const 
 
 }  // namespace
 
-// ---- FrameTransform -------------------------------------------------------
+// ---- StarIndex ------------------------------------------------------------
 
 int VertexStars::find(int v, int u) const {
   return static_cast<int>(std::lower_bound(col.begin() + start[v], col.begin() + start[v + 1], u) -
@@ -803,6 +803,8 @@ StarIndex::StarIndex(const Topology& topo) : stars(vertexStars(topo)) {
     backward[h] = t >= 0 ? forward[t] : stars.find(topo.to(h), topo.from(h));
   }
 }
+
+// ---- FrameTransform -------------------------------------------------------
 
 void FrameTransform::mapIsoLine(int c, long level, int* c_out, long* level_out) const {
   int sign;
@@ -946,13 +948,13 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
       blocks.gather[b] = static_cast<uint8_t>((4 - r) % 4);
     });
   } else if (multigrid) {
-    // Every edge owns its two block positions: the edges fill them in parallel.
-    parallelFor(0, ne, [&](int e) {
+    // Serial: here edges may share a block position.
+    for (int e = 0; e < ne; ++e) {
       const int h = topology.edgeHalfedge(e);
       const Mat4 M = edgeBlock(e);
       blocks.val[star_index->forward[h]] += M;
       blocks.val[star_index->backward[h]] += M.transpose();
-    });
+    }
   } else {
     for (int e = 0; e < ne; ++e) {
       const int h = topology.edgeHalfedge(e);

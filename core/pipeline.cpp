@@ -13,6 +13,34 @@ using Clock = std::chrono::steady_clock;
 
 Pipeline::Pipeline(ProgressCallback progress) : progress_(std::move(progress)) {}
 
+namespace {
+
+struct Answer {
+  bool valid;
+  int replaced;  // components left as input triangles
+  int vertices;
+};
+
+// Whether a is a better result than b for the vertex target.
+bool betterAnswer(const Answer& a, const Answer& b, int target) {
+  if (a.valid != b.valid) return a.valid;
+  auto within = [target](const Answer& c, double tolerance) {
+    return std::abs(c.vertices - target) <= tolerance * target;
+  };
+  // A whole quad mesh within 10 % beats a closer one with components left
+  // as triangles (they are the worst of the output).
+  const bool whole_a = a.replaced == 0 && within(a, 0.1),
+             whole_b = b.replaced == 0 && within(b, 0.1);
+  if (whole_a != whole_b) return whole_a;
+  // A tiny or huge mesh with the right topology is no answer: closeness first.
+  const bool far_a = !within(a, 0.3), far_b = !within(b, 0.3);
+  if (far_a != far_b) return !far_a;
+  if (a.replaced != b.replaced) return a.replaced < b.replaced;
+  return std::abs(a.vertices - target) < std::abs(b.vertices - target);
+}
+
+}  // namespace
+
 double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
   // Fitted above VmHWM of whole runs (Release, x86-64, after the in-place
   // block assembly): tori of 100k and 1M triangles peaked at 125 and 1181 MB
@@ -136,6 +164,7 @@ void Pipeline::remesh(const RemeshOptions& options) {
   computeField(options);
   if (options.mode == RemeshMode::Uniform) {
     sequence_ = EliminationSequence();
+    checked_sequence_.reset();
     stats_.timings_ms["elimination"] = 0.0;
     remeshUniform(options);
   } else {
@@ -196,17 +225,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     return std::abs(c.vertices - target) <= tolerance * target;
   };
   auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
-    if (a.valid != b.valid) return a.valid;
-    // A whole quad mesh within 10 % beats a closer one with components left
-    // as triangles (they are the worst of the output).
-    const bool whole_a = a.replaced == 0 && within(a, 0.1),
-               whole_b = b.replaced == 0 && within(b, 0.1);
-    if (whole_a != whole_b) return whole_a;
-    // A tiny or huge mesh with the right topology is no answer: closeness first.
-    const bool far_a = !within(a, 0.3), far_b = !within(b, 0.3);
-    if (far_a != far_b) return !far_a;
-    if (a.replaced != b.replaced) return a.replaced < b.replaced;
-    return std::abs(a.vertices - target) < std::abs(b.vertices - target);
+    return betterAnswer({a.valid, a.replaced, a.vertices}, {b.valid, b.replaced, b.vertices},
+                        target);
   };
   // Where a spacing gives the right count but a component does not close
   // (coarse boundary-heavy parts: suzanne's head at 2000 vertices fails for
@@ -432,6 +452,14 @@ constexpr double kRelaxedUniformGap = 2.2;
 // low targets (the bound is relative to the bucket, ≥ 2048 vertices).
 constexpr double kMaxAnisotropicGap = 6.0;
 
+std::function<bool(const std::vector<char>&)> Pipeline::checkedRemovals() const {
+  const long max_checks = std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
+  return [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
+    if (++checks > max_checks) return false;
+    return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
+  };
+}
+
 void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_lines) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
@@ -499,13 +527,6 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   // as E(L) does: every removal is checked by an extraction (sub-millisecond
   // to a few ms each), so every prefix is valid. Bounded work (deterministic):
   // about 2·10⁷ node visits, then no more removals.
-  const long max_checks = std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
-  auto checkedRemovals = [this, max_checks]() {
-    return [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
-      if (++checks > max_checks) return false;
-      return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
-    };
-  };
   if (uniform_lines) {
     eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
     eo.accept = checkedRemovals();
@@ -516,6 +537,8 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
   progress("elimination", 0.0);
+  elimination_options_ = eo;
+  checked_sequence_.reset();
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
   extractForTarget(target);
@@ -533,6 +556,8 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
     eo.accept = checkedRemovals();
     // The stage already reported 1: only the cancellation check is wanted here.
+    elimination_options_ = eo;
+    checked_sequence_.reset();
     sequence_ = eliminateLines(graph_, eo, [this](double) { progress("elimination", 1.0); });
     extractForTarget(target);
     const int v = result_.numVertices();
@@ -554,19 +579,11 @@ double Pipeline::resultHausdorff() {
   return measureDistance(normalized_, inputTree(), normalizedResult()).hausdorff;
 }
 
-void Pipeline::extractForTarget(int target) {
-  const auto start = Clock::now();
-  progress("extraction", 0.0);
+Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence& sequence,
+                                                      int target) {
   const int nl = static_cast<int>(graph_.lines.size());
-  const int last = static_cast<int>(sequence_.order.size());
-  struct Candidate {
-    int prefix = -1;
-    std::vector<char> keep;
-    int removed = 0;
-    int vertices = 0;
-    bool valid = false;
-    PolygonMesh mesh;
-  };
+  const int last = static_cast<int>(sequence.order.size());
+  using Candidate = ExtractionChoice;
   auto tryMask = [&](int prefix, std::vector<char> keep) {
     Candidate c;
     c.prefix = prefix;
@@ -578,7 +595,7 @@ void Pipeline::extractForTarget(int target) {
     c.mesh = std::move(ex.mesh);
     return c;
   };
-  auto tryPrefix = [&](int prefix) { return tryMask(prefix, sequence_.keepMask(prefix, nl)); };
+  auto tryPrefix = [&](int prefix) { return tryMask(prefix, sequence.keepMask(prefix, nl)); };
   auto better = [target](const Candidate& a, const Candidate& b) {
     if (a.valid != b.valid) return a.valid;
     const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
@@ -587,7 +604,7 @@ void Pipeline::extractForTarget(int target) {
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
   int prefix = 0;
-  while (prefix < last && sequence_.vertex_count[prefix + 1] >= target) ++prefix;
+  while (prefix < last && sequence.vertex_count[prefix + 1] >= target) ++prefix;
   Candidate best = tryPrefix(prefix);
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
   //    removal can jump over the budget. From the prefixes just above and
@@ -603,7 +620,7 @@ void Pipeline::extractForTarget(int target) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
             std::abs(c.vertices - target) <= 0.01 * target)
           break;
-        const int line = sequence_.order[j];
+        const int line = sequence.order[j];
         if ((c.keep[line] != 0) != remove) continue;
         std::vector<char> keep = c.keep;
         keep[line] = remove ? 0 : 1;
@@ -639,10 +656,9 @@ void Pipeline::extractForTarget(int target) {
   //    lines) makes every prefix near the target invalid: the nearest prefix
   //    with such components as input triangles, when no valid line set comes
   //    within 10 % of the target.
-  int replaced = 0;
   if (!best.valid || std::abs(best.vertices - target) > 0.1 * target) {
-    const int p = sequence_.prefixForTarget(target);
-    std::vector<char> keep = sequence_.keepMask(p, nl);
+    const int p = sequence.prefixForTarget(target);
+    std::vector<char> keep = sequence.keepMask(p, nl);
     Extraction ex = extractMesh(graph_, keep);
     const int r = replaceFailedComponents(normalized_, *topology_, graph_, refinement_levels_, &ex);
     const int v = ex.mesh.numVertices();
@@ -658,8 +674,33 @@ void Pipeline::extractForTarget(int target) {
       best.vertices = v;
       best.valid = true;
       best.mesh = std::move(ex.mesh);
-      replaced = r;
+      best.replaced = r;
     }
+  }
+  return best;
+}
+
+void Pipeline::extractForTarget(int target) {
+  const auto start = Clock::now();
+  progress("extraction", 0.0);
+  ExtractionChoice best = chooseExtraction(sequence_, target);
+  // Prefixes near a low target can all break a cell (the bunny's holes at 500
+  // vertices: every prefix below ~900 does): then the same greedy order with
+  // every removal checked by an extraction, as the uniform mode runs it, so
+  // that each of its prefixes is valid. Computed once per sequence; a
+  // retarget decides the same way, so it still gives a fresh run's mesh.
+  const bool misses =
+      !best.valid || best.replaced > 0 || std::abs(best.vertices - target) > 0.1 * target;
+  if (misses && !elimination_options_.accept && !graph_.lines.empty()) {
+    if (!checked_sequence_) {
+      EliminationOptions eo = elimination_options_;
+      eo.accept = checkedRemovals();
+      checked_sequence_ = eliminateLines(graph_, eo);
+    }
+    ExtractionChoice checked = chooseExtraction(*checked_sequence_, target);
+    if (betterAnswer({checked.valid, checked.replaced, checked.vertices},
+                     {best.valid, best.replaced, best.vertices}, target))
+      best = std::move(checked);
   }
   // Last resort (no line set closes into the input's topology, e.g. a genus-100
   // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
@@ -677,8 +718,8 @@ void Pipeline::extractForTarget(int target) {
   if (!best.valid) {
     stats_.output.note =
         "no elimination prefix gave a mesh with the input's topology; input triangles returned";
-  } else if (replaced > 0) {
-    stats_.output.note = std::to_string(replaced) +
+  } else if (best.replaced > 0) {
+    stats_.output.note = std::to_string(best.replaced) +
                          " component(s) too small or too holed for the dense lines kept as input "
                          "triangles";
   } else if (!stats_.output.target_reached) {

@@ -126,6 +126,21 @@ class Pipeline {
   void remeshAnisotropic(const RemeshOptions& options, bool uniform_lines = false);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
+  /// The best extraction of a sequence for the target (prefix search, local
+  /// refinement, components as input triangles); changes no state.
+  struct ExtractionChoice {
+    int prefix = -1;
+    std::vector<char> keep;
+    int removed = 0;
+    int vertices = 0;
+    bool valid = false;
+    int replaced = 0;  // components left as input triangles
+    PolygonMesh mesh;
+  };
+  ExtractionChoice chooseExtraction(const EliminationSequence& sequence, int target);
+  /// An elimination `accept` that refuses removals whose extraction loses
+  /// the input's topology (bounded number of checks).
+  std::function<bool(const std::vector<char>&)> checkedRemovals() const;
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
   /// Two-sided Hausdorff distance of result_ to the input, relative to the diagonal.
@@ -151,9 +166,13 @@ class Pipeline {
   // shown (hidden_lines_, per line of graph_ or empty), the finer ones are.
   std::vector<char> hidden_lines_;
   std::vector<DenseLine> fine_lines_;
-  bool extraction_valid_ = false;       // the last extractForTarget found a valid line set
-  int refinement_levels_ = 0;           // subdivisions of the mesh graph_ was traced on
-  EliminationSequence sequence_;        // greedy order of the last anisotropic run
+  bool extraction_valid_ = false;           // the last extractForTarget found a valid line set
+  int refinement_levels_ = 0;               // subdivisions of the mesh graph_ was traced on
+  EliminationSequence sequence_;            // greedy order of the last anisotropic run
+  EliminationOptions elimination_options_;  // its options
+  // The same order with every removal checked (extractForTarget's fallback
+  // where the prefixes near a target break cells), computed when first needed.
+  std::optional<EliminationSequence> checked_sequence_;
   RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
   // Natively the tree is built on a second thread (startInputTree) while the

@@ -119,6 +119,32 @@ TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
   EXPECT_EQ(retargeted.statistics().error.rms, fresh.statistics().error.rms);
 }
 
+// The bunny's holes break a cell in every prefix of the greedy order below
+// ~900 vertices: at 500 the same order with each removal checked by an
+// extraction is used (897 vertices before it). A retarget decides the same
+// way, so it still gives the fresh run's mesh.
+TEST(AnisotropicPipeline, LowBudgetOnAHoledScanIsReached) {
+  AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
+  aq::Pipeline fresh, retargeted;
+  fresh.loadFile(path);
+  retargeted.loadFile(path);
+  aq::RemeshOptions options;
+  options.target_vertices = 500;
+  fresh.remesh(options);
+  expectSameTopologyAsInput(fresh, "bunny @500");
+  const auto& out = fresh.statistics().output;
+  EXPECT_NEAR(out.vertices, 500, 50) << out.note;
+  EXPECT_GE(quadFraction(fresh), 0.7);            // 0.75 measured; uniform mode: 0.76
+  EXPECT_LT(fresh.statistics().error.rms, 0.01);  // 0.0068 measured; uniform mode: 0.0064
+  options.target_vertices = 2000;
+  retargeted.remesh(options);
+  ASSERT_EQ(aq::denseBucket(2000), aq::denseBucket(500));
+  retargeted.retarget(500);
+  ASSERT_EQ(retargeted.result().indices, fresh.result().indices);
+  ASSERT_EQ(retargeted.result().offsets, fresh.result().offsets);
+  ASSERT_EQ(retargeted.result().positions, fresh.result().positions);
+}
+
 TEST(AnisotropicPipeline, RetargetWithoutMetricsThenMeasure) {
   // The slider's fast path: same mesh, metrics pending, then measured on demand.
   aq::Pipeline fast, full;

@@ -23,21 +23,25 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   for (int n = 0; n < nn; ++n) node_on[n] = nodeOn(n);
 
   // Arcs between consecutive active nodes of every active line. Half-arc 2a
-  // runs along the line (+1), 2a + 1 against it.
+  // runs along the line (+1), 2a + 1 against it. Flat arrays throughout: the
+  // checked eliminations extract once per removal.
   struct Arc {
     int line, from, to;  // node ids
     bool alive = true;
   };
   std::vector<Arc> arcs;
-  // Per line and node position: arc leaving towards +1 and towards -1.
-  std::vector<std::vector<int>> plus_arc(nl), minus_arc(nl);
+  // Per line and node position (at line_start[l] + index): arc leaving
+  // towards +1 and towards -1.
+  std::vector<int> line_start(nl + 1, 0);
+  for (int l = 0; l < nl; ++l)
+    line_start[l + 1] = line_start[l] + static_cast<int>(g.lines[l].nodes.size());
+  std::vector<int> plus_arc(line_start[nl], -1), minus_arc(line_start[nl], -1);
+  std::vector<int> pos;
   for (int l = 0; l < nl; ++l) {
     if (!line_on[l]) continue;
     const DenseLine& line = g.lines[l];
     const int sz = static_cast<int>(line.nodes.size());
-    plus_arc[l].assign(sz, -1);
-    minus_arc[l].assign(sz, -1);
-    std::vector<int> pos;
+    pos.clear();
     for (int i = 0; i < sz; ++i)
       if (node_on[line.nodes[i]]) pos.push_back(i);
     const int k = static_cast<int>(pos.size());
@@ -46,26 +50,31 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
       const int i = pos[q], j = pos[(q + 1) % k];
       const int a = static_cast<int>(arcs.size());
       arcs.push_back({l, line.nodes[i], line.nodes[j], true});
-      plus_arc[l][i] = 2 * a;
-      minus_arc[l][j] = 2 * a + 1;
+      plus_arc[line_start[l] + i] = 2 * a;
+      minus_arc[line_start[l] + j] = 2 * a + 1;
     }
   }
   auto origin = [&](int ha) { return ha % 2 == 0 ? arcs[ha / 2].from : arcs[ha / 2].to; };
 
-  // Outgoing half-arcs per node in counter-clockwise order.
-  std::vector<std::vector<int>> out(nn);
+  // Outgoing half-arcs per node in counter-clockwise order: node n's are
+  // out[out_start[n] .. out_start[n] + out_size[n]).
+  std::vector<int> out_start(nn + 1, 0), out_size(nn, 0);
+  for (int n = 0; n < nn; ++n)
+    out_start[n + 1] = out_start[n] + static_cast<int>(g.nodes[n].around.size());
+  std::vector<int> out(out_start[nn]);
   for (int n = 0; n < nn; ++n) {
     if (!node_on[n]) continue;
     for (const NodeDirection& d : g.nodes[n].around) {
-      const int ha = d.dir > 0 ? plus_arc[d.line][d.index] : minus_arc[d.line][d.index];
-      if (ha >= 0) out[n].push_back(ha);
+      const int at = line_start[d.line] + d.index;
+      const int ha = d.dir > 0 ? plus_arc[at] : minus_arc[at];
+      if (ha >= 0) out[out_start[n] + out_size[n]++] = ha;
     }
   }
+  auto outOf = [&](int n, int s) { return out[out_start[n] + s]; };
 
   Extraction result;
   // Prune dangling arcs (degree-1 nodes), repeatedly.
-  std::vector<int> degree(nn, 0);
-  for (int n = 0; n < nn; ++n) degree[n] = static_cast<int>(out[n].size());
+  std::vector<int> degree(out_size);
   std::vector<int> stack;
   for (int n = 0; n < nn; ++n)
     if (degree[n] == 1) stack.push_back(n);
@@ -73,8 +82,8 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     const int n = stack.back();
     stack.pop_back();
     if (degree[n] != 1) continue;
-    for (int ha : out[n]) {
-      Arc& a = arcs[ha / 2];
+    for (int s = 0; s < out_size[n]; ++s) {
+      Arc& a = arcs[outOf(n, s) / 2];
       if (!a.alive) continue;
       a.alive = false;
       ++result.pruned_arcs;
@@ -87,28 +96,30 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     }
   }
   for (int n = 0; n < nn; ++n) {
-    auto& o = out[n];
-    o.erase(std::remove_if(o.begin(), o.end(), [&](int ha) { return !arcs[ha / 2].alive; }),
-            o.end());
+    int kept = 0;
+    for (int s = 0; s < out_size[n]; ++s)
+      if (arcs[outOf(n, s) / 2].alive) out[out_start[n] + kept++] = outOf(n, s);
+    out_size[n] = kept;
   }
   // Position of each half-arc in its origin's list.
   std::vector<int> slot(2 * arcs.size(), -1);
   for (int n = 0; n < nn; ++n)
-    for (int s = 0; s < static_cast<int>(out[n].size()); ++s) slot[out[n][s]] = s;
+    for (int s = 0; s < out_size[n]; ++s) slot[outOf(n, s)] = s;
 
   // Which nodes become vertices: straight pass-through nodes (two arcs of one
   // line) are dropped, except on boundaries when asked.
   std::vector<char> is_vertex(nn, 0), on_boundary(nn, 0);
   for (int n = 0; n < nn; ++n) {
-    if (out[n].empty()) continue;
+    if (out_size[n] == 0) continue;
     bool boundary = false;
-    for (int ha : out[n]) boundary = boundary || !g.lines[arcs[ha / 2].line].removable;
+    for (int s = 0; s < out_size[n]; ++s)
+      boundary = boundary || !g.lines[arcs[outOf(n, s) / 2].line].removable;
     on_boundary[n] = boundary;
-    if (out[n].size() >= 3 || g.nodes[n].kind == NodeKind::Corner ||
+    if (out_size[n] >= 3 || g.nodes[n].kind == NodeKind::Corner ||
         g.nodes[n].kind == NodeKind::Singularity) {
       is_vertex[n] = 1;
-    } else if (out[n].size() == 2) {
-      const bool same = arcs[out[n][0] / 2].line == arcs[out[n][1] / 2].line;
+    } else if (out_size[n] == 2) {
+      const bool same = arcs[outOf(n, 0) / 2].line == arcs[outOf(n, 1) / 2].line;
       is_vertex[n] = !same || (boundary && options.keep_boundary_nodes);
     }
   }
@@ -117,7 +128,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   // in v's counter-clockwise order (keeps the face on the left).
   std::vector<char> used(2 * arcs.size(), 0);
   std::vector<int> vertex_of(nn, -1);
-  std::vector<int> face;
+  std::vector<int> face, polygon;
   std::vector<int> cycle;
   for (int start = 0; start < static_cast<int>(2 * arcs.size()); ++start) {
     if (used[start] || !arcs[start / 2].alive) continue;
@@ -131,9 +142,9 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
       if (!(!g.lines[a.line].removable && ha % 2 == 1)) exterior = false;
       const int v = ha % 2 == 0 ? a.to : a.from;
       const int back = ha ^ 1;
-      const int deg = static_cast<int>(out[v].size());
+      const int deg = out_size[v];
       const int s = slot[back];
-      ha = out[v][(s - 1 + deg) % deg];
+      ha = outOf(v, (s - 1 + deg) % deg);
     }
     if (exterior) {
       ++result.boundary_cycles;
@@ -141,7 +152,6 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     }
     // Node sequence, pass-through nodes dropped.
     face.clear();
-    std::vector<int> dropped_boundary;
     for (int h : cycle) {
       const int n = origin(h);
       if (is_vertex[n]) face.push_back(n);
@@ -150,6 +160,12 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     // by a collapsed 2-gon, seen from the enclosing face) disappear: both keep
     // the Euler characteristic.
     auto dedupe = [](std::vector<int>& f) {
+      // Most faces have neither: nothing to rebuild.
+      const int n = static_cast<int>(f.size());
+      bool clean = n >= 3;
+      for (int i = 0; i < n && clean; ++i)
+        clean = f[i] != f[(i + 1) % n] && f[(i + n - 1) % n] != f[(i + 1) % n];
+      if (clean) return;
       bool changed = true;
       while (changed) {
         changed = false;
@@ -195,16 +211,16 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
       ++result.collapsed_faces;
       continue;
     }
-    std::vector<int> f;
+    polygon.clear();
     for (int n : face) {
       if (vertex_of[n] < 0) {
         vertex_of[n] = static_cast<int>(result.mesh.positions.size());
         result.mesh.positions.push_back(g.nodes[n].position);
         result.vertex_node.push_back(n);
       }
-      f.push_back(vertex_of[n]);
+      polygon.push_back(vertex_of[n]);
     }
-    result.mesh.addFace(f);
+    result.mesh.addFace(polygon);
   }
   return result;
 }

@@ -695,7 +695,9 @@ void Pipeline::extractForTarget(int target) {
     if (!checked_sequence_) {
       EliminationOptions eo = elimination_options_;
       eo.accept = checkedRemovals();
-      checked_sequence_ = eliminateLines(graph_, eo);
+      // Its progress is the extraction stage's (and lets a run be cancelled meanwhile).
+      checked_sequence_ =
+          eliminateLines(graph_, eo, [this](double f) { progress("extraction", 0.9 * f); });
     }
     ExtractionChoice checked = chooseExtraction(*checked_sequence_, target);
     if (betterAnswer({checked.valid, checked.replaced, checked.vertices},

@@ -98,25 +98,36 @@ TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargeting) {
   }
 }
 
-TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
-  AQ_REQUIRE_SHARED_MODEL(path, "rocker-arm.obj");
-  aq::Pipeline retargeted, fresh;
+namespace {
+
+// Remeshes `path` at `from` vertices then retargets to `to`, and remeshes
+// *fresh at `to`: a retarget within the bucket must give the fresh run's mesh.
+void expectRetargetEqualsFreshRun(const std::string& path, int from, int to, aq::Pipeline* fresh) {
+  ASSERT_EQ(aq::denseBucket(from), aq::denseBucket(to));
+  aq::Pipeline retargeted;
   retargeted.loadFile(path);
-  fresh.loadFile(path);
+  fresh->loadFile(path);
   aq::RemeshOptions options;
-  options.target_vertices = 1500;
+  options.target_vertices = from;
   retargeted.remesh(options);
-  retargeted.retarget(800);
-  ASSERT_EQ(aq::denseBucket(1500), aq::denseBucket(800));
-  options.target_vertices = 800;
-  fresh.remesh(options);
+  retargeted.retarget(to);
+  options.target_vertices = to;
+  fresh->remesh(options);
   const aq::PolygonMesh& a = retargeted.result();
-  const aq::PolygonMesh& b = fresh.result();
+  const aq::PolygonMesh& b = fresh->result();
   ASSERT_EQ(a.numVertices(), b.numVertices());
   ASSERT_EQ(a.indices, b.indices);
   ASSERT_EQ(a.offsets, b.offsets);
   for (int v = 0; v < a.numVertices(); ++v) ASSERT_EQ(a.positions[v], b.positions[v]);
-  EXPECT_EQ(retargeted.statistics().error.rms, fresh.statistics().error.rms);
+  EXPECT_EQ(retargeted.statistics().error.rms, fresh->statistics().error.rms);
+}
+
+}  // namespace
+
+TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
+  AQ_REQUIRE_SHARED_MODEL(path, "rocker-arm.obj");
+  aq::Pipeline fresh;
+  expectRetargetEqualsFreshRun(path, 1500, 800, &fresh);
 }
 
 // The bunny's holes break a cell in every prefix of the greedy order below
@@ -125,24 +136,13 @@ TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
 // way, so it still gives the fresh run's mesh.
 TEST(AnisotropicPipeline, LowBudgetOnAHoledScanIsReached) {
   AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
-  aq::Pipeline fresh, retargeted;
-  fresh.loadFile(path);
-  retargeted.loadFile(path);
-  aq::RemeshOptions options;
-  options.target_vertices = 500;
-  fresh.remesh(options);
+  aq::Pipeline fresh;
+  expectRetargetEqualsFreshRun(path, 2000, 500, &fresh);
   expectSameTopologyAsInput(fresh, "bunny @500");
   const auto& out = fresh.statistics().output;
   EXPECT_NEAR(out.vertices, 500, 50) << out.note;
   EXPECT_GE(quadFraction(fresh), 0.7);            // 0.75 measured; uniform mode: 0.76
   EXPECT_LT(fresh.statistics().error.rms, 0.01);  // 0.0068 measured; uniform mode: 0.0064
-  options.target_vertices = 2000;
-  retargeted.remesh(options);
-  ASSERT_EQ(aq::denseBucket(2000), aq::denseBucket(500));
-  retargeted.retarget(500);
-  ASSERT_EQ(retargeted.result().indices, fresh.result().indices);
-  ASSERT_EQ(retargeted.result().offsets, fresh.result().offsets);
-  ASSERT_EQ(retargeted.result().positions, fresh.result().positions);
 }
 
 TEST(AnisotropicPipeline, RetargetWithoutMetricsThenMeasure) {

@@ -689,8 +689,15 @@ void Pipeline::extractForTarget(int target) {
   // every removal checked by an extraction, as the uniform mode runs it, so
   // that each of its prefixes is valid. Computed once per sequence; a
   // retarget decides the same way, so it still gives a fresh run's mesh.
-  const bool misses =
-      !best.valid || best.replaced > 0 || std::abs(best.vertices - target) > 0.1 * target;
+  // (Only where a prefix on the far side of the answer exists: tiny meshes
+  // whose every prefix stays above the target gain nothing from it.)
+  const std::vector<int>& counts = sequence_.vertex_count;
+  const bool far_side_exists =
+      !counts.empty() &&
+      (best.vertices > target ? *std::min_element(counts.begin(), counts.end()) < best.vertices
+                              : counts.front() > best.vertices);
+  const bool misses = !best.valid || best.replaced > 0 ||
+                      (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
   if (misses && !elimination_options_.accept && !graph_.lines.empty()) {
     if (!checked_sequence_) {
       EliminationOptions eo = elimination_options_;

@@ -696,8 +696,9 @@ void Pipeline::extractForTarget(int target) {
       !counts.empty() &&
       (best.vertices > target ? *std::min_element(counts.begin(), counts.end()) < best.vertices
                               : counts.front() > best.vertices);
-  const bool misses = !best.valid || best.replaced > 0 ||
-                      (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
+  // Parts left as triangles are not a reason: no line set closes them.
+  const bool misses =
+      !best.valid || (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
   if (misses && !elimination_options_.accept && !graph_.lines.empty()) {
     if (!checked_sequence_) {
       EliminationOptions eo = elimination_options_;

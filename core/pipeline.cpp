@@ -784,7 +784,7 @@ void Pipeline::measure() {
   progress("metrics", 0.0);
   // Metrics run in normalized units: the output is mapped back for them.
   quality_ = measureQuality(normalized_, inputTree(), normalizedResult(), curvature_.d1,
-                            curvature_.k1, curvature_.k2);
+                            curvature_.k1, curvature_.k2, options_.quality);
   fillStatistics(quality_, stats_);
   stats_.timings_ms["metrics"] = elapsedMs(start);
   progress("metrics", 1.0);

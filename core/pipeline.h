@@ -39,6 +39,9 @@ struct RemeshOptions {
   CurvatureOptions curvature;  // principal curvature estimate
   CrossFieldOptions field;     // smooth curvature-aligned cross field
   LoadLimits limits;           // input size limits
+  // The reported metrics' sampling (20000 area samples per side by default);
+  // it changes the figures' precision, never the mesh.
+  QualityOptions quality;
 };
 
 /// Called with a stage name and a fraction in [0, 1]; return false to cancel.

@@ -38,6 +38,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   aq::fuzz::FuzzCase fc;
   if (!aq::fuzz::decodeMeshBytes(data, size, &fc)) return 0;
   try {
+    // A few hundred metric samples: under the sanitizers 20000 per side took
+    // most of each run (about 9 runs in 20 s).
+    fc.options.quality.distance.samples_per_side = 256;
     aq::Pipeline pipeline;
     pipeline.loadSoup(fc.soup, "fuzz");
     pipeline.remesh(fc.options);

@@ -145,6 +145,25 @@ TEST(AnisotropicPipeline, LowBudgetOnAHoledScanIsReached) {
   EXPECT_LT(fresh.statistics().error.rms, 0.01);  // 0.0068 measured; uniform mode: 0.0064
 }
 
+// RemeshOptions::quality sets the metrics' sampling only: the same mesh, the
+// same figures within sampling noise.
+TEST(AnisotropicPipeline, MetricSamplingChangesFiguresNotTheMesh) {
+  const aq::TriangleMesh shape = aq::shapes::ellipsoid(1.0, 0.7, 0.4, 4);
+  aq::Pipeline coarse, fine;
+  coarse.loadSoup(shape, "ellipsoid");
+  fine.loadSoup(shape, "ellipsoid");
+  aq::RemeshOptions options;
+  options.target_vertices = 700;
+  fine.remesh(options);
+  options.quality.distance.samples_per_side = 500;
+  coarse.remesh(options);
+  ASSERT_EQ(coarse.result().indices, fine.result().indices);
+  ASSERT_EQ(coarse.result().positions, fine.result().positions);
+  const double a = coarse.statistics().error.rms, b = fine.statistics().error.rms;
+  EXPECT_NE(a, b);
+  EXPECT_NEAR(a, b, 0.2 * b);
+}
+
 TEST(AnisotropicPipeline, RetargetWithoutMetricsThenMeasure) {
   // The slider's fast path: same mesh, metrics pending, then measured on demand.
   aq::Pipeline fast, full;

@@ -43,6 +43,11 @@ double cotan(const Vec3& a, const Vec3& b) {
   return a.dot(b) / std::max(s, 1e-300);
 }
 
+void checkStarIndex(const PgpOptions& options, const Topology& topology, const char* what) {
+  if (options.star_index && !options.star_index->fits(topology))
+    throw InvalidInputError(std::string(what) + ": the star index is not this topology's");
+}
+
 void checkField(const TriangleMesh& mesh, const Topology& topology, const CrossField& field) {
   if (static_cast<int>(field.normals.size()) != mesh.numVertices() ||
       static_cast<int>(field.directions.size()) != mesh.numVertices())
@@ -858,8 +863,7 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   // The star index is shared by the curl system and the multigrid blocks.
   std::optional<StarIndex> own_index;
   const StarIndex* star_index = options.star_index;
-  if (star_index && !star_index->fits(topology))
-    throw InvalidInputError("parameterization: the star index is not this topology's");
+  checkStarIndex(options, topology, "parameterization");
   if (!star_index && multigrid) star_index = &own_index.emplace(topology);
   auto computePhases = [&] {
     edgePhaseChanges(mesh, topology, *field, omega, options.cotan_weights, &weight, &delta);
@@ -900,11 +904,16 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
   } else {
     trip.reserve(static_cast<size_t>(ne) * 32 + 4 * n);
   }
+  // Pʳ for halfedge h's matching r (exact: products of signed permutations).
+  auto matchingTurn = [&](int h) {
+    Mat4 A = Mat4::Identity();
+    for (int r = 0; r < field->matching[h] % 4; ++r) A = P1 * A;
+    return A;
+  };
   // Edge e's block −w Bᵀ P^r between its endpoints.
   auto edgeBlock = [&](int e) {
     const int h = topology.edgeHalfedge(e);
-    Mat4 A = Mat4::Identity();
-    for (int r = 0; r < field->matching[h]; ++r) A = P1 * A;
+    const Mat4 A = matchingTurn(h);
     Mat4 B = Mat4::Zero();
     for (int c = 0; c < 2; ++c) {
       const double ang = kTwoPi * delta[e][c];
@@ -930,8 +939,7 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     parallelFor(0, ne, [&](int e) {
       const int h = topology.edgeHalfedge(e);
       const int r = field->matching[h] % 4;
-      Mat4 A = Mat4::Identity();
-      for (int k = 0; k < r; ++k) A = P1 * A;
+      const Mat4 A = matchingTurn(h);
       Mat4 wB = Mat4::Zero();
       for (int c = 0; c < 2; ++c) {
         const double ang = kTwoPi * delta[e][c];
@@ -1065,8 +1073,7 @@ std::vector<double> computeCurlScales(const TriangleMesh& mesh, const Topology& 
     throw InvalidInputError("curl correction: the field has no matchings");
   std::vector<double> weight, scales;
   std::vector<Vec2> delta;
-  if (options.star_index && !options.star_index->fits(topology))
-    throw InvalidInputError("curl correction: the star index is not this topology's");
+  checkStarIndex(options, topology, "curl correction");
   PgpOptions o = options;
   o.curl_cache = &scales;
   // The normalized system does not depend on the spacing: any ω will do.

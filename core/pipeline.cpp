@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "errors.h"
 #include "topology.h"
@@ -37,6 +38,28 @@ bool betterAnswer(const Answer& a, const Answer& b, int target) {
   if (far_a != far_b) return !far_a;
   if (a.replaced != b.replaced) return a.replaced < b.replaced;
   return std::abs(a.vertices - target) < std::abs(b.vertices - target);
+}
+
+// A value built once per load: natively it may be started ahead on a second
+// thread (startAhead), and takeOrBuild joins that task or builds it here.
+template <typename T, typename Make>
+void startAhead(const std::optional<T>& value, std::future<T>& task, Make&& make) {
+#ifndef __EMSCRIPTEN__
+  if (!value && !task.valid()) task = std::async(std::launch::async, std::forward<Make>(make));
+#else
+  (void)value, (void)task, (void)make;
+#endif
+}
+
+template <typename T, typename Make>
+const T& takeOrBuild(std::optional<T>& value, std::future<T>& task, Make&& make) {
+  if (!value) {
+    if (task.valid())
+      value.emplace(task.get());
+    else
+      value.emplace(make());
+  }
+  return *value;
 }
 
 }  // namespace
@@ -460,6 +483,13 @@ std::function<bool(const std::vector<char>&)> Pipeline::checkedRemovals() const 
   };
 }
 
+void Pipeline::runElimination(const EliminationOptions& options,
+                              const std::function<void(double)>& report) {
+  elimination_options_ = options;
+  checked_sequence_.reset();  // it belongs to the previous sequence
+  sequence_ = eliminateLines(graph_, options, report);
+}
+
 void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_lines) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
@@ -537,9 +567,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
   progress("elimination", 0.0);
-  elimination_options_ = eo;
-  checked_sequence_.reset();
-  sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
+  runElimination(eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
   extractForTarget(target);
   const int strict_vertices = result_.numVertices();
@@ -556,9 +584,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
     eo.accept = checkedRemovals();
     // The stage already reported 1: only the cancellation check is wanted here.
-    elimination_options_ = eo;
-    checked_sequence_.reset();
-    sequence_ = eliminateLines(graph_, eo, [this](double) { progress("elimination", 1.0); });
+    runElimination(eo, [this](double) { progress("elimination", 1.0); });
     extractForTarget(target);
     const int v = result_.numVertices();
     const bool keep_relaxed = extraction_valid_ &&
@@ -791,32 +817,17 @@ void Pipeline::measure() {
 }
 
 const AabbTree& Pipeline::inputTree() {
-  if (!input_tree_) {
-    if (input_tree_task_.valid())
-      input_tree_.emplace(input_tree_task_.get());
-    else
-      input_tree_.emplace(normalized_);
-  }
-  return *input_tree_;
+  return takeOrBuild(input_tree_, input_tree_task_, [this] { return AabbTree(normalized_); });
 }
 
 void Pipeline::startInputTree() {
-#ifndef __EMSCRIPTEN__
   // The metrics' tree over the input does not depend on the remesh. Started
   // once the parameterization's systems are freed, so it adds no peak memory.
-  if (!input_tree_ && !input_tree_task_.valid())
-    input_tree_task_ = std::async(std::launch::async, [this] { return AabbTree(normalized_); });
-#endif
+  startAhead(input_tree_, input_tree_task_, [this] { return AabbTree(normalized_); });
 }
 
 const StarIndex& Pipeline::starIndex() {
-  if (!star_index_) {
-    if (star_index_task_.valid())
-      star_index_.emplace(star_index_task_.get());
-    else
-      star_index_.emplace(*topology_);
-  }
-  return *star_index_;
+  return takeOrBuild(star_index_, star_index_task_, [this] { return StarIndex(*topology_); });
 }
 
 DenseLinesOptions Pipeline::denseOptions() {
@@ -826,11 +837,8 @@ DenseLinesOptions Pipeline::denseOptions() {
 }
 
 void Pipeline::startStarIndex() {
-#ifndef __EMSCRIPTEN__
   // Connectivity only, and the field's solves leave the second core idle.
-  if (!star_index_ && !star_index_task_.valid())
-    star_index_task_ = std::async(std::launch::async, [this] { return StarIndex(*topology_); });
-#endif
+  startAhead(star_index_, star_index_task_, [this] { return StarIndex(*topology_); });
 }
 
 void Pipeline::computeField(const RemeshOptions& options) {

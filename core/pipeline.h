@@ -144,6 +144,8 @@ class Pipeline {
   /// An elimination `accept` that refuses removals whose extraction loses
   /// the input's topology (bounded number of checks).
   std::function<bool(const std::vector<char>&)> checkedRemovals() const;
+  /// sequence_ from eliminateLines with these options (kept for the checked fallback).
+  void runElimination(const EliminationOptions& options, const std::function<void(double)>& report);
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
   /// Two-sided Hausdorff distance of result_ to the input, relative to the diagonal.

@@ -13,3 +13,6 @@ target_compile_definitions(compare_modes PRIVATE AQ_SHARED_MODELS="${AQ_SHARED_M
 aq_add_benchmark(bench_field bench_field.cpp)
 aq_add_benchmark(bench_pgp bench_pgp.cpp)
 aq_add_benchmark(bench_pipeline bench_pipeline.cpp)
+add_executable(diagnose diagnose.cpp)
+target_link_libraries(diagnose PRIVATE aq_core)
+target_compile_definitions(diagnose PRIVATE AQ_SHARED_MODELS="${AQ_SHARED_MODELS}")

@@ -19,6 +19,8 @@ add_library(aq_core STATIC
   lines.cpp
   extract.cpp
   elimination.cpp
+  working_mesh.cpp
+  cell_repair.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

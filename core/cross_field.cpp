@@ -17,7 +17,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kHalfPi = kPi / 2;
 // Cotangent weights are clamped to this range (obtuse and needle triangles).
 constexpr double kMinWeight = 1e-3;
-constexpr double kMaxWeight = 1e4;
+constexpr double kMaxWeight = 1e2;
 // Relative diagonal shift that keeps the system definite.
 constexpr double kShift = 1e-10;
 // A component whose total alignment pull λ Σ a_v (dimensionless) is below this is
@@ -311,6 +311,76 @@ class HermitianSolver {
   Eigen::SimplicialLDLT<SparseMatrix> direct_;
 };
 
+// `passes` rounds of area-weighted 1-ring averaging of unit normals (only
+// neighbours on the same side: a thin plate's two faces do not cancel), each
+// kept within the angle of cosine `min_cosine` of its own true normal, so the
+// field's tangent planes follow the surface at the averaging scale while the
+// Gauss map keeps its degree (the singularity indices still sum to χ).
+void averageTangentPlanes(const Topology& topology, const std::vector<double>& area, int passes,
+                          double min_cosine, std::vector<Vec3>* normals) {
+  const int nv = static_cast<int>(normals->size());
+  const std::vector<Vec3> truth = *normals;
+  std::vector<Vec3> sum(nv);
+  for (int it = 0; it < passes; ++it) {
+    for (int v = 0; v < nv; ++v) sum[v] = area[v] * (*normals)[v];
+    for (int e = 0; e < topology.numEdges(); ++e) {
+      const int h = topology.edgeHalfedge(e);
+      const int i = topology.from(h), j = topology.to(h);
+      if ((*normals)[i].dot((*normals)[j]) <= 0.0) continue;
+      sum[i] += area[j] * (*normals)[j];
+      sum[j] += area[i] * (*normals)[i];
+    }
+    for (int v = 0; v < nv; ++v) {
+      const double len = sum[v].norm();
+      if (!(len > 0.0)) continue;
+      Vec3 n = sum[v] / len;
+      const Vec3& n0 = truth[v];
+      const double c = n.dot(n0);
+      if (c < min_cosine) {
+        // Back towards the true normal, onto the cone of the bound.
+        const Vec3 t = n - c * n0;
+        const double t_len = t.norm();
+        n = t_len > 1e-12 ? Vec3(min_cosine * n0 + std::sqrt(1.0 - min_cosine * min_cosine) * t / t_len)
+                          : n0;
+      }
+      (*normals)[v] = n;
+    }
+  }
+}
+
+// `passes` rounds of area-weighted 1-ring averaging of a 4-direction density
+// (moved along edges by the transport: z at i ↦ transport[e] z at j) and of
+// a scalar beside it.
+void averageOverRings(const Topology& topology, const std::vector<double>& area,
+                      const std::vector<Complex>& transport, int passes,
+                      std::vector<Complex>* density, std::vector<double>* scalar) {
+  const int nv = static_cast<int>(area.size());
+  const int ne = topology.numEdges();
+  std::vector<Complex> sum(nv);
+  std::vector<double> scalar_sum(nv), wsum(nv);
+  for (int it = 0; it < passes; ++it) {
+    for (int v = 0; v < nv; ++v) {
+      sum[v] = area[v] * (*density)[v];
+      scalar_sum[v] = area[v] * (*scalar)[v];
+      wsum[v] = area[v];
+    }
+    for (int e = 0; e < ne; ++e) {
+      const int h = topology.edgeHalfedge(e);
+      const int i = topology.from(h), j = topology.to(h);
+      sum[j] += area[i] * times(transport[e], (*density)[i]);
+      sum[i] += area[j] * conjTimes(transport[e], (*density)[j]);
+      scalar_sum[j] += area[i] * (*scalar)[i];
+      scalar_sum[i] += area[j] * (*scalar)[j];
+      wsum[i] += area[j];
+      wsum[j] += area[i];
+    }
+    for (int v = 0; v < nv; ++v) {
+      (*density)[v] = wsum[v] > 0.0 ? sum[v] / wsum[v] : Complex(0.0);
+      (*scalar)[v] = wsum[v] > 0.0 ? scalar_sum[v] / wsum[v] : 0.0;
+    }
+  }
+}
+
 }  // namespace
 
 Vec3 transportVector(const Vec3& v, const Vec3& n_from, const Vec3& n_to) {
@@ -407,14 +477,31 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     throw InvalidInputError("cross field: curvature does not belong to the mesh");
   if (!(options.alignment_weight >= 0.0) || !std::isfinite(options.alignment_weight))
     throw InvalidInputError("cross field: alignment_weight must be finite and >= 0");
-  if (!(options.max_vertex_alignment >= 0.0) || options.alignment_smoothing < 0 ||
+  if (!(options.scale >= 0.0) || !(options.significant_turn >= 0.0) ||
+      !(options.min_coherence >= 0.0) || !(options.full_coherence > options.min_coherence) ||
+      !(options.normal_smoothing >= 0.0) || !(options.max_normal_deviation >= 0.0) ||
       options.eigen_iterations < 0 || options.eigen_refinements < 0)
-    throw InvalidInputError("cross field: negative option");
+    throw InvalidInputError("cross field: negative option or empty coherence ramp");
+
+  const int ne = topology.numEdges();
+  double mean_edge = 0.0;
+  for (int e = 0; e < ne; ++e) {
+    const int h = topology.edgeHalfedge(e);
+    mean_edge += (mesh.positions[topology.from(h)] - mesh.positions[topology.to(h)]).norm();
+  }
+  mean_edge = ne > 0 ? mean_edge / ne : 0.0;
+  const double scale = options.scale > 0.0 ? options.scale : 2.0 * mean_edge;
+  // A pass of 1-ring averaging spreads by about one edge length (a random
+  // walk: n passes reach √n edges); bounded for meshes much finer than ℓ.
+  auto passesFor = [mean_edge](double radius) {
+    return mean_edge > 0.0
+               ? static_cast<int>(std::min(64.0, std::ceil(std::pow(radius / mean_edge, 2.0))))
+               : 0;
+  };
 
   CrossField field;
   field.normals = curvature.normals;
   std::vector<Vec3> basis(nv);
-  for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
 
   // Vertex areas: the curvature's mixed areas, or a third of the incident triangles.
   std::vector<double> area = curvature.areas;
@@ -429,9 +516,13 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     }
   }
 
+  if (options.normal_smoothing > 0.0)
+    averageTangentPlanes(topology, area, passesFor(options.normal_smoothing * scale),
+                         std::cos(options.max_normal_deviation), &field.normals);
+  for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
+
   // Cotangent weight per edge (dimensionless, so the smoothness term is scale free). Clamped
   // positive so that the energy stays positive semi-definite on obtuse meshes.
-  const int ne = topology.numEdges();
   std::vector<double> weight(ne, 0.0);
   for (int f = 0; f < mesh.numFaces(); ++f) {
     const auto& t = mesh.triangles[f];
@@ -455,37 +546,33 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     transport[e] = std::polar(1.0, 4.0 * angleFrom(basis[j], t, field.normals[j]));
   });
 
-  // Target crosses: the anisotropy density κ_v = (k1 − k2)² d1⁴ (d1 ↦ 1 in v's basis),
-  // optionally averaged over 1-rings with the transport: incoherent (noise) directions cancel,
-  // coherent ones survive. a_v = A_v |κ_v| is dimensionless (∫ (k1 − k2)² dA).
+  // Target crosses at the field's scale ℓ: the anisotropy density
+  // κ_v = (k1 − k2)² d1⁴ (d1 ↦ 1 in v's basis) averaged with the transport
+  // over about ℓ (incoherent noise cancels, coherent directions survive), and
+  // beside it the average of |κ|, whose ratio is the coherence.
   std::vector<Complex> kappa(nv);
+  std::vector<double> magnitude(nv);
   for (int v = 0; v < nv; ++v) {
     const double aniso = curvature.k1[v] - curvature.k2[v];
-    kappa[v] = std::isfinite(aniso) ? aniso * aniso : 0.0;
+    magnitude[v] = std::isfinite(aniso) ? aniso * aniso : 0.0;
+    kappa[v] = magnitude[v];
   }
-  for (int it = 0; it < options.alignment_smoothing; ++it) {
-    std::vector<Complex> sum(nv);
-    std::vector<double> wsum(nv);
-    for (int v = 0; v < nv; ++v) {
-      sum[v] = area[v] * kappa[v];
-      wsum[v] = area[v];
-    }
-    for (int e = 0; e < ne; ++e) {
-      const int h = topology.edgeHalfedge(e);
-      const int i = topology.from(h), j = topology.to(h);
-      sum[j] += area[i] * transport[e] * kappa[i];
-      sum[i] += area[j] * std::conj(transport[e]) * kappa[j];
-      wsum[i] += area[j];
-      wsum[j] += area[i];
-    }
-    for (int v = 0; v < nv; ++v) kappa[v] = wsum[v] > 0.0 ? sum[v] / wsum[v] : Complex(0.0);
-  }
+  averageOverRings(topology, area, transport, passesFor(scale), &kappa, &magnitude);
   field.alignment.resize(nv);
   std::vector<Complex> target(nv, 1.0);
+  const double ramp = options.full_coherence - options.min_coherence;
+  const double tau2 = options.significant_turn * options.significant_turn;
   for (int v = 0; v < nv; ++v) {
     const double m = std::abs(kappa[v]);
-    field.alignment[v] = std::min(area[v] * m, options.max_vertex_alignment);
-    if (m > 0.0) target[v] = kappa[v] / m;
+    if (!(m > 0.0) || !(magnitude[v] > 0.0)) {
+      field.alignment[v] = 0.0;
+      continue;
+    }
+    target[v] = kappa[v] / m;
+    const double coherence = std::clamp((m / magnitude[v] - options.min_coherence) / ramp, 0.0, 1.0);
+    const double turn2 = scale * scale * magnitude[v];  // (ℓ |k1 − k2|)²
+    const double significance = tau2 > 0.0 ? turn2 / (turn2 + tau2) : 1.0;
+    field.alignment[v] = coherence * significance * area[v] / (scale * scale);
   }
 
   // Hermitian system K z = b of the energy Σ w |z_j − r_ij z_i|² + λ Σ a_v |z_v − q_v|², where

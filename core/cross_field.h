@@ -13,19 +13,35 @@
 namespace aq {
 
 struct CrossFieldOptions {
-  // Weight λ of the alignment term λ Σ_v a_v |z_v − q_v|² against the
-  // smoothness term Σ_ij w_ij |z_i − r_ij z_j|² (w_ij cotangent weights,
-  // a_v = A_v (k1 − k2)² the vertex's integrated squared anisotropy): both
-  // terms are dimensionless, so the field does not depend on the units, and
-  // they converge under refinement, so it does not depend on the resolution.
+  // The field lives at the output's scale (DESIGN.md): ℓ, in mesh units. The
+  // anisotropy targets are averaged over about ℓ before the solve, and each
+  // vertex pulls towards its target with weight λ c_v A_v / ℓ², so the field
+  // follows the targets on scales above ℓ and is smooth below: curvature
+  // noise smaller than a cell creates no singularity, and a larger ℓ gives
+  // fewer. 0 = twice the mean edge length (the finest meaningful scale).
+  double scale = 0.0;  // default 0 (automatic)
+  // The tangent planes the field lives in are the normals averaged over
+  // normal_smoothing × ℓ, each kept within max_normal_deviation of the true
+  // normal: curvature concentrated in features smaller than that (the
+  // corners of a nut trap, a chamfer) no longer forces a pair of
+  // singularities, and the indices still sum to the Euler characteristic.
+  double normal_smoothing = 0.5;        // default 0.5 (0: the true normals)
+  double max_normal_deviation = 0.785;  // default π/4 (radians)
+  // λ: weight of the alignment term against the smoothness term
+  // Σ_ij w_ij |z_i − r_ij z_j|² (w_ij cotangent weights); both are
+  // dimensionless, so the field depends neither on units nor on resolution.
   double alignment_weight = 1.0;  // default 1
-  // Cap of a_v: a sharp crease or a noise spike must not dominate (a_v of a
-  // crease vertex of dihedral angle β is about β²).
-  double max_vertex_alignment = 1.0;  // default 1
-  // Passes of 1-ring averaging of the target crosses weighted by anisotropy
-  // (in the 4th-power representation, with the transport) before the solve:
-  // noise directions cancel, coherent principal directions survive.
-  int alignment_smoothing = 2;  // default 2
+  // Confidence c_v in [0, 1] of a target: alignment only where anisotropy is
+  // confident. Coherence = |mean of the 4th-power directions (k1 − k2)² d1⁴|
+  // over the mean of (k1 − k2)² (1 where all directions agree, about 1/√n for
+  // noise); c ramps from 0 at min_coherence to 1 at full_coherence ...
+  double min_coherence = 0.3;   // default 0.3
+  double full_coherence = 0.7;  // default 0.7
+  // ... times x² / (x² + τ²) with x = ℓ |k1 − k2| (how far the normal turns
+  // differently along the two directions across ℓ, radians) and τ =
+  // significant_turn: anisotropy that bends the surface less than that within
+  // a cell does not matter at the output's scale.
+  double significant_turn = 0.1;  // default 0.1 rad
   // Inverse iterations for components without any anisotropy (flat, umbilic):
   // they get the globally smoothest field.
   int eigen_iterations = 20;  // default 20
@@ -65,10 +81,10 @@ struct CrossField {
 
 /// The field minimising the smoothness + alignment energy above (one sparse
 /// Hermitian solve in z_v = e^{4iθ_v}, θ_v measured from d1 in v's tangent
-/// plane; directions = the 4th root). The targets q_v are d1⁴ weighted by
-/// (k1 − k2)²; alignment[v] = a_v. Connected components whose total pull
-/// λ Σ a_v is below 1e-6 (flat, spherical) get the globally smoothest field
-/// (smallest eigenvector) instead. Matchings and singularities are filled by
+/// plane; directions = the 4th root). The targets q_v are the directions of
+/// the averaged (k1 − k2)² d1⁴; alignment[v] = c_v A_v / ℓ². Connected
+/// components whose total pull λ Σ alignment is below 1e-6 (flat, spherical)
+/// get the globally smoothest field (smallest eigenvector) instead. Matchings and singularities are filled by
 /// computeMatchingsAndSingularities. Throws InvalidInputError on mismatched
 /// inputs or negative options.
 CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,

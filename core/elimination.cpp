@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <queue>
+#include <tuple>
+#include <unordered_map>
+#include <cstdio>
+#include <cstdlib>
 
 namespace aq {
 namespace {
@@ -38,10 +42,14 @@ class LiveGraph {
       }
     }
     node_alive_.assign(graph.nodes.size(), 1);
-    for (const LineNode& node : graph.nodes)
-      if (node.kind == NodeKind::Crossing || node.kind == NodeKind::Boundary ||
-          node.kind == NodeKind::Corner)
-        ++vertex_count_;
+    if (options.cells) {
+      initGuard(*options.cells);
+    } else {
+      for (const LineNode& node : graph.nodes)
+        if (node.kind == NodeKind::Crossing || node.kind == NodeKind::Boundary ||
+            node.kind == NodeKind::Corner)
+          ++vertex_count_;
+    }
   }
 
   bool kept(int l) const { return kept_[l] != 0; }
@@ -60,7 +68,7 @@ class LiveGraph {
 
   double error(int l) const {
     const DenseLine& line = g_.lines[l];
-    double sum_en = 0, sum_ev = 0, sum_gap = 0;
+    double sum_en = 0, sum_ev = 0;
     int count = 0;
     const int n = static_cast<int>(line.nodes.size());
     forEachAlive(l, [&](int i) {
@@ -81,11 +89,9 @@ class LiveGraph {
       const double along = i6 >= 0 && i6 != i ? (position(l, i6) - v2).norm() : 0.0;
       sum_en += en;
       sum_ev += 0.5 * a.cross(b).norm() * along;
-      sum_gap += na + nb;
       ++count;
     });
     (void)n;
-    if (options_.uniform) return count ? sum_gap / count : 0.0;
     const double en = count ? sum_en / count : 0.0;
     return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-sum_ev));
   }
@@ -127,13 +133,14 @@ class LiveGraph {
     for (const auto& [m, count] : lost)
       if (g_.lines[m].closed && alive_crossings_[m] - count < options_.min_closed_crossings)
         return false;
-    return true;
+    return !guarded() || cellsStayDisks(l);
   }
 
   // Removes l; returns the lines whose error may have changed.
   std::vector<int> remove(int l) {
     std::vector<int> touched;
     const DenseLine& line = g_.lines[l];
+    if (guarded()) joinAcross(l);
     kept_[l] = 0;
     std::vector<Occurrence> unlinked;
     forEachAlive(l, [&](int i) {
@@ -141,7 +148,7 @@ class LiveGraph {
       const NodeKind kind = g_.nodes[node].kind;
       if (!node_alive_[node]) return;  // a self-crossing seen a second time
       node_alive_[node] = 0;
-      if (kind == NodeKind::Crossing || kind == NodeKind::Boundary) --vertex_count_;
+      if (!guarded() && (kind == NodeKind::Crossing || kind == NodeKind::Boundary)) --vertex_count_;
       if (kind == NodeKind::Crossing) {
         const Occurrence other = crossing(node, l, i);
         if (other.line >= 0 && other.line != l) unlinked.push_back(other);
@@ -158,14 +165,339 @@ class LiveGraph {
         const Occurrence c = crossing(nb, o.line, j);
         if (c.line >= 0 && kept_[c.line]) touched.push_back(c.line);
       }
+      if (guarded()) mergeArcsAt(o.line, o.index);
       unlink(o.line, o.index);
       if (g_.nodes[g_.lines[o.line].nodes[o.index]].kind == NodeKind::Crossing)
         --alive_crossings_[o.line];
       touched.push_back(o.line);
     }
+    if (guarded()) {
+      forEachAlive(l, [&](int i) { updateVertex(line.nodes[i]); });
+      prune();
+    }
     std::sort(touched.begin(), touched.end());
     touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
     return touched;
+  }
+
+  // ---- the cell guard (EliminationOptions::cells) --------------------------------
+  bool guarded() const { return cells_ != nullptr; }
+
+  int findCell(int c) const {
+    while (cell_parent_[c] != c) c = cell_parent_[c] = cell_parent_[cell_parent_[c]];
+    return c;
+  }
+  // Joins two cells; the arcs between them are gone (the caller removed
+  // them), their other neighbours' arc counts move to the joined cell.
+  void joinCells(int a, int b) {
+    a = findCell(a), b = findCell(b);
+    if (a == b) return;
+    if (adjacent_[a].size() < adjacent_[b].size()) std::swap(a, b);
+    cell_parent_[b] = a;
+    cell_bad_[a] = cell_bad_[a] || cell_bad_[b];
+    adjacent_[a].erase(b);
+    for (const auto& [c, n] : adjacent_[b]) {
+      if (c == a) continue;
+      adjacent_[a][c] += n;
+      auto& back = adjacent_[c];
+      back.erase(b);
+      back[a] += n;
+    }
+    adjacent_[b].clear();
+  }
+  // One arc between the cells of dense cycles x and y goes.
+  void dropArc(int x, int y) {
+    x = findCell(x), y = findCell(y);
+    if (x == y) return;
+    for (const auto& [u, v] : {std::pair<int, int>{x, y}, std::pair<int, int>{y, x}}) {
+      auto it = adjacent_[u].find(v);
+      if (it != adjacent_[u].end() && --it->second <= 0) adjacent_[u].erase(it);
+    }
+  }
+  // The dense cells on the left and right of the current arc leaving index i of line l.
+  std::pair<int, int> arcSides(int l, int i) const {
+    const int a = dense_arc_at_[line_start_[l] + i];
+    if (a < 0) return {-1, -1};
+    return {cells_->half_arc_cycle[2 * a], cells_->half_arc_cycle[2 * a + 1]};
+  }
+  int nextIndex(int l, int i) const { return next_[l][i]; }
+
+  void initGuard(const CellComplex& cells) {
+    cells_ = &cells;
+    const int nl = static_cast<int>(g_.lines.size());
+    line_start_.assign(nl + 1, 0);
+    for (int l = 0; l < nl; ++l)
+      line_start_[l + 1] = line_start_[l] + static_cast<int>(g_.lines[l].nodes.size());
+    dense_arc_at_.assign(line_start_[nl], -1);
+    arc_alive_.assign(line_start_[nl], 0);
+    degree_.assign(g_.nodes.size(), 0);
+    for (const CellArc& arc : cells.arcs) {
+      dense_arc_at_[line_start_[arc.line] + arc.from_index] =
+          static_cast<int>(&arc - cells.arcs.data());
+      if (!arc.alive) continue;
+      arc_alive_[line_start_[arc.line] + arc.from_index] = 1;
+      ++degree_[arc.from];
+      ++degree_[arc.to];
+    }
+    const int nc = cells.numCycles();
+    cell_parent_.resize(nc);
+    for (int c = 0; c < nc; ++c) cell_parent_[c] = c;
+    adjacent_.assign(nc, {});
+    for (const CellArc& arc : cells.arcs) {
+      if (!arc.alive) continue;
+      const int a = static_cast<int>(&arc - cells.arcs.data());
+      const int x = cells.half_arc_cycle[2 * a], y = cells.half_arc_cycle[2 * a + 1];
+      if (x < 0 || y < 0 || x == y) continue;
+      ++adjacent_[x][y];
+      ++adjacent_[y][x];
+    }
+    if (std::getenv("AQ_DEBUG_GUARD")) {
+      int multi = 0, pairs = 0;
+      for (int c = 0; c < nc; ++c)
+        for (const auto& [d, n] : adjacent_[c])
+          if (d > c) { ++pairs; multi += n > 1; }
+      std::fprintf(stderr, "dense cell pairs %d, with several arcs %d\n", pairs, multi);
+    }
+    cell_bad_.assign(nc, 0);
+    if (options_.bad_cells)
+      for (int c = 0; c < nc && c < static_cast<int>(options_.bad_cells->size()); ++c)
+        cell_bad_[c] = (*options_.bad_cells)[c];
+    is_vertex_.assign(g_.nodes.size(), 0);
+    vertex_count_ = 0;
+    for (int n = 0; n < static_cast<int>(g_.nodes.size()); ++n) updateVertex(n);
+  }
+
+  // Whether removing l keeps every cell a disk bounded by a simple cycle:
+  // each of its live arcs joins two different good cells (in order), and no
+  // other arc is left between cells it joins (a face would run along that
+  // arc on both sides). The arcs of other lines that dangle once l is gone
+  // (they ended just past l) go with it.
+  bool cellsStayDisks(int l) const {
+    // Dense cycles on the two sides of each arc that goes: l's, then the dangling ones.
+    std::vector<std::pair<int, int>> removed, dangling;
+    bool ok = true;
+    const DenseLine& line = g_.lines[l];
+    forEachAlive(l, [&](int i) {
+      if (!ok) return;
+      if (nextIndex(l, i) >= 0 && arc_alive_[line_start_[l] + i]) {
+        const auto sides = arcSides(l, i);
+        if (sides.first < 0 || sides.second < 0) {
+          ++refusals_[0];
+          ok = false;
+          return;
+        }
+        removed.push_back(sides);
+      }
+      // A crossing line whose piece past this node was gone: the piece before goes too.
+      const int node = line.nodes[i];
+      if (g_.nodes[node].kind != NodeKind::Crossing) return;
+      const Occurrence o = crossing(node, l, i);
+      if (o.line < 0 || o.line == l) return;
+      const int p = prev_[o.line][o.index], q = next_[o.line][o.index];
+      const bool in = p >= 0 && p != o.index && arc_alive_[line_start_[o.line] + p];
+      const bool out = q >= 0 && q != o.index && arc_alive_[line_start_[o.line] + o.index];
+      if (p < 0 || q < 0 || p == o.index) {  // an end of the crossing line: its arc goes
+        if (in) dangling.push_back(arcSides(o.line, p));
+        if (out) dangling.push_back(arcSides(o.line, o.index));
+        return;
+      }
+      if (in && !out) dangling.push_back(arcSides(o.line, p));
+      if (out && !in) dangling.push_back(arcSides(o.line, o.index));
+      // Two live pieces become one arc: one count fewer between the cells it separates.
+      if (in && out) dangling.push_back(arcSides(o.line, o.index));
+    });
+    if (!ok) return false;
+    const size_t own_arcs = removed.size();
+    removed.insert(removed.end(), dangling.begin(), dangling.end());
+    // Join in order on a scratch union of the current cells.
+    std::unordered_map<int, int> scratch;
+    auto root = [&](int c) {
+      c = findCell(c);
+      for (auto it = scratch.find(c); it != scratch.end(); it = scratch.find(c)) c = it->second;
+      return c;
+    };
+    std::vector<int> touched;
+    // l's arcs in order, and whether each continues the one before through a
+    // node where only l passes (the two are one edge of the cells).
+    std::vector<char> continues;
+    int previous_end = -1;
+    forEachAlive(l, [&](int i) {
+      const int j = nextIndex(l, i);
+      if (j < 0 || !arc_alive_[line_start_[l] + i]) {
+        previous_end = -1;
+        return;
+      }
+      const int node = line.nodes[i];
+      continues.push_back(previous_end == node && degree_[node] == 2);
+      previous_end = line.nodes[j];
+    });
+    const int own = static_cast<int>(continues.size());
+    if (own != static_cast<int>(own_arcs)) return false;
+    for (int k = 0; k < own && ok; ++k) {
+      const int x = findCell(removed[k].first), y = findCell(removed[k].second);
+      const int a = root(x), b = root(y);
+      if (a == b && continues[k]) {
+        // The rest of an edge whose first arc joined these cells already.
+      } else if (a == b) {
+        ++refusals_[1];
+        ok = false;
+      } else if (cell_bad_[a] || cell_bad_[b]) {
+        ++refusals_[2];
+        ok = false;
+      } else {
+        scratch[std::max(a, b)] = std::min(a, b);
+      }
+      touched.push_back(x);
+      touched.push_back(y);
+    }
+    if (!ok) return false;
+    // No arc may remain between two cells of one joined group.
+    std::unordered_map<long long, int> gone;
+    auto pairKey = [](int a, int b) {
+      return (static_cast<long long>(std::min(a, b)) << 32) | std::max(a, b);
+    };
+    for (const auto& [x, y] : removed) {
+      if (x < 0 || y < 0) continue;
+      const int a = findCell(x), b = findCell(y);
+      if (a != b) ++gone[pairKey(a, b)];
+    }
+    std::sort(touched.begin(), touched.end());
+    touched.erase(std::unique(touched.begin(), touched.end()), touched.end());
+    std::unordered_map<int, int> group;
+    for (int c : touched) group[c] = root(c);
+    for (int c : touched)
+      for (const auto& [d, n] : adjacent_[c]) {
+        if (d < c) continue;
+        auto it = group.find(d);
+        if (it == group.end() || it->second != group[c]) continue;
+        auto g = gone.find(pairKey(c, d));
+        if (n - (g == gone.end() ? 0 : g->second) > 0) {
+          ++refusals_[0];
+          return false;
+        }
+      }
+    return true;
+  }
+
+  // Joins the cells across l's live arcs and drops the arcs.
+  void joinAcross(int l) {
+    const DenseLine& line = g_.lines[l];
+    forEachAlive(l, [&](int i) {
+      const int j = nextIndex(l, i);
+      if (j < 0 || !arc_alive_[line_start_[l] + i]) return;
+      const auto [left, right] = arcSides(l, i);
+      if (left >= 0 && right >= 0) {
+        dropArc(left, right);
+        joinCells(left, right);
+      }
+      arc_alive_[line_start_[l] + i] = 0;
+      --degree_[line.nodes[i]];
+      --degree_[line.nodes[j]];
+    });
+  }
+
+  // Index i of line l stops being a node: its two arcs become one, live
+  // only if both were (a piece that dangled past i makes the whole dangle).
+  void mergeArcsAt(int l, int i) {
+    const DenseLine& line = g_.lines[l];
+    const int p = prev_[l][i], q = next_[l][i];
+    const bool in = p >= 0 && p != i && arc_alive_[line_start_[l] + p];
+    const bool out = q >= 0 && q != i && arc_alive_[line_start_[l] + i];
+    arc_alive_[line_start_[l] + i] = 0;
+    if (p < 0 || q < 0 || p == i) {
+      // An end of an open line (or the last node of a closed one): its arc goes.
+      for (const auto& [live, at, end] :
+           {std::tuple<bool, int, int>{in, p, p}, std::tuple<bool, int, int>{out, i, q}}) {
+        if (!live) continue;
+        const auto [left, right] = arcSides(l, at);
+        if (left >= 0 && right >= 0) dropArc(left, right);
+        arc_alive_[line_start_[l] + at] = 0;
+        --degree_[line.nodes[end]];
+        prune_.push_back(line.nodes[end]);
+      }
+      return;
+    }
+    arc_alive_[line_start_[l] + p] = in && out;
+    // The piece that dies, or (both live) the second piece, which is now
+    // part of the first: one arc fewer between the cells.
+    if (in || out) {
+      const auto [left, right] = arcSides(l, in && !out ? p : i);
+      if (left >= 0 && right >= 0) dropArc(left, right);
+    }
+    if (in && !out) {
+      --degree_[line.nodes[p]];
+      prune_.push_back(line.nodes[p]);
+    }
+    if (out && !in) {
+      --degree_[line.nodes[q]];
+      prune_.push_back(line.nodes[q]);
+    }
+  }
+
+  // Dangling arcs (at nodes left with one) go, repeatedly; the cells on
+  // their two sides were one already.
+  void prune() {
+    while (!prune_.empty()) {
+      const int n = prune_.back();
+      prune_.pop_back();
+      updateVertex(n);
+      if (!node_alive_[n] || degree_[n] != 1) continue;
+      for (const Occurrence& o : occurrences_[n]) {
+        if (!isLinked(o.line, o.index) || !kept_[o.line]) continue;
+        const DenseLine& line = g_.lines[o.line];
+        const int p = prev_[o.line][o.index], q = next_[o.line][o.index];
+        int start = -1, other = -1;
+        if (q >= 0 && arc_alive_[line_start_[o.line] + o.index]) {
+          start = o.index;
+          other = line.nodes[q];
+        } else if (p >= 0 && arc_alive_[line_start_[o.line] + p]) {
+          start = p;
+          other = line.nodes[p];
+        }
+        if (start < 0) continue;
+        const auto [left, right] = arcSides(o.line, start);
+        if (left >= 0 && right >= 0) {
+          dropArc(left, right);
+          joinCells(left, right);
+        }
+        arc_alive_[line_start_[o.line] + start] = 0;
+        --degree_[n];
+        --degree_[other];
+        prune_.push_back(other);
+        break;
+      }
+      updateVertex(n);
+    }
+  }
+
+  // Whether node n is an output vertex (as the extraction decides it).
+  void updateVertex(int n) {
+    bool vertex = false;
+    if (node_alive_[n] && degree_[n] > 0) {
+      const NodeKind kind = g_.nodes[n].kind;
+      if (degree_[n] >= 3 || kind == NodeKind::Corner || kind == NodeKind::Singularity) {
+        vertex = true;
+      } else if (degree_[n] == 2) {
+        int first = -1;
+        bool differ = false;
+        for (const Occurrence& o : occurrences_[n]) {
+          if (!isLinked(o.line, o.index) || !kept_[o.line]) continue;
+          const int p = prev_[o.line][o.index], q = next_[o.line][o.index];
+          const int ends = (q >= 0 && arc_alive_[line_start_[o.line] + o.index]) +
+                           (p >= 0 && arc_alive_[line_start_[o.line] + p]);
+          if (ends == 0) continue;
+          if (first < 0)
+            first = o.line;
+          else if (first != o.line)
+            differ = true;
+        }
+        vertex = differ;
+      }
+    }
+    if (vertex != (is_vertex_[n] != 0)) {
+      vertex_count_ += vertex ? 1 : -1;
+      is_vertex_[n] = vertex;
+    }
   }
 
  private:
@@ -209,6 +541,20 @@ class LiveGraph {
   std::vector<int> alive_crossings_;
   std::vector<char> node_alive_;  // still a vertex of the result
   int vertex_count_ = 0;
+  // The cell guard's state: per (line_start_[l] + index) the dense arc there
+  // and whether the current arc leaving it is live; per node its live arcs
+  // and whether it is a vertex; the dense cells' union-find.
+  const CellComplex* cells_ = nullptr;
+  std::vector<int> line_start_, dense_arc_at_;
+  std::vector<char> arc_alive_;
+  std::vector<int> degree_;
+  std::vector<char> is_vertex_;
+  mutable std::vector<int> cell_parent_;
+  std::vector<char> cell_bad_;
+  std::vector<std::unordered_map<int, int>> adjacent_;  // per cell (root): arcs to each neighbour
+  std::vector<int> prune_;
+ public:
+  mutable int refusals_[3] = {0, 0, 0};
 };
 
 }  // namespace
@@ -256,7 +602,6 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     }
   EliminationSequence seq;
   seq.vertex_count.push_back(live.vertexCount());
-  std::vector<char> keep(options.accept ? nl : 0, 1);  // mirror of the live mask for accept()
   while (!queue.empty()) {
     const Entry top = queue.top();
     queue.pop();
@@ -264,14 +609,6 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     if (!live.removalAllowed(top.line)) {
       ++seq.blocked;
       continue;  // re-queued if its neighbourhood changes later
-    }
-    if (options.accept) {
-      keep[top.line] = 0;
-      if (!options.accept(keep)) {
-        keep[top.line] = 1;
-        ++seq.blocked;
-        continue;
-      }
     }
     const std::vector<int> touched = live.remove(top.line);
     seq.order.push_back(top.line);
@@ -285,6 +622,8 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
       progress(double(seq.order.size()) / std::max(removable, 1));
   }
   if (progress) progress(1.0);
+  if (std::getenv("AQ_DEBUG_GUARD"))
+    std::fprintf(stderr, "guard refusals: arc left between joined cells %d, same cell %d, bad cell %d; removed %zu blocked %d\n", live.refusals_[0], live.refusals_[1], live.refusals_[2], seq.order.size(), seq.blocked);
   return seq;
 }
 

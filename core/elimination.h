@@ -18,7 +18,14 @@
 //   bounding-box diagonal, so E does not depend on the model's units.
 // Boundary lines are never removed. Guards keep the result a valid mesh: a
 // removal is skipped when it would stretch a face beyond `max_aspect` or
-// leave a closed line with fewer than `min_closed_crossings` crossings.
+// leave a closed line with fewer than `min_closed_crossings` crossings, and,
+// given the dense lines' cells (EliminationOptions::cells), when it would
+// make a cell that is not a disk: the cells of the kept lines are unions of
+// the dense cells, tracked by union-find as lines go, and a removal may only
+// join two different cells across each of its arcs (a cell that met itself
+// across a line would become an annulus or gain a handle), never a bad one
+// (cell_repair.h: they stay as they are, to be repaired). Every prefix of
+// the order then extracts into disks, and its vertex counts are exact.
 //
 // The greedy order does not depend on the target: the sequence runs until no
 // line can be removed, and the result for any vertex budget is a prefix of it
@@ -28,16 +35,12 @@
 #include <functional>
 #include <vector>
 
+#include "extract.h"
 #include "lines.h"
 
 namespace aq {
 
 struct EliminationOptions {
-  // Uniform: instead of E(L), a line costs the mean gap its removal opens
-  // (|v1v2| + |v2v3| over its crossings), so the densest lines go first and
-  // the spacing evens out — the isotropic mode's fallback where a direct
-  // extraction at the target spacing does not close. Default false.
-  bool uniform = false;
   double alpha_n = 0.8;  // weight of the normal-variation term En; paper default 0.8
   double alpha_v = 0.2;  // weight of the volume term Ev; paper default 0.2
   double max_aspect =
@@ -48,18 +51,19 @@ struct EliminationOptions {
   // The uniform mode bounds it by its target spacing, so that small parts
   // that must stay dense do not starve the rest of the budget.
   double max_gap = 0.0;
-  // Optional check of every removal: given the keep mask after it, false
-  // refuses the removal like a guard (e.g. "the extraction keeps the input's
-  // topology", which makes every prefix of the sequence valid). One call per
-  // removal; default none.
-  std::function<bool(const std::vector<char>& keep)> accept;
+  // The dense lines' traced cells (an extraction of every line with
+  // record_cells) and which of them are bad (CellDefects::bad): the cell
+  // guard above. Default none (no guard; estimated vertex counts).
+  const CellComplex* cells = nullptr;
+  const std::vector<char>* bad_cells = nullptr;
 };
 
 struct EliminationSequence {
   std::vector<int> order;    // removed lines, in removal order
   std::vector<double> cost;  // E(L) of each line when it was removed
-  std::vector<int>
-      vertex_count;  // estimated output vertices after each prefix (size order.size() + 1)
+  // Output vertices after each prefix (size order.size() + 1): exact with
+  // the cell guard, else estimated.
+  std::vector<int> vertex_count;
   int blocked = 0;   // removals refused by the guards (counted once per refusal)
 
   /// Keep mask (per line) after removing the first `prefix` lines of `order`.

@@ -25,10 +25,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   // Arcs between consecutive active nodes of every active line. Half-arc 2a
   // runs along the line (+1), 2a + 1 against it. Flat arrays throughout: the
   // checked eliminations extract once per removal.
-  struct Arc {
-    int line, from, to;  // node ids
-    bool alive = true;
-  };
+  using Arc = CellArc;
   std::vector<Arc> arcs;
   // Per line and node position (at line_start[l] + index): arc leaving
   // towards +1 and towards -1.
@@ -49,7 +46,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     for (int q = 0; q < count; ++q) {
       const int i = pos[q], j = pos[(q + 1) % k];
       const int a = static_cast<int>(arcs.size());
-      arcs.push_back({l, line.nodes[i], line.nodes[j], true});
+      arcs.push_back({l, i, j, line.nodes[i], line.nodes[j], true});
       plus_arc[line_start[l] + i] = 2 * a;
       minus_arc[line_start[l] + j] = 2 * a + 1;
     }
@@ -130,6 +127,20 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
   std::vector<int> vertex_of(nn, -1);
   std::vector<int> face, polygon;
   std::vector<int> cycle;
+  CellComplex& cells = result.cells;
+  const bool record = options.record_cells;
+  if (record) cells.half_arc_cycle.assign(2 * arcs.size(), -1);
+  // Records the traced cycle with its output face (-1 exterior, -2 collapsed).
+  auto recordCycle = [&](int face_id) {
+    if (!record) return;
+    const int c = cells.numCycles();
+    for (int h : cycle) {
+      cells.cycle_arcs.push_back(h);
+      cells.half_arc_cycle[h] = c;
+    }
+    cells.cycle_start.push_back(static_cast<int>(cells.cycle_arcs.size()));
+    cells.cycle_face.push_back(face_id);
+  };
   for (int start = 0; start < static_cast<int>(2 * arcs.size()); ++start) {
     if (used[start] || !arcs[start / 2].alive) continue;
     cycle.clear();
@@ -148,6 +159,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     }
     if (exterior) {
       ++result.boundary_cycles;
+      recordCycle(-1);
       continue;
     }
     // Node sequence, pass-through nodes dropped.
@@ -209,8 +221,10 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     }
     if (face.size() < 3) {
       ++result.collapsed_faces;
+      recordCycle(-2);
       continue;
     }
+    recordCycle(result.mesh.numFaces());
     polygon.clear();
     for (int n : face) {
       if (vertex_of[n] < 0) {
@@ -222,6 +236,11 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     }
     result.mesh.addFace(polygon);
   }
+  if (record) {
+    cells.arcs = std::move(arcs);
+    cells.node_is_vertex = std::move(is_vertex);
+    cells.node_vertex = std::move(vertex_of);
+  }
   return result;
 }
 
@@ -229,83 +248,77 @@ namespace {
 
 // Component of the input under every face of an extraction (of its first
 // vertex's node), -1 where unknown.
-std::vector<int> faceComponents(const TriangleMesh& mesh, const Topology& topo,
-                                const ComponentSource& src) {
+std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
+                                const std::vector<int>& input_face, const Extraction& ex) {
   const std::vector<int>& comp = topo.faceComponent();
-  const PolygonMesh& out = src.extraction->mesh;
+  const PolygonMesh& out = ex.mesh;
   std::vector<int> face_comp(out.numFaces(), -1);
   for (int f = 0; f < out.numFaces(); ++f) {
-    const int node = src.extraction->vertex_node[out.face(f)[0]];
-    const int tri = node >= 0 ? src.graph->nodes[node].face : -1;
-    const int input_tri = tri >= 0 ? tri >> (2 * src.levels) : -1;
-    face_comp[f] = input_tri >= 0 && input_tri < mesh.numFaces() ? comp[input_tri] : -1;
+    for (int i = 0; i < out.faceSize(f) && face_comp[f] < 0; ++i) {
+      const int node = ex.vertex_node[out.face(f)[i]];
+      const int tri = node >= 0 ? graph.nodes[node].face : -1;
+      const int input_tri = tri >= 0 && tri < static_cast<int>(input_face.size()) ? input_face[tri] : -1;
+      if (input_tri >= 0 && input_tri < topo.numFaces()) face_comp[f] = comp[input_tri];
+    }
   }
   return face_comp;
 }
 
 }  // namespace
 
-int composeComponents(const TriangleMesh& mesh, const Topology& topo,
-                      const std::vector<ComponentSource>& sources, Extraction* result,
-                      std::vector<int>* source_of_out) {
+int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& graph,
+                            const std::vector<int>& input_face, Extraction* ex) {
   const int nc = topo.numComponents();
+  if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
   // What every component must be: its input triangles' topology.
   std::vector<PolygonMeshCheck> want(nc);
-  for (int c = 0; c < nc; ++c) {
-    PolygonMesh in_c;
-    in_c.positions = mesh.positions;
+  {
+    std::vector<PolygonMesh> parts(nc);
+    for (int c = 0; c < nc; ++c) parts[c].positions = mesh.positions;
     for (int t = 0; t < mesh.numFaces(); ++t)
-      if (comp[t] == c)
-        in_c.addFace({mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]});
-    want[c] = checkPolygonMesh(in_c);
+      parts[comp[t]].addFace({mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]});
+    for (int c = 0; c < nc; ++c) want[c] = checkPolygonMesh(parts[c]);
   }
-  std::vector<int> source_of(nc, -1);
-  std::vector<std::vector<int>> face_comps(sources.size());
-  for (size_t s = 0; s < sources.size(); ++s) {
-    face_comps[s] = faceComponents(mesh, topo, sources[s]);
-    const PolygonMesh& out = sources[s].extraction->mesh;
+  const std::vector<int> face_comp = faceComponents(topo, graph, input_face, *ex);
+  const PolygonMesh& out = ex->mesh;
+  std::vector<char> ok(nc, 0);
+  {
+    std::vector<PolygonMesh> parts(nc);
+    for (int c = 0; c < nc; ++c) parts[c].positions = out.positions;
+    for (int f = 0; f < out.numFaces(); ++f)
+      if (face_comp[f] >= 0)
+        parts[face_comp[f]].addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
     for (int c = 0; c < nc; ++c) {
-      if (source_of[c] >= 0) continue;
-      PolygonMesh out_c;
-      out_c.positions = out.positions;
-      for (int f = 0; f < out.numFaces(); ++f)
-        if (face_comps[s][f] == c)
-          out_c.addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
-      const PolygonMeshCheck b = checkPolygonMesh(out_c);
-      const bool ok = b.valid() && b.faces > 0 && b.components == 1 &&
-                      b.euler_characteristic == want[c].euler_characteristic &&
-                      b.boundary_loops == want[c].boundary_loops;
-      if (ok) source_of[c] = static_cast<int>(s);
+      const PolygonMeshCheck b = checkPolygonMesh(parts[c]);
+      ok[c] = b.valid() && b.faces > 0 && b.components == 1 &&
+              b.euler_characteristic == want[c].euler_characteristic &&
+              b.boundary_loops == want[c].boundary_loops;
     }
   }
+  const int replaced = static_cast<int>(std::count(ok.begin(), ok.end(), 0));
+  if (replaced == 0) return 0;
   Extraction res;
-  for (size_t s = 0; s < sources.size(); ++s) {
-    const Extraction& ex = *sources[s].extraction;
-    const PolygonMesh& out = ex.mesh;
-    std::vector<int> vmap(out.numVertices(), -1);
-    for (int f = 0; f < out.numFaces(); ++f) {
-      const int c = face_comps[s][f];
-      if (c < 0 || source_of[c] != static_cast<int>(s)) continue;
-      std::vector<int> face;
-      for (int i = 0; i < out.faceSize(f); ++i) {
-        const int v = out.face(f)[i];
-        if (vmap[v] < 0) {
-          vmap[v] = static_cast<int>(res.mesh.positions.size());
-          res.mesh.positions.push_back(out.positions[v]);
-          // Node indices refer to the first source's graph only.
-          res.vertex_node.push_back(s == 0 ? ex.vertex_node[v] : -1);
-        }
-        face.push_back(vmap[v]);
+  std::vector<int> vmap(out.numVertices(), -1);
+  const bool flags = !ex->repaired.empty();
+  for (int f = 0; f < out.numFaces(); ++f) {
+    if (face_comp[f] < 0 || !ok[face_comp[f]]) continue;
+    std::vector<int> face;
+    for (int i = 0; i < out.faceSize(f); ++i) {
+      const int v = out.face(f)[i];
+      if (vmap[v] < 0) {
+        vmap[v] = static_cast<int>(res.mesh.positions.size());
+        res.mesh.positions.push_back(out.positions[v]);
+        res.vertex_node.push_back(ex->vertex_node[v]);
       }
-      res.mesh.addFace(face);
+      face.push_back(vmap[v]);
     }
+    res.mesh.addFace(face);
+    res.repaired.push_back(flags ? ex->repaired[f] : 0);
   }
-  int replaced = 0;
   std::vector<int> imap(mesh.numVertices(), -1);
-  for (int c = 0; c < nc; ++c) replaced += source_of[c] < 0;
-  for (int t = 0; t < mesh.numFaces() && replaced > 0; ++t) {
-    if (source_of[comp[t]] >= 0) continue;
+  for (int t = 0; t < mesh.numFaces(); ++t) {
+    if (ok[comp[t]]) continue;
     std::vector<int> face;
     for (int v : mesh.triangles[t]) {
       if (imap[v] < 0) {
@@ -316,24 +329,12 @@ int composeComponents(const TriangleMesh& mesh, const Topology& topo,
       face.push_back(imap[v]);
     }
     res.mesh.addFace(face);
+    res.repaired.push_back(1);
   }
-  if (!sources.empty()) {
-    const Extraction& first = *sources[0].extraction;
-    res.pruned_arcs = first.pruned_arcs;
-    res.collapsed_faces = first.collapsed_faces;
-    res.boundary_cycles = first.boundary_cycles;
-  }
-  if (source_of_out) *source_of_out = std::move(source_of);
-  *result = std::move(res);
-  return replaced;
-}
-
-int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& g,
-                            int levels, Extraction* ex) {
-  if (topo.numComponents() == 0) return 0;
-  Extraction composed;
-  const int replaced = composeComponents(mesh, topo, {{&g, ex, levels}}, &composed);
-  if (replaced > 0) *ex = std::move(composed);  // else untouched: its own vertex order
+  res.pruned_arcs = ex->pruned_arcs;
+  res.collapsed_faces = ex->collapsed_faces;
+  res.boundary_cycles = ex->boundary_cycles;
+  *ex = std::move(res);
   return replaced;
 }
 

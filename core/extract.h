@@ -22,14 +22,40 @@ namespace aq {
 struct ExtractOptions {
   bool keep_boundary_nodes =
       false;  // keep boundary hits of removed lines as vertices; default false
+  bool record_cells = false;  // fill Extraction::cells (what repairCells needs); default false
+};
+
+/// A piece of a kept line between two consecutive active nodes (nodes whose
+/// lines are all kept): lines.nodes[from_index] → lines.nodes[to_index]
+/// (cyclic on closed lines). Half-arc 2a runs along the line, 2a + 1 against.
+struct CellArc {
+  int line = -1;
+  int from_index = -1, to_index = -1;  // positions in graph.lines[line].nodes
+  int from = -1, to = -1;              // node ids
+  bool alive = true;                   // false: pruned as a dangling piece
+};
+
+/// The traced cycles of an extraction, for the local repair (cell_repair.h).
+struct CellComplex {
+  std::vector<CellArc> arcs;
+  std::vector<int> cycle_start{0};  // cycle c: half-arcs cycle_arcs[cycle_start[c] .. [c + 1])
+  std::vector<int> cycle_arcs;
+  std::vector<int> cycle_face;       // output face of each cycle; -1 exterior, -2 collapsed
+  std::vector<int> half_arc_cycle;   // per half-arc: its cycle, -1 when pruned
+  std::vector<char> node_is_vertex;  // per graph node
+  std::vector<int> node_vertex;      // per graph node: output vertex, or -1
+  int numCycles() const { return static_cast<int>(cycle_face.size()); }
 };
 
 struct Extraction {
   PolygonMesh mesh;
-  std::vector<int> vertex_node;  // graph node of each output vertex
+  std::vector<int> vertex_node;  // graph node of each output vertex (-1: a repaired cell's
+                                 // vertex of the working mesh, or an input triangle's)
+  std::vector<char> repaired;    // per face (or empty): a repaired cell's triangle
   int pruned_arcs = 0;           // dangling arcs removed
   int collapsed_faces = 0;       // 1- and 2-gons merged into edges
   int boundary_cycles = 0;       // traced cycles that run outside a boundary (not faces)
+  CellComplex cells;             // with ExtractOptions::record_cells
 };
 
 /// Extracts the mesh of the lines with keep[l] != 0 (boundary lines are always
@@ -41,30 +67,12 @@ Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {
 /// Per connected component of the input, checks that the extracted faces on
 /// it (located through the nodes' faces) form a valid mesh with the
 /// component's Euler characteristic and boundary loops; a component that
-/// fails (e.g. too small for the spacing: no lines cross it, or a hole that
-/// no line reaches) is replaced by its input triangles, so the result always
-/// has the input's topology. The graph was traced on `mesh` midpoint-
-/// subdivided `levels` times (refineForSpacing: face f of level k+1 lies in
-/// face f / 4 of level k); replaced components get `mesh`'s own triangles.
-/// Returns the number of replaced components.
+/// fails (e.g. far smaller than the spacing: no line crosses it) is replaced
+/// by its input triangles, so the result always has the input's topology.
+/// `input_face` maps every face of the mesh the graph was traced on to the
+/// input face that contains it. Returns the number of replaced components.
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
-                            const LineGraph& graph, int levels, Extraction* extraction);
-
-/// An extraction offered to composeComponents.
-struct ComponentSource {
-  const LineGraph* graph = nullptr;
-  const Extraction* extraction = nullptr;  // extractMesh of *graph, unchanged
-  int levels = 0;                          // subdivision levels of the mesh *graph lies on
-};
-
-/// The same check per component over several extractions (of different
-/// spacings, say): every component takes its faces from the first source
-/// that is valid on it, and its input triangles where none is. *result's
-/// vertex_node holds nodes of the first source's graph (-1 elsewhere);
-/// source_of, when given, gets each component's source (-1: triangles).
-/// Returns the number of components left as triangles.
-int composeComponents(const TriangleMesh& mesh, const Topology& topology,
-                      const std::vector<ComponentSource>& sources, Extraction* result,
-                      std::vector<int>* source_of = nullptr);
+                            const LineGraph& graph, const std::vector<int>& input_face,
+                            Extraction* extraction);
 
 }  // namespace aq

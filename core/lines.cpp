@@ -721,8 +721,9 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
 }
 
 DenseLineBuilder::DenseLineBuilder(const TriangleMesh& mesh, const Topology& topology,
-                                   const CrossField& field, const DenseLinesOptions& options)
-    : mesh_(mesh), topology_(topology), field_(field), options_(options) {}
+                                   const CrossField& field, const DenseLinesOptions& options,
+                                   const std::vector<int>* face_origin)
+    : face_origin_(face_origin), mesh_(mesh), topology_(topology), field_(field), options_(options) {}
 
 DenseLines DenseLineBuilder::build(double spacing) {
   using Clock = std::chrono::steady_clock;
@@ -791,6 +792,12 @@ DenseLines DenseLineBuilder::build(double spacing) {
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
                                 *out.topology, m);
   out.frequency_multiplier = m;
+  // Level k's face f lies in level 0's face f / 4^k (refineForSpacing's order).
+  out.input_face.resize(work.mesh.numFaces());
+  for (int f = 0; f < work.mesh.numFaces(); ++f) {
+    const int f0 = f >> (2 * want);
+    out.input_face[f] = face_origin_ ? (*face_origin_)[f0] : f0;
+  }
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();
   out.graph = traceLines(work.mesh, *out.topology, out.param, options_.lines);

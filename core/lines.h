@@ -170,6 +170,9 @@ struct DenseLines {
   Parameterization param;
   LineGraph graph;
   int refinement_levels = 0;
+  // Per face of *mesh: the face of the builder's mesh that contains it, or,
+  // with DenseLineBuilder's face_origin, the input face that does.
+  std::vector<int> input_face;
   int frequency_multiplier = 1;  // m of multiplyFrequency
   double parameterization_ms = 0, tracing_ms = 0;
 };
@@ -177,11 +180,15 @@ struct DenseLines {
 class DenseLineBuilder {
  public:
   /// The references must outlive the builder. The field must match the mesh.
+  /// face_origin (optional, per face of mesh): the input face holding it
+  /// (WorkingMesh::face_origin), composed into DenseLines::input_face.
   DenseLineBuilder(const TriangleMesh& mesh, const Topology& topology, const CrossField& field,
-                   const DenseLinesOptions& options = {});
+                   const DenseLinesOptions& options = {},
+                   const std::vector<int>* face_origin = nullptr);
   DenseLines build(double spacing);
 
  private:
+  const std::vector<int>* face_origin_;
   const TriangleMesh& mesh_;
   const Topology& topology_;
   const CrossField& field_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <utility>
 
 #include "errors.h"
@@ -15,30 +16,6 @@ using Clock = std::chrono::steady_clock;
 Pipeline::Pipeline(ProgressCallback progress) : progress_(std::move(progress)) {}
 
 namespace {
-
-struct Answer {
-  bool valid;
-  int replaced;  // components left as input triangles
-  int vertices;
-};
-
-// Whether a is a better result than b for the vertex target.
-bool betterAnswer(const Answer& a, const Answer& b, int target) {
-  if (a.valid != b.valid) return a.valid;
-  auto within = [target](const Answer& c, double tolerance) {
-    return std::abs(c.vertices - target) <= tolerance * target;
-  };
-  // A whole quad mesh within 10 % beats a closer one with components left
-  // as triangles (they are the worst of the output).
-  const bool whole_a = a.replaced == 0 && within(a, 0.1),
-             whole_b = b.replaced == 0 && within(b, 0.1);
-  if (whole_a != whole_b) return whole_a;
-  // A tiny or huge mesh with the right topology is no answer: closeness first.
-  const bool far_a = !within(a, 0.3), far_b = !within(b, 0.3);
-  if (far_a != far_b) return !far_a;
-  if (a.replaced != b.replaced) return a.replaced < b.replaced;
-  return std::abs(a.vertices - target) < std::abs(b.vertices - target);
-}
 
 // A value built once per load: natively it may be started ahead on a second
 // thread (startAhead), and takeOrBuild joins that task or builds it here.
@@ -135,9 +112,13 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   progress("clean", 0.0);
   stats_.input.raw_vertices = soup.numVertices();
   stats_.input.raw_faces = soup.numFaces();
-  if (star_index_task_.valid()) star_index_task_.wait();  // it reads topology_
+  if (star_index_task_.valid()) star_index_task_.wait();  // it reads working_topology_
   star_index_task_ = std::future<StarIndex>();
   star_index_.reset();
+  builder_.reset();
+  working_ = WorkingMesh();
+  working_topology_.reset();
+  working_spacing_ = working_field_scale_ = 0;
   topology_.reset();
   Topology topology;
   try {
@@ -163,14 +144,16 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   normalized_ = mesh_;
   for (Vec3& p : normalized_.positions) p = (p - center_) / scale_;
   result_ = PolygonMesh();
+  repaired_faces_.clear();
   topology_.emplace(std::move(topology));  // normalizing moves no vertex between faces
   curvature_ = PrincipalCurvature();
   field_ = CrossField();
   input_tree_.reset();
   graph_ = LineGraph();
+  graph_mesh_ = nullptr;
+  graph_topology_ = nullptr;
+  graph_input_face_.clear();
   kept_lines_.clear();
-  hidden_lines_.clear();
-  fine_lines_.clear();
   sequence_ = EliminationSequence();
   quality_ = QualityReport();
   stats_.timings_ms["clean"] = elapsedMs(start);
@@ -183,12 +166,10 @@ void Pipeline::remesh(const RemeshOptions& options) {
   const auto start = Clock::now();
   stats_.mode = options.mode == RemeshMode::Uniform ? "uniform" : "anisotropic";
   stats_.output.target_vertices = options.target_vertices;
+  stats_.timings_ms.erase("retarget");
   options_ = options;
-  computeField(options);
   if (options.mode == RemeshMode::Uniform) {
     sequence_ = EliminationSequence();
-    checked_sequence_.reset();
-    stats_.timings_ms["elimination"] = 0.0;
     remeshUniform(options);
   } else {
     remeshAnisotropic(options);
@@ -203,12 +184,10 @@ void Pipeline::remesh(const RemeshOptions& options) {
 std::vector<PolylineGroup> Pipeline::linePolylines() const {
   std::vector<PolylineGroup> groups{
       {"family0_kept", {}}, {"family1_kept", {}}, {"family0_removed", {}}, {"family1_removed", {}}};
-  const size_t n = graph_.lines.size();
-  for (size_t l = 0; l < n + fine_lines_.size(); ++l) {
-    if (l < hidden_lines_.size() && hidden_lines_[l]) continue;
-    const DenseLine& line = l < n ? graph_.lines[l] : fine_lines_[l - n];
+  for (size_t l = 0; l < graph_.lines.size(); ++l) {
+    const DenseLine& line = graph_.lines[l];
     if (line.family < 0 || line.points.size() < 2) continue;  // boundary loops: the mesh border
-    const bool kept = l >= n || l >= kept_lines_.size() || kept_lines_[l];
+    const bool kept = l >= kept_lines_.size() || kept_lines_[l];
     std::vector<Vec3> poly;
     poly.reserve(line.points.size() + 1);
     for (const LinePoint& p : line.points) poly.push_back(denormalize(p.position));
@@ -221,230 +200,6 @@ std::vector<PolylineGroup> Pipeline::linePolylines() const {
 bool Pipeline::sameTopologyAsInput(const PolygonMeshCheck& c) const {
   return c.valid() && c.faces > 0 && c.euler_characteristic == stats_.input.euler_characteristic &&
          c.components == stats_.input.components && c.boundary_loops == stats_.input.boundary_loops;
-}
-
-void Pipeline::remeshUniform(const RemeshOptions& options) {
-  const int target = std::max(options.target_vertices, 4);
-  const double area = normalizedArea();
-  // A quad mesh of spacing s has about area / s² vertices.
-  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
-  DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
-  double ms_param = 0, ms_trace = 0, ms_extract = 0;
-  struct Candidate {
-    double spacing = 0;
-    int vertices = 0;
-    bool valid = false;
-    int replaced = 0;                   // components left as input triangles
-    int levels = 0;                     // refinement levels of the mesh the graph lies on
-    double fine_factor = 0;             // > 0: failed components meshed at this × spacing
-    std::vector<char> hidden_lines;     // per line of graph: on a part meshed finer
-    std::vector<DenseLine> fine_lines;  // the finer lines of those parts
-    LineGraph graph;
-    PolygonMesh mesh;
-  };
-  Candidate best;
-  bool have_best = false;
-  auto within = [&](const Candidate& c, double tolerance) {
-    return std::abs(c.vertices - target) <= tolerance * target;
-  };
-  auto better = [&](const Candidate& a, const Candidate& b) {  // a better than b?
-    return betterAnswer({a.valid, a.replaced, a.vertices}, {b.valid, b.replaced, b.vertices},
-                        target);
-  };
-  // Where a spacing gives the right count but a component does not close
-  // (coarse boundary-heavy parts: suzanne's head at 2000 vertices fails for
-  // 6 of 8 spacings between 0.017 and 0.021 and works at 0.018 and 0.022),
-  // nearby spacings are tried: the cells change with the phase alignment.
-  const double kJitter[] = {0.965, 1.035, 0.93, 1.07, 0.9, 1.1};
-  int jitter = 0;
-  double jitter_base = 0;
-  const double spacing0 = spacing;
-  const int max_tries = options.spacing > 0 ? 1 : 8;
-  for (int it = 0; it < max_tries; ++it) {
-    progress("parameterization", static_cast<double>(it) / max_tries);
-    DenseLines dense = builder.build(spacing);
-    ms_param += dense.parameterization_ms;
-    ms_trace += dense.tracing_ms;
-    progress("tracing", static_cast<double>(it + 1) / max_tries);
-    const auto t = Clock::now();
-    Extraction ex = extractMesh(dense.graph);
-    const int v = ex.mesh.numVertices();  // before any fallback: drives the secant
-    int replaced =
-        replaceFailedComponents(normalized_, *topology_, dense.graph, dense.refinement_levels, &ex);
-    if (replaced > 0) {
-      // Some component's cells do not close with pruned singular ends: retry
-      // with the lines joined at singularity nodes (tracing is cheap).
-      LineOptions alt;
-      alt.connect_singularities = !alt.connect_singularities;
-      LineGraph g2 = traceLines(*dense.mesh, *dense.topology, dense.param, alt);
-      Extraction ex2 = extractMesh(g2);
-      const int replaced2 =
-          replaceFailedComponents(normalized_, *topology_, g2, dense.refinement_levels, &ex2);
-      if (replaced2 < replaced) {
-        ex = std::move(ex2);
-        dense.graph = std::move(g2);
-        replaced = replaced2;
-      }
-    }
-    ms_extract += elapsedMs(t);
-    Candidate c;
-    c.spacing = spacing;
-    c.vertices = ex.mesh.numVertices();
-    // A large part did not close when its input triangles put the count over twice the target.
-    const bool large_part_open = replaced > 0 && c.vertices > 2 * target;
-    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
-    c.replaced = replaced;
-    c.levels = dense.refinement_levels;
-    c.graph = std::move(dense.graph);
-    c.mesh = std::move(ex.mesh);
-    if (!have_best || better(c, best)) {
-      best = std::move(c);
-      have_best = true;
-    }
-    progress("extraction", static_cast<double>(it + 1) / max_tries);
-    if (best.valid && best.replaced == 0 && within(best, 0.04)) break;
-    if (best.valid && best.replaced > 0 && within(best, 0.1) && jitter < 6) {
-      spacing = best.spacing * kJitter[jitter++];
-      continue;
-    }
-    // The same where this spacing's count is near the target but a large
-    // part did not close (a hole no line reached: the whole bunny at 600
-    // vertices), while the best so far is a whole mesh too far from the
-    // target. Small failed parts are left to the finer spacing below.
-    if (large_part_open && std::abs(v - target) <= 0.1 * target && !within(best, 0.1) &&
-        jitter < 6) {
-      if (jitter == 0) jitter_base = spacing;
-      spacing = jitter_base * kJitter[jitter++];
-      continue;
-    }
-    // Vertices ∝ spacing⁻²: secant step in log space, damped.
-    const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
-    spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
-    spacing = std::clamp(spacing, 0.25 * spacing0, 4.0 * spacing0);
-  }
-  // A part that does not close at the target spacing (a thin tube: the
-  // teapot's spout at 500 vertices) can take its cells from a finer spacing
-  // while the others keep the target's: parts share no edge, and the count
-  // grows only by the small part's share.
-  if (best.valid && best.replaced > 0 && options.spacing <= 0) {
-    const Extraction coarse = extractMesh(best.graph);  // before any replacement
-    // The input component a line runs on (lines stay on their part).
-    const std::vector<int>& component = topology_->faceComponent();
-    auto lineComponent = [&](const DenseLine& line, int levels) {
-      for (const LinePoint& p : line.points)
-        if (p.face >= 0) return component[p.face >> (2 * levels)];
-      return -1;
-    };
-    for (double factor : {0.8, 0.65, 0.5, 0.4}) {
-      DenseLines fine = builder.build(best.spacing * factor);
-      ms_param += fine.parameterization_ms;
-      ms_trace += fine.tracing_ms;
-      const auto t = Clock::now();
-      const Extraction fine_ex = extractMesh(fine.graph);
-      Extraction composed;
-      std::vector<int> source_of;
-      const int left = composeComponents(
-          normalized_, *topology_,
-          {{&best.graph, &coarse, best.levels}, {&fine.graph, &fine_ex, fine.refinement_levels}},
-          &composed, &source_of);
-      ms_extract += elapsedMs(t);
-      if (left >= best.replaced) continue;
-      Candidate c;
-      c.spacing = best.spacing;
-      c.vertices = composed.mesh.numVertices();
-      c.valid = sameTopologyAsInput(checkPolygonMesh(composed.mesh));
-      c.replaced = left;
-      c.levels = best.levels;
-      c.fine_factor = factor;
-      c.mesh = std::move(composed.mesh);
-      if (!better(c, best)) continue;
-      c.graph = best.graph;
-      c.hidden_lines.assign(c.graph.lines.size(), 0);
-      for (size_t l = 0; l < c.graph.lines.size(); ++l) {
-        const int part = lineComponent(c.graph.lines[l], c.levels);
-        c.hidden_lines[l] = part >= 0 && source_of[part] != 0;
-      }
-      for (DenseLine& line : fine.graph.lines) {
-        const int part = lineComponent(line, fine.refinement_levels);
-        if (part < 0 || source_of[part] != 1) continue;
-        for (LinePoint& p : line.points) p.node = p.face = p.edge = -1;  // of another graph
-        c.fine_lines.push_back(std::move(line));
-      }
-      best = std::move(c);
-      if (best.replaced == 0) break;
-    }
-  }
-  startInputTree();  // the fallback's checks and the metrics need it
-  // Fallback where no spacing gave a whole quad mesh near the target (small
-  // holes and thin parts at coarse spacings: suzanne at 1000 and 2000
-  // vertices, the teapot at 500): dense lines at half the spacing, then the
-  // densest lines removed first, with the elimination's validity back-off.
-  const bool whole = best.valid && best.replaced == 0 && within(best, 0.1);
-  // A closed part needs about 8 vertices for quads (a cube): below that the
-  // budget cannot be met by any line set, and the fallback would only spend time.
-  const bool feasible = target >= 8 * stats_.input.components;
-  if (!whole && feasible && options.spacing <= 0) {
-    remeshAnisotropic(options, true);
-    const int v = result_.numVertices();
-    // Quads beat components left as triangles; otherwise the closer count wins.
-    const bool closer =
-        std::abs(v - target) <= std::max(0.1 * target, 1.0 * std::abs(best.vertices - target));
-    if (extraction_valid_ && (closer || !best.valid || best.replaced > 0)) {
-      stats_.timings_ms["parameterization"] += ms_param;
-      stats_.timings_ms["tracing"] += ms_trace;
-      stats_.timings_ms["extraction"] += ms_extract;
-      const std::string why = !best.valid ? "no line set closed"
-                              : best.replaced > 0
-                                  ? std::to_string(best.replaced) + " component(s) did not close"
-                                  : "no spacing came within 10%";
-      stats_.output.note = (stats_.output.note.empty() ? "" : stats_.output.note + "; ") +
-                           "uniform lines by removing the densest of a twice as dense set (at the "
-                           "target spacing " +
-                           why + ")";
-      return;
-    }
-    ms_param += stats_.timings_ms["parameterization"];
-    ms_trace += stats_.timings_ms["tracing"];
-    ms_extract += stats_.timings_ms["extraction"];
-  }
-  stats_.timings_ms.erase("elimination");
-  progress("parameterization", 1.0);
-  progress("tracing", 1.0);
-  progress("extraction", 1.0);
-  stats_.timings_ms["parameterization"] = ms_param;
-  stats_.timings_ms["tracing"] = ms_trace;
-  stats_.timings_ms["extraction"] = ms_extract;
-  graph_ = std::move(best.graph);
-  kept_lines_.assign(graph_.lines.size(), 1);
-  hidden_lines_ = std::move(best.hidden_lines);
-  fine_lines_ = std::move(best.fine_lines);
-  stats_.dense.lines = graph_.numInteriorLines();
-  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
-  stats_.dense.spacing = best.spacing;
-  stats_.eliminated_lines = 0;
-  if (!best.valid) best.mesh = toPolygonMesh(normalized_);  // never an invalid mesh
-  result_ = std::move(best.mesh);
-  for (Vec3& p : result_.positions) p = denormalize(p);
-  fillOutputStatistics();
-  const int v = result_.numVertices();
-  stats_.output.target_reached = options.spacing > 0 || std::abs(v - target) <= 0.05 * target;
-  stats_.output.note.clear();
-  if (!best.valid)
-    stats_.output.note =
-        "no spacing gave a mesh with the input's topology; input triangles returned";
-  else if (best.replaced > 0)
-    stats_.output.note =
-        std::to_string(best.replaced) +
-        " component(s) too small or too holed for the spacing kept as input triangles";
-  if (best.valid && best.fine_factor > 0) {
-    char factor[16];
-    std::snprintf(factor, sizeof factor, "%.2f", best.fine_factor);
-    stats_.output.note = (stats_.output.note.empty() ? "" : stats_.output.note + "; ") +
-                         "part(s) too thin for the target spacing meshed at " + factor +
-                         "× the spacing";
-  } else if (!stats_.output.target_reached)
-    stats_.output.note =
-        "target vertex count not reached within 5% (got " + std::to_string(v) + ")";
 }
 
 int denseBucket(int target_vertices) {
@@ -462,35 +217,135 @@ double Pipeline::normalizedArea() const {
   return area;
 }
 
-// The uniform fallback's widest gap, in target spacings (a quad grid of the
-// target spacing has gaps of 1).
-// 1.6 lets a removal merge a full and a half gap; 2.0 reached the targets
-// but starved the teapot's body at 500 vertices (RMS 0.052 instead of 0.003).
-constexpr double kMaxUniformGap = 1.6;
-// The wider bound tried where the strict one leaves the count over the target.
-constexpr double kRelaxedUniformGap = 2.2;
+Pipeline::Candidate Pipeline::extractCandidate(std::vector<char> keep) const {
+  ExtractOptions eo;
+  eo.record_cells = true;
+  Extraction extraction = extractMesh(graph_, keep, eo);
+  return repairCandidate(std::move(extraction), std::move(keep));
+}
+
+Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector<char> keep) const {
+  Candidate c;
+  c.extraction = std::move(extraction);
+  CellRepairOptions ro = options_.repair;
+  if (ro.target_edge <= 0) ro.target_edge = repair_edge_;
+  const CellRepairReport repair =
+      repairCells(graph_, *graph_mesh_, *graph_topology_, cell_defects_, &c.extraction, ro);
+  c.repaired_cells = repair.repaired_cells;
+  c.repaired_area = repair.repaired_area;
+  c.extraction.cells = CellComplex();  // only the repair needs it
+  if (repair.failed_components > 0)
+    c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
+                                         &c.extraction);
+  c.vertices = c.extraction.mesh.numVertices();
+  c.valid = sameTopologyAsInput(checkPolygonMesh(c.extraction.mesh));
+  c.removed = keep.empty() ? 0 : static_cast<int>(std::count(keep.begin(), keep.end(), 0));
+  c.keep = std::move(keep);
+  return c;
+}
+
+void Pipeline::installGraph(DenseLines&& dense) {
+  graph_ = std::move(dense.graph);
+  graph_mesh_ = dense.mesh;
+  graph_topology_ = dense.topology;
+  graph_input_face_ = std::move(dense.input_face);
+  ExtractOptions eo;
+  eo.record_cells = true;
+  dense_extraction_ = extractMesh(graph_, {}, eo);
+  cell_defects_ = findCellDefects(graph_, *graph_mesh_, *graph_topology_, dense_extraction_);
+  stats_.dense.lines = graph_.numInteriorLines();
+  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+}
+
+namespace {
+
+// Whether candidate a answers the vertex target better than b: the input's
+// topology first, then fewer parts left as input triangles (the worst of
+// the output), then the count, then fewer repaired cells.
+template <typename C>
+bool betterCandidate(const C& a, const C& b, int target) {
+  if (a.valid != b.valid) return a.valid;
+  if (a.replaced != b.replaced) return a.replaced < b.replaced;
+  const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
+  if (da != db) return da < db;
+  return a.repaired_cells < b.repaired_cells;
+}
+
+}  // namespace
+
+void Pipeline::remeshUniform(const RemeshOptions& options) {
+  const int target = std::max(options.target_vertices, 4);
+  const double area = normalizedArea();
+  // A quad mesh of spacing s has about area / s² vertices.
+  const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  // The working mesh resolves the search's finest spacing (it stays within
+  // half to twice the first guess; finer ones multiply the frequency).
+  computeField(options, 0.7 * spacing0, options.field_scale * spacing0);
+  repair_edge_ = spacing0;
+  double ms_param = 0, ms_trace = 0, ms_extract = 0;
+  Candidate best;
+  LineGraph best_graph;
+  DenseLines best_dense;
+  double best_spacing = spacing0;
+  bool have_best = false;
+  double spacing = spacing0;
+  const int max_tries = options.spacing > 0 ? 1 : 8;
+  for (int it = 0; it < max_tries; ++it) {
+    progress("parameterization", static_cast<double>(it) / max_tries);
+    DenseLines dense = builder_->build(spacing);
+    ms_param += dense.parameterization_ms;
+    ms_trace += dense.tracing_ms;
+    progress("tracing", static_cast<double>(it + 1) / max_tries);
+    const auto t = Clock::now();
+    // The candidate reads the graph's members: install this one.
+    const TriangleMesh* mesh = dense.mesh;
+    const Topology* topology = dense.topology;
+    std::vector<int> input_face = dense.input_face;
+    installGraph(std::move(dense));
+    Candidate c = repairCandidate(dense_extraction_, {});
+    ms_extract += elapsedMs(t);
+    const int v = c.vertices;
+    if (!have_best || betterCandidate(c, best, target)) {
+      best = std::move(c);
+      best_graph = graph_;
+      best_dense.mesh = mesh;
+      best_dense.topology = topology;
+      best_dense.input_face = std::move(input_face);
+      best_spacing = spacing;
+      have_best = true;
+    }
+    progress("extraction", static_cast<double>(it + 1) / max_tries);
+    if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
+    // Vertices ∝ spacing⁻²: secant step in log space, damped.
+    const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
+    spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
+    spacing = std::clamp(spacing, 0.5 * spacing0, 2.0 * spacing0);
+  }
+  startInputTree();  // the metrics need it
+  stats_.timings_ms.erase("elimination");
+  progress("parameterization", 1.0);
+  progress("tracing", 1.0);
+  progress("extraction", 1.0);
+  stats_.timings_ms["parameterization"] = ms_param;
+  stats_.timings_ms["tracing"] = ms_trace;
+  stats_.timings_ms["extraction"] = ms_extract;
+  best_dense.graph = std::move(best_graph);
+  installGraph(std::move(best_dense));
+  stats_.dense.spacing = best_spacing;
+  setResult(std::move(best), options.spacing > 0 ? 0 : target);
+}
+
+// A removal may not open a gap wider than kMaxAnisotropicGap spacings of a
+// uniform mesh of the bucket's size (the sequence must not depend on the
+// target inside a bucket). Without it a low budget could starve a whole
+// part: teapot at 500 vertices lost most of its body (RMS 0.052, now 0.003).
 // Measured on the seven real models at 500…4000 vertices: 6 improved every row
 // below 2048 vertices (RMS vs uniform: fandisk@500 1.29 -> 0.79, spot@500
 // 1.48 -> 1.06, suzanne@1000 1.93 -> 1.37) and changed none above; 3–5 missed
 // low targets (the bound is relative to the bucket, ≥ 2048 vertices).
 constexpr double kMaxAnisotropicGap = 6.0;
 
-std::function<bool(const std::vector<char>&)> Pipeline::checkedRemovals() const {
-  const long max_checks = std::max<long>(500, 20'000'000L / std::max<long>(1, graph_.nodes.size()));
-  return [this, checks = 0L, max_checks](const std::vector<char>& keep) mutable {
-    if (++checks > max_checks) return false;
-    return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph_, keep).mesh));
-  };
-}
-
-void Pipeline::runElimination(const EliminationOptions& options,
-                              const std::function<void(double)>& report) {
-  elimination_options_ = options;
-  checked_sequence_.reset();  // it belongs to the previous sequence
-  sequence_ = eliminateLines(graph_, options, report);
-}
-
-void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_lines) {
+void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
   // target's vertices (a quad grid of spacing s has about area / s² vertices).
@@ -501,12 +356,13 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   const int bucket = denseBucket(target);
   double spacing =
       options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
-  DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
+  computeField(options, spacing, options.field_scale * std::sqrt(area / bucket));
+  repair_edge_ = std::sqrt(area / target);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
   for (int attempt = 0; attempt < 3; ++attempt) {
     progress("parameterization", attempt / 3.0);
-    dense = builder.build(spacing);
+    dense = builder_->build(spacing);
     ms_param += dense.parameterization_ms;
     ms_trace += dense.tracing_ms;
     // Too few nodes to reach the target by removing lines: go denser (automatic spacing only).
@@ -515,133 +371,51 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     if (options.spacing > 0 || vertices >= 1.5 * bucket) break;
     spacing *= std::clamp(std::sqrt(std::max(vertices, 1) / (kDenseFactor * bucket)), 0.3, 0.9);
   }
-  // The elimination starts from the dense mesh: it must be valid. Where it is
-  // not (a defect near a singularity at this phase alignment), a spacing a
-  // percent or two away usually is.
-  auto denseValid = [this](const LineGraph& graph) {
-    return sameTopologyAsInput(checkPolygonMesh(extractMesh(graph).mesh));
-  };
-  if (!denseValid(dense.graph)) {
-    for (double factor : {0.985, 1.015}) {  // each try is a full parameterization: few
-      DenseLines retry = builder.build(spacing * factor);
-      ms_param += retry.parameterization_ms;
-      ms_trace += retry.tracing_ms;
-      if (denseValid(retry.graph)) {
-        dense = std::move(retry);
-        spacing *= factor;
-        break;
-      }
-    }
-  }
   progress("parameterization", 1.0);
   progress("tracing", 1.0);
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
-  graph_ = std::move(dense.graph);
-  hidden_lines_.clear();
-  fine_lines_.clear();
-  refinement_levels_ = dense.refinement_levels;
-  stats_.dense.lines = graph_.numInteriorLines();
-  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+  installGraph(std::move(dense));
   stats_.dense.spacing = spacing;
 
   startInputTree();  // on a second thread during the elimination
   const auto start = Clock::now();
   EliminationOptions eo;
-  eo.uniform = uniform_lines;
-  // A removal may not open a gap wider than kMaxAnisotropicGap spacings of a
-  // uniform mesh of the bucket's size (the sequence must not depend on the
-  // target inside a bucket). Without it a low budget could starve a whole
-  // part: teapot at 500 vertices lost most of its body (RMS 0.052, now 0.003).
-  // Uniform removal does not keep the lines around small holes and thin parts
-  // as E(L) does: every removal is checked by an extraction (sub-millisecond
-  // to a few ms each), so every prefix is valid. Bounded work (deterministic):
-  // about 2·10⁷ node visits, then no more removals.
-  if (uniform_lines) {
-    eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
-    eo.accept = checkedRemovals();
-  } else {
-    eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
-  }
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
+  eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
+  eo.cells = &dense_extraction_.cells;
+  eo.bad_cells = &cell_defects_.bad;
   progress("elimination", 0.0);
-  runElimination(eo, [this](double f) { progress("elimination", f); });
+  sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
+  stats_.timings_ms["elimination"] = elapsedMs(start);
   extractForTarget(target);
-  const int strict_vertices = result_.numVertices();
-  if (uniform_lines && extraction_valid_ && strict_vertices > 1.1 * target) {
-    // Parts that must stay dense can push the count over the target under
-    // the strict gap bound (suzanne at 1000: 1214 vertices). A wider bound is
-    // kept only if the distance to the input does not grow by more than half:
-    // on the teapot at 500 it starved the body (Hausdorff 0.033 -> 0.14).
-    const double strict_hausdorff = resultHausdorff();
-    const PolygonMesh strict_result = result_;
-    const Statistics strict_stats = stats_;
-    const EliminationSequence strict_sequence = sequence_;
-    const std::vector<char> strict_kept = kept_lines_;
-    eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
-    eo.accept = checkedRemovals();
-    // The stage already reported 1: only the cancellation check is wanted here.
-    runElimination(eo, [this](double) { progress("elimination", 1.0); });
-    extractForTarget(target);
-    const int v = result_.numVertices();
-    const bool keep_relaxed = extraction_valid_ &&
-                              std::abs(v - target) < std::abs(strict_vertices - target) &&
-                              resultHausdorff() <= 1.5 * strict_hausdorff;
-    if (!keep_relaxed) {
-      result_ = strict_result;
-      stats_ = strict_stats;
-      sequence_ = strict_sequence;
-      kept_lines_ = strict_kept;
-      extraction_valid_ = true;
-    }
-  }
-  stats_.timings_ms["elimination"] = elapsedMs(start) - stats_.timings_ms["extraction"];
 }
 
-double Pipeline::resultHausdorff() {
-  return measureDistance(normalized_, inputTree(), normalizedResult()).hausdorff;
-}
-
-Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence& sequence,
-                                                      int target) {
+Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
+  const EliminationSequence& sequence = sequence_;
   const int nl = static_cast<int>(graph_.lines.size());
   const int last = static_cast<int>(sequence.order.size());
-  using Candidate = ExtractionChoice;
-  auto tryMask = [&](int prefix, std::vector<char> keep) {
-    Candidate c;
-    c.prefix = prefix;
-    Extraction ex = extractMesh(graph_, keep);
-    c.keep = std::move(keep);
-    c.removed = static_cast<int>(std::count(c.keep.begin(), c.keep.end(), 0));
-    c.vertices = ex.mesh.numVertices();
-    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
-    c.mesh = std::move(ex.mesh);
-    return c;
-  };
-  auto tryPrefix = [&](int prefix) { return tryMask(prefix, sequence.keepMask(prefix, nl)); };
-  auto better = [target](const Candidate& a, const Candidate& b) {
-    if (a.valid != b.valid) return a.valid;
-    const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
-    return da != db ? da < db : a.removed < b.removed;
-  };
+  auto tryPrefix = [&](int prefix) { return extractCandidate(sequence.keepMask(prefix, nl)); };
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
   int prefix = 0;
   while (prefix < last && sequence.vertex_count[prefix + 1] >= target) ++prefix;
   Candidate best = tryPrefix(prefix);
+  int best_prefix = prefix;
+  if (std::getenv("AQ_DEBUG_CHOOSE"))
+    std::fprintf(stderr, "sequence %d removals, prefix %d est %d: valid %d vertices %d repaired %d replaced %d\n", last, prefix, sequence.vertex_count[prefix], best.valid, best.vertices, best.repaired_cells, best.replaced);
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
   //    removal can jump over the budget. From the prefixes just above and
   //    just below the target, remove later lines of the sequence or put back
   //    earlier ones (both in sequence order) whenever that brings the count
-  //    closer. Extractions are sub-millisecond; the scan is bounded.
-  auto refine = [&](Candidate c) {
-    int budget = 160;
-    // remove: drop later lines while above the target; else restore earlier ones while below.
+  //    closer. The scan is bounded.
+  auto refine = [&](Candidate c, int at) {
+    int budget = 48;
     for (const bool remove : {true, false}) {
-      for (int j = remove ? c.prefix : c.prefix - 1; j >= 0 && j < last && budget > 0 && c.valid;
+      for (int j = remove ? at : at - 1; j >= 0 && j < last && budget > 0 && c.valid;
            j += remove ? 1 : -1) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
             std::abs(c.vertices - target) <= 0.01 * target)
@@ -650,124 +424,91 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
         if ((c.keep[line] != 0) != remove) continue;
         std::vector<char> keep = c.keep;
         keep[line] = remove ? 0 : 1;
-        Candidate t = tryMask(c.prefix, std::move(keep));
+        Candidate t = extractCandidate(std::move(keep));
         --budget;
-        if (t.valid && std::abs(t.vertices - target) < std::abs(c.vertices - target))
+        if (t.valid && t.replaced <= c.replaced &&
+            std::abs(t.vertices - target) < std::abs(c.vertices - target))
           c = std::move(t);
       }
     }
     return c;
   };
   if (best.valid && std::abs(best.vertices - target) > 0.01 * target) {
-    Candidate above = refine(best);
-    if (better(above, best)) best = std::move(above);
+    Candidate above = refine(best, prefix);
+    if (betterCandidate(above, best, target)) best = std::move(above);
     if (prefix < last && std::abs(best.vertices - target) > 0.01 * target) {
-      Candidate below = refine(tryPrefix(prefix + 1));
-      if (better(below, best)) best = std::move(below);
+      Candidate below = refine(tryPrefix(prefix + 1), prefix + 1);
+      if (betterCandidate(below, best, target)) best = std::move(below), best_prefix = prefix + 1;
     }
   }
-  // 3. Invalid (a removal broke a cell): search neighbouring prefixes, wider if needed.
-  const int centre = best.prefix;
-  for (int radius = 4; !best.valid && radius <= 64; radius *= 4) {
-    for (int p = std::max(0, centre - radius); p <= std::min(last, centre + radius); ++p) {
-      Candidate c = tryPrefix(p);
-      if (better(c, best)) best = std::move(c);
-    }
-  }
-  if (!best.valid) {
-    Candidate dense = tryPrefix(0);
-    if (dense.valid) best = std::move(dense);
-  }
-  // 4. A part no line set closes (too small or too holed for the dense
-  //    lines) makes every prefix near the target invalid: the nearest prefix
-  //    with such components as input triangles, when no valid line set comes
-  //    within 10 % of the target.
-  if (!best.valid || std::abs(best.vertices - target) > 0.1 * target) {
-    const int p = sequence.prefixForTarget(target);
-    std::vector<char> keep = sequence.keepMask(p, nl);
-    Extraction ex = extractMesh(graph_, keep);
-    const int r = replaceFailedComponents(normalized_, *topology_, graph_, refinement_levels_, &ex);
-    const int v = ex.mesh.numVertices();
-    // Only small parts may stay triangles: a main part that fails (suzanne's
-    // head at 500 vertices) is better as quads off the target.
-    const int input_vertices =
-        static_cast<int>(std::count(ex.vertex_node.begin(), ex.vertex_node.end(), -1));
-    if (r > 0 && 4 * input_vertices <= v && sameTopologyAsInput(checkPolygonMesh(ex.mesh)) &&
-        (!best.valid || std::abs(v - target) < std::abs(best.vertices - target))) {
-      best.prefix = p;
-      best.removed = static_cast<int>(std::count(keep.begin(), keep.end(), 0));
-      best.keep = std::move(keep);
-      best.vertices = v;
-      best.valid = true;
-      best.mesh = std::move(ex.mesh);
-      best.replaced = r;
-    }
-  }
+  // 3. Not valid even with the repair (a part no line set closes and the
+  //    repair could not mend): neighbouring prefixes.
+  for (int radius = 2; !best.valid && radius <= 8; radius *= 2)
+    for (int p : {best_prefix - radius, best_prefix + radius})
+      if (p >= 0 && p <= last) {
+        Candidate c = tryPrefix(p);
+        if (betterCandidate(c, best, target)) best = std::move(c);
+      }
   return best;
 }
 
 void Pipeline::extractForTarget(int target) {
   const auto start = Clock::now();
   progress("extraction", 0.0);
-  ExtractionChoice best = chooseExtraction(sequence_, target);
-  // Prefixes near a low target can all break a cell (the bunny's holes at 500
-  // vertices: every prefix below ~900 does): then the same greedy order with
-  // every removal checked by an extraction, as the uniform mode runs it, so
-  // that each of its prefixes is valid. Computed once per sequence; a
-  // retarget decides the same way, so it still gives a fresh run's mesh.
-  // (Only where a prefix on the far side of the answer exists: tiny meshes
-  // whose every prefix stays above the target gain nothing from it.)
-  const std::vector<int>& counts = sequence_.vertex_count;
-  const bool far_side_exists =
-      !counts.empty() &&
-      (best.vertices > target ? *std::min_element(counts.begin(), counts.end()) < best.vertices
-                              : counts.front() > best.vertices);
-  // Parts left as triangles are not a reason: no line set closes them.
-  const bool misses =
-      !best.valid || (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
-  if (misses && !elimination_options_.accept && !graph_.lines.empty()) {
-    if (!checked_sequence_) {
-      EliminationOptions eo = elimination_options_;
-      eo.accept = checkedRemovals();
-      // Its progress is the extraction stage's (and lets a run be cancelled meanwhile).
-      checked_sequence_ =
-          eliminateLines(graph_, eo, [this](double f) { progress("extraction", 0.9 * f); });
-    }
-    ExtractionChoice checked = chooseExtraction(*checked_sequence_, target);
-    if (betterAnswer({checked.valid, checked.replaced, checked.vertices},
-                     {best.valid, best.replaced, best.vertices}, target))
-      best = std::move(checked);
-  }
+  Candidate best = chooseExtraction(target);
+  setResult(std::move(best), target);
+  stats_.timings_ms["extraction"] = elapsedMs(start);
+  progress("extraction", 1.0);
+}
+
+void Pipeline::setResult(Candidate&& best, int target) {
   // Last resort (no line set closes into the input's topology, e.g. a genus-100
   // plate or 1000 tiny spheres): the input triangles, never an invalid mesh.
-  if (!best.valid) best.mesh = toPolygonMesh(normalized_);
-  extraction_valid_ = best.valid;
-  kept_lines_ = best.keep;
+  if (!best.valid) {
+    best.extraction.mesh = toPolygonMesh(normalized_);
+    best.extraction.repaired.assign(best.extraction.mesh.numFaces(), 1);
+  }
+  kept_lines_ = best.keep.empty() ? std::vector<char>(graph_.lines.size(), 1) : best.keep;
   stats_.eliminated_lines = best.removed;
-  result_ = std::move(best.mesh);
+  result_ = std::move(best.extraction.mesh);
+  repaired_faces_ = std::move(best.extraction.repaired);
+  repaired_faces_.resize(result_.numFaces(), 0);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
+  stats_.output.repaired_cells = best.valid ? best.repaired_cells : 0;
+  double repaired_area = 0, total_area = 0;
+  {
+    const TriangleMesh tris = triangulate(normalizedResult());
+    // triangulate() fans every face in order: face f gives faceSize(f) − 2 triangles.
+    int t = 0;
+    for (int f = 0; f < result_.numFaces(); ++f)
+      for (int k = 0; k + 2 < result_.faceSize(f); ++k, ++t) {
+        const auto& tr = tris.triangles[t];
+        const double a = 0.5 * (tris.positions[tr[1]] - tris.positions[tr[0]])
+                                   .cross(tris.positions[tr[2]] - tris.positions[tr[0]])
+                                   .norm();
+        total_area += a;
+        if (repaired_faces_[f]) repaired_area += a;
+      }
+  }
+  stats_.output.repaired_area_fraction = total_area > 0 ? repaired_area / total_area : 0.0;
   stats_.output.target_vertices = target;
   const int v = result_.numVertices();
-  stats_.output.target_reached = std::abs(v - target) <= 0.05 * target;
+  stats_.output.target_reached = target <= 0 || std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid) {
-    stats_.output.note =
-        "no elimination prefix gave a mesh with the input's topology; input triangles returned";
+    stats_.output.note = "no line set gave a mesh with the input's topology; input triangles returned";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
-                         " component(s) too small or too holed for the dense lines kept as input "
-                         "triangles";
+                         " part(s) smaller than the line spacing kept as input triangles";
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note =
-        v < target && best.removed == 0
+        !sequence_.vertex_count.empty() && v < target && best.removed == 0
             ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
-            : "target vertex count not reached within 5% (got " + std::to_string(v) + ", dense " +
-                  std::to_string(dense_vertices) + ")";
+            : "target vertex count not reached within 5% (got " + std::to_string(v) +
+                  (dense_vertices > 0 ? ", dense " + std::to_string(dense_vertices) : "") + ")";
   }
-  stats_.timings_ms["extraction"] = elapsedMs(start);
-  progress("extraction", 1.0);
 }
 
 void Pipeline::retarget(int target_vertices, bool with_metrics) {
@@ -827,7 +568,8 @@ void Pipeline::startInputTree() {
 }
 
 const StarIndex& Pipeline::starIndex() {
-  return takeOrBuild(star_index_, star_index_task_, [this] { return StarIndex(*topology_); });
+  return takeOrBuild(star_index_, star_index_task_,
+                     [this] { return StarIndex(*working_topology_); });
 }
 
 DenseLinesOptions Pipeline::denseOptions() {
@@ -838,26 +580,96 @@ DenseLinesOptions Pipeline::denseOptions() {
 
 void Pipeline::startStarIndex() {
   // Connectivity only, and the field's solves leave the second core idle.
-  startAhead(star_index_, star_index_task_, [this] { return StarIndex(*topology_); });
+  startAhead(star_index_, star_index_task_, [this] { return StarIndex(*working_topology_); });
 }
 
-void Pipeline::computeField(const RemeshOptions& options) {
-  auto start = Clock::now();
-  progress("curvature", 0.0);
+namespace {
+
+// The frequency multiplier m (1…4) of the working mesh for a spacing: the
+// smallest whose refinement (edges at most m·s/2) stays within max_faces.
+// Longest-edge bisection leaves about 5.9 triangles per (edge bound)² of
+// area (measured on the real models); faces already small count once.
+bool sameFieldOptions(const CrossFieldOptions& a, const CrossFieldOptions& b) {
+  return a.scale == b.scale && a.normal_smoothing == b.normal_smoothing &&
+         a.max_normal_deviation == b.max_normal_deviation &&
+         a.alignment_weight == b.alignment_weight && a.min_coherence == b.min_coherence &&
+         a.full_coherence == b.full_coherence && a.significant_turn == b.significant_turn &&
+         a.eigen_iterations == b.eigen_iterations && a.eigen_refinements == b.eigen_refinements &&
+         a.direct_solver_max_vertices == b.direct_solver_max_vertices;
+}
+
+int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
+  std::vector<double> areas(mesh.numFaces());
+  for (int f = 0; f < mesh.numFaces(); ++f) {
+    const auto& t = mesh.triangles[f];
+    areas[f] = 0.5 * (mesh.positions[t[1]] - mesh.positions[t[0]])
+                         .cross(mesh.positions[t[2]] - mesh.positions[t[0]])
+                         .norm();
+  }
+  constexpr double kFacesPerSquare = 5.9;
+  for (int m = 1; m < 4; ++m) {
+    const double h = m * spacing / 2;
+    double faces = 0;
+    for (double a : areas) faces += std::max(1.0, kFacesPerSquare * a / (h * h));
+    if (faces <= std::max<double>(max_faces, mesh.numFaces())) return m;
+  }
+  return 4;
+}
+
+}  // namespace
+
+void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale) {
   if (!topology_) topology_.emplace(normalized_);
+  const bool same = working_topology_ && working_spacing_ == spacing &&
+                    working_field_scale_ == field_scale &&
+                    working_options_.working_max_faces == options.working_max_faces &&
+                    working_options_.curvature.smoothing_iterations ==
+                        options.curvature.smoothing_iterations &&
+                    sameFieldOptions(working_options_.field, options.field);
+  if (same) {
+    builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                                  denseOptions(), &working_.face_origin);
+    return;
+  }
+  auto start = Clock::now();
+  progress("working_mesh", 0.0);
+  if (star_index_task_.valid()) star_index_task_.wait();  // it reads working_topology_
+  star_index_task_ = std::future<StarIndex>();
+  star_index_.reset();
+  builder_.reset();
+  WorkingMeshOptions wo;
+  const int m = workingMultiplier(normalized_, spacing, options.working_max_faces);
+  wo.max_edge = m * spacing / 2;
+  wo.max_faces = std::max(2 * options.working_max_faces, 2 * normalized_.numFaces());
+  working_ = refineLongEdges(normalized_, *topology_, wo);
+  working_topology_.emplace(working_.mesh);
   startStarIndex();
+  stats_.working_mesh_faces = working_.mesh.numFaces();
+  stats_.timings_ms["working_mesh"] = elapsedMs(start);
+  progress("working_mesh", 1.0);
+  start = Clock::now();
+  progress("curvature", 0.0);
   curvature_ = computeCurvature(normalized_, *topology_, options.curvature);
+  const PrincipalCurvature working_curvature =
+      computeCurvature(working_.mesh, *working_topology_, options.curvature);
   stats_.timings_ms["curvature"] = elapsedMs(start);
   progress("curvature", 1.0);
   start = Clock::now();
   progress("cross_field", 0.0);
-  field_ = computeCrossField(normalized_, *topology_, curvature_, options.field);
+  CrossFieldOptions fo = options.field;
+  fo.scale = field_scale;
+  field_ = computeCrossField(working_.mesh, *working_topology_, working_curvature, fo);
   stats_.singularities = static_cast<int>(field_.singularities.size());
   stats_.singularity_indices.clear();
   for (const FieldSingularity& s : field_.singularities)
     stats_.singularity_indices.push_back(s.index());
   stats_.timings_ms["cross_field"] = elapsedMs(start);
   progress("cross_field", 1.0);
+  working_spacing_ = spacing;
+  working_field_scale_ = field_scale;
+  working_options_ = options;
+  builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                                denseOptions(), &working_.face_origin);
 }
 
 const Topology& Pipeline::topology() const {
@@ -865,20 +677,34 @@ const Topology& Pipeline::topology() const {
   return *topology_;
 }
 
-std::vector<PolylineGroup> Pipeline::fieldPolylines() const {
-  if (field_.directions.empty() || !topology_) return {};
-  // Segments centred at each vertex, 0.4 × the mean edge length long.
-  double length = 0.0;
-  for (int e = 0; e < topology_->numEdges(); ++e) {
-    const int h = topology_->edgeHalfedge(e);
-    length += (normalized_.positions[topology_->from(h)] - normalized_.positions[topology_->to(h)])
-                  .norm();
+std::vector<std::pair<Vec3, double>> Pipeline::singularityPositions() const {
+  std::vector<std::pair<Vec3, double>> out;
+  const TriangleMesh& m = working_.mesh;
+  for (const FieldSingularity& s : field_.singularities) {
+    if (s.face < 0 || s.face >= m.numFaces()) continue;
+    const auto& t = m.triangles[s.face];
+    out.emplace_back(denormalize((m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0),
+                     s.index());
   }
-  length = topology_->numEdges() > 0 ? 0.4 * length / topology_->numEdges() : 0.0;
+  return out;
+}
+
+std::vector<PolylineGroup> Pipeline::fieldPolylines() const {
+  const TriangleMesh& m = working_.mesh;
+  if (field_.directions.empty() || !working_topology_) return {};
+  // Segments centred at each vertex (at most ~40k of them), 0.4 × the mean edge length long.
+  const Topology& topo = *working_topology_;
+  double length = 0.0;
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = topo.edgeHalfedge(e);
+    length += (m.positions[topo.from(h)] - m.positions[topo.to(h)]).norm();
+  }
+  length = topo.numEdges() > 0 ? 0.4 * length / topo.numEdges() : 0.0;
+  const int stride = std::max(1, m.numVertices() / 40000);
   PolylineGroup d1{"field_d1", {}}, d2{"field_d2", {}};
-  for (int v = 0; v < normalized_.numVertices(); ++v) {
-    if (topology_->vertexHalfedge(v) < 0) continue;  // isolated: no field
-    const Vec3& p = normalized_.positions[v];
+  for (int v = 0; v < m.numVertices(); v += stride) {
+    if (topo.vertexHalfedge(v) < 0) continue;  // isolated: no field
+    const Vec3& p = m.positions[v];
     const Vec3 a = 0.5 * length * field_.directions[v];
     const Vec3 b = 0.5 * length * field_.normals[v].cross(field_.directions[v]);
     d1.polylines.push_back({denormalize(p - a), denormalize(p + a)});

@@ -7,10 +7,12 @@
 #include <cstdint>
 #include <functional>
 #include <future>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "cell_repair.h"
 #include "clean.h"
 #include "cross_field.h"
 #include "curvature.h"
@@ -22,6 +24,7 @@
 #include "metrics.h"
 #include "stats.h"
 #include "topology.h"
+#include "working_mesh.h"
 
 namespace aq {
 
@@ -35,9 +38,19 @@ struct RemeshOptions {
   double alpha_v = 0.2;        // weight of the volume term
   double max_aspect = 16.0;    // elimination guard: longest face side / shortest
   double dense_factor = 4.0;   // anisotropic: dense lines have this × the budget's vertices
+  // The working mesh (working_mesh.h) resolves the dense spacing s: its edges
+  // are at most m·s/2, with m the smallest of 1…4 that keeps it within this
+  // many triangles (the parameterization then runs at m·s and multiplies its
+  // frequency). Never coarser than the input.
+  int working_max_faces = 120000;  // default 120k
+  // The cross field's scale ℓ (CrossFieldOptions::scale) in output spacings
+  // (the spacing of a uniform mesh of the target's size; anisotropic: of the
+  // bucket's). Curvature noise below it creates no singularity.
+  double field_scale = 1.0;  // default 1
   CleanOptions clean;          // repair tolerances
   CurvatureOptions curvature;  // principal curvature estimate
-  CrossFieldOptions field;     // smooth curvature-aligned cross field
+  CrossFieldOptions field;     // smooth curvature-aligned cross field (scale set from field_scale)
+  CellRepairOptions repair;    // local repair of cells that do not close
   LoadLimits limits;           // input size limits
   // The reported metrics' sampling (20000 area samples per side by default);
   // it changes the figures' precision, never the mesh.
@@ -91,11 +104,19 @@ class Pipeline {
   const PolygonMesh& result() const { return result_; }
   const Statistics& statistics() const { return stats_; }
 
-  /// Connectivity, principal curvature and cross field of normalizedMesh()
-  /// (computed by remesh(); topology() throws InvalidInputError before).
+  /// Connectivity of normalizedMesh() (computed by remesh(); throws
+  /// InvalidInputError before) and its principal curvature (for the metrics).
   const Topology& topology() const;
   const PrincipalCurvature& curvature() const { return curvature_; }
+  /// The working mesh the field and lines live on (normalized units): the
+  /// input with its long edges split (working_mesh.h), and its cross field.
+  const WorkingMesh& workingMesh() const { return working_; }
   const CrossField& crossField() const { return field_; }
+  /// Where the field's singularities are (centroids of their working
+  /// triangles, input units) and their indices.
+  std::vector<std::pair<Vec3, double>> singularityPositions() const;
+  /// Per face of result(): whether it is a repaired cell's triangle.
+  const std::vector<char>& repairedFaces() const { return repaired_faces_; }
   /// Dense lines and their intersection graph in normalized units (after
   /// remesh()), and the mask of the lines the result keeps.
   const LineGraph& denseLines() const { return graph_; }
@@ -115,41 +136,46 @@ class Pipeline {
   void progress(const std::string& stage, double fraction);
   void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
   void fillOutputStatistics();
-  void computeField(const RemeshOptions& options);
-  /// Dense stage + extraction with a spacing search for about
-  /// options.target_vertices vertices (or options.spacing when given).
+  /// The working mesh for dense lines down to `spacing`, its curvature and
+  /// cross field at scale `field_scale` (normalized units); the input's
+  /// curvature for the metrics.
+  void computeField(const RemeshOptions& options, double spacing, double field_scale);
+  /// Dense lines at the spacing that gives about options.target_vertices
+  /// vertices (or at options.spacing), extracted and repaired.
   void remeshUniform(const RemeshOptions& options);
+  /// Dense lines a few times finer than the target needs, then the greedy
+  /// elimination (paper §III), then extractForTarget().
+  void remeshAnisotropic(const RemeshOptions& options);
   /// Whether an extracted mesh has the input's topology (manifold, oriented,
   /// same components, boundary loops and Euler characteristic).
   bool sameTopologyAsInput(const PolygonMeshCheck& check) const;
-  /// Dense lines at a spacing a few times finer than the target needs, then
-  /// the greedy elimination (paper §III), then extractForTarget().
-  /// uniform_lines: remove the densest lines first instead of by E(L) (the
-  /// uniform mode's fallback, see remeshUniform).
-  void remeshAnisotropic(const RemeshOptions& options, bool uniform_lines = false);
+  /// The mesh of the lines kept by `keep` (empty: all): extraction, local
+  /// repair of the cells that do not close, and the input triangles of parts
+  /// no line set closes. Changes no state.
+  struct Candidate {
+    std::vector<char> keep;
+    Extraction extraction;
+    int vertices = 0;
+    int removed = 0;       // lines removed
+    bool valid = false;    // the input's topology
+    int repaired_cells = 0;
+    double repaired_area = 0;
+    int replaced = 0;      // parts left as input triangles
+  };
+  Candidate extractCandidate(std::vector<char> keep) const;
+  /// The same from an extraction made with record_cells.
+  Candidate repairCandidate(Extraction extraction, std::vector<char> keep) const;
+  /// graph_ and what it was traced on; its dense cells' defects.
+  void installGraph(DenseLines&& dense);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
-  /// The best extraction of a sequence for the target (prefix search, local
-  /// refinement, components as input triangles); changes no state.
-  struct ExtractionChoice {
-    int prefix = -1;
-    std::vector<char> keep;
-    int removed = 0;
-    int vertices = 0;
-    bool valid = false;
-    int replaced = 0;  // components left as input triangles
-    PolygonMesh mesh;
-  };
-  ExtractionChoice chooseExtraction(const EliminationSequence& sequence, int target);
-  /// An elimination `accept` that refuses removals whose extraction loses
-  /// the input's topology (bounded number of checks).
-  std::function<bool(const std::vector<char>&)> checkedRemovals() const;
-  /// sequence_ from eliminateLines with these options (kept for the checked fallback).
-  void runElimination(const EliminationOptions& options, const std::function<void(double)>& report);
+  /// The best candidate of the sequence for the target (prefix search and
+  /// local refinement); changes no state.
+  Candidate chooseExtraction(int target) const;
+  /// Installs a candidate as the result (input units, statistics).
+  void setResult(Candidate&& best, int target);
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
-  /// Two-sided Hausdorff distance of result_ to the input, relative to the diagonal.
-  double resultHausdorff();
   /// Quad counts, valences and corner angles only (cheap).
   void measureMeshOnly();
   double normalizedArea() const;
@@ -161,23 +187,27 @@ class Pipeline {
   Vec3 center_ = Vec3::Zero();
   double scale_ = 1.0;
   PolygonMesh result_;
+  std::vector<char> repaired_faces_;  // per face of result_
   Statistics stats_;
   std::optional<Topology> topology_;  // of normalized_
-  PrincipalCurvature curvature_;
+  PrincipalCurvature curvature_;      // of normalized_ (metrics)
+  // The working mesh, its topology, curvature and field, and what they were
+  // built for (reused while the spacing and scale stay the same).
+  WorkingMesh working_;
+  std::optional<Topology> working_topology_;
   CrossField field_;
+  double working_spacing_ = 0, working_field_scale_ = 0;
+  RemeshOptions working_options_;
+  std::unique_ptr<DenseLineBuilder> builder_;  // over the working mesh; owns refined levels
   LineGraph graph_;               // dense lines (normalized units)
+  const TriangleMesh* graph_mesh_ = nullptr;  // the mesh graph_ was traced on, and its topology
+  const Topology* graph_topology_ = nullptr;
+  std::vector<int> graph_input_face_;         // per face of *graph_mesh_: the input face
+  CellDefects cell_defects_;                  // of graph_'s dense cells
+  double repair_edge_ = 0;                    // repaired cells' edge length: the output spacing
+  Extraction dense_extraction_;               // of graph_ with every line (cells recorded)
   std::vector<char> kept_lines_;  // per line of graph_: kept in result_
-  // Uniform parts meshed at a finer spacing: graph_'s lines there are not
-  // shown (hidden_lines_, per line of graph_ or empty), the finer ones are.
-  std::vector<char> hidden_lines_;
-  std::vector<DenseLine> fine_lines_;
-  bool extraction_valid_ = false;           // the last extractForTarget found a valid line set
-  int refinement_levels_ = 0;               // subdivisions of the mesh graph_ was traced on
   EliminationSequence sequence_;            // greedy order of the last anisotropic run
-  EliminationOptions elimination_options_;  // its options
-  // The same order with every removal checked (extractForTarget's fallback
-  // where the prefixes near a target break cells), computed when first needed.
-  std::optional<EliminationSequence> checked_sequence_;
   RemeshOptions options_;               // options of the last remesh()
   std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
   // Natively the tree is built on a second thread (startInputTree) while the
@@ -186,9 +216,9 @@ class Pipeline {
   std::future<AabbTree> input_tree_task_;
   const AabbTree& inputTree();
   void startInputTree();
-  // The parameterization's star index of topology_ (pgp.h), built once per
-  // load: natively on a second thread while the field is computed
-  // (startStarIndex), joined by starIndex(). The task reads topology_.
+  // The parameterization's star index of the working topology (pgp.h),
+  // built with it: natively on a second thread while the field is computed
+  // (startStarIndex), joined by starIndex(). The task reads working_topology_.
   std::optional<StarIndex> star_index_;
   std::future<StarIndex> star_index_task_;
   const StarIndex& starIndex();

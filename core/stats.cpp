@@ -30,7 +30,10 @@ std::string Statistics::toJson(int indent) const {
                   {"split_vertices", r.split_vertices},
                   {"flipped_faces", r.flipped_faces},
                   {"unreferenced_vertices", r.unreferenced_vertices}}}};
-  j["dense"] = {{"lines", dense.lines}, {"nodes", dense.nodes}, {"spacing", dense.spacing}};
+  j["dense"] = {{"lines", dense.lines},
+                {"nodes", dense.nodes},
+                {"spacing", dense.spacing},
+                {"working_mesh_faces", working_mesh_faces}};
   j["eliminated_lines"] = eliminated_lines;
   j["singularities"] = singularities;
   j["singularity_indices"] = singularity_indices;
@@ -47,6 +50,8 @@ std::string Statistics::toJson(int indent) const {
                  {"euler_characteristic", output.euler_characteristic},
                  {"target_vertices", output.target_vertices},
                  {"target_reached", output.target_reached},
+                 {"repaired_cells", output.repaired_cells},
+                 {"repaired_area_fraction", output.repaired_area_fraction},
                  {"note", output.note}};
   j["error"] = {{"hausdorff", error.hausdorff}, {"mean", error.mean}, {"rms", error.rms}};
   j["metrics_pending"] = metrics_pending;

@@ -27,6 +27,7 @@ struct Statistics {
     double spacing = 0;  // relative to the bounding-box diagonal
   } dense;
   int eliminated_lines = 0;
+  int working_mesh_faces = 0;  // triangles of the working mesh the lines were traced on
   int singularities = 0;
   std::vector<double> singularity_indices;  // index of each singularity (±1/4, ...)
   struct Output {
@@ -42,6 +43,8 @@ struct Statistics {
     int euler_characteristic = 0;
     int target_vertices = 0;
     bool target_reached = true;
+    int repaired_cells = 0;               // cells that did not close, replaced by triangles
+    double repaired_area_fraction = 0;    // their share of the output's area
     std::string note;  // e.g. why the target could not be reached
   } output;
   struct Error {

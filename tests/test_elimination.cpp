@@ -5,6 +5,9 @@
 #include <vector>
 
 #include "elimination.h"
+#include "cell_repair.h"
+#include "pgp_test_util.h"
+#include "shapes.h"
 
 namespace {
 
@@ -144,7 +147,7 @@ TEST(Elimination, BoundaryLinesAreNeverRemoved) {
   for (int l : seq.order) EXPECT_GE(l, 10);
 }
 
-TEST(Elimination, UniformEnergyRemovesTheDensestLinesFirstWithinTheGapBound) {
+TEST(Elimination, MaxGapBoundsTheGapBetweenKeptLines) {
   // Meridians every 5° on one half of the torus, every 15° on the other.
   std::vector<double> us;
   for (int d = 0; d < 180; d += 5) us.push_back(d * M_PI / 180);
@@ -152,19 +155,10 @@ TEST(Elimination, UniformEnergyRemovesTheDensestLinesFirstWithinTheGapBound) {
   const int parallels = 12, meridians = static_cast<int>(us.size());
   const aq::LineGraph g = torusGraph(parallels, us);
   aq::EliminationOptions options;
-  options.uniform = true;
   options.max_aspect = 0;
   // The outer equator has radius 2.5: a 15° gap there is 0.654 long.
   options.max_gap = 0.7;
   const aq::EliminationSequence seq = aq::eliminateLines(g, options);
-  int first_meridians = 0;
-  for (int l : seq.order) {
-    if (l < parallels) continue;  // parallels (around the axis) are far apart already
-    EXPECT_LT(us[l - parallels], M_PI)
-        << "a line of the sparse half went before the dense half was thinned";
-    if (++first_meridians == 12) break;
-  }
-  EXPECT_EQ(first_meridians, 12);
   // No gap between kept meridians exceeds the bound on the outer equator.
   const std::vector<char> keep =
       seq.keepMask(static_cast<int>(seq.order.size()), parallels + meridians);
@@ -181,18 +175,70 @@ TEST(Elimination, UniformEnergyRemovesTheDensestLinesFirstWithinTheGapBound) {
   EXPECT_GT(aq::eliminateLines(g, options).order.size(), seq.order.size());
 }
 
-TEST(Elimination, AcceptCanRefuseRemovals) {
-  const aq::LineGraph g = torusGraph(10, 20);
-  aq::EliminationOptions options;
-  int calls = 0;
-  options.accept = [&](const std::vector<char>& keep) {
-    ++calls;
-    EXPECT_EQ(keep.size(), g.lines.size());
-    return keep[3] != 0;  // line 3 must stay
+namespace {
+
+// A unit square of n × n quads (two triangles each) with a square hole in the middle.
+aq::TriangleMesh squareWithHole(int n) {
+  const aq::TriangleMesh grid = aq::shapes::grid(n);
+  aq::TriangleMesh out;
+  std::vector<int> index(grid.numVertices(), -1);
+  for (const auto& t : grid.triangles) {
+    const aq::Vec3 c = (grid.positions[t[0]] + grid.positions[t[1]] + grid.positions[t[2]]) / 3.0;
+    if (std::abs(c.x() - 0.5) < 0.12 && std::abs(c.y() - 0.5) < 0.12) continue;
+    std::array<int, 3> tri;
+    for (int k = 0; k < 3; ++k) {
+      if (index[t[k]] < 0) {
+        index[t[k]] = out.numVertices();
+        out.positions.push_back(grid.positions[t[k]]);
+      }
+      tri[k] = index[t[k]];
+    }
+    out.triangles.push_back(tri);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Elimination, CellGuardKeepsEveryPrefixADiskMeshWithExactCounts) {
+  // Lines at 45° to the square's sides, dense: without the guard the greedy
+  // order swallows the hole into a cell (an annulus) long before it ends.
+  const aq::TriangleMesh m = squareWithHole(40);
+  const aq::Topology topo(m);
+  const aq::CrossField field = aq::test::analyticField(
+      m, topo, [](const aq::Vec3&, const aq::Vec3&) { return aq::Vec3(1, 1, 0); });
+  const aq::test::QuadRun run = aq::test::runQuad(m, field, 0.04);
+  ASSERT_TRUE(run.check.valid());
+  ASSERT_EQ(run.check.euler_characteristic, 0);
+  ASSERT_EQ(run.check.boundary_loops, 2);
+  aq::ExtractOptions record;
+  record.record_cells = true;
+  const aq::Extraction dense = aq::extractMesh(run.graph, {}, record);
+  const aq::CellDefects defects = aq::findCellDefects(run.graph, m, topo, dense);
+  EXPECT_EQ(defects.count, 0);
+  auto prefixesValid = [&](const aq::EliminationSequence& seq, bool check_counts) {
+    int valid = 0, checked = 0;
+    for (int p = 0; p <= static_cast<int>(seq.order.size()); p += 3) {
+      const aq::Extraction e = aq::extractMesh(run.graph, seq.keepMask(p, run.graph.lines.size()));
+      const aq::PolygonMeshCheck c = aq::checkPolygonMesh(e.mesh);
+      const bool ok = c.valid() && c.euler_characteristic == 0 && c.boundary_loops == 2 &&
+                      c.components == 1;
+      valid += ok;
+      if (!ok && check_counts) ADD_FAILURE() << "prefix " << p << " of " << seq.order.size() << ": valid " << c.valid() << " chi " << c.euler_characteristic << " loops " << c.boundary_loops << " comps " << c.components << " nmv " << c.nonmanifold_vertices << " nme " << c.nonmanifold_edges << " deg " << c.degenerate_faces;
+      ++checked;
+      if (check_counts) EXPECT_EQ(seq.vertex_count[p], e.mesh.numVertices()) << "prefix " << p;
+    }
+    return std::pair<int, int>{valid, checked};
   };
-  const aq::EliminationSequence seq = aq::eliminateLines(g, options);
-  EXPECT_FALSE(seq.order.empty());
-  for (int l : seq.order) EXPECT_NE(l, 3);
-  EXPECT_GE(calls, static_cast<int>(seq.order.size()) + 1);
-  EXPECT_GT(seq.blocked, 0);
+  aq::EliminationOptions guarded;
+  guarded.cells = &dense.cells;
+  guarded.bad_cells = &defects.bad;
+  const aq::EliminationSequence seq = aq::eliminateLines(run.graph, guarded);
+  ASSERT_GT(seq.order.size(), 20u);
+  const auto [valid, checked] = prefixesValid(seq, true);
+  EXPECT_EQ(valid, checked);
+  // The same order without the guard loses the hole at some prefix.
+  const aq::EliminationSequence free_order = aq::eliminateLines(run.graph);
+  const auto [free_valid, free_checked] = prefixesValid(free_order, false);
+  EXPECT_LT(free_valid, free_checked);
 }

@@ -125,77 +125,45 @@ void remeshUniform(Pipeline* p, const std::string& path, int target) {
   p->remesh(o);
 }
 
-// Suzanne at 1000 vertices: no spacing closes every cell of the head (small
-// eye holes); the fallback removes the densest lines of a twice as dense set,
-// each removal checked, and returns quads where a direct extraction returned
-// triangles (1816 vertices, 0.8 % quads before the fallback existed).
-TEST(UniformFallback, SuzanneAtACoarseBudgetIsQuadsWithTheInputTopology) {
+// Suzanne at 1000 uniform vertices: small eye holes and thin parts at a
+// coarse spacing; cells that do not close are repaired where they are.
+TEST(UniformCoarse, SuzanneAt1000IsQuadsWithTheInputTopology) {
   AQ_REQUIRE_SHARED_MODEL(path, "suzanne.obj");
   Pipeline p;
   remeshUniform(&p, path, 1000);
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "suzanne uniform @1000");
-  EXPECT_NE(s.output.note.find("removing the densest"), std::string::npos) << s.output.note;
   EXPECT_GE(test::quadFraction(p.result()), 0.85);
-  EXPECT_NEAR(s.output.vertices, 1000, 100);  // the wider gap bound passed its distance check
+  EXPECT_NEAR(s.output.vertices, 1000, 100);
   EXPECT_LT(s.error.rms, 0.01);
 }
 
-// Two parts sharing no edge: a torus and a thin one above it. At the big
-// torus's spacing no line runs around the thin tube, so that part fails; a
-// finer extraction closes it, and the composition takes each part from the
-// first extraction that is valid on it.
-TEST(ComposeComponents, EachPartFromTheFirstExtractionValidOnIt) {
+// Two parts sharing no edge: a torus and a tiny one above it, far smaller
+// than the spacing (no line crosses it): that part keeps its input
+// triangles and the big one its cells.
+TEST(ReplaceFailedComponents, APartSmallerThanTheSpacingKeepsItsTriangles) {
   TriangleMesh m = shapes::torus(1.0, 0.3, 90, 30);
-  const TriangleMesh thin = shapes::torus(0.2, 0.06, 60, 12);
-  test::append(m, test::translated(thin, Vec3(0, 0, 2.0)));
+  const TriangleMesh tiny = shapes::torus(0.02, 0.006, 12, 6);
+  test::append(m, test::translated(tiny, Vec3(0, 0, 2.0)));
   const Topology topo(m);
   ASSERT_EQ(topo.numComponents(), 2);
   const CrossField field = test::torusField(m, topo);
-  const double coarse_spacing = 2 * M_PI * 0.3 / 6;
-  const test::QuadRun coarse = test::runQuad(m, field, coarse_spacing);
-  const test::QuadRun fine = test::runQuad(m, field, coarse_spacing / 4);
-  ASSERT_FALSE(coarse.check.valid() && coarse.check.components == 2)
-      << "the thin part should not close at the coarse spacing";
-
-  Extraction replaced = coarse.extraction;
-  EXPECT_EQ(replaceFailedComponents(m, topo, coarse.graph, coarse.refinement_levels, &replaced), 1);
-
-  Extraction composed;
-  std::vector<int> source_of;
-  const int left = composeComponents(m, topo,
-                                     {{&coarse.graph, &coarse.extraction, coarse.refinement_levels},
-                                      {&fine.graph, &fine.extraction, fine.refinement_levels}},
-                                     &composed, &source_of);
-  EXPECT_EQ(left, 0);
-  EXPECT_EQ(source_of, (std::vector<int>{0, 1}));
-  const PolygonMeshCheck c = checkPolygonMesh(composed.mesh);
+  const test::QuadRun run = test::runQuad(m, field, 2 * M_PI * 0.3 / 6);
+  std::vector<int> input_face(m.numFaces());
+  for (int f = 0; f < m.numFaces(); ++f) input_face[f] = f;
+  Extraction replaced = run.extraction;
+  EXPECT_EQ(replaceFailedComponents(m, topo, run.graph, input_face, &replaced), 1);
+  const PolygonMeshCheck c = checkPolygonMesh(replaced.mesh);
   EXPECT_TRUE(c.valid());
   EXPECT_EQ(c.components, 2);
   EXPECT_EQ(c.euler_characteristic, 0);
-  EXPECT_EQ(c.boundary_edges, 0);
-  EXPECT_EQ(test::quadFraction(composed.mesh), 1.0);
-  // The big torus keeps the coarse cells: far fewer vertices than the fine run.
-  EXPECT_LT(composed.mesh.numVertices(), fine.extraction.mesh.numVertices() / 4);
-  EXPECT_GT(composed.mesh.numVertices(), replaced.mesh.numVertices() - thin.numVertices());
-  ASSERT_EQ(composed.vertex_node.size(), composed.mesh.positions.size());
-  // Nodes are kept for the first source's vertices only.
-  const auto from_fine = std::count(composed.vertex_node.begin(), composed.vertex_node.end(), -1);
-  EXPECT_GT(from_fine, 0);
-  EXPECT_LT(from_fine, composed.mesh.numVertices());
-
-  // With the coarse extraction alone the thin part keeps its triangles.
-  const int left_alone =
-      composeComponents(m, topo, {{&coarse.graph, &coarse.extraction, coarse.refinement_levels}},
-                        &composed, &source_of);
-  EXPECT_EQ(left_alone, 1);
-  EXPECT_EQ(source_of, (std::vector<int>{0, -1}));
-  EXPECT_EQ(composed.mesh.numVertices(), replaced.mesh.numVertices());
+  EXPECT_EQ(replaced.mesh.numVertices(), run.extraction.mesh.numVertices() + tiny.numVertices());
+  ASSERT_EQ(replaced.repaired.size(), static_cast<size_t>(replaced.mesh.numFaces()));
+  EXPECT_EQ(std::count(replaced.repaired.begin(), replaced.repaired.end(), 1), tiny.numFaces());
 }
 
 // The teapot at 500 uniform vertices: its spout does not close at the target
-// spacing; it is meshed at a finer one while the other parts keep the target's
-// (before: the densest-line fallback, 967 vertices for 500).
+// spacing; its cells are repaired where they are, the count stays near.
 TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
   AQ_REQUIRE_SHARED_MODEL(path, "teapot.obj");
   Pipeline p;
@@ -203,22 +171,14 @@ TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "teapot uniform @500");
   EXPECT_NEAR(s.output.vertices, 500, 50) << s.output.note;
-  EXPECT_NE(s.output.note.find("meshed at"), std::string::npos) << s.output.note;
   EXPECT_EQ(s.output.note.find("input triangles"), std::string::npos) << s.output.note;
-  EXPECT_GE(test::quadFraction(p.result()), 0.9);
-  EXPECT_LT(s.error.rms, 0.006);  // 0.0041 measured (0.0040 with 967 vertices before)
+  EXPECT_GE(test::quadFraction(p.result()), 0.85);
+  EXPECT_LT(s.error.rms, 0.006);
   EXPECT_LT(s.error.hausdorff, 0.05);
-  // The lines shown are those of the cells: the spout's come from the finer set.
-  size_t shown = 0, interior = 0;
-  for (const PolylineGroup& g : p.linePolylines()) shown += g.polylines.size();
-  for (const DenseLine& l : p.denseLines().lines) interior += l.family >= 0 && l.points.size() >= 2;
-  EXPECT_GT(shown, 0u);
-  EXPECT_NE(shown, interior);
 }
 
-// The bunny at 600 uniform vertices: the spacings whose count is near the
-// target leave a hole that no line reaches, so the whole bunny fails there;
-// nearby spacings are tried (before: 790 vertices, the nearest whole mesh).
+// The bunny at 600 uniform vertices: holes that no line reaches at this
+// spacing are repaired locally.
 TEST(UniformNearTarget, BunnyAt600IsWithinTenPercent) {
   AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
   Pipeline p;
@@ -227,7 +187,7 @@ TEST(UniformNearTarget, BunnyAt600IsWithinTenPercent) {
   test::expectSameTopologyAsInput(p, "bunny uniform @600");
   EXPECT_NEAR(s.output.vertices, 600, 60) << s.output.note;
   EXPECT_EQ(s.output.note.find("input triangles"), std::string::npos) << s.output.note;
-  EXPECT_GE(test::quadFraction(p.result()), 0.8);  // 82 % measured (open, holed scan)
+  EXPECT_GE(test::quadFraction(p.result()), 0.8);
   EXPECT_LT(s.error.rms, 0.01);
 }
 

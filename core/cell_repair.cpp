@@ -1,0 +1,1207 @@
+#include "cell_repair.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+
+#include <cstdio>
+#include <cstdlib>
+
+#include "errors.h"
+
+namespace aq {
+
+namespace {
+
+struct UnionFind {
+  std::vector<int> parent;
+  explicit UnionFind(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+  int find(int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  }
+  void unite(int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+// ---- parts ---------------------------------------------------------------------
+
+// Euler characteristic and boundary loops of every part of the mesh.
+struct PartTopology {
+  int euler = 0;
+  int boundary_loops = 0;
+};
+
+std::vector<PartTopology> partTopologies(const TriangleMesh& mesh, const Topology& topo) {
+  const int nc = topo.numComponents();
+  std::vector<PartTopology> parts(nc);
+  std::vector<int> vertex_part(mesh.numVertices(), -1);
+  for (int f = 0; f < topo.numFaces(); ++f) {
+    const int c = topo.faceComponent()[f];
+    parts[c].euler += 1;
+    for (int k = 0; k < 3; ++k) vertex_part[mesh.triangles[f][k]] = c;
+  }
+  for (int c : vertex_part)
+    if (c >= 0) parts[c].euler += 1;
+  for (int e = 0; e < topo.numEdges(); ++e)
+    parts[topo.faceComponent()[Topology::face(topo.edgeHalfedge(e))]].euler -= 1;
+  for (const auto& loop : topo.boundaryLoops())
+    if (!loop.empty()) ++parts[topo.faceComponent()[Topology::face(loop[0])]].boundary_loops;
+  return parts;
+}
+
+// Validity report of a subset of a polygon mesh's faces.
+PolygonMeshCheck checkFaces(const PolygonMesh& mesh, const std::vector<int>& faces) {
+  PolygonMesh part;
+  std::unordered_map<int, int> index;
+  for (int f : faces) {
+    std::vector<int> face;
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      const int v = mesh.face(f)[i];
+      auto it = index.find(v);
+      if (it == index.end()) {
+        it = index.emplace(v, part.numVertices()).first;
+        part.positions.push_back(mesh.positions[v]);
+      }
+      face.push_back(it->second);
+    }
+    part.addFace(face);
+  }
+  return checkPolygonMesh(part);
+}
+
+bool partValid(const PolygonMesh& m, const std::vector<int>& faces, const PartTopology& want) {
+  if (faces.empty()) return false;
+  const PolygonMeshCheck c = checkFaces(m, faces);
+  return c.valid() && c.components == 1 && c.euler_characteristic == want.euler &&
+         c.boundary_loops == want.boundary_loops;
+}
+
+// Faces (of the subset) that repeat a vertex, or share an edge or a vertex
+// with other faces in a way that is not a manifold: more than two faces on an
+// edge, two faces running an edge the same way, or a vertex whose faces form
+// more than one fan.
+std::vector<int> badlyJoinedFaces(const PolygonMesh& mesh, const std::vector<int>& faces) {
+  std::vector<int> out;
+  std::unordered_map<long long, std::vector<std::pair<int, int>>> edges;  // (face, ±1)
+  std::unordered_map<int, std::vector<std::pair<int, int>>> corners;     // vertex → (prev, next)
+  std::unordered_map<int, std::vector<int>> vertex_faces;
+  for (int f : faces) {
+    const int n = mesh.faceSize(f);
+    const int* p = mesh.face(f);
+    bool repeats = n < 3;
+    for (int i = 0; i < n && !repeats; ++i)
+      for (int j = i + 1; j < n && !repeats; ++j) repeats = p[i] == p[j];
+    if (repeats) out.push_back(f);
+    for (int i = 0; i < n; ++i) {
+      const int a = p[i], b = p[(i + 1) % n];
+      const long long key = (static_cast<long long>(std::min(a, b)) << 32) | std::max(a, b);
+      edges[key].push_back({f, a < b ? 1 : -1});
+      corners[b].push_back({a, p[(i + 2) % n]});
+      vertex_faces[b].push_back(f);
+    }
+  }
+  for (const auto& [key, uses] : edges)
+    if (uses.size() > 2 || (uses.size() == 2 && uses[0].second == uses[1].second))
+      for (const auto& u : uses) out.push_back(u.first);
+  // A manifold vertex's corners chain (next of one = prev of another) into one fan.
+  for (const auto& [v, list] : corners) {
+    const int n = static_cast<int>(list.size());
+    if (n <= 1) continue;
+    UnionFind chains(n);
+    std::unordered_map<int, int> by_prev;
+    for (int i = 0; i < n; ++i) by_prev[list[i].first] = i;
+    for (int i = 0; i < n; ++i) {
+      auto it = by_prev.find(list[i].second);
+      if (it != by_prev.end()) chains.unite(i, it->second);
+    }
+    int roots = 0;
+    for (int i = 0; i < n; ++i) roots += chains.find(i) == i;
+    if (roots > 1)
+      for (int f : vertex_faces.at(v)) out.push_back(f);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
+}
+
+// Faces of an extraction per part of the mesh (through their vertices' nodes).
+std::vector<int> faceParts(const LineGraph& g, const Topology& topo, const Extraction& ex) {
+  const PolygonMesh& m = ex.mesh;
+  std::vector<int> part(m.numFaces(), -1);
+  for (int f = 0; f < m.numFaces(); ++f)
+    for (int i = 0; i < m.faceSize(f) && part[f] < 0; ++i) {
+      const int node = ex.vertex_node[m.face(f)[i]];
+      if (node >= 0 && g.nodes[node].face >= 0 && g.nodes[node].face < topo.numFaces())
+        part[f] = topo.faceComponent()[g.nodes[node].face];
+    }
+  return part;
+}
+
+// ---- arcs ----------------------------------------------------------------------
+
+// Calls f(p, q) for every segment p → q (point indices) of an arc, along its line.
+template <class F>
+void forEachSegment(const LineGraph& g, const CellArc& arc, F&& f) {
+  const DenseLine& line = g.lines[arc.line];
+  const int np = static_cast<int>(line.points.size());
+  const int a = line.node_points[arc.from_index], b = line.node_points[arc.to_index];
+  int count = b - a;
+  if (line.closed) {
+    count = ((b - a) % np + np) % np;
+    if (count == 0) count = np;
+  }
+  for (int s = 0; s < count; ++s) {
+    const int p = line.closed ? (a + s) % np : a + s;
+    const int q = line.closed ? (p + 1) % np : p + 1;
+    f(p, q);
+  }
+}
+
+// A chord: the piece of a kept interior line's polyline inside one triangle.
+struct Chord {
+  int arc = -1;        // CellArc id
+  int p = -1, q = -1;  // point indices of the line, p → q along it
+};
+
+// The chords of every live arc, per triangle.
+std::unordered_map<int, std::vector<Chord>> chordsByTriangle(const LineGraph& g,
+                                                            const CellComplex& cells) {
+  std::unordered_map<int, std::vector<Chord>> chords;
+  for (int a = 0; a < static_cast<int>(cells.arcs.size()); ++a) {
+    const CellArc& arc = cells.arcs[a];
+    if (!arc.alive || !g.lines[arc.line].removable) continue;
+    const DenseLine& line = g.lines[arc.line];
+    forEachSegment(g, arc, [&](int p, int q) {
+      if (line.points[p].face >= 0) chords[line.points[p].face].push_back({a, p, q});
+    });
+  }
+  return chords;
+}
+
+// ---- the arrangement of one triangle ---------------------------------------------
+
+long long vertexKey(int v) { return (1LL << 60) | v; }
+long long nodeKey(int n) { return (2LL << 60) | n; }
+long long linePointKey(int line, int point) {
+  return (3LL << 60) | (static_cast<long long>(line) << 28) | point;
+}
+
+struct ArrangementPoint {
+  long long key = 0;
+  Vec2 xy = Vec2::Zero();
+  int w_vertex = -1;          // a corner of the triangle
+  int node = -1;              // a graph node
+  int line = -1, point = -1;  // where it lies on a line (for the stitching)
+};
+
+// A piece of a triangle between its chords.
+struct Piece {
+  std::vector<int> ring;  // arrangement points, counter-clockwise
+  int cycle = -1;         // the cycle on its left along its chords; -1: no chord
+  std::vector<std::pair<int, int>> sides;  // (mesh edge, gap along it) of its side pieces
+};
+
+struct Arrangement {
+  std::vector<ArrangementPoint> points;
+  std::vector<Piece> pieces;
+  bool ok = true;
+};
+
+// Halfedge of face f on mesh edge e, or -1.
+int halfedgeOn(const Topology& topo, int f, int e) {
+  for (int k = 0; k < 3; ++k)
+    if (topo.edge(3 * f + k) == e) return 3 * f + k;
+  return -1;
+}
+
+Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                        const CellComplex& cells, int t, const std::vector<Chord>& chords) {
+  Arrangement arr;
+  const auto& corner = mesh.triangles[t];
+  const Vec3 p0 = mesh.positions[corner[0]];
+  const Vec3 u = (mesh.positions[corner[1]] - p0).normalized();
+  const Vec3 n = (mesh.positions[corner[1]] - p0).cross(mesh.positions[corner[2]] - p0);
+  const Vec3 w = n.cross(u).normalized();
+  auto planar = [&](const Vec3& p) { return Vec2((p - p0).dot(u), (p - p0).dot(w)); };
+  std::vector<ArrangementPoint>& pts = arr.points;
+  std::unordered_map<long long, int> index;
+  auto addPoint = [&](const ArrangementPoint& ap) {
+    auto found = index.find(ap.key);
+    if (found != index.end()) return found->second;
+    const int id = static_cast<int>(pts.size());
+    index[ap.key] = id;
+    pts.push_back(ap);
+    return id;
+  };
+  for (int k = 0; k < 3; ++k) {
+    ArrangementPoint c;
+    c.key = vertexKey(corner[k]);
+    c.xy = planar(mesh.positions[corner[k]]);
+    c.w_vertex = corner[k];
+    addPoint(c);
+  }
+  struct Segment {
+    int a, b;
+    int chord;     // -1: a piece of the triangle's side
+    int side, gap; // for side pieces: side k (halfedge 3t + k) and the gap index along it
+  };
+  std::vector<Segment> segments;
+  std::array<std::vector<std::pair<double, int>>, 3> on_side;
+  for (int ci = 0; ci < static_cast<int>(chords.size()); ++ci) {
+    const Chord& ch = chords[ci];
+    const int line_id = cells.arcs[ch.arc].line;
+    const DenseLine& line = g.lines[line_id];
+    int ends[2];
+    for (int s = 0; s < 2; ++s) {
+      const int i = s == 0 ? ch.p : ch.q;
+      const LinePoint& lp = line.points[i];
+      ArrangementPoint ap;
+      ap.key = lp.node >= 0 ? nodeKey(lp.node) : linePointKey(line_id, i);
+      ap.xy = planar(lp.position);
+      ap.node = lp.node;
+      ap.line = line_id;
+      ap.point = i;
+      ends[s] = addPoint(ap);
+      if (lp.edge >= 0) {
+        const int h = halfedgeOn(topo, t, lp.edge);
+        if (h < 0) {
+          arr.ok = false;
+          return arr;
+        }
+        const int k = h % 3;
+        const Vec3 a = mesh.positions[corner[k]], b = mesh.positions[corner[(k + 1) % 3]];
+        const double tau = (lp.position - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300);
+        on_side[k].push_back({tau, ends[s]});
+      }
+    }
+    if (ends[0] != ends[1]) segments.push_back({ends[0], ends[1], ci, -1, -1});
+  }
+  for (int k = 0; k < 3; ++k) {
+    auto& side = on_side[k];
+    std::sort(side.begin(), side.end());
+    side.erase(std::unique(side.begin(), side.end(),
+                           [](const auto& x, const auto& y) { return x.second == y.second; }),
+               side.end());
+    // Gaps counted from the edge's own first vertex, so both triangles agree.
+    const int e = topo.edge(3 * t + k);
+    const bool canonical = topo.edgeHalfedge(e) == 3 * t + k;
+    const int gaps = static_cast<int>(side.size()) + 1;
+    int prev = k, gap = 0;
+    for (const auto& entry : side) {
+      segments.push_back({prev, entry.second, -1, k, canonical ? gap : gaps - 1 - gap});
+      prev = entry.second;
+      ++gap;
+    }
+    segments.push_back({prev, (k + 1) % 3, -1, k, canonical ? gap : gaps - 1 - gap});
+  }
+  // Half-edges 2s (a → b) and 2s + 1, counter-clockwise around each point;
+  // faces traced with the face on the left (as the extraction traces cells).
+  const int np = static_cast<int>(pts.size());
+  std::vector<std::vector<int>> out(np);
+  for (int s = 0; s < static_cast<int>(segments.size()); ++s) {
+    out[segments[s].a].push_back(2 * s);
+    out[segments[s].b].push_back(2 * s + 1);
+  }
+  auto tail = [&](int h) { return h % 2 == 0 ? segments[h / 2].a : segments[h / 2].b; };
+  auto head = [&](int h) { return h % 2 == 0 ? segments[h / 2].b : segments[h / 2].a; };
+  std::vector<int> slot(2 * segments.size(), -1);
+  for (int v = 0; v < np; ++v) {
+    auto& list = out[v];
+    std::vector<std::pair<double, int>> by_angle;
+    for (int h : list) {
+      const Vec2 d = pts[head(h)].xy - pts[v].xy;
+      by_angle.push_back({std::atan2(d.y(), d.x()), h});
+    }
+    std::sort(by_angle.begin(), by_angle.end());
+    for (int s = 0; s < static_cast<int>(by_angle.size()); ++s) {
+      list[s] = by_angle[s].second;
+      slot[list[s]] = s;
+    }
+  }
+  std::vector<char> used(2 * segments.size(), 0);
+  for (int start = 0; start < static_cast<int>(used.size()); ++start) {
+    if (used[start]) continue;
+    Piece piece;
+    int cycle = -2;
+    double area2 = 0;
+    int h = start;
+    for (int guard = 0; !used[h] && guard < 100000; ++guard) {
+      used[h] = 1;
+      piece.ring.push_back(tail(h));
+      const Vec2& a = pts[tail(h)].xy;
+      const Vec2& b = pts[head(h)].xy;
+      area2 += a.x() * b.y() - a.y() * b.x();
+      const Segment& sg = segments[h / 2];
+      if (sg.chord >= 0) {
+        // On the left of the chord's line when this half-edge runs along it.
+        const Chord& ch = chords[sg.chord];
+        const int c = cells.half_arc_cycle[2 * ch.arc + (h % 2 == 0 ? 0 : 1)];
+        if (cycle == -2)
+          cycle = c;
+        else if (cycle != c)
+          arr.ok = false;
+      } else if (h % 2 == 0) {  // a side piece run along the triangle's own orientation
+        piece.sides.push_back({topo.edge(3 * t + sg.side), sg.gap});
+      }
+      const int v = head(h);
+      const int deg = static_cast<int>(out[v].size());
+      h = out[v][(slot[h ^ 1] - 1 + deg) % deg];
+    }
+    if (!(area2 > 0)) continue;  // the outside of the triangle
+    piece.cycle = cycle == -2 ? -1 : cycle;
+    if (cycle != -2 && cycle < 0) arr.ok = false;
+    arr.pieces.push_back(std::move(piece));
+  }
+  return arr;
+}
+
+// Ear clipping of a simple counter-clockwise polygon (indices into xy).
+std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& xy) {
+  std::vector<std::array<int, 3>> tris;
+  std::vector<int> ring(xy.size());
+  std::iota(ring.begin(), ring.end(), 0);
+  auto cross = [&](int a, int b, int c) {
+    const Vec2 p = xy[b] - xy[a], q = xy[c] - xy[a];
+    return p.x() * q.y() - p.y() * q.x();
+  };
+  while (ring.size() > 3) {
+    const int n = static_cast<int>(ring.size());
+    int best = -1;
+    double best_score = -1e300;
+    for (int i = 0; i < n; ++i) {
+      const int a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
+      const double turn = cross(a, b, c);
+      if (!(turn > 0)) continue;
+      bool empty = true;
+      for (int j = 0; j < n && empty; ++j) {
+        const int p = ring[j];
+        if (p == a || p == b || p == c) continue;
+        empty = !(cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0);
+      }
+      if (!empty) continue;
+      // The roundest ear: area over the squared longest side.
+      const double l2 = std::max({(xy[b] - xy[a]).squaredNorm(), (xy[c] - xy[b]).squaredNorm(),
+                                  (xy[a] - xy[c]).squaredNorm()});
+      const double score = turn / std::max(l2, 1e-300);
+      if (score > best_score) {
+        best_score = score;
+        best = i;
+      }
+    }
+    if (best < 0) best = 0;  // rounding left no convex ear: clip anyway (the topology holds)
+    tris.push_back({ring[(best + n - 1) % n], ring[best], ring[(best + 1) % n]});
+    ring.erase(ring.begin() + best);
+  }
+  if (ring.size() == 3) tris.push_back({ring[0], ring[1], ring[2]});
+  return tris;
+}
+
+struct PairHash {
+  size_t operator()(const std::pair<long long, long long>& p) const {
+    return std::hash<long long>()(p.first * 1000003LL ^ p.second);
+  }
+};
+
+// The points and edges of a set of pieces (shared ones counted once), for its
+// Euler characteristic.
+struct PieceComplex {
+  std::unordered_set<long long> vertices;
+  std::unordered_set<std::pair<long long, long long>, PairHash> edges;
+};
+
+}  // namespace
+
+// ---- finding the bad cells --------------------------------------------------------
+
+int CellDefects::denseCycle(const LineGraph& graph, const CellArc& arc, bool forward) const {
+  const DenseLine& line = graph.lines[arc.line];
+  const int n = static_cast<int>(line.nodes.size());
+  int i = forward ? arc.from_index : arc.to_index - 1;
+  if (line.closed) i = ((i % n) + n) % n;
+  if (i < 0 || i >= n) return -1;
+  const int a = arc_at[line_start[arc.line] + i];
+  return a >= 0 ? half_arc_cycle[2 * a + (forward ? 0 : 1)] : -1;
+}
+
+CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                            const Extraction& dense) {
+  const CellComplex& cells = dense.cells;
+  if (cells.cycle_face.empty() && dense.mesh.numFaces() > 0)
+    throw InvalidInputError("cell defects: the extraction holds no cells (record_cells)");
+  CellDefects d;
+  d.bad.assign(cells.numCycles(), 0);
+  d.half_arc_cycle = cells.half_arc_cycle;
+  const int nl = static_cast<int>(g.lines.size());
+  d.line_start.assign(nl + 1, 0);
+  for (int l = 0; l < nl; ++l)
+    d.line_start[l + 1] = d.line_start[l] + static_cast<int>(g.lines[l].nodes.size());
+  d.arc_at.assign(d.line_start[nl], -1);
+  for (int a = 0; a < static_cast<int>(cells.arcs.size()); ++a)
+    d.arc_at[d.line_start[cells.arcs[a].line] + cells.arcs[a].from_index] = a;
+
+  // The parts whose dense faces lack the part's topology.
+  const std::vector<PartTopology> want = partTopologies(mesh, topo);
+  const int nc = static_cast<int>(want.size());
+  const std::vector<int> part = faceParts(g, topo, dense);
+  std::vector<std::vector<int>> part_faces(nc);
+  for (int f = 0; f < dense.mesh.numFaces(); ++f)
+    if (part[f] >= 0) part_faces[part[f]].push_back(f);
+  std::vector<char> failed(nc, 0);
+  bool any = false;
+  for (int c = 0; c < nc; ++c) any |= (failed[c] = !partValid(dense.mesh, part_faces[c], want[c]));
+  if (!any) return d;
+  std::vector<int> face_cycle(dense.mesh.numFaces(), -1);
+  for (int c = 0; c < cells.numCycles(); ++c)
+    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  for (int c = 0; c < nc; ++c)
+    if (failed[c])
+      for (int f : badlyJoinedFaces(dense.mesh, part_faces[c]))
+        if (face_cycle[f] >= 0) d.bad[face_cycle[f]] = 1;
+
+  // Every triangle of the failed parts cut into pieces; pieces that share a
+  // gap of a mesh edge lie in one cell region.
+  const auto chords = chordsByTriangle(g, cells);
+  static const std::vector<Chord> none;
+  std::vector<Arrangement> arrangements;
+  std::vector<int> piece_start{0};
+  for (int t = 0; t < topo.numFaces(); ++t) {
+    if (!failed[topo.faceComponent()[t]]) continue;
+    auto it = chords.find(t);
+    arrangements.push_back(cutTriangle(g, mesh, topo, cells, t, it == chords.end() ? none : it->second));
+    piece_start.push_back(piece_start.back() + static_cast<int>(arrangements.back().pieces.size()));
+  }
+  UnionFind regions(piece_start.back());
+  std::unordered_map<long long, int> gap_piece;  // (edge, gap) → first piece seen there
+  for (size_t a = 0; a < arrangements.size(); ++a)
+    for (size_t p = 0; p < arrangements[a].pieces.size(); ++p)
+      for (const auto& [edge, gap] : arrangements[a].pieces[p].sides) {
+        const long long key = (static_cast<long long>(edge) << 24) | gap;
+        const int id = piece_start[a] + static_cast<int>(p);
+        auto found = gap_piece.emplace(key, id);
+        if (!found.second) regions.unite(id, found.first->second);
+      }
+  if (std::getenv("AQ_DEBUG_REPAIR")) {
+    std::unordered_map<long long, int> seen;
+    for (size_t a = 0; a < arrangements.size(); ++a)
+      for (const Piece& piece : arrangements[a].pieces)
+        for (const auto& [edge, gap] : piece.sides) seen[(static_cast<long long>(edge) << 24) | gap]++;
+    int once = 0, twice = 0, more = 0;
+    for (const auto& [k, n] : seen) {
+      const int edge = static_cast<int>(k >> 24);
+      if (topo.twin(topo.edgeHalfedge(edge)) < 0) continue;
+      (n == 1 ? once : n == 2 ? twice : more)++;
+    }
+    std::fprintf(stderr, "gaps: once %d twice %d more %d\n", once, twice, more);
+  }
+  // Per region: its cycles, and V − E + F of its pieces.
+  std::unordered_map<int, std::vector<int>> region_cycles;
+  std::unordered_map<int, PieceComplex> complexes;
+  std::unordered_map<int, int> region_faces;
+  for (size_t a = 0; a < arrangements.size(); ++a) {
+    const Arrangement& arr = arrangements[a];
+    for (size_t p = 0; p < arr.pieces.size(); ++p) {
+      const Piece& piece = arr.pieces[p];
+      const int r = regions.find(piece_start[a] + static_cast<int>(p));
+      if (piece.cycle >= 0) region_cycles[r].push_back(piece.cycle);
+      if (!arr.ok) region_cycles[r].push_back(-1);  // an inconsistent cut: mark it bad
+      PieceComplex& pc = complexes[r];
+      ++region_faces[r];
+      const int k = static_cast<int>(piece.ring.size());
+      for (int i = 0; i < k; ++i) {
+        const long long x = arr.points[piece.ring[i]].key, y = arr.points[piece.ring[(i + 1) % k]].key;
+        pc.vertices.insert(x);
+        pc.edges.insert({std::min(x, y), std::max(x, y)});
+      }
+    }
+  }
+  for (auto& [r, list] : region_cycles) {
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    const PieceComplex& pc = complexes[r];
+    const long euler = static_cast<long>(pc.vertices.size()) - static_cast<long>(pc.edges.size()) +
+                       region_faces[r];
+    const bool bad = list.size() > 1 || euler != 1 || (!list.empty() && list[0] < 0);
+    if (!bad) continue;
+    for (int c : list)
+      if (c >= 0) d.bad[c] = 1;
+  }
+  d.count = static_cast<int>(std::count(d.bad.begin(), d.bad.end(), 1));
+  if (std::getenv("AQ_DEBUG_REPAIR")) {
+    int regions_bad = 0, multi = 0, euler_bad = 0;
+    for (auto& [r, list] : region_cycles) {
+      const PieceComplex& pc = complexes[r];
+      const long euler = static_cast<long>(pc.vertices.size()) - static_cast<long>(pc.edges.size()) + region_faces[r];
+      multi += list.size() > 1; euler_bad += euler != 1; regions_bad += list.size() > 1 || euler != 1;
+    }
+    std::fprintf(stderr, "defects: %d bad cycles; regions %zu, multi-cycle %d, non-disk %d\n", d.count, region_cycles.size(), multi, euler_bad);
+  }
+  return d;
+}
+
+// ---- repairing an extraction ------------------------------------------------------
+
+namespace {
+
+// A repair: triangles over output vertices (existing ones and new ones from
+// `base` on), and the points it leaves on the borders with kept faces.
+struct Patch {
+  bool ok = false;
+  std::vector<Vec3> positions;                // new vertices, numbered from the build's base
+  std::vector<std::array<int, 3>> triangles;  // output vertex ids
+  // Per border edge {u, v} (u < v) of a kept face: the new vertices from u to v.
+  std::map<std::pair<int, int>, std::vector<int>> insertions;
+  std::vector<char> cycles;  // per cycle: replaced by the patch
+};
+
+class PatchBuilder {
+ public:
+  PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+               const Extraction& ex, double target_edge)
+      : g_(g), mesh_(mesh), topo_(topo), ex_(ex), cells_(ex.cells), target_edge_(target_edge) {
+    for (const DenseLine& line : g_.lines) {
+      if (line.removable) continue;
+      for (const LinePoint& p : line.points)
+        if (p.node >= 0 && g_.nodes[p.node].kind == NodeKind::Corner) {
+          const int v = boundaryVertex(p);
+          if (v >= 0) vertex_corner_[v] = p.node;
+        }
+    }
+    chords_ = chordsByTriangle(g_, cells_);
+  }
+
+  // The cells of the cycles in `set`, cut from the triangles under them
+  // (with the cycles that bound the same regions: patch.cycles).
+  Patch build(std::vector<char> set, int base) {
+    Patch patch;
+    addCollapsedNeighbours(&set);
+    points_.clear();
+    point_index_.clear();
+    tris_.clear();
+    if (!collectPieces(&set)) return patch;
+    patch.cycles = set;
+    incident_.assign(points_.size(), {});
+    for (int t = 0; t < static_cast<int>(tris_.size()); ++t)
+      for (int k = 0; k < 3; ++k) incident_[tris_[t][k]].push_back(t);
+    tri_alive_.assign(tris_.size(), 1);
+    // Points on the borders with kept faces: into the corners where the
+    // link condition allows, the rest stay and go into the kept polygon.
+    std::vector<std::vector<int>> chains = borderChains(set);
+    std::vector<std::pair<std::vector<int>, std::pair<int, int>>> leftovers;
+    for (const std::vector<int>& chain : chains) {
+      const int k = static_cast<int>(chain.size());
+      int lo = 1, hi = k - 2;
+      while (lo <= hi && collapse(chain[lo], chain[0])) ++lo;
+      while (hi >= lo && collapse(chain[hi], chain[k - 1])) --hi;
+      std::vector<int> rest(chain.begin() + lo, chain.begin() + hi + 1);
+      leftovers.push_back({rest, {chain[0], chain[k - 1]}});
+    }
+    std::unordered_set<int> fixed;
+    for (const auto& [rest, ends] : leftovers) fixed.insert(rest.begin(), rest.end());
+    if (target_edge_ > 0 && !std::getenv("AQ_NO_DECIMATE")) decimate(target_edge_, fixed);
+    // Output ids: existing vertices, or new ones.
+    std::vector<int> id(points_.size(), -1);
+    auto outputOf = [&](int p) {
+      if (id[p] >= 0) return id[p];
+      const int existing = existingVertex(points_[p]);
+      if (existing >= 0) return id[p] = existing;
+      id[p] = base + static_cast<int>(patch.positions.size());
+      patch.positions.push_back(points_[p].position);
+      return id[p];
+    };
+    for (int t = 0; t < static_cast<int>(tris_.size()); ++t) {
+      if (!tri_alive_[t]) continue;
+      std::array<int, 3> o;
+      for (int k = 0; k < 3; ++k) o[k] = outputOf(resolve(tris_[t][k]));
+      if (o[0] != o[1] && o[1] != o[2] && o[2] != o[0]) patch.triangles.push_back(o);
+    }
+    for (auto& [rest, ends] : leftovers) {
+      if (rest.empty()) continue;
+      int u = outputOf(ends.first), v = outputOf(ends.second);
+      std::vector<int> ids;
+      for (int p : rest) ids.push_back(outputOf(resolve(p)));
+      if (u > v) {
+        std::swap(u, v);
+        std::reverse(ids.begin(), ids.end());
+      }
+      auto& slot = patch.insertions[{u, v}];
+      if (!slot.empty()) return patch;  // two borders on one edge: no consistent insertion
+      slot = std::move(ids);
+    }
+    patch.ok = true;
+    return patch;
+  }
+
+ private:
+  struct Point {
+    long long key = 0;
+    Vec3 position = Vec3::Zero();
+    int w_vertex = -1, node = -1;
+  };
+
+  // The working vertex a boundary line's point sits on, or -1.
+  int boundaryVertex(const LinePoint& p) const {
+    if (p.face < 0 || p.edge >= 0) return -1;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh_.triangles[p.face][k];
+      if (mesh_.positions[v] == p.position) return v;
+    }
+    return -1;
+  }
+
+  // The extraction's vertex at a point, or -1.
+  int existingVertex(const Point& p) const {
+    if (p.node >= 0 && cells_.node_vertex[p.node] >= 0) return cells_.node_vertex[p.node];
+    if (p.w_vertex >= 0) {
+      auto corner = vertex_corner_.find(p.w_vertex);
+      if (corner != vertex_corner_.end()) return cells_.node_vertex[corner->second];
+    }
+    return -1;
+  }
+
+  int localPoint(long long key, const Vec3& position, int w_vertex, int node) {
+    auto it = point_index_.find(key);
+    if (it != point_index_.end()) return it->second;
+    const int id = static_cast<int>(points_.size());
+    point_index_[key] = id;
+    points_.push_back({key, position, w_vertex, node});
+    merged_.push_back(id);
+    return id;
+  }
+  int resolve(int p) const {
+    while (merged_[p] != p) p = merged_[p];
+    return p;
+  }
+
+  // Collapsed cycles (1- and 2-gons) next to the set go with it, so that
+  // the lens between two lines of one edge is not left open.
+  void addCollapsedNeighbours(std::vector<char>* set) const {
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (int c = 0; c < cells_.numCycles(); ++c) {
+        if ((*set)[c] || cells_.cycle_face[c] != -2) continue;
+        for (int i = cells_.cycle_start[c]; i < cells_.cycle_start[c + 1]; ++i) {
+          const int twin = cells_.half_arc_cycle[cells_.cycle_arcs[i] ^ 1];
+          if (twin >= 0 && (*set)[twin]) {
+            (*set)[c] = 1;
+            changed = true;
+            break;
+          }
+        }
+      }
+    }
+  }
+
+  // The pieces of the set's cells: a flood fill over the pieces of the cut
+  // triangles, from the pieces along the set's cycles across uncut sides.
+  // A cycle whose pieces the flood reaches bounds the same region (the inner
+  // cycle of a cell around a hole): it joins the set.
+  bool collectPieces(std::vector<char>* set) {
+    merged_.clear();
+    std::unordered_map<int, Arrangement> cut;
+    std::unordered_map<int, std::unordered_map<long long, int>> side_piece;
+    static const std::vector<Chord> none;
+    bool ok = true;
+    auto arrangement = [&](int t) -> const Arrangement& {
+      auto found = cut.find(t);
+      if (found != cut.end()) return found->second;
+      auto it = chords_.find(t);
+      Arrangement& arr = cut[t] =
+          cutTriangle(g_, mesh_, topo_, cells_, t, it != chords_.end() ? it->second : none);
+      ok = ok && arr.ok;
+      auto& sides = side_piece[t];
+      for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
+        for (const auto& [edge, gap] : arr.pieces[p].sides)
+          sides[(static_cast<long long>(edge) << 24) | gap] = p;
+      return arr;
+    };
+    std::deque<std::pair<int, int>> queue;  // (triangle, piece)
+    std::unordered_set<long long> seen;
+    auto push = [&](int t, int p) {
+      if (seen.insert((static_cast<long long>(t) << 8) | p).second) queue.push_back({t, p});
+    };
+    // Seeds: the pieces on the left of the set's lines, and next to its boundary vertices.
+    for (int c = 0; c < cells_.numCycles(); ++c) {
+      if (!(*set)[c]) continue;
+      for (int i = cells_.cycle_start[c]; i < cells_.cycle_start[c + 1]; ++i) {
+        const CellArc& arc = cells_.arcs[cells_.cycle_arcs[i] / 2];
+        const DenseLine& line = g_.lines[arc.line];
+        forEachSegment(g_, arc, [&](int p, int) {
+          const int t = line.points[p].face;
+          if (t < 0) return;
+          const Arrangement& arr = arrangement(t);
+          for (int k = 0; k < static_cast<int>(arr.pieces.size()); ++k)
+            if (!line.removable ? arr.pieces[k].cycle < 0 || (*set)[arr.pieces[k].cycle]
+                                : arr.pieces[k].cycle >= 0 && (*set)[arr.pieces[k].cycle])
+              push(t, k);
+        });
+      }
+    }
+    while (!queue.empty() && ok) {
+      const auto [t, k] = queue.front();
+      queue.pop_front();
+      const Arrangement& arr = arrangement(t);
+      const Piece& piece = arr.pieces[k];
+      if (piece.cycle >= 0) (*set)[piece.cycle] = 1;
+      for (const auto& [edge, gap] : piece.sides) {
+        const int h = topo_.edgeHalfedge(edge);
+        const int tw = topo_.twin(h);
+        if (tw < 0) continue;
+        const int other = Topology::face(h) == t ? Topology::face(tw) : Topology::face(h);
+        arrangement(other);
+        const auto& sides = side_piece[other];
+        auto it = sides.find((static_cast<long long>(edge) << 24) | gap);
+        if (it == sides.end()) {
+          ok = false;
+          break;
+        }
+        push(other, it->second);
+      }
+      std::vector<int> ring;
+      std::vector<Vec2> xy;
+      for (int p : piece.ring) {
+        const ArrangementPoint& ap = arr.points[p];
+        const Vec3 position = ap.w_vertex >= 0 ? mesh_.positions[ap.w_vertex]
+                                               : g_.lines[ap.line].points[ap.point].position;
+        ring.push_back(localPoint(ap.key, position, ap.w_vertex, ap.node));
+        xy.push_back(ap.xy);
+      }
+      for (const auto& tr : triangulatePolygon(xy))
+        tris_.push_back({ring[tr[0]], ring[tr[1]], ring[tr[2]]});
+    }
+    return ok;
+  }
+
+  // Per border of the set with a kept face (a piece of a cycle between two
+  // of the extraction's vertices): its points in order, corners included.
+  std::vector<std::vector<int>> borderChains(const std::vector<char>& set) const {
+    std::vector<std::vector<int>> chains;
+    for (int c = 0; c < cells_.numCycles(); ++c) {
+      if (!set[c]) continue;
+      // The cycle's points in order, with whether the step into each borders a kept face.
+      std::vector<int> seq;
+      std::vector<char> border;
+      for (int i = cells_.cycle_start[c]; i < cells_.cycle_start[c + 1]; ++i) {
+        const int h = cells_.cycle_arcs[i];
+        const CellArc& arc = cells_.arcs[h / 2];
+        const DenseLine& line = g_.lines[arc.line];
+        const int twin = cells_.half_arc_cycle[h ^ 1];
+        const bool kept_side = line.removable && !(twin >= 0 && set[twin]);
+        std::vector<int> pts;
+        forEachSegment(g_, arc, [&](int p, int q) {
+          if (pts.empty()) pts.push_back(p);
+          pts.push_back(q);
+        });
+        if (h % 2 == 1) std::reverse(pts.begin(), pts.end());
+        // The node an arc starts at ends the arc before it (the last arc's, the first's).
+        for (size_t k = 1; k < pts.size(); ++k) {
+          const LinePoint& lp = line.points[pts[k]];
+          const long long key = lp.node >= 0 ? nodeKey(lp.node) : linePointKey(arc.line, pts[k]);
+          auto it = point_index_.find(key);
+          seq.push_back(it != point_index_.end() ? it->second : -1);
+          border.push_back(kept_side);
+        }
+      }
+      const int n = static_cast<int>(seq.size());
+      auto isCorner = [&](int i) { return seq[i] >= 0 && existingVertex(points_[seq[i]]) >= 0; };
+      int start = -1;
+      for (int i = 0; i < n && start < 0; ++i)
+        if (isCorner(i)) start = i;
+      if (std::getenv("AQ_DEBUG_REPAIR")) {
+        int missing = 0, nb = 0, corners = 0;
+        for (int i = 0; i < n; ++i) { missing += seq[i] < 0; nb += border[i]; corners += seq[i] >= 0 && isCorner(i); }
+        std::fprintf(stderr, "     cycle %d (face %d): %d points, %d missing, %d border steps, %d corners\n", c, cells_.cycle_face[c], n, missing, nb, corners);
+      }
+      if (start < 0) continue;
+      std::vector<int> chain{seq[start]};
+      bool all_border = true;
+      for (int s = 1; s <= n; ++s) {
+        const int i = (start + s) % n;
+        all_border = all_border && border[i] && seq[i] >= 0;
+        chain.push_back(seq[i]);
+        if (isCorner(i)) {
+          if (all_border && chain.size() > 2) chains.push_back(chain);
+          chain.assign(1, seq[i]);
+          all_border = true;
+        }
+      }
+    }
+    return chains;
+  }
+
+  // Collapses point x into q along the border edge x–q when the link
+  // condition holds (their common neighbours are the edge's one opposite
+  // corner), so the patch stays a manifold with the same topology.
+  bool collapse(int x, int q) {
+    x = resolve(x), q = resolve(q);
+    if (x == q) return true;
+    std::unordered_set<int> nx, nq;
+    std::vector<int> opposite;
+    for (int t : incident_[x]) {
+      if (!tri_alive_[t]) continue;
+      bool has_q = false;
+      for (int k = 0; k < 3; ++k) has_q = has_q || resolve(tris_[t][k]) == q;
+      for (int k = 0; k < 3; ++k) {
+        const int v = resolve(tris_[t][k]);
+        if (v == x || v == q) continue;
+        nx.insert(v);
+        if (has_q) opposite.push_back(v);
+      }
+    }
+    if (opposite.size() != 1) return false;  // not a border edge of the patch
+    for (int t : incident_[q]) {
+      if (!tri_alive_[t]) continue;
+      for (int k = 0; k < 3; ++k) nq.insert(resolve(tris_[t][k]));
+    }
+    for (int v : nx)
+      if (nq.count(v) && v != opposite[0]) return false;
+    for (int t : incident_[x]) {
+      if (!tri_alive_[t]) continue;
+      bool has_q = false;
+      for (int k = 0; k < 3; ++k) has_q = has_q || resolve(tris_[t][k]) == q;
+      if (has_q) {
+        tri_alive_[t] = 0;
+      } else {
+        incident_[q].push_back(t);
+      }
+    }
+    merged_[x] = q;
+    return true;
+  }
+
+  // The live triangles around a point.
+  std::vector<int> around(int p) const {
+    std::vector<int> out;
+    for (int t : incident_[p])
+      if (tri_alive_[t]) {
+        bool has = false;
+        for (int k = 0; k < 3; ++k) has = has || resolve(tris_[t][k]) == p;
+        if (has) out.push_back(t);
+      }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+  }
+
+  // Collapses the shortest edges first until every edge reaches
+  // `target_edge`: a point moves into a neighbour only when the link
+  // condition holds, no triangle turns over, corners (the extraction's
+  // vertices) and `fixed` points stay, and points on a border move only
+  // along it.
+  void decimate(double target_edge, const std::unordered_set<int>& fixed) {
+    const int n = static_cast<int>(points_.size());
+    std::vector<char> pinned(n, 0);
+    for (int p = 0; p < n; ++p) pinned[p] = fixed.count(p) || existingVertex(points_[p]) >= 0;
+    // Border edges: on one live triangle only.
+    auto edgeTriangles = [&](int a, int b) {
+      int count = 0;
+      for (int t : around(a)) {
+        bool has = false;
+        for (int k = 0; k < 3; ++k) has = has || resolve(tris_[t][k]) == b;
+        count += has;
+      }
+      return count;
+    };
+    auto onBorder = [&](int p) {
+      for (int t : around(p))
+        for (int k = 0; k < 3; ++k) {
+          const int q = resolve(tris_[t][k]);
+          if (q != p && edgeTriangles(p, q) == 1) return true;
+        }
+      return false;
+    };
+    struct Candidate {
+      double length;
+      int from, to;
+      bool operator<(const Candidate& o) const { return length > o.length; }
+    };
+    std::priority_queue<Candidate> queue;
+    auto pushAround = [&](int p) {
+      for (int t : around(p))
+        for (int k = 0; k < 3; ++k) {
+          const int a = resolve(tris_[t][k]), b = resolve(tris_[t][(k + 1) % 3]);
+          const double len = (points_[a].position - points_[b].position).norm();
+          if (len >= target_edge) continue;
+          if (!pinned[a]) queue.push({len, a, b});
+          if (!pinned[b]) queue.push({len, b, a});
+        }
+    };
+    for (int p = 0; p < n; ++p)
+      if (resolve(p) == p && !pinned[p]) pushAround(p);
+    while (!queue.empty()) {
+      const Candidate c = queue.top();
+      queue.pop();
+      const int u = resolve(c.from), v = resolve(c.to);
+      if (u != c.from || v != c.to || u == v || pinned[u]) continue;
+      if ((points_[u].position - points_[v].position).norm() != c.length) continue;
+      const int shared = edgeTriangles(u, v);
+      if (shared == 0) continue;
+      if (onBorder(u) && (shared != 1)) continue;  // a border point moves only along the border
+      // Link condition: the common neighbours are the edge's opposite corners.
+      std::unordered_set<int> nu, nv;
+      std::vector<int> ring_u = around(u);
+      for (int t : ring_u)
+        for (int k = 0; k < 3; ++k) nu.insert(resolve(tris_[t][k]));
+      for (int t : around(v))
+        for (int k = 0; k < 3; ++k) nv.insert(resolve(tris_[t][k]));
+      int common = 0;
+      for (int x : nu)
+        if (x != u && x != v && nv.count(x)) ++common;
+      if (common != shared) continue;
+      // No triangle turns over (nor collapses to a sliver) by moving u to v.
+      bool flips = false;
+      const Vec3& target = points_[v].position;
+      for (int t : ring_u) {
+        std::array<int, 3> r;
+        bool has_v = false;
+        for (int k = 0; k < 3; ++k) has_v = has_v || (r[k] = resolve(tris_[t][k])) == v;
+        if (has_v) continue;
+        const Vec3 a = points_[r[0]].position, b = points_[r[1]].position, cc = points_[r[2]].position;
+        const Vec3 before = (b - a).cross(cc - a);
+        Vec3 q[3] = {a, b, cc};
+        for (int k = 0; k < 3; ++k)
+          if (r[k] == u) q[k] = target;
+        const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
+        if (!(after.dot(before) > 0.2 * before.norm() * after.norm())) flips = true;
+      }
+      if (flips) continue;
+      for (int t : ring_u) {
+        bool has_v = false;
+        for (int k = 0; k < 3; ++k) has_v = has_v || resolve(tris_[t][k]) == v;
+        if (has_v)
+          tri_alive_[t] = 0;
+        else
+          incident_[v].push_back(t);
+      }
+      merged_[u] = v;
+      pushAround(v);
+    }
+  }
+
+  const LineGraph& g_;
+  const TriangleMesh& mesh_;
+  const Topology& topo_;
+  const Extraction& ex_;
+  const CellComplex& cells_;
+  double target_edge_ = 0;
+  std::unordered_map<int, std::vector<Chord>> chords_;
+  std::unordered_map<int, int> vertex_corner_;  // working vertex → boundary Corner node
+  std::vector<Point> points_;
+  std::unordered_map<long long, int> point_index_;
+  std::vector<int> merged_;  // collapsed points: the one they went into
+  std::vector<std::array<int, 3>> tris_;
+  std::vector<char> tri_alive_;
+  std::vector<std::vector<int>> incident_;
+};
+
+// Adds the faces of the part that share a vertex with the set.
+void growByRing(const PolygonMesh& m, const std::vector<int>& faces, std::vector<char>* set) {
+  std::unordered_set<int> touched;
+  for (int f : faces)
+    if ((*set)[f])
+      for (int i = 0; i < m.faceSize(f); ++i) touched.insert(m.face(f)[i]);
+  for (int f : faces)
+    for (int i = 0; i < m.faceSize(f) && !(*set)[f]; ++i)
+      if (touched.count(m.face(f)[i])) (*set)[f] = 1;
+}
+
+// A kept face with the points a patch left on its edges.
+std::vector<int> withInsertions(const PolygonMesh& m, int f,
+                                const std::map<std::pair<int, int>, std::vector<int>>& insertions) {
+  std::vector<int> face;
+  const int n = m.faceSize(f);
+  for (int i = 0; i < n; ++i) {
+    const int u = m.face(f)[i], v = m.face(f)[(i + 1) % n];
+    face.push_back(u);
+    auto it = insertions.find({std::min(u, v), std::max(u, v)});
+    if (it == insertions.end()) continue;
+    if (u < v)
+      face.insert(face.end(), it->second.begin(), it->second.end());
+    else
+      face.insert(face.end(), it->second.rbegin(), it->second.rend());
+  }
+  return face;
+}
+
+}  // namespace
+
+CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                             const CellDefects& defects, Extraction* ex,
+                             const CellRepairOptions& options) {
+  CellRepairReport report;
+  const CellComplex& cells = ex->cells;
+  if (cells.cycle_face.empty() && ex->mesh.numFaces() > 0)
+    throw InvalidInputError("cell repair: the extraction holds no cells (record_cells)");
+  if (topo.numFaces() != mesh.numFaces())
+    throw InvalidInputError("cell repair: topology does not belong to the mesh");
+  const std::vector<PartTopology> want = partTopologies(mesh, topo);
+  const int nc = static_cast<int>(want.size());
+  PolygonMesh& out = ex->mesh;
+  const std::vector<int> part = faceParts(g, topo, *ex);
+  std::vector<std::vector<int>> part_faces(nc);
+  for (int f = 0; f < out.numFaces(); ++f)
+    if (part[f] >= 0) part_faces[part[f]].push_back(f);
+  std::vector<int> failed;
+  for (int c = 0; c < nc; ++c)
+    if (!partValid(out, part_faces[c], want[c])) failed.push_back(c);
+  if (failed.empty()) return report;
+
+  // The bad faces of the failed parts: joined badly, or running along a bad dense cell.
+  std::vector<int> face_cycle(out.numFaces(), -1);
+  for (int c = 0; c < cells.numCycles(); ++c)
+    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  std::vector<char> bad(out.numFaces(), 0);
+  for (int c : failed) {
+    for (int f : badlyJoinedFaces(out, part_faces[c])) bad[f] = 1;
+    if (defects.count == 0) continue;
+    for (int f : part_faces[c]) {
+      const int cy = face_cycle[f];
+      for (int i = cells.cycle_start[cy]; i < cells.cycle_start[cy + 1] && !bad[f]; ++i) {
+        const int h = cells.cycle_arcs[i];
+        const int dense = defects.denseCycle(g, cells.arcs[h / 2], h % 2 == 0);
+        bad[f] = dense >= 0 && dense < static_cast<int>(defects.bad.size()) && defects.bad[dense];
+      }
+    }
+  }
+
+  PatchBuilder builder(g, mesh, topo, *ex, options.target_edge);
+  std::vector<char> replaced(out.numFaces(), 0);
+  std::vector<Vec3> new_positions;  // numbered from out.numVertices()
+  std::vector<std::array<int, 3>> patch_triangles;
+  std::map<std::pair<int, int>, std::vector<int>> insertions;
+  for (int c : failed) {
+    std::vector<char> set(out.numFaces(), 0);
+    bool any = false;
+    for (int f : part_faces[c]) any |= (set[f] = bad[f]) != 0;
+    bool done = false;
+    for (int ring = 0; ring <= options.max_growth && any && !done; ++ring) {
+      if (ring > 0) growByRing(out, part_faces[c], &set);
+      std::vector<char> cycles(cells.numCycles(), 0);
+      std::vector<int> faces;
+      for (int f : part_faces[c])
+        if (set[f]) {
+          faces.push_back(f);
+          cycles[face_cycle[f]] = 1;
+        }
+      const int base = out.numVertices() + static_cast<int>(new_positions.size());
+      Patch patch = builder.build(cycles, base);
+      if (patch.ok)
+        for (int f : part_faces[c])
+          if (!set[f] && patch.cycles[face_cycle[f]]) {
+            set[f] = 1;
+            faces.push_back(f);
+          }
+      static const bool debug = std::getenv("AQ_DEBUG_REPAIR") != nullptr;
+      if (debug) std::fprintf(stderr, "part %d ring %d: %zu faces, patch ok %d tris %zu insert %zu\n", c, ring, faces.size(), patch.ok, patch.triangles.size(), patch.insertions.size());
+      if (!patch.ok) continue;
+      PolygonMesh trial;
+      trial.positions = out.positions;
+      trial.positions.insert(trial.positions.end(), new_positions.begin(), new_positions.end());
+      trial.positions.insert(trial.positions.end(), patch.positions.begin(), patch.positions.end());
+      std::vector<int> trial_faces;
+      for (int f : part_faces[c]) {
+        if (set[f]) continue;
+        trial.addFace(withInsertions(out, f, patch.insertions));
+        trial_faces.push_back(trial.numFaces() - 1);
+      }
+      for (const auto& t : patch.triangles) {
+        trial.addFace({t[0], t[1], t[2]});
+        trial_faces.push_back(trial.numFaces() - 1);
+      }
+      if (debug) {
+        const PolygonMeshCheck k = checkFaces(trial, trial_faces);
+        std::fprintf(stderr, "   valid=%d nme=%d inc=%d nmv=%d deg=%d comp=%d chi=%d/%d loops=%d/%d\n", k.valid(), k.nonmanifold_edges, k.inconsistent_edges, k.nonmanifold_vertices, k.degenerate_faces, k.components, k.euler_characteristic, want[c].euler, k.boundary_loops, want[c].boundary_loops);
+        if (const char* dump = std::getenv("AQ_DUMP_PATCH")) {
+          std::vector<int> joined = badlyJoinedFaces(trial, trial_faces);
+          FILE* fo = std::fopen((std::string(dump) + "-bad" + std::to_string(ring) + ".obj").c_str(), "w");
+          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
+          for (int f : joined) { std::fprintf(fo, "f"); for (int i = 0; i < trial.faceSize(f); ++i) std::fprintf(fo, " %d", trial.face(f)[i] + 1); std::fprintf(fo, "\n"); }
+          std::fclose(fo);
+          fo = std::fopen((std::string(dump) + "-patch" + std::to_string(ring) + ".obj").c_str(), "w");
+          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
+          for (const auto& t : patch.triangles) std::fprintf(fo, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+          std::fclose(fo);
+          std::fprintf(stderr, "   badly joined %zu\n", joined.size());
+          // Boundary edges of the trial part.
+          std::map<std::pair<int, int>, int> count;
+          for (int f : trial_faces)
+            for (int i = 0; i < trial.faceSize(f); ++i) {
+              const int a = trial.face(f)[i], b = trial.face(f)[(i + 1) % trial.faceSize(f)];
+              count[{std::min(a, b), std::max(a, b)}]++;
+            }
+          fo = std::fopen((std::string(dump) + "-border" + std::to_string(ring) + ".obj").c_str(), "w");
+          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
+          int nb = 0;
+          int old2 = 0, old1 = 0, new2 = 0;
+          for (const auto& [e, n] : count)
+            if (n == 1) {
+              std::fprintf(fo, "l %d %d\n", e.first + 1, e.second + 1); ++nb;
+              const int o = (e.first < out.numVertices()) + (e.second < out.numVertices());
+              (o == 2 ? old2 : o == 1 ? old1 : new2)++;
+            }
+          std::fprintf(stderr, "   border edges old-old %d old-new %d new-new %d\n", old2, old1, new2);
+          std::fclose(fo);
+          std::fprintf(stderr, "   border edges %d\n", nb);
+        }
+      }
+      if (!partValid(trial, trial_faces, want[c])) continue;
+      done = true;
+      for (int f : faces) replaced[f] = 1;
+      new_positions.insert(new_positions.end(), patch.positions.begin(), patch.positions.end());
+      patch_triangles.insert(patch_triangles.end(), patch.triangles.begin(), patch.triangles.end());
+      insertions.insert(patch.insertions.begin(), patch.insertions.end());
+      report.repaired_cells += static_cast<int>(faces.size());
+    }
+    if (!done) ++report.failed_components;
+  }
+  if (patch_triangles.empty()) return report;
+
+  // The kept faces (with the points left on their edges), then the patches;
+  // vertices no face uses are dropped.
+  std::vector<Vec3> positions = out.positions;
+  positions.insert(positions.end(), new_positions.begin(), new_positions.end());
+  std::vector<int> vertex_node = ex->vertex_node;
+  vertex_node.resize(positions.size(), -1);
+  PolygonMesh result;
+  std::vector<int> remap(positions.size(), -1), result_node;
+  std::vector<char> repaired;
+  auto use = [&](int v) {
+    if (remap[v] < 0) {
+      remap[v] = result.numVertices();
+      result.positions.push_back(positions[v]);
+      result_node.push_back(vertex_node[v]);
+    }
+    return remap[v];
+  };
+  const bool had_flags = !ex->repaired.empty();
+  for (int f = 0; f < out.numFaces(); ++f) {
+    if (replaced[f]) continue;
+    std::vector<int> face = withInsertions(out, f, insertions);
+    for (int& v : face) v = use(v);
+    result.addFace(face);
+    repaired.push_back(had_flags ? ex->repaired[f] : 0);
+  }
+  for (const auto& t : patch_triangles) {
+    const int a = use(t[0]), b = use(t[1]), c = use(t[2]);
+    result.addFace({a, b, c});
+    repaired.push_back(1);
+    ++report.repaired_faces;
+    report.repaired_area += 0.5 * (result.positions[b] - result.positions[a])
+                                      .cross(result.positions[c] - result.positions[a])
+                                      .norm();
+  }
+  ex->mesh = std::move(result);
+  ex->vertex_node = std::move(result_node);
+  ex->repaired = std::move(repaired);
+  return report;
+}
+
+}  // namespace aq

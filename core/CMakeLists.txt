@@ -21,6 +21,7 @@ add_library(aq_core STATIC
   elimination.cpp
   working_mesh.cpp
   cell_repair.cpp
+  edge_collapse.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

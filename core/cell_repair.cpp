@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <cstdlib>
 
+#include "edge_collapse.h"
 #include "errors.h"
 
 namespace aq {
@@ -172,19 +173,69 @@ struct Chord {
   int p = -1, q = -1;  // point indices of the line, p → q along it
 };
 
-// The chords of every live arc, per triangle.
-std::unordered_map<int, std::vector<Chord>> chordsByTriangle(const LineGraph& g,
-                                                            const CellComplex& cells) {
-  std::unordered_map<int, std::vector<Chord>> chords;
-  for (int a = 0; a < static_cast<int>(cells.arcs.size()); ++a) {
-    const CellArc& arc = cells.arcs[a];
-    if (!arc.alive || !g.lines[arc.line].removable) continue;
-    const DenseLine& line = g.lines[arc.line];
-    forEachSegment(g, arc, [&](int p, int q) {
-      if (line.points[p].face >= 0) chords[line.points[p].face].push_back({a, p, q});
-    });
+// The chords of the live arcs of an extraction in triangle t.
+std::vector<Chord> chordsIn(const LineGraph& g, const CellComplex& cells, const CellDefects& index,
+                            int t) {
+  std::vector<Chord> out;
+  for (int k = index.face_segment_start[t]; k < index.face_segment_start[t + 1]; ++k) {
+    const auto [l, p] = index.face_segments[k];
+    const int node_index = index.point_node[index.point_start[l] + p];
+    if (node_index < 0) continue;
+    const int a = cells.arc_cover[cells.line_start[l] + node_index];
+    if (a < 0 || !cells.arcs[a].alive) continue;
+    const DenseLine& line = g.lines[l];
+    const int np = static_cast<int>(line.points.size());
+    out.push_back({a, p, line.closed ? (p + 1) % np : p + 1});
   }
-  return chords;
+  return out;
+}
+
+// The static part of CellDefects: where the lines run.
+void indexSegments(const LineGraph& g, const TriangleMesh& mesh, CellDefects* d) {
+  const int nf = mesh.numFaces();
+  const int nl = static_cast<int>(g.lines.size());
+  d->point_start.assign(nl + 1, 0);
+  for (int l = 0; l < nl; ++l)
+    d->point_start[l + 1] = d->point_start[l] + static_cast<int>(g.lines[l].points.size());
+  d->point_node.assign(d->point_start[nl], -1);
+  std::vector<int> count(nf + 1, 0);
+  for (int l = 0; l < nl; ++l) {
+    const DenseLine& line = g.lines[l];
+    const int np = static_cast<int>(line.points.size()), nn = static_cast<int>(line.nodes.size());
+    // Points before the first node of a closed line follow its last node.
+    int node = line.closed && nn > 0 ? nn - 1 : -1;
+    for (int p = 0, next = 0; p < np; ++p) {
+      while (next < nn && line.node_points[next] <= p) node = next++;
+      d->point_node[d->point_start[l] + p] = node;
+      const bool has_next = line.closed || p + 1 < np;
+      if (line.removable && has_next && line.points[p].face >= 0 && line.points[p].face < nf)
+        ++count[line.points[p].face + 1];
+    }
+  }
+  for (int t = 0; t < nf; ++t) count[t + 1] += count[t];
+  d->face_segment_start = count;
+  d->face_segments.resize(count[nf]);
+  for (int l = 0; l < nl; ++l) {
+    const DenseLine& line = g.lines[l];
+    if (!line.removable) continue;
+    const int np = static_cast<int>(line.points.size());
+    for (int p = 0; p < np; ++p) {
+      const int t = line.points[p].face;
+      if ((line.closed || p + 1 < np) && t >= 0 && t < nf) d->face_segments[count[t]++] = {l, p};
+    }
+  }
+  for (const DenseLine& line : g.lines) {
+    if (line.removable) continue;
+    for (const LinePoint& p : line.points) {
+      if (p.node < 0 || g.nodes[p.node].kind != NodeKind::Corner || p.face < 0 || p.edge >= 0)
+        continue;
+      for (int k = 0; k < 3; ++k) {
+        const int v = mesh.triangles[p.face][k];
+        if (mesh.positions[v] == p.position) d->vertex_corners.push_back({v, p.node});
+      }
+    }
+  }
+  std::sort(d->vertex_corners.begin(), d->vertex_corners.end());
 }
 
 // ---- the arrangement of one triangle ---------------------------------------------
@@ -224,7 +275,8 @@ int halfedgeOn(const Topology& topo, int f, int e) {
 }
 
 Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
-                        const CellComplex& cells, int t, const std::vector<Chord>& chords) {
+                        const CellComplex& cells, const CellDefects& index_of, int t,
+                        const std::vector<Chord>& chords) {
   Arrangement arr;
   const auto& corner = mesh.triangles[t];
   const Vec3 p0 = mesh.positions[corner[0]];
@@ -256,6 +308,7 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   };
   std::vector<Segment> segments;
   std::array<std::vector<std::pair<double, int>>, 3> on_side;
+  std::vector<int> on_side_of(3, -1);  // per point: the side it lies on (corners: -1)
   for (int ci = 0; ci < static_cast<int>(chords.size()); ++ci) {
     const Chord& ch = chords[ci];
     const int line_id = cells.arcs[ch.arc].line;
@@ -271,6 +324,7 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
       ap.line = line_id;
       ap.point = i;
       ends[s] = addPoint(ap);
+      if (static_cast<int>(on_side_of.size()) < static_cast<int>(pts.size())) on_side_of.resize(pts.size(), -1);
       if (lp.edge >= 0) {
         const int h = halfedgeOn(topo, t, lp.edge);
         if (h < 0) {
@@ -278,6 +332,7 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
           return arr;
         }
         const int k = h % 3;
+        on_side_of[ends[s]] = k;
         const Vec3 a = mesh.positions[corner[k]], b = mesh.positions[corner[(k + 1) % 3]];
         const double tau = (lp.position - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300);
         on_side[k].push_back({tau, ends[s]});
@@ -313,18 +368,49 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   }
   auto tail = [&](int h) { return h % 2 == 0 ? segments[h / 2].a : segments[h / 2].b; };
   auto head = [&](int h) { return h % 2 == 0 ? segments[h / 2].b : segments[h / 2].a; };
+  // The order around each point is combinatorial (exact even where points
+  // nearly coincide): at a point on a side, along the side, into the
+  // triangle, back along the side; at a node inside, the order of its lines
+  // (LineNode::around); a corner has just its two sides.
   std::vector<int> slot(2 * segments.size(), -1);
+  auto aroundRank = [&](int v, int h) -> int {
+    const Segment& sg = segments[h / 2];
+    if (sg.chord < 0) return h % 2 == 0 ? 0 : 2;
+    const ArrangementPoint& ap = pts[v];
+    if (pts[v].node < 0 || on_side_of[v] >= 0) return 1;
+    // Leaving the node along the chord's line: +1 from its first point, −1 from its second.
+    const Chord& ch = chords[sg.chord];
+    const int line_id = cells.arcs[ch.arc].line;
+    const bool leaves_forward = h % 2 == 0;
+    const int at = leaves_forward ? ch.p : ch.q;
+    const int node_index = index_of.point_node[index_of.point_start[line_id] + at];
+    const auto& around = g.nodes[ap.node].around;
+    for (int r = 0; r < static_cast<int>(around.size()); ++r)
+      if (around[r].line == line_id && around[r].index == node_index &&
+          around[r].dir == (leaves_forward ? 1 : -1))
+        return r;
+    return -1;
+  };
   for (int v = 0; v < np; ++v) {
     auto& list = out[v];
-    std::vector<std::pair<double, int>> by_angle;
+    std::vector<std::pair<int, int>> ranked;
+    bool known = true;
     for (int h : list) {
-      const Vec2 d = pts[head(h)].xy - pts[v].xy;
-      by_angle.push_back({std::atan2(d.y(), d.x()), h});
+      const int r = aroundRank(v, h);
+      known = known && r >= 0;
+      ranked.push_back({r, h});
     }
-    std::sort(by_angle.begin(), by_angle.end());
-    for (int s = 0; s < static_cast<int>(by_angle.size()); ++s) {
-      list[s] = by_angle[s].second;
-      slot[list[s]] = s;
+    if (!known) {  // not a node of the graph's order: by angle
+      ranked.clear();
+      for (int h : list) {
+        const Vec2 d = pts[head(h)].xy - pts[v].xy;
+        ranked.push_back({static_cast<int>(std::lround(1e6 * std::atan2(d.y(), d.x()))), h});
+      }
+    }
+    std::sort(ranked.begin(), ranked.end());
+    for (int k = 0; k < static_cast<int>(ranked.size()); ++k) {
+      list[k] = ranked[k].second;
+      slot[list[k]] = k;
     }
   }
   std::vector<char> used(2 * segments.size(), 0);
@@ -332,15 +418,13 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
     if (used[start]) continue;
     Piece piece;
     int cycle = -2;
-    double area2 = 0;
+    bool outside = false;  // runs the triangle's sides backwards: the outer face
     int h = start;
     for (int guard = 0; !used[h] && guard < 100000; ++guard) {
       used[h] = 1;
       piece.ring.push_back(tail(h));
-      const Vec2& a = pts[tail(h)].xy;
-      const Vec2& b = pts[head(h)].xy;
-      area2 += a.x() * b.y() - a.y() * b.x();
       const Segment& sg = segments[h / 2];
+      if (sg.chord < 0 && h % 2 == 1) outside = true;
       if (sg.chord >= 0) {
         // On the left of the chord's line when this half-edge runs along it.
         const Chord& ch = chords[sg.chord];
@@ -356,7 +440,7 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
       const int deg = static_cast<int>(out[v].size());
       h = out[v][(slot[h ^ 1] - 1 + deg) % deg];
     }
-    if (!(area2 > 0)) continue;  // the outside of the triangle
+    if (outside) continue;
     piece.cycle = cycle == -2 ? -1 : cycle;
     if (cycle != -2 && cycle < 0) arr.ok = false;
     arr.pieces.push_back(std::move(piece));
@@ -438,6 +522,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
   if (cells.cycle_face.empty() && dense.mesh.numFaces() > 0)
     throw InvalidInputError("cell defects: the extraction holds no cells (record_cells)");
   CellDefects d;
+  indexSegments(g, mesh, &d);
   d.bad.assign(cells.numCycles(), 0);
   d.half_arc_cycle = cells.half_arc_cycle;
   const int nl = static_cast<int>(g.lines.size());
@@ -469,14 +554,11 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
 
   // Every triangle of the failed parts cut into pieces; pieces that share a
   // gap of a mesh edge lie in one cell region.
-  const auto chords = chordsByTriangle(g, cells);
-  static const std::vector<Chord> none;
   std::vector<Arrangement> arrangements;
   std::vector<int> piece_start{0};
   for (int t = 0; t < topo.numFaces(); ++t) {
     if (!failed[topo.faceComponent()[t]]) continue;
-    auto it = chords.find(t);
-    arrangements.push_back(cutTriangle(g, mesh, topo, cells, t, it == chords.end() ? none : it->second));
+    arrangements.push_back(cutTriangle(g, mesh, topo, cells, d, t, chordsIn(g, cells, d, t)));
     piece_start.push_back(piece_start.back() + static_cast<int>(arrangements.back().pieces.size()));
   }
   UnionFind regions(piece_start.back());
@@ -565,48 +647,59 @@ struct Patch {
 class PatchBuilder {
  public:
   PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
-               const Extraction& ex, double target_edge)
-      : g_(g), mesh_(mesh), topo_(topo), ex_(ex), cells_(ex.cells), target_edge_(target_edge) {
-    for (const DenseLine& line : g_.lines) {
-      if (line.removable) continue;
-      for (const LinePoint& p : line.points)
-        if (p.node >= 0 && g_.nodes[p.node].kind == NodeKind::Corner) {
-          const int v = boundaryVertex(p);
-          if (v >= 0) vertex_corner_[v] = p.node;
-        }
-    }
-    chords_ = chordsByTriangle(g_, cells_);
-  }
-
+               const CellDefects& index, const Extraction& ex, double target_edge)
+      : g_(g), mesh_(mesh), topo_(topo), index_(index), ex_(ex), cells_(ex.cells),
+        target_edge_(target_edge) {}
+  PatchBuilder(const PatchBuilder&) = delete;
   // The cells of the cycles in `set`, cut from the triangles under them
   // (with the cycles that bound the same regions: patch.cycles).
   Patch build(std::vector<char> set, int base) {
     Patch patch;
-    addCollapsedNeighbours(&set);
     points_.clear();
     point_index_.clear();
     tris_.clear();
     if (!collectPieces(&set)) return patch;
     patch.cycles = set;
-    incident_.assign(points_.size(), {});
-    for (int t = 0; t < static_cast<int>(tris_.size()); ++t)
-      for (int k = 0; k < 3; ++k) incident_[tris_[t][k]].push_back(t);
-    tri_alive_.assign(tris_.size(), 1);
+    std::vector<Vec3> positions;
+    for (const Point& p : points_) positions.push_back(p.position);
+    if (std::getenv("AQ_DEBUG_HOLES")) {
+      std::map<std::pair<int, int>, int> count;
+      for (const auto& t : tris_)
+        for (int k = 0; k < 3; ++k) count[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}]++;
+      for (const auto& [e, n] : count) {
+        if (n != 1) continue;
+        const Point& a = points_[e.first];
+        const Point& b = points_[e.second];
+        if (existingVertex(a) >= 0 || existingVertex(b) >= 0) continue;
+        if (a.w_vertex >= 0 && b.w_vertex >= 0) {
+          // both working vertices: a mesh edge; interior if it has a twin
+          bool interior = false;
+          for (int f : {0}) (void)f;
+          std::fprintf(stderr, "   open edge between working vertices %d %d (%g %g %g)\n", a.w_vertex, b.w_vertex, a.position[0], a.position[1], a.position[2]);
+        } else {
+          std::fprintf(stderr, "   open edge keys %llx %llx w %d %d node %d %d\n", (unsigned long long)a.key, (unsigned long long)b.key, a.w_vertex, b.w_vertex, a.node, b.node);
+        }
+      }
+    }
+    CollapsibleMesh patch_mesh(std::move(positions), tris_);
     // Points on the borders with kept faces: into the corners where the
     // link condition allows, the rest stay and go into the kept polygon.
-    std::vector<std::vector<int>> chains = borderChains(set);
     std::vector<std::pair<std::vector<int>, std::pair<int, int>>> leftovers;
-    for (const std::vector<int>& chain : chains) {
+    for (const std::vector<int>& chain : borderChains(set)) {
       const int k = static_cast<int>(chain.size());
       int lo = 1, hi = k - 2;
-      while (lo <= hi && collapse(chain[lo], chain[0])) ++lo;
-      while (hi >= lo && collapse(chain[hi], chain[k - 1])) --hi;
-      std::vector<int> rest(chain.begin() + lo, chain.begin() + hi + 1);
-      leftovers.push_back({rest, {chain[0], chain[k - 1]}});
+      while (lo <= hi && patch_mesh.collapse(chain[lo], chain[0], true)) ++lo;
+      while (hi >= lo && patch_mesh.collapse(chain[hi], chain[k - 1], true)) --hi;
+      leftovers.push_back({std::vector<int>(chain.begin() + lo, chain.begin() + hi + 1),
+                           {chain[0], chain[k - 1]}});
     }
-    std::unordered_set<int> fixed;
-    for (const auto& [rest, ends] : leftovers) fixed.insert(rest.begin(), rest.end());
-    if (target_edge_ > 0 && !std::getenv("AQ_NO_DECIMATE")) decimate(target_edge_, fixed);
+    // Coarsened to the output's edge length; corners and border points stay.
+    std::vector<char> pinned(points_.size(), 0);
+    for (int p = 0; p < static_cast<int>(points_.size()); ++p)
+      pinned[p] = existingVertex(points_[p]) >= 0;
+    for (const auto& entry : leftovers)
+      for (int p : entry.first) pinned[p] = 1;
+    if (!std::getenv("AQ_NO_DECIMATE")) patch_mesh.coarsen(target_edge_, pinned);
     // Output ids: existing vertices, or new ones.
     std::vector<int> id(points_.size(), -1);
     auto outputOf = [&](int p) {
@@ -617,17 +710,33 @@ class PatchBuilder {
       patch.positions.push_back(points_[p].position);
       return id[p];
     };
-    for (int t = 0; t < static_cast<int>(tris_.size()); ++t) {
-      if (!tri_alive_[t]) continue;
-      std::array<int, 3> o;
-      for (int k = 0; k < 3; ++k) o[k] = outputOf(resolve(tris_[t][k]));
+    if (std::getenv("AQ_DEBUG_HOLES")) {
+      std::map<std::pair<int, int>, int> count;
+      for (const auto& t : patch_mesh.triangles())
+        for (int k = 0; k < 3; ++k) count[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}]++;
+      std::unordered_set<int> leftover_points;
+      for (const auto& entry : leftovers) leftover_points.insert(entry.first.begin(), entry.first.end());
+      for (const auto& [e, n] : count) {
+        if (n != 1) continue;
+        const Point& a = points_[e.first];
+        const Point& b = points_[e.second];
+        if (existingVertex(a) >= 0 || existingVertex(b) >= 0 || leftover_points.count(e.first) || leftover_points.count(e.second)) continue;
+        if (a.w_vertex >= 0 && b.w_vertex >= 0) continue;  // mesh boundary
+        const long long ka = a.key, kb = b.key;
+        const int la = static_cast<int>((ka >> 28) & 0xffffffff), pa = static_cast<int>(ka & 0xfffffff);
+        const int lb = static_cast<int>((kb >> 28) & 0xffffffff), pb = static_cast<int>(kb & 0xfffffff);
+        std::fprintf(stderr, "   inner open edge: line %d point %d (node %d w %d) — line %d point %d (node %d w %d); line %d closed %d removable %d nodes %zu\n", la & 0xffff, pa, a.node, a.w_vertex, lb & 0xffff, pb, b.node, b.w_vertex, la & 0xffff, (int)g_.lines[la & 0xffff].closed, (int)g_.lines[la & 0xffff].removable, g_.lines[la & 0xffff].nodes.size());
+      }
+    }
+    for (const auto& t : patch_mesh.triangles()) {
+      const std::array<int, 3> o{outputOf(t[0]), outputOf(t[1]), outputOf(t[2])};
       if (o[0] != o[1] && o[1] != o[2] && o[2] != o[0]) patch.triangles.push_back(o);
     }
     for (auto& [rest, ends] : leftovers) {
       if (rest.empty()) continue;
       int u = outputOf(ends.first), v = outputOf(ends.second);
       std::vector<int> ids;
-      for (int p : rest) ids.push_back(outputOf(resolve(p)));
+      for (int p : rest) ids.push_back(outputOf(patch_mesh.resolve(p)));
       if (u > v) {
         std::swap(u, v);
         std::reverse(ids.begin(), ids.end());
@@ -661,8 +770,10 @@ class PatchBuilder {
   int existingVertex(const Point& p) const {
     if (p.node >= 0 && cells_.node_vertex[p.node] >= 0) return cells_.node_vertex[p.node];
     if (p.w_vertex >= 0) {
-      auto corner = vertex_corner_.find(p.w_vertex);
-      if (corner != vertex_corner_.end()) return cells_.node_vertex[corner->second];
+      const auto& corners = index_.vertex_corners;
+      auto corner = std::lower_bound(corners.begin(), corners.end(), std::pair<int, int>{p.w_vertex, -1});
+      if (corner != corners.end() && corner->first == p.w_vertex)
+        return cells_.node_vertex[corner->second];
     }
     return -1;
   }
@@ -673,31 +784,7 @@ class PatchBuilder {
     const int id = static_cast<int>(points_.size());
     point_index_[key] = id;
     points_.push_back({key, position, w_vertex, node});
-    merged_.push_back(id);
     return id;
-  }
-  int resolve(int p) const {
-    while (merged_[p] != p) p = merged_[p];
-    return p;
-  }
-
-  // Collapsed cycles (1- and 2-gons) next to the set go with it, so that
-  // the lens between two lines of one edge is not left open.
-  void addCollapsedNeighbours(std::vector<char>* set) const {
-    for (bool changed = true; changed;) {
-      changed = false;
-      for (int c = 0; c < cells_.numCycles(); ++c) {
-        if ((*set)[c] || cells_.cycle_face[c] != -2) continue;
-        for (int i = cells_.cycle_start[c]; i < cells_.cycle_start[c + 1]; ++i) {
-          const int twin = cells_.half_arc_cycle[cells_.cycle_arcs[i] ^ 1];
-          if (twin >= 0 && (*set)[twin]) {
-            (*set)[c] = 1;
-            changed = true;
-            break;
-          }
-        }
-      }
-    }
   }
 
   // The pieces of the set's cells: a flood fill over the pieces of the cut
@@ -705,17 +792,13 @@ class PatchBuilder {
   // A cycle whose pieces the flood reaches bounds the same region (the inner
   // cycle of a cell around a hole): it joins the set.
   bool collectPieces(std::vector<char>* set) {
-    merged_.clear();
     std::unordered_map<int, Arrangement> cut;
     std::unordered_map<int, std::unordered_map<long long, int>> side_piece;
-    static const std::vector<Chord> none;
     bool ok = true;
     auto arrangement = [&](int t) -> const Arrangement& {
       auto found = cut.find(t);
       if (found != cut.end()) return found->second;
-      auto it = chords_.find(t);
-      Arrangement& arr = cut[t] =
-          cutTriangle(g_, mesh_, topo_, cells_, t, it != chords_.end() ? it->second : none);
+      Arrangement& arr = cut[t] = cutTriangle(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t));
       ok = ok && arr.ok;
       auto& sides = side_piece[t];
       for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
@@ -728,11 +811,23 @@ class PatchBuilder {
     auto push = [&](int t, int p) {
       if (seen.insert((static_cast<long long>(t) << 8) | p).second) queue.push_back({t, p});
     };
-    // Seeds: the pieces on the left of the set's lines, and next to its boundary vertices.
-    for (int c = 0; c < cells_.numCycles(); ++c) {
-      if (!(*set)[c]) continue;
+    // Seeds: the pieces on the left of a cycle's lines, and next to its
+    // boundary vertices; every cycle that joins seeds its pieces too, and
+    // brings the collapsed cycles (1- and 2-gons) next to it.
+    std::vector<int> seeds;
+    auto join = [&](int c) {
+      if ((*set)[c] && std::find(seeds.begin(), seeds.end(), c) != seeds.end()) return;
+      (*set)[c] = 1;
+      seeds.push_back(c);
+    };
+    for (int c = 0; c < cells_.numCycles(); ++c)
+      if ((*set)[c]) seeds.push_back(c);
+    auto seed = [&](int c) {
       for (int i = cells_.cycle_start[c]; i < cells_.cycle_start[c + 1]; ++i) {
-        const CellArc& arc = cells_.arcs[cells_.cycle_arcs[i] / 2];
+        const int h = cells_.cycle_arcs[i];
+        const int twin = cells_.half_arc_cycle[h ^ 1];
+        if (twin >= 0 && !(*set)[twin] && cells_.cycle_face[twin] == -2) join(twin);
+        const CellArc& arc = cells_.arcs[h / 2];
         const DenseLine& line = g_.lines[arc.line];
         forEachSegment(g_, arc, [&](int p, int) {
           const int t = line.points[p].face;
@@ -744,13 +839,17 @@ class PatchBuilder {
               push(t, k);
         });
       }
-    }
-    while (!queue.empty() && ok) {
+    };
+    for (size_t next_seed = 0; ok && (next_seed < seeds.size() || !queue.empty());) {
+      if (queue.empty()) {
+        seed(seeds[next_seed++]);
+        continue;
+      }
       const auto [t, k] = queue.front();
       queue.pop_front();
       const Arrangement& arr = arrangement(t);
       const Piece& piece = arr.pieces[k];
-      if (piece.cycle >= 0) (*set)[piece.cycle] = 1;
+      if (piece.cycle >= 0 && !(*set)[piece.cycle]) join(piece.cycle);
       for (const auto& [edge, gap] : piece.sides) {
         const int h = topo_.edgeHalfedge(edge);
         const int tw = topo_.twin(h);
@@ -837,169 +936,16 @@ class PatchBuilder {
     return chains;
   }
 
-  // Collapses point x into q along the border edge x–q when the link
-  // condition holds (their common neighbours are the edge's one opposite
-  // corner), so the patch stays a manifold with the same topology.
-  bool collapse(int x, int q) {
-    x = resolve(x), q = resolve(q);
-    if (x == q) return true;
-    std::unordered_set<int> nx, nq;
-    std::vector<int> opposite;
-    for (int t : incident_[x]) {
-      if (!tri_alive_[t]) continue;
-      bool has_q = false;
-      for (int k = 0; k < 3; ++k) has_q = has_q || resolve(tris_[t][k]) == q;
-      for (int k = 0; k < 3; ++k) {
-        const int v = resolve(tris_[t][k]);
-        if (v == x || v == q) continue;
-        nx.insert(v);
-        if (has_q) opposite.push_back(v);
-      }
-    }
-    if (opposite.size() != 1) return false;  // not a border edge of the patch
-    for (int t : incident_[q]) {
-      if (!tri_alive_[t]) continue;
-      for (int k = 0; k < 3; ++k) nq.insert(resolve(tris_[t][k]));
-    }
-    for (int v : nx)
-      if (nq.count(v) && v != opposite[0]) return false;
-    for (int t : incident_[x]) {
-      if (!tri_alive_[t]) continue;
-      bool has_q = false;
-      for (int k = 0; k < 3; ++k) has_q = has_q || resolve(tris_[t][k]) == q;
-      if (has_q) {
-        tri_alive_[t] = 0;
-      } else {
-        incident_[q].push_back(t);
-      }
-    }
-    merged_[x] = q;
-    return true;
-  }
-
-  // The live triangles around a point.
-  std::vector<int> around(int p) const {
-    std::vector<int> out;
-    for (int t : incident_[p])
-      if (tri_alive_[t]) {
-        bool has = false;
-        for (int k = 0; k < 3; ++k) has = has || resolve(tris_[t][k]) == p;
-        if (has) out.push_back(t);
-      }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
-    return out;
-  }
-
-  // Collapses the shortest edges first until every edge reaches
-  // `target_edge`: a point moves into a neighbour only when the link
-  // condition holds, no triangle turns over, corners (the extraction's
-  // vertices) and `fixed` points stay, and points on a border move only
-  // along it.
-  void decimate(double target_edge, const std::unordered_set<int>& fixed) {
-    const int n = static_cast<int>(points_.size());
-    std::vector<char> pinned(n, 0);
-    for (int p = 0; p < n; ++p) pinned[p] = fixed.count(p) || existingVertex(points_[p]) >= 0;
-    // Border edges: on one live triangle only.
-    auto edgeTriangles = [&](int a, int b) {
-      int count = 0;
-      for (int t : around(a)) {
-        bool has = false;
-        for (int k = 0; k < 3; ++k) has = has || resolve(tris_[t][k]) == b;
-        count += has;
-      }
-      return count;
-    };
-    auto onBorder = [&](int p) {
-      for (int t : around(p))
-        for (int k = 0; k < 3; ++k) {
-          const int q = resolve(tris_[t][k]);
-          if (q != p && edgeTriangles(p, q) == 1) return true;
-        }
-      return false;
-    };
-    struct Candidate {
-      double length;
-      int from, to;
-      bool operator<(const Candidate& o) const { return length > o.length; }
-    };
-    std::priority_queue<Candidate> queue;
-    auto pushAround = [&](int p) {
-      for (int t : around(p))
-        for (int k = 0; k < 3; ++k) {
-          const int a = resolve(tris_[t][k]), b = resolve(tris_[t][(k + 1) % 3]);
-          const double len = (points_[a].position - points_[b].position).norm();
-          if (len >= target_edge) continue;
-          if (!pinned[a]) queue.push({len, a, b});
-          if (!pinned[b]) queue.push({len, b, a});
-        }
-    };
-    for (int p = 0; p < n; ++p)
-      if (resolve(p) == p && !pinned[p]) pushAround(p);
-    while (!queue.empty()) {
-      const Candidate c = queue.top();
-      queue.pop();
-      const int u = resolve(c.from), v = resolve(c.to);
-      if (u != c.from || v != c.to || u == v || pinned[u]) continue;
-      if ((points_[u].position - points_[v].position).norm() != c.length) continue;
-      const int shared = edgeTriangles(u, v);
-      if (shared == 0) continue;
-      if (onBorder(u) && (shared != 1)) continue;  // a border point moves only along the border
-      // Link condition: the common neighbours are the edge's opposite corners.
-      std::unordered_set<int> nu, nv;
-      std::vector<int> ring_u = around(u);
-      for (int t : ring_u)
-        for (int k = 0; k < 3; ++k) nu.insert(resolve(tris_[t][k]));
-      for (int t : around(v))
-        for (int k = 0; k < 3; ++k) nv.insert(resolve(tris_[t][k]));
-      int common = 0;
-      for (int x : nu)
-        if (x != u && x != v && nv.count(x)) ++common;
-      if (common != shared) continue;
-      // No triangle turns over (nor collapses to a sliver) by moving u to v.
-      bool flips = false;
-      const Vec3& target = points_[v].position;
-      for (int t : ring_u) {
-        std::array<int, 3> r;
-        bool has_v = false;
-        for (int k = 0; k < 3; ++k) has_v = has_v || (r[k] = resolve(tris_[t][k])) == v;
-        if (has_v) continue;
-        const Vec3 a = points_[r[0]].position, b = points_[r[1]].position, cc = points_[r[2]].position;
-        const Vec3 before = (b - a).cross(cc - a);
-        Vec3 q[3] = {a, b, cc};
-        for (int k = 0; k < 3; ++k)
-          if (r[k] == u) q[k] = target;
-        const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
-        if (!(after.dot(before) > 0.2 * before.norm() * after.norm())) flips = true;
-      }
-      if (flips) continue;
-      for (int t : ring_u) {
-        bool has_v = false;
-        for (int k = 0; k < 3; ++k) has_v = has_v || resolve(tris_[t][k]) == v;
-        if (has_v)
-          tri_alive_[t] = 0;
-        else
-          incident_[v].push_back(t);
-      }
-      merged_[u] = v;
-      pushAround(v);
-    }
-  }
-
   const LineGraph& g_;
   const TriangleMesh& mesh_;
   const Topology& topo_;
+  const CellDefects& index_;
   const Extraction& ex_;
   const CellComplex& cells_;
   double target_edge_ = 0;
-  std::unordered_map<int, std::vector<Chord>> chords_;
-  std::unordered_map<int, int> vertex_corner_;  // working vertex → boundary Corner node
   std::vector<Point> points_;
   std::unordered_map<long long, int> point_index_;
-  std::vector<int> merged_;  // collapsed points: the one they went into
-  std::vector<std::array<int, 3>> tris_;
-  std::vector<char> tri_alive_;
-  std::vector<std::vector<int>> incident_;
+  std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_
 };
 
 // Adds the faces of the part that share a vertex with the set.
@@ -1072,7 +1018,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     }
   }
 
-  PatchBuilder builder(g, mesh, topo, *ex, options.target_edge);
+  PatchBuilder builder(g, mesh, topo, defects, *ex, options.target_edge);
   std::vector<char> replaced(out.numFaces(), 0);
   std::vector<Vec3> new_positions;  // numbered from out.numVertices()
   std::vector<std::array<int, 3>> patch_triangles;
@@ -1102,6 +1048,20 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       static const bool debug = std::getenv("AQ_DEBUG_REPAIR") != nullptr;
       if (debug) std::fprintf(stderr, "part %d ring %d: %zu faces, patch ok %d tris %zu insert %zu\n", c, ring, faces.size(), patch.ok, patch.triangles.size(), patch.insertions.size());
       if (!patch.ok) continue;
+      if (std::getenv("AQ_DEBUG_HOLES")) {
+        for (const auto& [key, ids] : patch.insertions) {
+          int users = 0;
+          for (int f : part_faces[c]) {
+            if (set[f]) continue;
+            const int n = out.faceSize(f);
+            for (int i = 0; i < n; ++i) {
+              const int a = out.face(f)[i], b = out.face(f)[(i + 1) % n];
+              if (std::min(a, b) == key.first && std::max(a, b) == key.second) ++users;
+            }
+          }
+          if (users != 1) std::fprintf(stderr, "   insertion on {%d,%d} (%zu points) used by %d kept faces\n", key.first, key.second, ids.size(), users);
+        }
+      }
       PolygonMesh trial;
       trial.positions = out.positions;
       trial.positions.insert(trial.positions.end(), new_positions.begin(), new_positions.end());
@@ -1151,6 +1111,35 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
           std::fclose(fo);
           std::fprintf(stderr, "   border edges %d\n", nb);
         }
+      }
+      if (std::getenv("AQ_DEBUG_HOLES")) {
+        std::map<std::pair<int, int>, int> count;
+        for (int f : trial_faces)
+          for (int i = 0; i < trial.faceSize(f); ++i) {
+            const int a = trial.face(f)[i], b = trial.face(f)[(i + 1) % trial.faceSize(f)];
+            count[{std::min(a, b), std::max(a, b)}]++;
+          }
+        for (const auto& [e, n] : count)
+          if (n == 1) {
+            const Vec3 pa = trial.positions[e.first], pb = trial.positions[e.second];
+            int wa = -1, wb = -1;
+            for (int v = 0; v < mesh.numVertices(); ++v) {
+              if (mesh.positions[v] == pa) wa = v;
+              if (mesh.positions[v] == pb) wb = v;
+            }
+            std::fprintf(stderr, "   hole edge %d-%d: working vertices %d %d\n", e.first, e.second, wa, wb);
+            if (wa >= 0 && wb >= 0) {
+              for (int h = 0; h < topo.numHalfedges(); ++h)
+                if (topo.from(h) == wa && topo.to(h) == wb) {
+                  for (int t : {Topology::face(h), topo.twin(h) >= 0 ? Topology::face(topo.twin(h)) : -1}) {
+                    if (t < 0) continue;
+                    const auto ch = chordsIn(g, cells, defects, t);
+                    std::fprintf(stderr, "     triangle %d (%d %d %d): %zu chords\n", t, mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2], ch.size());
+                    for (const Chord& x : ch) std::fprintf(stderr, "       arc %d line %d p %d q %d cycles %d %d\n", x.arc, cells.arcs[x.arc].line, x.p, x.q, cells.half_arc_cycle[2 * x.arc], cells.half_arc_cycle[2 * x.arc + 1]);
+                  }
+                }
+            }
+          }
       }
       if (!partValid(trial, trial_faces, want[c])) continue;
       done = true;

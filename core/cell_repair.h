@@ -43,6 +43,15 @@ struct CellDefects {
   std::vector<int> arc_at;          // per line_start[l] + node index i: the dense arc i → i + 1
   std::vector<int> line_start;      // per line (+1): offset into arc_at
   int count = 0;                    // bad cells
+  // Where the lines run, for cutting triangles in any extraction: per
+  // triangle of the mesh the segments (line, point) of interior lines that
+  // start in it (face_segment_start[t] .. [t + 1]), per line point the node
+  // index at or before it (point_start[l] + p), and the boundary Corner node
+  // on each mesh vertex that has one.
+  std::vector<int> face_segment_start;
+  std::vector<std::pair<int, int>> face_segments;
+  std::vector<int> point_start, point_node;
+  std::vector<std::pair<int, int>> vertex_corners;  // sorted (mesh vertex, node)
   /// The dense cycle on the left of the first piece of a current half-arc
   /// (of an extraction of the same graph), or -1.
   int denseCycle(const LineGraph& graph, const CellArc& arc, bool forward) const;

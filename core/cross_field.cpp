@@ -311,6 +311,28 @@ class HermitianSolver {
   Eigen::SimplicialLDLT<SparseMatrix> direct_;
 };
 
+// The transport's holonomy around face f: the signed area of the spherical
+// triangle of its vertex normals (parallel transport on the Gauss sphere along
+// great-circle arcs), Van Oosterom–Strackee; unlike wrapping Σρ into (−π, π] this
+// also holds on coarse meshes, where one face's normals span more than π.
+double faceHolonomy(const TriangleMesh& mesh, int f, const std::vector<Vec3>& normals) {
+  const auto& t = mesh.triangles[f];
+  const Vec3& na = normals[t[0]];
+  const Vec3& nb = normals[t[1]];
+  const Vec3& nc = normals[t[2]];
+  double holonomy =
+      2.0 * std::atan2(na.dot(nb.cross(nc)), 1.0 + na.dot(nb) + nb.dot(nc) + nc.dot(na));
+  // That is the smaller of the two regions the arcs bound. On very coarse meshes (a
+  // tetrahedron) the face's Gauss image is the larger one: the normals span a wide
+  // triangle and the face normal lies opposite their centroid. Its signed area differs
+  // by 4π. (A folded sliver also has its normal opposite, but its normals nearly agree.)
+  const Vec3 face_normal = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                               .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+  if (std::abs(holonomy) > kHalfPi && face_normal.dot(na + nb + nc) < 0.0)
+    holonomy += holonomy < 0.0 ? 4 * kPi : -4 * kPi;
+  return holonomy;
+}
+
 // `passes` rounds of area-weighted 1-ring averaging of unit normals (only
 // neighbours on the same side: a thin plate's two faces do not cancel), each
 // kept within the angle of cosine `min_cosine` of its own true normal, so the
@@ -346,6 +368,35 @@ void averageTangentPlanes(const Topology& topology, const std::vector<double>& a
       (*normals)[v] = n;
     }
   }
+}
+
+// Averaged normals are a deformation of the true ones; the singularity
+// indices sum to the degree of the Gauss map only while no face's spherical
+// triangle jumps on the way (a coarse or thin part: a tetrahedron's corners,
+// the two sides of a plate thinner than the averaging). Faces whose
+// holonomy changed by more than π/2 get their vertices' true normals back,
+// until none does; if the total still differs, all of them.
+void keepGaussMapDegree(const TriangleMesh& mesh, const std::vector<Vec3>& truth,
+                        std::vector<Vec3>* normals) {
+  const int nf = mesh.numFaces();
+  std::vector<double> true_holonomy(nf);
+  double true_total = 0;
+  for (int f = 0; f < nf; ++f) true_total += true_holonomy[f] = faceHolonomy(mesh, f, truth);
+  for (int round = 0; round < 8; ++round) {
+    bool changed = false;
+    for (int f = 0; f < nf; ++f) {
+      if (std::abs(faceHolonomy(mesh, f, *normals) - true_holonomy[f]) <= kHalfPi) continue;
+      for (int v : mesh.triangles[f])
+        if ((*normals)[v] != truth[v]) {
+          (*normals)[v] = truth[v];
+          changed = true;
+        }
+    }
+    if (!changed) break;
+  }
+  double total = 0;
+  for (int f = 0; f < nf; ++f) total += faceHolonomy(mesh, f, *normals);
+  if (std::abs(total - true_total) > kPi) *normals = truth;
 }
 
 // `passes` rounds of area-weighted 1-ring averaging of a 4-direction density
@@ -439,24 +490,7 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
       sum_rho += rho[3 * f + c];
       sum_k += k[3 * f + c];
     }
-    // The transport's holonomy around the face is the signed area of the spherical
-    // triangle of its vertex normals (parallel transport on the Gauss sphere along
-    // great-circle arcs), Van Oosterom–Strackee; unlike wrapping Σρ into (−π, π] this
-    // also holds on coarse meshes, where one face's normals span more than π.
-    const auto& t = mesh.triangles[f];
-    const Vec3& na = field->normals[t[0]];
-    const Vec3& nb = field->normals[t[1]];
-    const Vec3& nc = field->normals[t[2]];
-    double holonomy =
-        2.0 * std::atan2(na.dot(nb.cross(nc)), 1.0 + na.dot(nb) + nb.dot(nc) + nc.dot(na));
-    // That is the smaller of the two regions the arcs bound. On very coarse meshes (a
-    // tetrahedron) the face's Gauss image is the larger one: the normals span a wide
-    // triangle and the face normal lies opposite their centroid. Its signed area differs
-    // by 4π. (A folded sliver also has its normal opposite, but its normals nearly agree.)
-    const Vec3 face_normal = (mesh.positions[t[1]] - mesh.positions[t[0]])
-                                 .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
-    if (std::abs(holonomy) > kHalfPi && face_normal.dot(na + nb + nc) < 0.0)
-      holonomy += holonomy < 0.0 ? 4 * kPi : -4 * kPi;
+    const double holonomy = faceHolonomy(mesh, f, field->normals);
     const int m = static_cast<int>(std::lround((holonomy - sum_rho) / (2 * kPi)));
     face_index[f] = sum_k + 4 * m;
   });
@@ -490,7 +524,7 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     mean_edge += (mesh.positions[topology.from(h)] - mesh.positions[topology.to(h)]).norm();
   }
   mean_edge = ne > 0 ? mean_edge / ne : 0.0;
-  const double scale = options.scale > 0.0 ? options.scale : 2.0 * mean_edge;
+  const double scale = options.scale > 0.0 ? options.scale : 4.0 * mean_edge;
   // A pass of 1-ring averaging spreads by about one edge length (a random
   // walk: n passes reach √n edges); bounded for meshes much finer than ℓ.
   auto passesFor = [mean_edge](double radius) {
@@ -516,9 +550,11 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     }
   }
 
-  if (options.normal_smoothing > 0.0)
+  if (options.normal_smoothing > 0.0) {
     averageTangentPlanes(topology, area, passesFor(options.normal_smoothing * scale),
                          std::cos(options.max_normal_deviation), &field.normals);
+    keepGaussMapDegree(mesh, curvature.normals, &field.normals);
+  }
   for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
 
   // Cotangent weight per edge (dimensionless, so the smoothness term is scale free). Clamped

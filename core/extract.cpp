@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "edge_collapse.h"
 #include "errors.h"
 
 namespace aq {
@@ -237,6 +238,17 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     result.mesh.addFace(polygon);
   }
   if (record) {
+    cells.line_start = line_start;
+    cells.arc_cover.assign(line_start[nl], -1);
+    for (int a = 0; a < static_cast<int>(arcs.size()); ++a) {
+      const DenseLine& line = g.lines[arcs[a].line];
+      const int n = static_cast<int>(line.nodes.size());
+      int i = arcs[a].from_index;
+      do {
+        cells.arc_cover[line_start[arcs[a].line] + i] = a;
+        i = line.closed ? (i + 1) % n : i + 1;
+      } while (i != arcs[a].to_index && i < n);
+    }
     cells.arcs = std::move(arcs);
     cells.node_is_vertex = std::move(is_vertex);
     cells.node_vertex = std::move(vertex_of);
@@ -267,7 +279,8 @@ std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
 }  // namespace
 
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& graph,
-                            const std::vector<int>& input_face, Extraction* ex) {
+                            const std::vector<int>& input_face, Extraction* ex,
+                            double coarsen_edge) {
   const int nc = topo.numComponents();
   if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
@@ -316,11 +329,16 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
     res.mesh.addFace(face);
     res.repaired.push_back(flags ? ex->repaired[f] : 0);
   }
+  // The failed parts' triangles, coarsened together (they share no vertex).
+  std::vector<std::array<int, 3>> part_triangles;
+  for (int t = 0; t < mesh.numFaces(); ++t)
+    if (!ok[comp[t]]) part_triangles.push_back(mesh.triangles[t]);
+  CollapsibleMesh coarse(mesh.positions, part_triangles);
+  coarse.coarsen(coarsen_edge, {});
   std::vector<int> imap(mesh.numVertices(), -1);
-  for (int t = 0; t < mesh.numFaces(); ++t) {
-    if (ok[comp[t]]) continue;
+  for (const auto& t : coarse.triangles()) {
     std::vector<int> face;
-    for (int v : mesh.triangles[t]) {
+    for (int v : t) {
       if (imap[v] < 0) {
         imap[v] = static_cast<int>(res.mesh.positions.size());
         res.mesh.positions.push_back(mesh.positions[v]);

@@ -42,6 +42,10 @@ struct CellComplex {
   std::vector<int> cycle_arcs;
   std::vector<int> cycle_face;       // output face of each cycle; -1 exterior, -2 collapsed
   std::vector<int> half_arc_cycle;   // per half-arc: its cycle, -1 when pruned
+  // Per line l and node index i (at line_start[l] + i): the arc that covers
+  // the piece of l after its node i, or -1.
+  std::vector<int> line_start;
+  std::vector<int> arc_cover;
   std::vector<char> node_is_vertex;  // per graph node
   std::vector<int> node_vertex;      // per graph node: output vertex, or -1
   int numCycles() const { return static_cast<int>(cycle_face.size()); }
@@ -68,11 +72,13 @@ Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {
 /// it (located through the nodes' faces) form a valid mesh with the
 /// component's Euler characteristic and boundary loops; a component that
 /// fails (e.g. far smaller than the spacing: no line crosses it) is replaced
-/// by its input triangles, so the result always has the input's topology.
+/// by its input triangles, coarsened (edge_collapse.h) towards
+/// `coarsen_edge` when it is positive, so the result always has the input's
+/// topology and a part far smaller than a cell costs a few vertices.
 /// `input_face` maps every face of the mesh the graph was traced on to the
 /// input face that contains it. Returns the number of replaced components.
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
                             const LineGraph& graph, const std::vector<int>& input_face,
-                            Extraction* extraction);
+                            Extraction* extraction, double coarsen_edge = 0.0);
 
 }  // namespace aq

@@ -50,7 +50,7 @@ double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
   // refined for the dense lines, a floor of a 16k-triangle mesh's worth; large
   // targets refine further (a 5120-triangle sphere: 140 MB at 20000 target
   // vertices, 373 MB at 100000: ~3.6-5 KB per target vertex). ~30 % margin.
-  constexpr double kBase = 16.0, kPerTriangle = 1.6e-3, kMinTriangles = 16000,
+  constexpr double kBase = 16.0, kPerTriangle = 1.6e-3, kMinTriangles = 40000,
                    kPerTargetVertex = 6e-3;
   return kBase + kPerTriangle * std::max(static_cast<double>(triangles), kMinTriangles) +
          kPerTargetVertex * std::max(target_vertices, 0);
@@ -236,7 +236,7 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
   c.extraction.cells = CellComplex();  // only the repair needs it
   if (repair.failed_components > 0)
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
-                                         &c.extraction);
+                                         &c.extraction, ro.target_edge);
   c.vertices = c.extraction.mesh.numVertices();
   c.valid = sameTopologyAsInput(checkPolygonMesh(c.extraction.mesh));
   c.removed = keep.empty() ? 0 : static_cast<int>(std::count(keep.begin(), keep.end(), 0));
@@ -278,9 +278,12 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
   const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
-  // The working mesh resolves the search's finest spacing (it stays within
-  // half to twice the first guess; finer ones multiply the frequency).
-  computeField(options, 0.7 * spacing0, options.field_scale * spacing0);
+  // The working mesh resolves the search's finer spacings (finer ones still
+  // multiply the frequency); it and the field's scale are rounded down to a
+  // power of √2, so that nearby targets share them and the result changes
+  // smoothly with the target.
+  auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
+  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0));
   repair_edge_ = spacing0;
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   Candidate best;
@@ -403,6 +406,11 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   //    counts are close estimates of the extracted ones).
   int prefix = 0;
   while (prefix < last && sequence.vertex_count[prefix + 1] >= target) ++prefix;
+  // The sequence's counts are exact (the cell guard): the nearer of the two
+  // prefixes around the target, unless the repairs moved it.
+  if (prefix < last && std::abs(sequence.vertex_count[prefix + 1] - target) <
+                           std::abs(sequence.vertex_count[prefix] - target))
+    ++prefix;
   Candidate best = tryPrefix(prefix);
   int best_prefix = prefix;
   if (std::getenv("AQ_DEBUG_CHOOSE"))
@@ -413,7 +421,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   //    earlier ones (both in sequence order) whenever that brings the count
   //    closer. The scan is bounded.
   auto refine = [&](Candidate c, int at) {
-    int budget = 48;
+    int budget = 24;
     for (const bool remove : {true, false}) {
       for (int j = remove ? at : at - 1; j >= 0 && j < last && budget > 0 && c.valid;
            j += remove ? 1 : -1) {
@@ -433,12 +441,16 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
     }
     return c;
   };
-  if (best.valid && std::abs(best.vertices - target) > 0.01 * target) {
-    Candidate above = refine(best, prefix);
+  // Refined only where the nearest prefix misses the target by more than
+  // a few percent (each try is an extraction with its repairs).
+  if (best.valid && std::abs(best.vertices - target) > 0.025 * target) {
+    const int above_prefix = best.vertices >= target ? prefix : std::max(prefix - 1, 0);
+    Candidate above = refine(above_prefix == prefix ? best : tryPrefix(above_prefix), above_prefix);
     if (betterCandidate(above, best, target)) best = std::move(above);
-    if (prefix < last && std::abs(best.vertices - target) > 0.01 * target) {
-      Candidate below = refine(tryPrefix(prefix + 1), prefix + 1);
-      if (betterCandidate(below, best, target)) best = std::move(below), best_prefix = prefix + 1;
+    const int below_prefix = above_prefix + 1;
+    if (below_prefix <= last && std::abs(best.vertices - target) > 0.025 * target) {
+      Candidate below = refine(below_prefix == prefix ? best : tryPrefix(below_prefix), below_prefix);
+      if (betterCandidate(below, best, target)) best = std::move(below), best_prefix = below_prefix;
     }
   }
   // 3. Not valid even with the repair (a part no line set closes and the

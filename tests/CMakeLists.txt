@@ -23,6 +23,7 @@ add_executable(aq_tests
   test_extract.cpp
   test_hostile.cpp
   test_working_mesh.cpp
+  test_edge_collapse.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

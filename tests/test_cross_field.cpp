@@ -391,8 +391,11 @@ TEST(CrossFieldPipeline, StagesStatisticsAndPolylines) {
   RemeshOptions options;
   options.target_vertices = 300;
   pipeline.remesh(options);
+  // The field lives on the working mesh (the torus with its long edges split).
   const CrossField& field = pipeline.crossField();
-  ASSERT_EQ(static_cast<int>(field.directions.size()), torus.numVertices());
+  const TriangleMesh& working = pipeline.workingMesh().mesh;
+  ASSERT_EQ(static_cast<int>(field.directions.size()), working.numVertices());
+  EXPECT_GE(working.numFaces(), torus.numFaces());
   EXPECT_EQ(static_cast<int>(pipeline.curvature().k1.size()), torus.numVertices());
   EXPECT_EQ(pipeline.topology().numFaces(), torus.numFaces());
   const Statistics& stats = pipeline.statistics();
@@ -400,24 +403,31 @@ TEST(CrossFieldPipeline, StagesStatisticsAndPolylines) {
   EXPECT_TRUE(stats.singularity_indices.empty());
   EXPECT_TRUE(stats.timings_ms.count("curvature"));
   EXPECT_TRUE(stats.timings_ms.count("cross_field"));
+  EXPECT_TRUE(stats.timings_ms.count("working_mesh"));
+  EXPECT_EQ(stats.working_mesh_faces, working.numFaces());
 
   const std::vector<PolylineGroup> groups = pipeline.fieldPolylines();
   ASSERT_EQ(groups.size(), 2u);
   EXPECT_EQ(groups[0].name, "field_d1");
   EXPECT_EQ(groups[1].name, "field_d2");
+  // Working mesh in input units: the normalization undone.
+  TriangleMesh input_units = working;
+  for (Vec3& p : input_units.positions) p = pipeline.denormalize(p);
   double mean_edge = 0;
   int edges = 0;
-  for (const auto& t : torus.triangles)
-    for (int c = 0; c < 3; ++c, ++edges)
-      mean_edge += (torus.positions[t[c]] - torus.positions[t[(c + 1) % 3]]).norm();
+  const Topology wt(input_units);
+  for (int e = 0; e < wt.numEdges(); ++e, ++edges) {
+    const int h = wt.edgeHalfedge(e);
+    mean_edge += (input_units.positions[wt.from(h)] - input_units.positions[wt.to(h)]).norm();
+  }
   mean_edge /= edges;
   for (const PolylineGroup& g : groups) {
-    ASSERT_EQ(static_cast<int>(g.polylines.size()), torus.numVertices());
+    ASSERT_EQ(static_cast<int>(g.polylines.size()), working.numVertices());
     for (size_t v = 0; v < g.polylines.size(); ++v) {
       const auto& seg = g.polylines[v];
       ASSERT_EQ(seg.size(), 2u);
       EXPECT_NEAR((seg[1] - seg[0]).norm(), 0.4 * mean_edge, 0.05 * mean_edge);
-      EXPECT_LT((0.5 * (seg[0] + seg[1]) - torus.positions[v]).norm(), 1e-9 * 10);
+      EXPECT_LT((0.5 * (seg[0] + seg[1]) - input_units.positions[v]).norm(), 1e-9 * 10);
     }
   }
 }

@@ -434,13 +434,16 @@ TEST(Hostile, PartTooSmallForTheLinesIsKeptAsTrianglesAlone) {
   p.remesh(options);
   const Statistics& s = p.statistics();
   test::expectSameTopologyAsInput(p, "big and tiny sphere");
-  if (s.output.note.find("kept as input triangles") != std::string::npos) {
-    // The tiny sphere as its own triangles, the rest quads near the budget.
-    EXPECT_NEAR(s.output.vertices - tiny.numVertices(), 500, 50) << s.output.note;
-    EXPECT_GE(s.output.quads, 0.9 * (s.output.faces - tiny.numFaces())) << s.output.note;
-  } else {
-    EXPECT_NEAR(s.output.vertices, 500, 50) << s.output.note;  // lines closed it after all
-  }
+  // The tiny sphere as a few triangles of its own (coarsened towards the
+  // spacing: the 162 vertices of its input would spend a third of the
+  // budget on a part smaller than a cell), the big one quads near the budget.
+  EXPECT_NE(s.output.note.find("kept as input triangles"), std::string::npos) << s.output.note;
+  EXPECT_NEAR(s.output.vertices, 500, 25) << s.output.note;
+  const auto& repaired = p.repairedFaces();
+  const int tiny_faces = static_cast<int>(std::count(repaired.begin(), repaired.end(), 1));
+  EXPECT_GE(tiny_faces, 4);  // a tetrahedron at least
+  EXPECT_LE(tiny_faces, 40);
+  EXPECT_GE(s.output.quads, 0.9 * (s.output.faces - tiny_faces)) << s.output.note;
   EXPECT_LT(s.error.rms, 0.01);
 }
 

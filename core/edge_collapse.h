@@ -1,0 +1,50 @@
+// Topology-preserving coarsening of a triangle patch by edge collapses: the
+// repaired cells (cell_repair.h) arrive as the working mesh's triangles cut
+// along the lines, far finer than the output, and parts smaller than the
+// spacing as their input triangles; both are coarsened to about the output's
+// edge length.
+//
+// A collapse moves one vertex onto a neighbour. It is done only when it keeps
+// the surface a manifold with the same topology (the link condition: the two
+// vertices' common neighbours are exactly the corners opposite their edge,
+// and a vertex on the border moves only along the border) and no triangle
+// turns over or degenerates; pinned vertices never move. Shortest edges go
+// first (Hoppe et al. 1993; Dey et al. 1999 for the link condition).
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "mesh.h"
+
+namespace aq {
+
+class CollapsibleMesh {
+ public:
+  CollapsibleMesh(std::vector<Vec3> positions, const std::vector<std::array<int, 3>>& triangles);
+
+  /// The vertex a vertex went into (itself while it exists).
+  int resolve(int v) const;
+  /// Moves u onto v along their edge when the link condition holds and no
+  /// triangle turns over; `border_only`: only along an edge with one triangle.
+  bool collapse(int u, int v, bool border_only = false);
+  /// Collapses edges shorter than target_edge, shortest first, moving only
+  /// vertices that are not pinned (pinned: per vertex, or empty).
+  void coarsen(double target_edge, const std::vector<char>& pinned);
+  /// The surviving triangles over the original vertex ids (resolved).
+  std::vector<std::array<int, 3>> triangles() const;
+  const std::vector<Vec3>& positions() const { return positions_; }
+
+ private:
+  std::vector<int> around(int v) const;
+  int edgeTriangles(int u, int v) const;
+  bool onBorder(int v) const;
+
+  std::vector<Vec3> positions_;
+  std::vector<std::array<int, 3>> tris_;
+  std::vector<char> alive_;
+  std::vector<std::vector<int>> incident_;
+  mutable std::vector<int> merged_;  // path-compressed by resolve()
+};
+
+}  // namespace aq

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 
 #include "errors.h"
@@ -25,6 +26,12 @@ std::string directoryOf(const std::string& path) {
 }
 
 }  // namespace
+
+size_t LoadLimits::maxVertices() const {
+  // A vertex is a Vec3 (24 bytes) plus its decoded doubles while reading.
+  const double by_memory = static_cast<double>(max_memory_mb) * (1 << 20) / 48;
+  return static_cast<size_t>(std::min(3.0 * static_cast<double>(max_triangles), by_memory));
+}
 
 MeshFormat formatFromName(const std::string& name) {
   const std::string ext = lowerExtension(name);
@@ -85,10 +92,21 @@ TriangleMesh readMeshFile(const std::string& path, LoadInfo* info, const LoadLim
   }
   const std::vector<uint8_t> bytes = readFileBytes(path);
   const std::string dir = directoryOf(path);
-  ResourceResolver resolver = [dir](const std::string& uri, std::vector<uint8_t>* out) {
-    std::ifstream in(dir + uri, std::ios::binary);
-    if (!in) return false;
-    out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  ResourceResolver resolver = [dir, &path, &limits](const std::string& uri,
+                                                     std::vector<uint8_t>* out) {
+    // Only regular files: a buffer uri naming a device or a pipe (/dev/zero,
+    // a FIFO) would be read forever. The size is checked before reading.
+    const std::string file = dir + uri;
+    std::error_code error;
+    if (!std::filesystem::exists(file, error)) return false;
+    if (!std::filesystem::is_regular_file(file, error))
+      throw InvalidInputError(path + ": buffer '" + uri + "' is not a regular file");
+    const uintmax_t size = std::filesystem::file_size(file, error);
+    if (error) return false;
+    if (size > limits.max_bytes)
+      throw ResourceLimitError(path + ": buffer '" + uri + "' is larger than the limit of " +
+                               std::to_string(limits.max_bytes >> 20) + " MiB");
+    *out = readFileBytes(file);
     return true;
   };
   return readMesh(bytes, format, path, resolver, info, limits);

@@ -24,14 +24,29 @@ MeshFormat sniffFormat(const std::vector<uint8_t>& bytes);
 /// returns false when it is not available.
 using ResourceResolver = std::function<bool(const std::string& uri, std::vector<uint8_t>* bytes)>;
 
+/// Bounds on what a file may make the readers do. Everything a file controls
+/// (sizes, counts, nesting, shared nodes) is checked against these before the
+/// work or allocation it would cause, so a hostile file gets a clear error.
 struct LoadLimits {
-  size_t max_bytes = size_t(2) << 30;     // refuse inputs larger than 2 GiB
+  size_t max_bytes = size_t(2) << 30;     // refuse inputs (and all external buffers) over 2 GiB
   size_t max_triangles = 50'000'000;     // refuse more triangles than this
 #ifdef __EMSCRIPTEN__
   size_t max_memory_mb = 3072;           // of the 4 GB wasm heap (the estimate is native, larger)
 #else
   size_t max_memory_mb = 8192;           // refuse work estimated to need more memory (MB)
 #endif
+  // glTF JSON nesting: deeper documents are refused before any recursive
+  // parser (tinygltf's extras, nlohmann's copies) sees them. Real files nest < 10.
+  size_t max_json_depth = 64;
+  // Memory the parsed glTF JSON and tinygltf's objects may take (estimated from
+  // a pre-scan: "nodes":[{},{},...] costs ~1 KB per 3 bytes of text).
+  size_t max_gltf_structure_mb = 1024;
+  // Node and primitive instances a glTF scene may expand to (nodes shared by
+  // several parents multiply; a strict tree has one instance per node).
+  size_t max_scene_instances = 2'000'000;
+
+  /// Vertices a reader may produce: 3 per allowed triangle, within the memory limit.
+  size_t maxVertices() const;
 };
 
 /// What a reader saw besides the triangles (reported in statistics).

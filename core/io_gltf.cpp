@@ -873,23 +873,41 @@ std::vector<uint8_t> writeGltf(const PolygonMesh& mesh, bool binary) {
   json doc;
   doc["asset"] = {{"version", "2.0"}, {"generator", "AnisoQuad"}};
   doc["scene"] = 0;
-  doc["scenes"] = json::array({{{"nodes", {0}}}});
-  doc["nodes"] = json::array({{{"mesh", 0}, {"name", "anisoquad"}}});
-  json primitives = json::array();
-  if (!tri_indices.empty()) primitives.push_back({{"attributes", {{"POSITION", 0}}}, {"indices", 1}, {"mode", 4}});
-  if (!line_indices.empty()) primitives.push_back({{"attributes", {{"POSITION", 0}}}, {"indices", 2}, {"mode", 1}});
-  doc["meshes"] = json::array({{{"primitives", primitives}, {"name", "quad-dominant"}}});
-  doc["bufferViews"] = json::array({
-      {{"buffer", 0}, {"byteOffset", pos_offset}, {"byteLength", positions.size() * 4}, {"target", 34962}},
-      {{"buffer", 0}, {"byteOffset", tri_offset}, {"byteLength", tri_indices.size() * 4}, {"target", 34963}},
-      {{"buffer", 0}, {"byteOffset", line_offset}, {"byteLength", line_indices.size() * 4}, {"target", 34963}},
-  });
-  doc["accessors"] = json::array({
-      {{"bufferView", 0}, {"componentType", 5126}, {"count", mesh.positions.size()}, {"type", "VEC3"},
-       {"min", {lo.x(), lo.y(), lo.z()}}, {"max", {hi.x(), hi.y(), hi.z()}}},
-      {{"bufferView", 1}, {"componentType", 5125}, {"count", tri_indices.size()}, {"type", "SCALAR"}},
-      {{"bufferView", 2}, {"componentType", 5125}, {"count", line_indices.size()}, {"type", "SCALAR"}},
-  });
+  // Valid glTF 2.0 for any mesh (checked with the Khronos validator): no
+  // empty views, accessors or primitive lists; a mesh without faces is an
+  // empty scene.
+  if (tri_indices.empty() && line_indices.empty()) {
+    doc["scenes"] = json::array({json::object()});
+    bin.clear();
+  } else {
+    doc["scenes"] = json::array({{{"nodes", {0}}}});
+    doc["nodes"] = json::array({{{"mesh", 0}, {"name", "anisoquad"}}});
+    doc["bufferViews"] = json::array();
+    doc["accessors"] = json::array();
+    doc["bufferViews"].push_back({{"buffer", 0},
+                                  {"byteOffset", pos_offset},
+                                  {"byteLength", positions.size() * 4},
+                                  {"target", 34962}});
+    doc["accessors"].push_back({{"bufferView", 0},
+                                {"componentType", 5126},
+                                {"count", mesh.positions.size()},
+                                {"type", "VEC3"},
+                                {"min", {lo.x(), lo.y(), lo.z()}},
+                                {"max", {hi.x(), hi.y(), hi.z()}}});
+    json primitives = json::array();
+    auto addIndexed = [&](size_t offset, size_t count, int mode) {
+      const int view = static_cast<int>(doc["bufferViews"].size());
+      doc["bufferViews"].push_back(
+          {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", count * 4}, {"target", 34963}});
+      doc["accessors"].push_back(
+          {{"bufferView", view}, {"componentType", 5125}, {"count", count}, {"type", "SCALAR"}});
+      primitives.push_back(
+          {{"attributes", {{"POSITION", 0}}}, {"indices", view}, {"mode", mode}});
+    };
+    if (!tri_indices.empty()) addIndexed(tri_offset, tri_indices.size(), 4);      // TRIANGLES
+    if (!line_indices.empty()) addIndexed(line_offset, line_indices.size(), 1);  // LINES
+    doc["meshes"] = json::array({{{"primitives", primitives}, {"name", "quad-dominant"}}});
+  }
   json buffer = {{"byteLength", bin.size()}};
   if (!binary) {
     static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -905,7 +923,7 @@ std::vector<uint8_t> writeGltf(const PolygonMesh& mesh, bool binary) {
     }
     buffer["uri"] = "data:application/octet-stream;base64," + b64;
   }
-  doc["buffers"] = json::array({buffer});
+  if (!bin.empty()) doc["buffers"] = json::array({buffer});
   std::string text = doc.dump();
   if (!binary) return std::vector<uint8_t>(text.begin(), text.end());
   while (text.size() % 4) text += ' ';
@@ -913,16 +931,19 @@ std::vector<uint8_t> writeGltf(const PolygonMesh& mesh, bool binary) {
   auto put32 = [&out](uint32_t v) {
     for (int i = 0; i < 4; ++i) out.push_back(static_cast<uint8_t>(v >> (8 * i)));
   };
-  const uint32_t total = 12 + 8 + static_cast<uint32_t>(text.size()) + 8 + static_cast<uint32_t>(bin.size());
+  const uint32_t bin_chunk = bin.empty() ? 0 : 8 + static_cast<uint32_t>(bin.size());
+  const uint32_t total = 12 + 8 + static_cast<uint32_t>(text.size()) + bin_chunk;
   out.insert(out.end(), {'g', 'l', 'T', 'F'});
   put32(2);
   put32(total);
   put32(static_cast<uint32_t>(text.size()));
   put32(0x4E4F534A);  // JSON
   out.insert(out.end(), text.begin(), text.end());
-  put32(static_cast<uint32_t>(bin.size()));
-  put32(0x004E4942);  // BIN
-  out.insert(out.end(), bin.begin(), bin.end());
+  if (!bin.empty()) {  // an empty BIN chunk is omitted (glTF 2.0, GLB)
+    put32(static_cast<uint32_t>(bin.size()));
+    put32(0x004E4942);  // BIN
+    out.insert(out.end(), bin.begin(), bin.end());
+  }
   return out;
 }
 

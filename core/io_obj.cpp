@@ -102,7 +102,7 @@ class LineCursor {
   const char* end_;
 };
 
-std::string where(const std::string& name, int line) {
+std::string where(const std::string& name, size_t line) {
   return name + ":" + std::to_string(line) + ": ";
 }
 
@@ -131,7 +131,9 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
   TriangleMesh mesh;
   LoadInfo local_info;
   std::vector<int> corners;
-  int line_number = 0;
+  // A 2 GiB file has up to 2^31 lines: more than an int counts.
+  size_t line_number = 0;
+  const size_t max_vertices = limits.maxVertices();
   const char* p = text.data();
   const char* end = p + text.size();
   while (p < end) {
@@ -152,6 +154,9 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
       for (double c : xyz)
         if (!std::isfinite(c))
           throw InvalidInputError(where(name, line_number) + "vertex coordinate is not finite");
+      if (mesh.positions.size() >= max_vertices)
+        throw ResourceLimitError(name + ": more than " + std::to_string(max_vertices) +
+                                 " vertices (the limit)");
       mesh.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
     } else if (keyword == "f") {
       corners.clear();
@@ -167,6 +172,12 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
           throw InvalidInputError(where(name, line_number) + "face index " + std::to_string(index) +
                                   " out of range (" + std::to_string(count) +
                                   " vertices defined so far)");
+        // A face of n corners makes n - 2 triangles: bound them while reading
+        // (one line may hold millions of corners).
+        if (corners.size() >= 2 &&
+            mesh.triangles.size() + corners.size() - 1 > limits.max_triangles)
+          throw ResourceLimitError(name + ": more than " + std::to_string(limits.max_triangles) +
+                                   " triangles (the limit)");
         corners.push_back(static_cast<int>(resolved));
       }
       if (corners.size() < 3)
@@ -174,9 +185,6 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
       if (corners.size() > 3) ++local_info.polygons_triangulated;
       for (size_t i = 1; i + 1 < corners.size(); ++i)
         mesh.triangles.push_back({corners[0], corners[i], corners[i + 1]});
-      if (mesh.triangles.size() > limits.max_triangles)
-        throw ResourceLimitError(name + ": more than " + std::to_string(limits.max_triangles) +
-                                 " triangles (the limit)");
     }
     // vt, vn, vp, l, p, o, g, s, usemtl, mtllib and unknown keywords carry no surface.
   }

@@ -120,6 +120,57 @@ TEST_F(Cli, BadInputExitsOneWithOneLineAndNoOutput) {
   }
 }
 
+// Issue 17: hostile glTF files end with exit 1 and one line naming the file.
+TEST_F(Cli, HostileGltfFilesExitOneWithOneLine) {
+  const std::string tetra = aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(0)), false));
+  auto withAsset = [&](const std::string& asset) {
+    nlohmann::json doc = nlohmann::json::parse(tetra);
+    doc["asset"] = nlohmann::json::parse(asset);
+    return doc.dump();
+  };
+  write("version7.gltf", withAsset(R"({"version":"7.0"})"));
+  write("minversion.gltf", withAsset(R"({"version":"2.0","minVersion":"2.5"})"));
+  std::string nested = tetra;
+  nested.insert(nested.size() - 1, ",\"extras\":" + std::string(100'000, '[') + std::string(100'000, ']'));
+  write("nested.gltf", nested);
+  nlohmann::json cycle = nlohmann::json::parse(tetra);
+  cycle["nodes"][0]["children"] = {0};
+  write("cycle.gltf", cycle.dump());
+  const struct {
+    const char* name;
+    const char* message;
+  } cases[] = {{"version7.gltf", "glTF version 7.0 is not supported"},
+               {"minversion.gltf", "requires glTF 2.5 (asset.minVersion)"},
+               {"nested.gltf", "JSON nested more than 64 levels deep"},
+               {"cycle.gltf", "node hierarchy contains a cycle"}};
+  for (const auto& c : cases) {
+    const std::string out = file(std::string(c.name) + ".out.glb");
+    const RunResult r = run(file(c.name) + " --quiet -o " + out);
+    EXPECT_EQ(r.code, 1) << c.name << ": " << r.err;
+    EXPECT_NE(r.err.find(file(c.name) + ": " + c.message), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line: " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << c.name << ": partial output written";
+  }
+}
+
+// A sphere under a chain of 100 000 nodes (once a segmentation fault) is remeshed.
+TEST_F(Cli, DeepNodeChainIsRemeshed) {
+  nlohmann::json doc =
+      nlohmann::json::parse(aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(3)), false)));
+  nlohmann::json nodes = nlohmann::json::array();
+  for (int i = 0; i < 100'000; ++i) nodes.push_back({{"children", {i + 1}}});
+  nodes.push_back({{"mesh", 0}});
+  doc["nodes"] = nodes;
+  write("chain.gltf", doc.dump());
+  const RunResult r = run(file("chain.gltf") + " --quiet --target-vertices 300 -o " + file("out.obj") +
+                          " --stats " + file("s.json"));
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream in(file("s.json"));
+  const nlohmann::json s = nlohmann::json::parse(in);
+  EXPECT_EQ(s["input"]["faces"], 1280);
+  EXPECT_GT(s["output"]["vertices"].get<int>(), 200);
+}
+
 TEST_F(Cli, UnwritableOutputIsAnError) {
   aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(1))));
   const RunResult r = run(file("sphere.obj") + " --quiet -o " + file("no/such/dir/out.obj"));

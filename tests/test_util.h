@@ -38,6 +38,10 @@ inline std::vector<uint8_t> bytesOf(const std::string& text) {
   return std::vector<uint8_t>(text.begin(), text.end());
 }
 
+inline std::string textOf(const std::vector<uint8_t>& bytes) {
+  return std::string(bytes.begin(), bytes.end());
+}
+
 /// The result is a manifold, oriented polygon mesh with the repaired input's
 /// Euler characteristic, components and boundary loops (no holes).
 inline void expectSameTopologyAsInput(const Pipeline& p, const std::string& what) {

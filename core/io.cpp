@@ -93,7 +93,7 @@ TriangleMesh readMeshFile(const std::string& path, LoadInfo* info, const LoadLim
   const std::vector<uint8_t> bytes = readFileBytes(path);
   const std::string dir = directoryOf(path);
   ResourceResolver resolver = [dir, &path, &limits](const std::string& uri,
-                                                     std::vector<uint8_t>* out) {
+                                                    std::vector<uint8_t>* out) {
     // Only regular files: a buffer uri naming a device or a pipe (/dev/zero,
     // a FIFO) would be read forever. The size is checked before reading.
     const std::string file = dir + uri;

@@ -28,7 +28,7 @@ using ResourceResolver = std::function<bool(const std::string& uri, std::vector<
 /// (sizes, counts, nesting, shared nodes) is checked against these before the
 /// work or allocation it would cause, so a hostile file gets a clear error.
 struct LoadLimits {
-  size_t max_bytes = size_t(2) << 30;     // refuse inputs (and all external buffers) over 2 GiB
+  size_t max_bytes = size_t(2) << 30;    // refuse inputs (and all external buffers) over 2 GiB
   size_t max_triangles = 50'000'000;     // refuse more triangles than this
 #ifdef __EMSCRIPTEN__
   size_t max_memory_mb = 3072;           // of the 4 GB wasm heap (the estimate is native, larger)

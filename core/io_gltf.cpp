@@ -56,9 +56,9 @@ struct ResolverContext {
       return false;
     }
     if (bytes.size() > budget - used) {
-      error = std::make_exception_ptr(ResourceLimitError(
-          *name + ": external buffers hold more than the limit of " +
-          std::to_string(budget >> 20) + " MiB (at '" + path + "')"));
+      error = std::make_exception_ptr(
+          ResourceLimitError(*name + ": external buffers hold more than the limit of " +
+                             std::to_string(budget >> 20) + " MiB (at '" + path + "')"));
       return false;
     }
     used += bytes.size();
@@ -170,8 +170,7 @@ class GltfJsonScan {
 
   /// Throws the first problem found; afterwards the collected facts are valid.
   void run(const char* begin, const char* end) {
-    if (!json::sax_parse(begin, end, this) && error_.empty())
-      error_ = "cannot parse glTF JSON";
+    if (!json::sax_parse(begin, end, this) && error_.empty()) error_ = "cannot parse glTF JSON";
     if (!error_.empty()) {
       if (resource_error_) throw ResourceLimitError(name_ + ": " + error_);
       throw InvalidInputError(name_ + ": " + error_);
@@ -231,7 +230,7 @@ class GltfJsonScan {
   struct Level {
     bool array;
     Role role;
-    std::string key;   // for arrays: the key they are stored under
+    std::string key;       // for arrays: the key they are stored under
     double element_bytes;  // what tinygltf allocates per object element of this array
   };
 
@@ -292,8 +291,8 @@ class GltfJsonScan {
       return failWith("the glTF JSON holds too many objects to parse within the limit of " +
                       std::to_string(static_cast<size_t>(budget_) >> 20) + " MB" +
                       (largest_key_.empty() ? std::string()
-                                            : " (at least " + std::to_string(largest_count_) +
-                                                  " " + largest_key_ + ")"));
+                                            : " (at least " + std::to_string(largest_count_) + " " +
+                                                  largest_key_ + ")"));
     }
     return true;
   }
@@ -359,8 +358,7 @@ class GltfJsonScan {
 // The asset's version: glTF 2.0 loaders must refuse another major version and
 // a minVersion above what they read.
 void checkAssetVersion(const GltfJsonScan& scan, const std::string& name) {
-  if (!scan.has_version)
-    throw InvalidInputError(name + ": no asset.version (not a glTF 2.0 file)");
+  if (!scan.has_version) throw InvalidInputError(name + ": no asset.version (not a glTF 2.0 file)");
   unsigned long long major = 0, minor = 0;
   if (!parseVersion(scan.version, &major, &minor))
     throw InvalidInputError(name + ": asset.version '" + scan.version +
@@ -508,9 +506,8 @@ class AccessorReader {
     if (acc.sparse.isSparse) {
       const auto& sp = acc.sparse;
       const size_t n = static_cast<size_t>(sp.count);
-      const std::vector<double> indices =
-          decodeView(sp.indices.bufferView, sp.indices.byteOffset, n, 1, sp.indices.componentType,
-                     false);
+      const std::vector<double> indices = decodeView(sp.indices.bufferView, sp.indices.byteOffset,
+                                                     n, 1, sp.indices.componentType, false);
       const std::vector<double> sparse_values =
           decodeView(sp.values.bufferView, sp.values.byteOffset, n, expected_components,
                      acc.componentType, acc.normalized);
@@ -901,10 +898,9 @@ std::vector<uint8_t> writeGltf(const PolygonMesh& mesh, bool binary) {
           {{"buffer", 0}, {"byteOffset", offset}, {"byteLength", count * 4}, {"target", 34963}});
       doc["accessors"].push_back(
           {{"bufferView", view}, {"componentType", 5125}, {"count", count}, {"type", "SCALAR"}});
-      primitives.push_back(
-          {{"attributes", {{"POSITION", 0}}}, {"indices", view}, {"mode", mode}});
+      primitives.push_back({{"attributes", {{"POSITION", 0}}}, {"indices", view}, {"mode", mode}});
     };
-    if (!tri_indices.empty()) addIndexed(tri_offset, tri_indices.size(), 4);      // TRIANGLES
+    if (!tri_indices.empty()) addIndexed(tri_offset, tri_indices.size(), 4);     // TRIANGLES
     if (!line_indices.empty()) addIndexed(line_offset, line_indices.size(), 1);  // LINES
     doc["meshes"] = json::array({{{"primitives", primitives}, {"name", "quad-dominant"}}});
   }

@@ -122,7 +122,8 @@ TEST_F(Cli, BadInputExitsOneWithOneLineAndNoOutput) {
 
 // Issue 17: hostile glTF files end with exit 1 and one line naming the file.
 TEST_F(Cli, HostileGltfFilesExitOneWithOneLine) {
-  const std::string tetra = aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(0)), false));
+  const std::string tetra =
+      aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(0)), false));
   auto withAsset = [&](const std::string& asset) {
     nlohmann::json doc = nlohmann::json::parse(tetra);
     doc["asset"] = nlohmann::json::parse(asset);
@@ -131,7 +132,8 @@ TEST_F(Cli, HostileGltfFilesExitOneWithOneLine) {
   write("version7.gltf", withAsset(R"({"version":"7.0"})"));
   write("minversion.gltf", withAsset(R"({"version":"2.0","minVersion":"2.5"})"));
   std::string nested = tetra;
-  nested.insert(nested.size() - 1, ",\"extras\":" + std::string(100'000, '[') + std::string(100'000, ']'));
+  nested.insert(nested.size() - 1,
+                ",\"extras\":" + std::string(100'000, '[') + std::string(100'000, ']'));
   write("nested.gltf", nested);
   nlohmann::json cycle = nlohmann::json::parse(tetra);
   cycle["nodes"][0]["children"] = {0};
@@ -155,15 +157,15 @@ TEST_F(Cli, HostileGltfFilesExitOneWithOneLine) {
 
 // A sphere under a chain of 100 000 nodes (once a segmentation fault) is remeshed.
 TEST_F(Cli, DeepNodeChainIsRemeshed) {
-  nlohmann::json doc =
-      nlohmann::json::parse(aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(3)), false)));
+  nlohmann::json doc = nlohmann::json::parse(
+      aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(3)), false)));
   nlohmann::json nodes = nlohmann::json::array();
   for (int i = 0; i < 100'000; ++i) nodes.push_back({{"children", {i + 1}}});
   nodes.push_back({{"mesh", 0}});
   doc["nodes"] = nodes;
   write("chain.gltf", doc.dump());
-  const RunResult r = run(file("chain.gltf") + " --quiet --target-vertices 300 -o " + file("out.obj") +
-                          " --stats " + file("s.json"));
+  const RunResult r = run(file("chain.gltf") + " --quiet --target-vertices 300 -o " +
+                          file("out.obj") + " --stats " + file("s.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(file("s.json"));
   const nlohmann::json s = nlohmann::json::parse(in);

@@ -51,21 +51,21 @@ struct Doc {
   Doc() {
     for (float f : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f}) put(bin, f);
     for (uint16_t i : {0, 2, 1, 0, 1, 3, 0, 3, 2, 1, 2, 3}) put(bin, i);
-    doc = {{"asset", {{"version", "2.0"}}},
-           {"meshes", json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}},
-                                                                 {"indices", 1}}})}}})},
-           {"bufferViews", json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
-                                        {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 24}}})},
-           {"accessors", json::array({{{"bufferView", 0},
-                                       {"componentType", 5126},
-                                       {"count", 4},
-                                       {"type", "VEC3"},
-                                       {"min", {0, 0, 0}},
-                                       {"max", {1, 1, 1}}},
-                                      {{"bufferView", 1},
-                                       {"componentType", 5123},
-                                       {"count", 12},
-                                       {"type", "SCALAR"}}})}};
+    doc = {
+        {"asset", {{"version", "2.0"}}},
+        {"meshes", json::array({{{"primitives", json::array({{{"attributes", {{"POSITION", 0}}},
+                                                              {"indices", 1}}})}}})},
+        {"bufferViews", json::array({{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 48}},
+                                     {{"buffer", 0}, {"byteOffset", 48}, {"byteLength", 24}}})},
+        {"accessors",
+         json::array(
+             {{{"bufferView", 0},
+               {"componentType", 5126},
+               {"count", 4},
+               {"type", "VEC3"},
+               {"min", {0, 0, 0}},
+               {"max", {1, 1, 1}}},
+              {{"bufferView", 1}, {"componentType", 5123}, {"count", 12}, {"type", "SCALAR"}}})}};
   }
   void scene(const json& roots) {
     doc["scenes"] = json::array({{{"nodes", roots}}});
@@ -73,8 +73,8 @@ struct Doc {
   }
   std::vector<uint8_t> text() const {
     json d = doc;
-    d["buffers"] = json::array(
-        {{{"byteLength", bin.size()}, {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
+    d["buffers"] = json::array({{{"byteLength", bin.size()},
+                                 {"uri", "data:application/octet-stream;base64," + base64(bin)}}});
     return test::bytesOf(d.dump());
   }
   std::vector<uint8_t> glb() const {
@@ -139,8 +139,10 @@ Doc chain(int depth) {
   json nodes = json::array();
   for (int i = 0; i < depth; ++i) {
     json node = {{"translation", {0, 0, 1}}};
-    if (i + 1 < depth) node["children"] = {i + 1};
-    else node["mesh"] = 0;
+    if (i + 1 < depth)
+      node["children"] = {i + 1};
+    else
+      node["mesh"] = 0;
     nodes.push_back(node);
   }
   d.doc["nodes"] = nodes;
@@ -175,8 +177,10 @@ TEST(HostileGltf, WideAndDeepTreesLoadEveryInstance) {
     roots.push_back(nodes.size());
     for (int i = 0; i < 1000; ++i) {
       json node = {{"translation", {r, 0, 0}}};
-      if (i + 1 < 1000) node["children"] = {nodes.size() + 1};
-      else node["mesh"] = 0;
+      if (i + 1 < 1000)
+        node["children"] = {nodes.size() + 1};
+      else
+        node["mesh"] = 0;
       if (i > 0) node["translation"] = {0, 1, 0};
       nodes.push_back(node);
     }
@@ -228,7 +232,8 @@ TEST(HostileGltf, CyclesAndDanglingChildrenAreErrors) {
   Doc loop;
   loop.doc["nodes"] = json::array({{{"children", {1}}}, {{"children", {2}}}, {{"children", {0}}}});
   loop.scene({0});
-  EXPECT_CONTAINS(errorOf<InvalidInputError>(loop.text(), false), "node hierarchy contains a cycle");
+  EXPECT_CONTAINS(errorOf<InvalidInputError>(loop.text(), false),
+                  "node hierarchy contains a cycle");
   Doc self;
   self.doc["nodes"] = json::array({{{"mesh", 0}, {"children", {0}}}});
   self.scene({0});
@@ -412,7 +417,8 @@ TEST(HostileGltf, GlbChunkTableIsCheckedBeforeTinygltf) {
   // BIN chunk length 8 bytes past the end (tinygltf 2.7 read those 8 bytes).
   std::vector<uint8_t> bin_past = good;
   bin_past[bin_header] += 8;
-  EXPECT_CONTAINS(errorOf<InvalidInputError>(bin_past, true), "BIN chunk (80 bytes) runs past the end");
+  EXPECT_CONTAINS(errorOf<InvalidInputError>(bin_past, true),
+                  "BIN chunk (80 bytes) runs past the end");
   std::vector<uint8_t> huge_bin = good;
   huge_bin[bin_header + 3] = 0x7f;
   EXPECT_CONTAINS(errorOf<InvalidInputError>(huge_bin, true), "runs past the end of the file");
@@ -475,7 +481,8 @@ TEST(HostileGltf, ExternalBuffersMustBeRegularFiles) {
   // A FIFO would block the read forever, /dev/zero would never end, a folder is no file.
   std::string up;
   for (size_t i = 0; i < 32; ++i) up += "../";
-  for (const std::string& uri : {std::string("pipe.bin"), up + "dev/zero", std::string("folder.bin")}) {
+  for (const std::string& uri :
+       {std::string("pipe.bin"), up + "dev/zero", std::string("folder.bin")}) {
     SCOPED_TRACE(uri);
     Doc d = chain(1);
     d.doc["buffers"] = json::array({{{"byteLength", 72}, {"uri", uri}}});
@@ -531,16 +538,16 @@ TEST(HostileGltf, AccessorAndSparseLies) {
     for (size_t i = 0; i < 3 * indices.size(); ++i) put(d.bin, 0.5f);
     d.doc["bufferViews"].push_back(
         {{"buffer", 0}, {"byteOffset", at}, {"byteLength", values_at - at}});
-    d.doc["bufferViews"].push_back({{"buffer", 0},
-                                    {"byteOffset", values_at},
-                                    {"byteLength", d.bin.size() - values_at}});
+    d.doc["bufferViews"].push_back(
+        {{"buffer", 0}, {"byteOffset", values_at}, {"byteLength", d.bin.size() - values_at}});
     d.doc["accessors"][0]["sparse"] = {
         {"count", count},
         {"indices", {{"bufferView", 2}, {"componentType", indices_type}}},
         {"values", {{"bufferView", 3}}}};
     return d.glb();
   };
-  EXPECT_EQ(load(sparse(5123, {1, 3}, 2), true).positions[3], Vec3(0.5, 0.5, 1.5));  // z + 1: the node
+  EXPECT_EQ(load(sparse(5123, {1, 3}, 2), true).positions[3],
+            Vec3(0.5, 0.5, 1.5));  // z + 1: the node
   EXPECT_CONTAINS(errorOf<InvalidInputError>(sparse(5126, {1, 3}, 1), true),
                   "sparse indices must be unsigned");
   EXPECT_CONTAINS(errorOf<InvalidInputError>(sparse(5123, {1, 60000}, 2), true),
@@ -592,7 +599,8 @@ TEST(HostileObj, LongLinesAndDeepLookingTextAreFlat) {
   text += "vt " + std::string(1'000'000, '1') + "\nf 1 2 3\n";
   EXPECT_EQ(readObj(test::bytesOf(text), "long.obj").numFaces(), 1);
   // A coordinate of a million digits goes to strtod: infinite, refused.
-  const std::string digits = "v 1" + std::string(1'000'000, '0') + " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  const std::string digits =
+      "v 1" + std::string(1'000'000, '0') + " 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
   EXPECT_THROW(readObj(test::bytesOf(digits), "digits.obj"), InvalidInputError);
 }
 

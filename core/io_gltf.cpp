@@ -21,6 +21,7 @@
 
 #include "errors.h"
 #include "io.h"
+#include "pipeline.h"  // the memory estimate that bounds instanced geometry
 
 namespace aq {
 namespace {
@@ -355,6 +356,20 @@ class GltfJsonScan {
   size_t largest_count_ = 0;
 };
 
+// The most triangles whose remesh fits the memory limit (the pipeline's
+// monotonic estimate): a scene that instances a mesh many times stops there,
+// not at max_triangles after gigabytes of copies.
+size_t trianglesWithinMemory(const LoadLimits& limits) {
+  const double budget = static_cast<double>(limits.max_memory_mb);
+  size_t lo = 0, hi = limits.max_triangles;
+  if (estimatePeakMemoryMb(hi) <= budget) return hi;
+  while (lo + 1 < hi) {
+    const size_t mid = lo + (hi - lo) / 2;
+    (estimatePeakMemoryMb(mid) <= budget ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 // The asset's version: glTF 2.0 loaders must refuse another major version and
 // a minVersion above what they read.
 void checkAssetVersion(const GltfJsonScan& scan, const std::string& name) {
@@ -660,7 +675,12 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
                               "which this reader cannot decode");
   }
 
-  const size_t max_vertices = limits.maxVertices();
+  // Instanced geometry is not backed by the file's bytes: the totals stop at
+  // what the pipeline could remesh (its memory estimate), and a soup keeps at
+  // most 3 vertices per such triangle.
+  const size_t triangle_cap = trianglesWithinMemory(limits);
+  const size_t max_vertices =
+      std::min(limits.maxVertices(), 3 * std::max<size_t>(triangle_cap, 1));
   AccessorReader reader(model, name, max_vertices);
   TriangleMesh mesh;
   LoadInfo local;
@@ -692,9 +712,6 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
       // Totals first: a mesh instanced many times must not be decoded many times
       // beyond the limits.
       const size_t nv = reader.validate(it->second, 3, "POSITION");
-      if (nv > max_vertices - mesh.positions.size())
-        throw ResourceLimitError(name + ": more than " + std::to_string(max_vertices) +
-                                 " vertices (the limit)");
       size_t corners = nv;
       if (prim.indices >= 0) {
         if (prim.indices < static_cast<int>(model.accessors.size()) &&
@@ -705,6 +722,11 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
       if (trianglesOf(mode, corners) > limits.max_triangles - mesh.triangles.size())
         throw ResourceLimitError(name + ": more than " + std::to_string(limits.max_triangles) +
                                  " triangles (the limit)");
+      const size_t triangles = mesh.triangles.size() + trianglesOf(mode, corners);
+      if (triangles > triangle_cap) checkMemoryLimit(triangles, 0, limits, name);
+      if (nv > max_vertices - mesh.positions.size())
+        throw ResourceLimitError(name + ": more than " + std::to_string(max_vertices) +
+                                 " vertices (the limit)");
       const std::vector<double> pos = reader.read(it->second, 3, "POSITION");
       std::vector<uint32_t> idx;
       if (prim.indices >= 0) {

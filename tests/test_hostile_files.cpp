@@ -220,6 +220,12 @@ TEST(HostileGltf, SharedNodesAreBoundedNotExponential) {
   const std::string message = errorOf<ResourceLimitError>(d.text(), false);
   EXPECT_CONTAINS(message, "more than 2000000 node and primitive instances");
   EXPECT_LT(secondsSince(start), 20.0);
+  // The instanced triangles also stop at what the memory limit could remesh
+  // (64 MB: about 30 000 triangles), before the 50 M triangle limit.
+  LoadLimits limits;
+  limits.max_memory_mb = 64;
+  EXPECT_CONTAINS(errorOf<ResourceLimitError>(d.text(), false, limits),
+                  "triangles need about 65 MB, more than the limit of 64 MB");
   // A few shared nodes are fine: the diamond 0 -> {1, 2} -> 3 draws the mesh twice.
   Doc diamond;
   diamond.doc["nodes"] = json::array(

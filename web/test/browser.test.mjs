@@ -16,6 +16,8 @@ import { OBJLoader } from 'three/examples/jsm/loaders/OBJLoader.js';
 import { GLTFLoader } from 'three/examples/jsm/loaders/GLTFLoader.js';
 import bunny from 'bunny';
 import { serve } from '../serve.mjs';
+import { assertValidGltf } from '../../tests/node/gltf_validator.mjs';
+import { chain, glb, gltf, nestedArrays, sharedDag, sphereTriangles, wideAndDeep, withAsset } from '../../tests/node/hostile_gltf.mjs';
 
 const here = path.dirname(fileURLToPath(import.meta.url));
 const web = path.resolve(here, '..');
@@ -401,6 +403,57 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     });
     const expected = stats.output.triangles + 2 * stats.output.quads;
     assert.ok(triangles >= expected, `GLB has ${triangles} triangles, result needs at least ${expected}`);
+    // Valid glTF 2.0 (Khronos validator: 0 errors, 0 warnings), the .glb and
+    // the .gltf of the Export folder.
+    await assertValidGltf(glb, glbDownload.suggestedFilename());
+    await page.locator('#gui .lil-title', { hasText: 'Export' }).click();
+    const [gltfDownload] = await Promise.all([
+      page.waitForEvent('download'),
+      page.locator('#gui .lil-controller', { hasText: 'result glTF' }).locator('button').click(),
+    ]);
+    assert.match(gltfDownload.suggestedFilename(), /-quad\.gltf$/);
+    await assertValidGltf(fs.readFileSync(await gltfDownload.path()), gltfDownload.suggestedFilename());
+    await page.locator('#gui .lil-title', { hasText: 'Export' }).click();
+  });
+
+  test('deep and wide glTF node trees load in the worker; hostile ones show their message and the page goes on', async () => {
+    // The wasm stack is small: a recursive walk of 100 000 levels crashed the worker.
+    const file = (name, bytes) => ({ name, mimeType: name.endsWith('.glb') ? 'model/gltf-binary' : 'model/gltf+json', buffer: Buffer.from(bytes) });
+    for (const [name, bytes, parts] of [
+      ['chain10.gltf', gltf(chain(10)), 1],
+      ['chain10000.glb', glb(chain(10_000)), 1],
+      ['chain100000.gltf', gltf(chain(100_000)), 1],
+      ['forest.glb', glb(wideAndDeep(4, 20_000)), 4],
+    ]) {
+      const before = await counts();
+      await setInputFile(file(name, bytes));
+      const stats = await waitForResult(before);
+      assert.equal(await aq(() => window.__aq.model), name);
+      assert.equal(stats.input.raw_faces, parts * sphereTriangles, name);
+      assert.equal(stats.input.components, parts, name);
+      assert.ok(stats.output.vertices > 0, name);
+    }
+    const kept = await aq(() => ({ model: window.__aq.model, vertices: window.__aq.stats.output.vertices }));
+    for (const [name, bytes, type, message] of [
+      ['v7.gltf', gltf(withAsset({ version: '7.0' })), 'InvalidInputError', /^v7\.gltf: glTF version 7\.0 is not supported/],
+      ['min.glb', glb(withAsset({ version: '2.0', minVersion: '2.2' })), 'InvalidInputError', /^min\.glb: requires glTF 2\.2 \(asset\.minVersion\)/],
+      ['nested.gltf', gltf(chain(1), { rawTail: `,"extras":${nestedArrays(100_000)}` }), 'InvalidInputError', /^nested\.gltf: JSON nested more than 64 levels deep$/],
+      ['dag.gltf', gltf(sharedDag(40, { mesh: false })), 'ResourceLimitError', /^dag\.gltf: the scene expands to more than 2000000 node and primitive instances/],
+      ['instanced.gltf', gltf(sharedDag(40)), 'ResourceLimitError', /^instanced\.gltf: \d+ triangles need about \d+ MB, more than the limit of 3072 MB$/],
+    ]) {
+      const before = await counts();
+      await setInputFile(file(name, bytes));
+      const err = await waitForError(before);
+      assert.equal(err.name, type, name);
+      assert.match(err.message, message);
+      assert.match(await page.textContent('#message'), message);
+      assert.deepEqual(await aq(() => ({ model: window.__aq.model, vertices: window.__aq.stats.output.vertices })), kept);
+    }
+    await shot('hostile-gltf-error');
+    const before = await counts();
+    await setInputFile(path.join(repo, 'models', 'sphere.obj'));
+    await waitForResult(before);
+    assert.equal(await aq(() => window.__aq.model), 'sphere.obj');
   });
 
   test('a corrupt file shows the error, keeps the previous result, and the next good file works', async () => {
@@ -600,6 +653,16 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     assert.deepEqual(retargeted, { attr: '900', target: 900 });
     const exported = await demo.evaluate(async () => (await (await document.getElementById('a').export('obj')).text()).split('\n').filter((l) => l.startsWith('v ')).length);
     assert.equal(exported, await demo.evaluate(() => document.getElementById('a').stats.output.vertices));
+    // The component's glTF exports are valid glTF 2.0 (Khronos validator).
+    for (const format of ['glb', 'gltf']) {
+      const base64 = await demo.evaluate(async (f) => {
+        const bytes = new Uint8Array(await (await document.getElementById('a').export(f)).arrayBuffer());
+        let text = '';
+        for (let i = 0; i < bytes.length; i += 0x8000) text += String.fromCharCode(...bytes.subarray(i, i + 0x8000));
+        return btoa(text);
+      }, format);
+      await assertValidGltf(Buffer.from(base64, 'base64'), `component.${format}`);
+    }
     // A bad buffer raises an 'error' event and a rejected promise; the result stays.
     const bad = await demo.evaluate(async () => {
       const a = document.getElementById('a');

@@ -15,7 +15,6 @@
 #include <cstring>
 #include <exception>
 #include <functional>
-#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -189,7 +188,8 @@ class GltfJsonScan {
   bool number_unsigned(json::number_unsigned_t value) {
     // Sizes and offsets beyond 32 bits cannot describe bytes of any accepted
     // file; tinygltf would keep them in a size_t, which wasm truncates.
-    if (value > 0xFFFFFFFFull && !(!stack_.empty() && stack_.back().role == Role::Extras) &&
+    const bool member = !stack_.empty() && !stack_.back().array;
+    if (value > 0xFFFFFFFFull && member && stack_.back().role != Role::Extras &&
         (key_ == "count" || key_ == "byteLength" || key_ == "byteOffset" || key_ == "byteStride"))
       return failWith(key_ + " " + std::to_string(value) + " is larger than any buffer");
     return scalar();
@@ -233,6 +233,7 @@ class GltfJsonScan {
     Role role;
     std::string key;       // for arrays: the key they are stored under
     double element_bytes;  // what tinygltf allocates per object element of this array
+    size_t elements = 0;
   };
 
   // DOM: a json value is 16 bytes (twice that in a growing array); objects and
@@ -275,16 +276,13 @@ class GltfJsonScan {
   bool value(bool object) {
     cost_ += kValueBytes;
     if (!stack_.empty()) {
-      const Level& parent = stack_.back();
+      Level& parent = stack_.back();
       if (parent.array) cost_ += kValueBytes;
       if (object && parent.array) cost_ += parent.element_bytes;
       if (parent.role == Role::Extras) cost_ += kExtrasValueBytes;
-    }
-    if (!stack_.empty() && stack_.back().role == Role::TopArray) {
-      const size_t count = ++top_counts_[stack_.back().key];
-      if (count > largest_count_) {
-        largest_count_ = count;
-        largest_key_ = stack_.back().key;
+      if (parent.role == Role::TopArray && ++parent.elements > largest_count_) {
+        largest_count_ = parent.elements;
+        largest_key_ = parent.key;
       }
     }
     if (cost_ > budget_) {
@@ -313,10 +311,11 @@ class GltfJsonScan {
       const bool keyed = !parent.array;
       if (parent.role == Role::Extras || (keyed && (key_ == "extras" || key_ == "extensions"))) {
         role = Role::Extras;
-        if (array) element_bytes = nestedElementBytes(key_);  // KHR_lights_punctual
+        if (array && keyed) element_bytes = nestedElementBytes(key_);  // KHR_lights_punctual
       } else if (parent.role == Role::Root && array) {
         role = Role::TopArray;
         element_bytes = topElementBytes(key_);
+        if (key_ == "buffers") buffer_has_uri.clear();  // a repeated key replaces the array
       } else if (parent.role == Role::Root && !array && key_ == "asset") {
         role = Role::Asset;
       } else if (parent.role == Role::TopArray && !array) {
@@ -327,7 +326,7 @@ class GltfJsonScan {
         element_bytes = nestedElementBytes(key_);
       }
     }
-    stack_.push_back({array, role, array ? key_ : std::string(), element_bytes});
+    stack_.push_back({array, role, array ? key_ : std::string(), element_bytes, 0});
     return true;
   }
 
@@ -351,8 +350,7 @@ class GltfJsonScan {
   std::string key_;
   std::string error_;
   bool resource_error_ = false;
-  std::map<std::string, size_t> top_counts_;  // elements of each top-level array so far
-  std::string largest_key_;
+  std::string largest_key_;  // the top-level array with the most elements so far
   size_t largest_count_ = 0;
 };
 

@@ -677,8 +677,7 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
   // what the pipeline could remesh (its memory estimate), and a soup keeps at
   // most 3 vertices per such triangle.
   const size_t triangle_cap = trianglesWithinMemory(limits);
-  const size_t max_vertices =
-      std::min(limits.maxVertices(), 3 * std::max<size_t>(triangle_cap, 1));
+  const size_t max_vertices = std::min(limits.maxVertices(), 3 * std::max<size_t>(triangle_cap, 1));
   AccessorReader reader(model, name, max_vertices);
   TriangleMesh mesh;
   LoadInfo local;

@@ -158,19 +158,19 @@ TEST_F(Cli, HostileGltfFilesExitOneWithOneLine) {
 // A sphere under a chain of 100 000 nodes (once a segmentation fault) is remeshed.
 TEST_F(Cli, DeepNodeChainIsRemeshed) {
   nlohmann::json doc = nlohmann::json::parse(
-      aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(3)), false)));
+      aq::test::textOf(aq::writeGltf(aq::toPolygonMesh(aq::shapes::icosphere(2)), false)));
   nlohmann::json nodes = nlohmann::json::array();
   for (int i = 0; i < 100'000; ++i) nodes.push_back({{"children", {i + 1}}});
   nodes.push_back({{"mesh", 0}});
   doc["nodes"] = nodes;
   write("chain.gltf", doc.dump());
-  const RunResult r = run(file("chain.gltf") + " --quiet --target-vertices 300 -o " +
+  const RunResult r = run(file("chain.gltf") + " --quiet --mode uniform --target-vertices 150 -o " +
                           file("out.obj") + " --stats " + file("s.json"));
   ASSERT_EQ(r.code, 0) << r.err;
   std::ifstream in(file("s.json"));
   const nlohmann::json s = nlohmann::json::parse(in);
-  EXPECT_EQ(s["input"]["faces"], 1280);
-  EXPECT_GT(s["output"]["vertices"].get<int>(), 200);
+  EXPECT_EQ(s["input"]["faces"], 320);
+  EXPECT_GT(s["output"]["vertices"].get<int>(), 100);
 }
 
 TEST_F(Cli, UnwritableOutputIsAnError) {

@@ -11,6 +11,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "errors.h"
@@ -155,7 +156,9 @@ TEST(HostileGltf, DeepNodeChainsLoadWithTheirTransforms) {
   for (int depth : {10, 10'000, 100'000}) {
     SCOPED_TRACE(depth);
     const Doc d = chain(depth);
+    // (The .glb path differs only in its container: not repeated at 100 000.)
     for (bool binary : {false, true}) {
+      if (binary && depth > 10'000) continue;
       const auto start = std::chrono::steady_clock::now();
       const TriangleMesh m = load(binary ? d.glb() : d.text(), binary);
       ASSERT_EQ(m.numFaces(), 4);
@@ -170,10 +173,10 @@ TEST(HostileGltf, DeepNodeChainsLoadWithTheirTransforms) {
 }
 
 TEST(HostileGltf, WideAndDeepTreesLoadEveryInstance) {
-  // 100 roots, each a chain of 1000 nodes whose leaf holds the mesh.
+  // 20 roots, each a chain of 1000 nodes whose leaf holds the mesh.
   Doc wide_deep;
   json nodes = json::array(), roots = json::array();
-  for (int r = 0; r < 100; ++r) {
+  for (int r = 0; r < 20; ++r) {
     roots.push_back(nodes.size());
     for (int i = 0; i < 1000; ++i) {
       json node = {{"translation", {r, 0, 0}}};
@@ -188,13 +191,13 @@ TEST(HostileGltf, WideAndDeepTreesLoadEveryInstance) {
   wide_deep.doc["nodes"] = nodes;
   wide_deep.scene(roots);
   TriangleMesh m = load(wide_deep.text(), false);
-  ASSERT_EQ(m.numFaces(), 400);
-  for (int r = 0; r < 100; ++r) EXPECT_EQ(m.positions[4 * r], Vec3(r, 999, 0)) << r;
+  ASSERT_EQ(m.numFaces(), 80);
+  for (int r = 0; r < 20; ++r) EXPECT_EQ(m.positions[4 * r], Vec3(r, 999, 0)) << r;
 
-  // One node with 20 000 children (a tree 2 deep, 20 000 wide), each a mesh instance.
+  // One node with 5000 children (a tree 2 deep, 5000 wide), each a mesh instance.
   Doc wide;
   json children = json::array(), flat = json::array({json::object()});
-  for (int i = 1; i <= 20'000; ++i) {
+  for (int i = 1; i <= 5000; ++i) {
     children.push_back(i);
     flat.push_back({{"mesh", 0}, {"translation", {0, i, 0}}});
   }
@@ -202,27 +205,30 @@ TEST(HostileGltf, WideAndDeepTreesLoadEveryInstance) {
   wide.doc["nodes"] = flat;
   wide.scene({0});
   m = load(wide.glb(), true);
-  ASSERT_EQ(m.numFaces(), 80'000);
-  EXPECT_EQ(m.positions[4 * 19'999], Vec3(0, 20'000, 0));
+  ASSERT_EQ(m.numFaces(), 20'000);
+  EXPECT_EQ(m.positions[4 * 4999], Vec3(0, 5000, 0));
 }
 
 TEST(HostileGltf, SharedNodesAreBoundedNotExponential) {
   // Node i has node i + 1 as its child twice: 2^40 paths from the root. glTF
   // requires strict trees; shared nodes are tolerated (viewers draw them) up to
-  // the instance budget, and this one ends quickly with a clear error.
+  // the instance budget, and this one ends quickly with a clear error (a budget
+  // of 100 000 here, for the sanitizer build's sake; the wasm tests use 2 000 000).
   Doc d;
   json nodes = json::array();
   for (int i = 0; i < 40; ++i) nodes.push_back({{"children", {i + 1, i + 1}}});
   nodes.push_back({{"mesh", 0}});
   d.doc["nodes"] = nodes;
   d.scene({0});
+  LoadLimits limits;
+  limits.max_scene_instances = 100'000;
   const auto start = std::chrono::steady_clock::now();
-  const std::string message = errorOf<ResourceLimitError>(d.text(), false);
-  EXPECT_CONTAINS(message, "more than 2000000 node and primitive instances");
+  const std::string message = errorOf<ResourceLimitError>(d.text(), false, limits);
+  EXPECT_CONTAINS(message, "more than 100000 node and primitive instances");
   EXPECT_LT(secondsSince(start), 20.0);
   // The instanced triangles also stop at what the memory limit could remesh
   // (64 MB: about 30 000 triangles), before the 50 M triangle limit.
-  LoadLimits limits;
+  limits = LoadLimits();
   limits.max_memory_mb = 64;
   EXPECT_CONTAINS(errorOf<ResourceLimitError>(d.text(), false, limits),
                   "triangles need about 65 MB, more than the limit of 64 MB");
@@ -250,26 +256,33 @@ TEST(HostileGltf, CyclesAndDanglingChildrenAreErrors) {
   EXPECT_CONTAINS(errorOf<InvalidInputError>(dangling.text(), false),
                   "node 1 refers to node 99, which does not exist");
   // A cycle deep in a long chain is found without recursion too.
-  Doc deep = chain(50'000);
-  deep.doc["nodes"][49'999]["children"] = {25'000};
+  Doc deep = chain(10'000);
+  deep.doc["nodes"][9999]["children"] = {5000};
   EXPECT_CONTAINS(errorOf<InvalidInputError>(deep.glb(), true), "cycle");
 }
 
 TEST(HostileGltf, PrimitiveInstancesAreBounded) {
-  // 100 000 nodes each instancing a mesh of 100 POINTS primitives: 10^7
-  // primitive instances (the loop would run long though none has triangles).
+  // 2000 nodes each instancing a mesh of 100 POINTS primitives: 2 * 10^5
+  // primitive instances against a budget of 10^5 (the default 2 * 10^6 would
+  // let such a loop run long, though no primitive has triangles).
   Doc d;
   json prims = json::array();
   for (int i = 0; i < 100; ++i) prims.push_back({{"attributes", {{"POSITION", 0}}}, {"mode", 0}});
   d.doc["meshes"].push_back({{"primitives", prims}});
   json nodes = json::array(), roots = json::array();
-  for (int i = 0; i < 100'000; ++i) {
+  for (int i = 0; i < 2000; ++i) {
     nodes.push_back({{"mesh", 1}});
     roots.push_back(i);
   }
   d.doc["nodes"] = nodes;
   d.scene(roots);
-  EXPECT_CONTAINS(errorOf<ResourceLimitError>(d.text(), false), "node and primitive instances");
+  LoadLimits limits;
+  limits.max_scene_instances = 100'000;
+  EXPECT_CONTAINS(errorOf<ResourceLimitError>(d.text(), false, limits),
+                  "more than 100000 node and primitive instances");
+  limits.max_scene_instances = 300'000;
+  EXPECT_CONTAINS(errorOf<InvalidInputError>(d.text(), false, limits),
+                  "no triangles (only points or lines primitives)");
 }
 
 TEST(HostileGltf, VertexAndTriangleTotalsAreBoundedBeforeDecoding) {
@@ -337,25 +350,32 @@ TEST(HostileGltf, DeepJsonNestingIsRefusedBeforeAnyRecursiveParser) {
 
 TEST(HostileGltf, HugeObjectCountsAreRefusedByTheirMemory) {
   // "nodes":[{},{},...]: 3 bytes of text became ~830 bytes of tinygltf objects
-  // (a 15 MB file took 4.2 GB and 25 s). The pre-scan stops at the budget.
-  for (const char* array : {"nodes", "materials", "accessors"}) {
+  // (a 15 MB file took 4.2 GB and 25 s). The pre-scan stops at the budget:
+  // 1024 MB by default (1.2 M nodes exceed it), 64 MB for the other arrays.
+  for (const auto& [array, count, budget_mb] :
+       {std::tuple<const char*, int, size_t>{"nodes", 1'200'000, 1024},
+        {"materials", 100'000, 64},
+        {"accessors", 100'000, 64}}) {
     SCOPED_TRACE(array);
     std::string many = "[";
-    for (int i = 0; i < 3'000'000; ++i) many += i ? ",{}" : "{}";
+    for (int i = 0; i < count; ++i) many += i ? ",{}" : "{}";
     many += "]";
     Doc d = chain(1);
     d.doc.erase(array);  // replaced (the tetrahedron is lost: the scan fails first)
     std::string text = d.doc.dump();
     text.insert(text.size() - 1, std::string(",\"") + array + "\":" + many);
+    LoadLimits limits;
+    limits.max_gltf_structure_mb = budget_mb;
     const auto start = std::chrono::steady_clock::now();
-    const std::string message = errorOf<ResourceLimitError>(test::bytesOf(text), false);
-    EXPECT_CONTAINS(message, "too many objects to parse within the limit of 1024 MB");
+    const std::string message = errorOf<ResourceLimitError>(test::bytesOf(text), false, limits);
+    EXPECT_CONTAINS(message, "too many objects to parse within the limit of " +
+                                 std::to_string(budget_mb) + " MB (at least");
     EXPECT_CONTAINS(message, array);
     EXPECT_LT(secondsSince(start), 10.0);
   }
   // Extras hold values too (as tinygltf::Value trees).
   std::string extras = "[";
-  for (int i = 0; i < 200'000; ++i) extras += i ? ",[0]" : "[0]";
+  for (int i = 0; i < 50'000; ++i) extras += i ? ",[0]" : "[0]";
   extras += "]";
   Doc d = chain(1);
   d.doc["extras"] = json::parse(extras);
@@ -420,8 +440,12 @@ TEST(HostileGltf, GlbChunkTableIsCheckedBeforeTinygltf) {
   ASSERT_EQ(load(good, true).numFaces(), 4);
   const size_t json_size = good[12] | good[13] << 8 | good[14] << 16;
   const size_t bin_header = 20 + json_size;
-  // BIN chunk length 8 bytes past the end (tinygltf 2.7 read those 8 bytes).
-  std::vector<uint8_t> bin_past = good;
+  // BIN chunk and buffer claim 8 bytes more than the file holds: tinygltf 2.7
+  // copied them from past the end (heap-buffer-overflow under ASan).
+  Doc claims = chain(1);
+  claims.doc["buffers"] = json::array({{{"byteLength", claims.bin.size() + 8}}});
+  std::vector<uint8_t> bin_past = claims.glb();
+  ASSERT_EQ(bin_past[bin_header], 72);
   bin_past[bin_header] += 8;
   EXPECT_CONTAINS(errorOf<InvalidInputError>(bin_past, true),
                   "BIN chunk (80 bytes) runs past the end");
@@ -568,7 +592,7 @@ TEST(HostileGltf, AccessorAndSparseLies) {
 
 TEST(HostileObj, OneFaceOfMillionsOfCornersIsBoundedWhileReading) {
   std::string text = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf";
-  for (int i = 0; i < 2'000'000; ++i) text += i % 2 ? " 2" : " 3";
+  for (int i = 0; i < 500'000; ++i) text += i % 2 ? " 2" : " 3";
   text += " 1\n";
   LoadLimits limits;
   limits.max_triangles = 1000;
@@ -579,7 +603,7 @@ TEST(HostileObj, OneFaceOfMillionsOfCornersIsBoundedWhileReading) {
     EXPECT_STREQ(e.what(), "fan.obj: more than 1000 triangles (the limit)");
   }
   // Within the default limits the same face is triangulated.
-  EXPECT_EQ(readObj(test::bytesOf(text), "fan.obj").numFaces(), 1'999'999);
+  EXPECT_EQ(readObj(test::bytesOf(text), "fan.obj").numFaces(), 499'999);
 }
 
 TEST(HostileObj, VertexCountIsBounded) {

@@ -22,6 +22,7 @@ add_executable(aq_tests
   test_lines.cpp
   test_extract.cpp
   test_hostile.cpp
+  test_hostile_files.cpp
   test_working_mesh.cpp
   test_edge_collapse.cpp
 )

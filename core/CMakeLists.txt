@@ -22,6 +22,7 @@ add_library(aq_core STATIC
   working_mesh.cpp
   cell_repair.cpp
   edge_collapse.cpp
+  quad_pairing.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(aq_core PUBLIC aq_thirdparty)

@@ -14,6 +14,7 @@
 #include <cstdlib>
 
 #include "edge_collapse.h"
+#include "quad_pairing.h"
 #include "errors.h"
 
 namespace aq {
@@ -191,7 +192,8 @@ std::vector<Chord> chordsIn(const LineGraph& g, const CellComplex& cells, const 
 }
 
 // The static part of CellDefects: where the lines run.
-void indexSegments(const LineGraph& g, const TriangleMesh& mesh, CellDefects* d) {
+void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                   CellDefects* d) {
   const int nf = mesh.numFaces();
   const int nl = static_cast<int>(g.lines.size());
   d->point_start.assign(nl + 1, 0);
@@ -236,6 +238,21 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, CellDefects* d)
     }
   }
   std::sort(d->vertex_corners.begin(), d->vertex_corners.end());
+  // The boundary lines' points at the first vertex of each border edge.
+  d->border_edge_point.assign(topo.numEdges(), -1);
+  for (int l = 0; l < nl; ++l) {
+    const DenseLine& line = g.lines[l];
+    if (line.removable) continue;
+    for (int p = 0; p < static_cast<int>(line.points.size()); ++p) {
+      const LinePoint& lp = line.points[p];
+      if (lp.edge >= 0 || lp.face < 0 || lp.face >= nf) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int h = 3 * lp.face + k;
+        if (topo.twin(h) < 0 && mesh.positions[topo.from(h)] == lp.position)
+          d->border_edge_point[topo.edge(h)] = d->point_start[l] + p;
+      }
+    }
+  }
 }
 
 // ---- the arrangement of one triangle ---------------------------------------------
@@ -259,6 +276,7 @@ struct Piece {
   std::vector<int> ring;  // arrangement points, counter-clockwise
   int cycle = -1;         // the cycle on its left along its chords; -1: no chord
   std::vector<std::pair<int, int>> sides;  // (mesh edge, gap along it) of its side pieces
+  std::vector<int> border_cycles;          // the cycles of the boundary lines it lies along
 };
 
 struct Arrangement {
@@ -272,6 +290,25 @@ int halfedgeOn(const Topology& topo, int f, int e) {
   for (int k = 0; k < 3; ++k)
     if (topo.edge(3 * f + k) == e) return 3 * f + k;
   return -1;
+}
+
+// The cycle of the boundary line's half-arc along gap `gap` of border edge e
+// (the interior side), or -1 (not a border edge).
+int borderCycle(const LineGraph& g, const CellComplex& cells, const CellDefects& index, int e,
+                int gap) {
+  if (e >= static_cast<int>(index.border_edge_point.size())) return -1;
+  const int start = index.border_edge_point[e];
+  if (start < 0) return -1;
+  const int l = static_cast<int>(
+      std::upper_bound(index.point_start.begin(), index.point_start.end(), start) -
+      index.point_start.begin() - 1);
+  const DenseLine& line = g.lines[l];
+  const int np = static_cast<int>(line.points.size());
+  const int p = (start - index.point_start[l] + gap) % np;
+  const int node_index = index.point_node[index.point_start[l] + p];
+  if (node_index < 0) return -1;
+  const int a = cells.arc_cover[cells.line_start[l] + node_index];
+  return a >= 0 ? cells.half_arc_cycle[2 * a] : -1;
 }
 
 Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
@@ -434,7 +471,10 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
         else if (cycle != c)
           arr.ok = false;
       } else if (h % 2 == 0) {  // a side piece run along the triangle's own orientation
-        piece.sides.push_back({topo.edge(3 * t + sg.side), sg.gap});
+        const int e = topo.edge(3 * t + sg.side);
+        piece.sides.push_back({e, sg.gap});
+        const int c = borderCycle(g, cells, index_of, e, sg.gap);
+        if (c >= 0) piece.border_cycles.push_back(c);
       }
       const int v = head(h);
       const int deg = static_cast<int>(out[v].size());
@@ -522,7 +562,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
   if (cells.cycle_face.empty() && dense.mesh.numFaces() > 0)
     throw InvalidInputError("cell defects: the extraction holds no cells (record_cells)");
   CellDefects d;
-  indexSegments(g, mesh, &d);
+  indexSegments(g, mesh, topo, &d);
   d.bad.assign(cells.numCycles(), 0);
   d.half_arc_cycle = cells.half_arc_cycle;
   const int nl = static_cast<int>(g.lines.size());
@@ -594,6 +634,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
       const Piece& piece = arr.pieces[p];
       const int r = regions.find(piece_start[a] + static_cast<int>(p));
       if (piece.cycle >= 0) region_cycles[r].push_back(piece.cycle);
+      for (int c : piece.border_cycles) region_cycles[r].push_back(c);
       if (!arr.ok) region_cycles[r].push_back(-1);  // an inconsistent cut: mark it bad
       PieceComplex& pc = complexes[r];
       ++region_faces[r];
@@ -637,8 +678,8 @@ namespace {
 // `base` on), and the points it leaves on the borders with kept faces.
 struct Patch {
   bool ok = false;
-  std::vector<Vec3> positions;                // new vertices, numbered from the build's base
-  std::vector<std::array<int, 3>> triangles;  // output vertex ids
+  std::vector<Vec3> positions;           // new vertices, numbered from the build's base
+  std::vector<std::vector<int>> faces;  // output vertex ids: quads where two triangles pair up
   // Per border edge {u, v} (u < v) of a kept face: the new vertices from u to v.
   std::map<std::pair<int, int>, std::vector<int>> insertions;
   std::vector<char> cycles;  // per cycle: replaced by the patch
@@ -649,7 +690,7 @@ class PatchBuilder {
   PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                const CellDefects& index, const Extraction& ex, double target_edge)
       : g_(g), mesh_(mesh), topo_(topo), index_(index), ex_(ex), cells_(ex.cells),
-        target_edge_(target_edge) {}
+        target_edge_(target_edge), existing_positions_(ex.mesh.positions) {}
   PatchBuilder(const PatchBuilder&) = delete;
   // The cells of the cycles in `set`, cut from the triangles under them
   // (with the cycles that bound the same regions: patch.cycles).
@@ -688,8 +729,12 @@ class PatchBuilder {
     for (const std::vector<int>& chain : borderChains(set)) {
       const int k = static_cast<int>(chain.size());
       int lo = 1, hi = k - 2;
-      while (lo <= hi && patch_mesh.collapse(chain[lo], chain[0], true)) ++lo;
-      while (hi >= lo && patch_mesh.collapse(chain[hi], chain[k - 1], true)) --hi;
+      // The line's points go into the corners the kept polygon uses even where
+      // that folds a sliver at a curved border (the polygon's straight edge
+      // cuts the curve); only the topology decides. A point that cannot go
+      // stays as a vertex of the kept polygon next to it.
+      while (lo <= hi && patch_mesh.collapse(chain[lo], chain[0], true, -1.0)) ++lo;
+      while (hi >= lo && patch_mesh.collapse(chain[hi], chain[k - 1], true, -1.0)) --hi;
       leftovers.push_back({std::vector<int>(chain.begin() + lo, chain.begin() + hi + 1),
                            {chain[0], chain[k - 1]}});
     }
@@ -728,10 +773,16 @@ class PatchBuilder {
         std::fprintf(stderr, "   inner open edge: line %d point %d (node %d w %d) — line %d point %d (node %d w %d); line %d closed %d removable %d nodes %zu\n", la & 0xffff, pa, a.node, a.w_vertex, lb & 0xffff, pb, b.node, b.w_vertex, la & 0xffff, (int)g_.lines[la & 0xffff].closed, (int)g_.lines[la & 0xffff].removable, g_.lines[la & 0xffff].nodes.size());
       }
     }
+    std::vector<std::array<int, 3>> triangles;
     for (const auto& t : patch_mesh.triangles()) {
       const std::array<int, 3> o{outputOf(t[0]), outputOf(t[1]), outputOf(t[2])};
-      if (o[0] != o[1] && o[1] != o[2] && o[2] != o[0]) patch.triangles.push_back(o);
+      if (o[0] != o[1] && o[1] != o[2] && o[2] != o[0]) triangles.push_back(o);
     }
+    std::vector<Vec3> positions_by_id(base + patch.positions.size());
+    for (const auto& t : triangles)
+      for (int v : t)
+        positions_by_id[v] = v >= base ? patch.positions[v - base] : existing_positions_[v];
+    patch.faces = pairTrianglesIntoQuads(positions_by_id, triangles);
     for (auto& [rest, ends] : leftovers) {
       if (rest.empty()) continue;
       int u = outputOf(ends.first), v = outputOf(ends.second);
@@ -833,10 +884,12 @@ class PatchBuilder {
           const int t = line.points[p].face;
           if (t < 0) return;
           const Arrangement& arr = arrangement(t);
-          for (int k = 0; k < static_cast<int>(arr.pieces.size()); ++k)
-            if (!line.removable ? arr.pieces[k].cycle < 0 || (*set)[arr.pieces[k].cycle]
-                                : arr.pieces[k].cycle >= 0 && (*set)[arr.pieces[k].cycle])
-              push(t, k);
+          for (int k = 0; k < static_cast<int>(arr.pieces.size()); ++k) {
+            const Piece& piece = arr.pieces[k];
+            bool mine = piece.cycle >= 0 && (*set)[piece.cycle];
+            for (int b : piece.border_cycles) mine = mine || (*set)[b];
+            if (mine) push(t, k);
+          }
         });
       }
     };
@@ -850,6 +903,8 @@ class PatchBuilder {
       const Arrangement& arr = arrangement(t);
       const Piece& piece = arr.pieces[k];
       if (piece.cycle >= 0 && !(*set)[piece.cycle]) join(piece.cycle);
+      for (int c : piece.border_cycles)
+        if (!(*set)[c]) join(c);
       for (const auto& [edge, gap] : piece.sides) {
         const int h = topo_.edgeHalfedge(edge);
         const int tw = topo_.twin(h);
@@ -943,6 +998,7 @@ class PatchBuilder {
   const Extraction& ex_;
   const CellComplex& cells_;
   double target_edge_ = 0;
+  const std::vector<Vec3>& existing_positions_;  // of the extraction's vertices
   std::vector<Point> points_;
   std::unordered_map<long long, int> point_index_;
   std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_
@@ -1021,7 +1077,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
   PatchBuilder builder(g, mesh, topo, defects, *ex, options.target_edge);
   std::vector<char> replaced(out.numFaces(), 0);
   std::vector<Vec3> new_positions;  // numbered from out.numVertices()
-  std::vector<std::array<int, 3>> patch_triangles;
+  std::vector<std::vector<int>> patch_faces;
   std::map<std::pair<int, int>, std::vector<int>> insertions;
   for (int c : failed) {
     std::vector<char> set(out.numFaces(), 0);
@@ -1046,7 +1102,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
             faces.push_back(f);
           }
       static const bool debug = std::getenv("AQ_DEBUG_REPAIR") != nullptr;
-      if (debug) std::fprintf(stderr, "part %d ring %d: %zu faces, patch ok %d tris %zu insert %zu\n", c, ring, faces.size(), patch.ok, patch.triangles.size(), patch.insertions.size());
+      if (debug) std::fprintf(stderr, "part %d ring %d: %zu faces, patch ok %d tris %zu insert %zu\n", c, ring, faces.size(), patch.ok, patch.faces.size(), patch.insertions.size());
       if (!patch.ok) continue;
       if (std::getenv("AQ_DEBUG_HOLES")) {
         for (const auto& [key, ids] : patch.insertions) {
@@ -1072,8 +1128,8 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
         trial.addFace(withInsertions(out, f, patch.insertions));
         trial_faces.push_back(trial.numFaces() - 1);
       }
-      for (const auto& t : patch.triangles) {
-        trial.addFace({t[0], t[1], t[2]});
+      for (const auto& face : patch.faces) {
+        trial.addFace(face);
         trial_faces.push_back(trial.numFaces() - 1);
       }
       if (debug) {
@@ -1087,7 +1143,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
           std::fclose(fo);
           fo = std::fopen((std::string(dump) + "-patch" + std::to_string(ring) + ".obj").c_str(), "w");
           for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
-          for (const auto& t : patch.triangles) std::fprintf(fo, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+          for (const auto& t : patch.faces) { std::fprintf(fo, "f"); for (int v : t) std::fprintf(fo, " %d", v + 1); std::fprintf(fo, "\n"); }
           std::fclose(fo);
           std::fprintf(stderr, "   badly joined %zu\n", joined.size());
           // Boundary edges of the trial part.
@@ -1145,13 +1201,13 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       done = true;
       for (int f : faces) replaced[f] = 1;
       new_positions.insert(new_positions.end(), patch.positions.begin(), patch.positions.end());
-      patch_triangles.insert(patch_triangles.end(), patch.triangles.begin(), patch.triangles.end());
+      patch_faces.insert(patch_faces.end(), patch.faces.begin(), patch.faces.end());
       insertions.insert(patch.insertions.begin(), patch.insertions.end());
       report.repaired_cells += static_cast<int>(faces.size());
     }
     if (!done) ++report.failed_components;
   }
-  if (patch_triangles.empty()) return report;
+  if (patch_faces.empty()) return report;
 
   // The kept faces (with the points left on their edges), then the patches;
   // vertices no face uses are dropped.
@@ -1178,14 +1234,16 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     result.addFace(face);
     repaired.push_back(had_flags ? ex->repaired[f] : 0);
   }
-  for (const auto& t : patch_triangles) {
-    const int a = use(t[0]), b = use(t[1]), c = use(t[2]);
-    result.addFace({a, b, c});
+  for (const auto& patch_face : patch_faces) {
+    std::vector<int> face;
+    for (int v : patch_face) face.push_back(use(v));
+    result.addFace(face);
     repaired.push_back(1);
     ++report.repaired_faces;
-    report.repaired_area += 0.5 * (result.positions[b] - result.positions[a])
-                                      .cross(result.positions[c] - result.positions[a])
-                                      .norm();
+    for (size_t k = 1; k + 1 < face.size(); ++k)
+      report.repaired_area += 0.5 * (result.positions[face[k]] - result.positions[face[0]])
+                                        .cross(result.positions[face[k + 1]] - result.positions[face[0]])
+                                        .norm();
   }
   ex->mesh = std::move(result);
   ex->vertex_node = std::move(result_node);

@@ -52,6 +52,9 @@ struct CellDefects {
   std::vector<std::pair<int, int>> face_segments;
   std::vector<int> point_start, point_node;
   std::vector<std::pair<int, int>> vertex_corners;  // sorted (mesh vertex, node)
+  // Per mesh edge on the border: the global point index (point_start[l] + p)
+  // of the boundary line's point at the edge's first vertex, or -1.
+  std::vector<int> border_edge_point;
   /// The dense cycle on the left of the first piece of a current half-arc
   /// (of an extraction of the same graph), or -1.
   int denseCycle(const LineGraph& graph, const CellArc& arc, bool forward) const;

@@ -62,7 +62,7 @@ bool CollapsibleMesh::onBorder(int v) const {
   return false;
 }
 
-bool CollapsibleMesh::collapse(int u, int v, bool border_only) {
+bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine) {
   u = resolve(u), v = resolve(v);
   if (u == v) return true;
   const int shared = edgeTriangles(u, v);
@@ -99,6 +99,7 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only) {
   // No triangle turns over or flattens into a sliver by moving u onto v.
   const Vec3& target = positions_[v];
   for (int t : ring_u) {
+    if (min_cosine < -0.5) break;  // topology only
     std::array<int, 3> r;
     bool has_v = false;
     for (int k = 0; k < 3; ++k) has_v = (r[k] = resolve(tris_[t][k])) == v || has_v;
@@ -108,7 +109,7 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only) {
     for (int k = 0; k < 3; ++k)
       if (r[k] == u) q[k] = target;
     const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
-    if (!(after.dot(before) > 0.2 * before.norm() * after.norm())) return false;
+    if (!(after.dot(before) > min_cosine * before.norm() * after.norm())) return false;
   }
   for (int t : ring_u) {
     bool has_v = false;

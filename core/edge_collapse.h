@@ -26,8 +26,9 @@ class CollapsibleMesh {
   /// The vertex a vertex went into (itself while it exists).
   int resolve(int v) const;
   /// Moves u onto v along their edge when the link condition holds and no
-  /// triangle turns over; `border_only`: only along an edge with one triangle.
-  bool collapse(int u, int v, bool border_only = false);
+  /// triangle turns over (its normal may turn by at most the angle whose
+  /// cosine is min_cosine); `border_only`: only along an edge with one triangle.
+  bool collapse(int u, int v, bool border_only = false, double min_cosine = 0.2);
   /// Collapses edges shorter than target_edge, shortest first, moving only
   /// vertices that are not pinned (pinned: per vertex, or empty).
   void coarsen(double target_edge, const std::vector<char>& pinned);

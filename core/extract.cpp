@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "edge_collapse.h"
+#include "quad_pairing.h"
 #include "errors.h"
 
 namespace aq {
@@ -336,7 +337,7 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
   CollapsibleMesh coarse(mesh.positions, part_triangles);
   coarse.coarsen(coarsen_edge, {});
   std::vector<int> imap(mesh.numVertices(), -1);
-  for (const auto& t : coarse.triangles()) {
+  for (const auto& t : pairTrianglesIntoQuads(mesh.positions, coarse.triangles())) {
     std::vector<int> face;
     for (int v : t) {
       if (imap[v] < 0) {

@@ -485,6 +485,12 @@ void Pipeline::setResult(Candidate&& best, int target) {
   result_ = std::move(best.extraction.mesh);
   repaired_faces_ = std::move(best.extraction.repaired);
   repaired_faces_.resize(result_.numFaces(), 0);
+  if (std::getenv("AQ_DEBUG_FACES")) {
+    int counts[2][5] = {{0}};
+    for (int f = 0; f < result_.numFaces(); ++f)
+      ++counts[repaired_faces_[f] ? 1 : 0][std::min(result_.faceSize(f), 7) - 3];
+    std::fprintf(stderr, "faces (3,4,5,6,7+): kept %d %d %d %d %d, repaired %d %d %d %d %d\n", counts[0][0], counts[0][1], counts[0][2], counts[0][3], counts[0][4], counts[1][0], counts[1][1], counts[1][2], counts[1][3], counts[1][4]);
+  }
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   stats_.output.repaired_cells = best.valid ? best.repaired_cells : 0;

@@ -25,6 +25,8 @@ add_executable(aq_tests
   test_hostile_files.cpp
   test_working_mesh.cpp
   test_edge_collapse.cpp
+  test_cell_repair.cpp
+  test_quad_pairing.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

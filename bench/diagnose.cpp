@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
         const double ms_d = aq::elapsedMs(t0);
         aq::Extraction ex = aq::extractMesh(dense.graph);
         const aq::PolygonMeshCheck c = aq::checkPolygonMesh(ex.mesh);
-        const int bad = aq::replaceFailedComponents(w.mesh, wt, dense.graph, dense.refinement_levels, &ex);
+        const int bad = aq::replaceFailedComponents(w.mesh, wt, dense.graph, dense.input_face, &ex);
         std::printf(" | W=%d (%.0f ms) curv %.0f ms sing=%zu (+%d -%d o%d sum%+d) field %.0f ms | dense m=%d lev=%d V=%d chi=%d/%d valid=%d badcomp=%d singfaces=%d (%.0f ms)",
                     w.mesh.numFaces(), ms_w, ms_c, field.singularities.size(), pos, neg, other, aq::singularityIndexSumQuarters(field) - 4 * p.statistics().input.euler_characteristic, ms_f, dense.frequency_multiplier,
                     dense.refinement_levels, c.referenced_vertices, c.euler_characteristic,

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "errors.h"
+#include "quad_pairing.h"
 #include "topology.h"
 
 namespace aq {
@@ -42,15 +43,16 @@ const T& takeOrBuild(std::optional<T>& value, std::future<T>& task, Make&& make)
 }  // namespace
 
 double estimatePeakMemoryMb(size_t triangles, int target_vertices) {
-  // Fitted above VmHWM of whole runs (Release, x86-64, after the in-place
-  // block assembly): tori of 100k and 1M triangles peaked at 125 and 1181 MB
-  // (1.2 KB per input triangle), the bunny (69k) at 93 MB. The compact PGP
-  // blocks brought them to 128, 876 and 93 MB (in-process): the fit is now
-  // conservative at large inputs, kept so as not to loosen the refusal. Smaller inputs are
-  // refined for the dense lines, a floor of a 16k-triangle mesh's worth; large
-  // targets refine further (a 5120-triangle sphere: 140 MB at 20000 target
-  // vertices, 373 MB at 100000: ~3.6-5 KB per target vertex). ~30 % margin.
-  constexpr double kBase = 16.0, kPerTriangle = 1.6e-3, kMinTriangles = 40000,
+  // Fitted above VmHWM of whole runs (Release, x86-64). The working mesh
+  // dominates: inputs coarser than the dense spacing are refined to about
+  // 50 000–180 000 triangles (RemeshOptions::working_max_faces, with the
+  // bisection's overshoot), finer ones are used as they are; the cell repair
+  // adds its arrangements on the parts that need it. Measured on the 21 real
+  // models at 1000–4000 vertices: 30–230 MB, at most ~1.9 KB per working
+  // triangle (the 40k-triangle boot at 4000 vertices: 114k working
+  // triangles, 230 MB); the 1M-triangle torus: 876 MB. Large targets refine
+  // further (~5 KB per target vertex).
+  constexpr double kBase = 16.0, kPerTriangle = 2.0e-3, kMinTriangles = 100000,
                    kPerTargetVertex = 6e-3;
   return kBase + kPerTriangle * std::max(static_cast<double>(triangles), kMinTriangles) +
          kPerTargetVertex * std::max(target_vertices, 0);
@@ -237,6 +239,10 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
   if (repair.failed_components > 0)
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
                                          &c.extraction, ro.target_edge);
+  if (!std::getenv("AQ_NO_CUT")) {
+    c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
+    cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
+  }
   c.vertices = c.extraction.mesh.numVertices();
   c.valid = sameTopologyAsInput(checkPolygonMesh(c.extraction.mesh));
   c.removed = keep.empty() ? 0 : static_cast<int>(std::count(keep.begin(), keep.end(), 0));
@@ -308,6 +314,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     Candidate c = repairCandidate(dense_extraction_, {});
     ms_extract += elapsedMs(t);
     const int v = c.vertices;
+    if (std::getenv("AQ_DEBUG_UNIFORM")) std::fprintf(stderr, "uniform try %d: spacing %.5f -> %d vertices, valid %d, repaired %d, replaced %d\n", it, spacing, v, c.valid, c.repaired_cells, c.replaced);
     if (!have_best || betterCandidate(c, best, target)) {
       best = std::move(c);
       best_graph = graph_;

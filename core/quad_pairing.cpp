@@ -72,4 +72,107 @@ std::vector<std::vector<int>> pairTrianglesIntoQuads(const std::vector<Vec3>& po
   return faces;
 }
 
+namespace {
+
+double cornerAngle(const Vec3& prev, const Vec3& at, const Vec3& next) {
+  const Vec3 a = prev - at, b = next - at;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+// Newell normal of a polygon (any size).
+Vec3 polygonNormal(const std::vector<Vec3>& p) {
+  Vec3 n = Vec3::Zero();
+  for (size_t i = 0; i < p.size(); ++i) {
+    const Vec3& a = p[i];
+    const Vec3& b = p[(i + 1) % p.size()];
+    n += Vec3((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+              (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  return n;
+}
+
+}  // namespace
+
+int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
+                         const PolygonCutOptions& options) {
+  auto key = [](int a, int b) {
+    return (static_cast<long long>(std::min(a, b)) << 32) | std::max(a, b);
+  };
+  std::vector<long long> edges;
+  for (int f = 0; f < mesh->numFaces(); ++f)
+    for (int i = 0; i < mesh->faceSize(f); ++i)
+      edges.push_back(key(mesh->face(f)[i], mesh->face(f)[(i + 1) % mesh->faceSize(f)]));
+  std::sort(edges.begin(), edges.end());
+  auto isEdge = [&](int a, int b) { return std::binary_search(edges.begin(), edges.end(), key(a, b)); };
+  std::vector<long long> added;  // diagonals used so far (kept sorted)
+  auto used = [&](int a, int b) { return std::binary_search(added.begin(), added.end(), key(a, b)); };
+
+  PolygonMesh out;
+  out.positions = mesh->positions;
+  std::vector<char> out_flags;
+  int cut = 0;
+  for (int f = 0; f < mesh->numFaces(); ++f) {
+    std::vector<int> ring(mesh->face(f), mesh->face(f) + mesh->faceSize(f));
+    const char flag = flags && !flags->empty() ? (*flags)[f] : 0;
+    bool was_cut = false;
+    while (ring.size() > 4) {
+      const int n = static_cast<int>(ring.size());
+      std::vector<Vec3> pts;
+      for (int v : ring) pts.push_back(mesh->positions[v]);
+      const Vec3 normal = polygonNormal(pts);
+      int best = -1;
+      double best_score = 1e300;
+      for (int i = 0; i < n; ++i) {
+        // The quad ring[i], ring[i+1], ring[i+2], ring[i+3], cut along ring[i]–ring[i+3].
+        const int a = ring[i], d = ring[(i + 3) % n];
+        if (a == d || isEdge(a, d) || used(a, d)) continue;
+        const Vec3 q[4] = {pts[i], pts[(i + 1) % n], pts[(i + 2) % n], pts[(i + 3) % n]};
+        double worst = 0;
+        bool ok = true;
+        for (int k = 0; k < 4 && ok; ++k) {
+          const Vec3& prev = q[(k + 3) % 4];
+          const Vec3& next = q[(k + 1) % 4];
+          const double c = cornerAngle(prev, q[k], next);
+          // Convex, turning the polygon's way.
+          ok = c > options.min_corner && c < options.max_corner &&
+               (q[k] - prev).cross(next - q[k]).dot(normal) > 0;
+          worst = std::max(worst, std::abs(c - 1.5707963267948966));
+        }
+        if (!ok) continue;
+        const Vec3 n1 = (q[1] - q[0]).cross(q[3] - q[0]), n2 = (q[3] - q[2]).cross(q[1] - q[2]);
+        if (!(n1.norm() > 0 && n2.norm() > 0) ||
+            std::atan2(n1.cross(n2).norm(), n1.dot(n2)) > options.max_fold)
+          continue;
+        // The rest must stay convex where the cut meets it.
+        const Vec3& before = pts[(i + n - 1) % n];
+        const Vec3& after = pts[(i + 4) % n];
+        const bool rest_ok =
+            (pts[i] - before).cross(pts[(i + 3) % n] - pts[i]).dot(normal) > 0 &&
+            (pts[(i + 3) % n] - pts[i]).cross(after - pts[(i + 3) % n]).dot(normal) > 0;
+        if (!rest_ok) continue;
+        if (worst < best_score) {
+          best_score = worst;
+          best = i;
+        }
+      }
+      if (best < 0) break;
+      std::vector<int> quad, rest;
+      for (int k = 0; k < 4; ++k) quad.push_back(ring[(best + k) % n]);
+      for (int k = 3; k < n + 1; ++k) rest.push_back(ring[(best + k) % n]);
+      out.addFace(quad);
+      out_flags.push_back(flag);
+      added.push_back(key(quad.front(), quad.back()));
+      std::sort(added.begin(), added.end());
+      ring = std::move(rest);
+      was_cut = true;
+    }
+    out.addFace(ring);
+    out_flags.push_back(flag);
+    cut += was_cut;
+  }
+  *mesh = std::move(out);
+  if (flags) *flags = std::move(out_flags);
+  return cut;
+}
+
 }  // namespace aq

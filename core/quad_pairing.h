@@ -13,9 +13,9 @@
 namespace aq {
 
 struct QuadPairingOptions {
-  double max_fold = 0.7;         // largest angle between the two triangles' normals (radians); default 40°
-  double max_corner = 2.6;       // largest corner angle of the quad (radians; near π it is a triangle); default 150°
-  double min_corner = 0.35;      // smallest corner angle (radians); default 20°
+  double max_fold = 1.0;         // largest angle between the two triangles' normals (radians); default ~57°
+  double max_corner = 2.8;       // largest corner angle of the quad (radians; near π it is a triangle); default ~160°
+  double min_corner = 0.25;      // smallest corner angle (radians); default ~14°
 };
 
 /// Faces (quads and the triangles left) over the same vertices, oriented
@@ -24,5 +24,21 @@ struct QuadPairingOptions {
 std::vector<std::vector<int>> pairTrianglesIntoQuads(const std::vector<Vec3>& positions,
                                                      const std::vector<std::array<int, 3>>& triangles,
                                                      const QuadPairingOptions& options = {});
+
+struct PolygonCutOptions {
+  double min_corner = 0.5;  // smallest corner angle of a quad cut off (radians); default ~29°
+  double max_corner = 2.5;  // largest (radians); default ~143°
+  double max_fold = 0.7;    // largest angle between the cut quad's two halves' normals; default 40°
+};
+
+/// Cuts every face with more than four corners into quads (and one triangle
+/// where the count is odd) along diagonals between its own corners, where
+/// the quads come out convex and not too skewed: a pentagon whose side
+/// carries a T-vertex (a line that ended at its neighbour) is a quad and a
+/// triangle. No vertex is added; a diagonal that is already an edge of the
+/// mesh is never used. `flags` (per face, or empty) is carried to the pieces.
+/// Returns the number of faces cut.
+int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
+                         const PolygonCutOptions& options = {});
 
 }  // namespace aq

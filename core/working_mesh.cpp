@@ -39,8 +39,12 @@ class MutableMesh {
 
   // Strict order of edges: by length, ties by the sorted endpoint ids (both
   // faces of an edge see the same key).
+  // Lengths compare on a grid of 1e-9 of the bound (relative), so that
+  // edges equal up to rounding (a regular grid's, or the same mesh scaled by
+  // 1e30) tie and the vertex ids decide the same way.
   bool longer(int h, int g) const {
-    const double lh = length2(h), lg = length2(g);
+    const double lh = std::round(length2(h) * length_scale_),
+                 lg = std::round(length2(g) * length_scale_);
     if (lh != lg) return lh > lg;
     const std::pair<int, int> kh = std::minmax(from(h), to(h)), kg = std::minmax(from(g), to(g));
     return kh > kg;
@@ -172,6 +176,7 @@ class MutableMesh {
     }
   }
 
+  double length_scale_ = 1.0;  // 1 / (1e-9 × bound²): squared lengths in grid units
   std::vector<Vec3> pos;
   std::vector<std::array<int, 3>> tri;
   std::vector<int> twin;
@@ -199,6 +204,7 @@ WorkingMesh refineLongEdges(const TriangleMesh& input, const Topology& topology,
   WorkingMesh out;
   MutableMesh m(input, topology);
   const double limit2 = options.max_edge * options.max_edge;
+  if (limit2 > 0) m.length_scale_ = 1.0 / (1e-9 * limit2);
   if (options.max_edge > 0.0) {
     // Rivara's serial longest-edge bisection: a face that is too long walks
     // its longest-edge propagation path to the terminal edge (the longest of

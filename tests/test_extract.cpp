@@ -158,8 +158,12 @@ TEST(ReplaceFailedComponents, APartSmallerThanTheSpacingKeepsItsTriangles) {
   EXPECT_EQ(c.components, 2);
   EXPECT_EQ(c.euler_characteristic, 0);
   EXPECT_EQ(replaced.mesh.numVertices(), run.extraction.mesh.numVertices() + tiny.numVertices());
+  // Its triangles come paired into quads where they make good ones.
   ASSERT_EQ(replaced.repaired.size(), static_cast<size_t>(replaced.mesh.numFaces()));
-  EXPECT_EQ(std::count(replaced.repaired.begin(), replaced.repaired.end(), 1), tiny.numFaces());
+  int tiny_triangles = 0;
+  for (int f = 0; f < replaced.mesh.numFaces(); ++f)
+    if (replaced.repaired[f]) tiny_triangles += replaced.mesh.faceSize(f) - 2;
+  EXPECT_EQ(tiny_triangles, tiny.numFaces());
 }
 
 // The teapot at 500 uniform vertices: its spout does not close at the target

@@ -227,11 +227,11 @@ TEST(HostileGltf, SharedNodesAreBoundedNotExponential) {
   EXPECT_CONTAINS(message, "more than 100000 node and primitive instances");
   EXPECT_LT(secondsSince(start), 20.0);
   // The instanced triangles also stop at what the memory limit could remesh
-  // (64 MB: about 30 000 triangles), before the 50 M triangle limit.
+  // (512 MB: about 250 000 triangles), before the 50 M triangle limit.
   limits = LoadLimits();
-  limits.max_memory_mb = 64;
-  EXPECT_CONTAINS(errorOf<ResourceLimitError>(d.text(), false, limits),
-                  "triangles need about 65 MB, more than the limit of 64 MB");
+  limits.max_memory_mb = 512;
+  const std::string capped = errorOf<ResourceLimitError>(d.text(), false, limits);
+  EXPECT_CONTAINS(capped, "triangles need about 513 MB, more than the limit of 512 MB");
   // A few shared nodes are fine: the diamond 0 -> {1, 2} -> 3 draws the mesh twice.
   Doc diamond;
   diamond.doc["nodes"] = json::array(

@@ -16,16 +16,18 @@ namespace {
 
 const char* kUsage =
     "usage: anisoquad INPUT [-o OUTPUT] [--target-vertices N] [--spacing S]\n"
-    "                 [--mode anisotropic|uniform] [--alpha-n A] [--alpha-v B]\n"
+    "                 [--mode anisotropic|uniform] [--alpha-n A] [--alpha-v B] [--quads-only]\n"
     "                 [--stats STATS.json] [--lines LINES.obj] [--field FIELD.obj] [--quiet]\n"
     "\n"
-    "  INPUT               .obj, .gltf or .glb triangle mesh\n"
+    "  INPUT               .obj, .gltf, .glb, .stl (binary or ASCII) or .ply (ASCII or binary)\n"
     "  -o OUTPUT           .obj (polygons) or .gltf/.glb (triangulated + edge lines)\n"
     "  --target-vertices N output vertex count (default 2000)\n"
     "  --spacing S         dense line spacing, fraction of the bounding-box diagonal (default: auto)\n"
     "  --mode M            anisotropic (default) or uniform (no elimination)\n"
     "  --alpha-n A         weight of the normal-variation term (default 0.8)\n"
     "  --alpha-v B         weight of the volume term (default 0.2)\n"
+    "  --quads-only        split every face into quads (100 % quads); the target counts the\n"
+    "                      final mesh\n"
     "  --stats FILE        write statistics as JSON\n"
     "  --lines FILE        write the dense curvature lines as OBJ polylines\n"
     "  --field FILE        write the cross field as OBJ line segments\n"
@@ -84,6 +86,8 @@ Arguments parseArguments(int argc, char** argv) {
     } else if (a == "--alpha-v") {
       args.options.alpha_v = parseNumber(a, value());
       if (args.options.alpha_v < 0) throw UsageError("--alpha-v must be >= 0");
+    } else if (a == "--quads-only") {
+      args.options.quads_only = true;
     } else if (a == "--stats") {
       args.stats = value();
     } else if (a == "--lines") {
@@ -110,7 +114,9 @@ Arguments parseArguments(int argc, char** argv) {
   }
   if (args.input.empty()) throw UsageError("no input file");
   for (const std::string* out : {&args.output}) {
-    if (!out->empty() && aq::formatFromName(*out) == aq::MeshFormat::Unknown)
+    const aq::MeshFormat format = aq::formatFromName(*out);
+    if (!out->empty() && format != aq::MeshFormat::Obj && format != aq::MeshFormat::Gltf &&
+        format != aq::MeshFormat::Glb)
       throw UsageError("output '" + *out + "' must end in .obj, .gltf or .glb");
   }
   return args;

@@ -5,6 +5,9 @@ add_library(aq_core STATIC
   io.cpp
   io_obj.cpp
   io_gltf.cpp
+  io_stl.cpp
+  io_ply.cpp
+  quad_split.cpp
   tinygltf_impl.cpp
   clean.cpp
   stats.cpp

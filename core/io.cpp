@@ -31,17 +31,26 @@ MeshFormat formatFromName(const std::string& name) {
   if (ext == "obj") return MeshFormat::Obj;
   if (ext == "gltf") return MeshFormat::Gltf;
   if (ext == "glb") return MeshFormat::Glb;
+  if (ext == "stl") return MeshFormat::Stl;
+  if (ext == "ply") return MeshFormat::Ply;
+  return MeshFormat::Unknown;
+}
+
+MeshFormat detectFormat(const std::vector<uint8_t>& bytes) {
+  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) return MeshFormat::Glb;
+  if (looksLikePly(bytes)) return MeshFormat::Ply;
+  if (looksLikeStl(bytes)) return MeshFormat::Stl;
+  for (uint8_t c : bytes) {
+    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') continue;
+    if (c == 0xEF || c == 0xBB || c == 0xBF) continue;  // UTF-8 byte-order mark
+    return c == '{' ? MeshFormat::Gltf : MeshFormat::Unknown;
+  }
   return MeshFormat::Unknown;
 }
 
 MeshFormat sniffFormat(const std::vector<uint8_t>& bytes) {
-  if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) return MeshFormat::Glb;
-  for (uint8_t c : bytes) {
-    if (c == ' ' || c == '\t' || c == '\r' || c == '\n') continue;
-    if (c == 0xEF) continue;  // UTF-8 byte-order mark
-    return c == '{' ? MeshFormat::Gltf : MeshFormat::Obj;
-  }
-  return MeshFormat::Obj;
+  const MeshFormat format = detectFormat(bytes);
+  return format == MeshFormat::Unknown ? MeshFormat::Obj : format;
 }
 
 TriangleMesh readMesh(const std::vector<uint8_t>& bytes, MeshFormat format, const std::string& name,
@@ -54,6 +63,10 @@ TriangleMesh readMesh(const std::vector<uint8_t>& bytes, MeshFormat format, cons
       return readGltf(bytes, false, name, resolver, info, limits);
     case MeshFormat::Glb:
       return readGltf(bytes, true, name, resolver, info, limits);
+    case MeshFormat::Stl:
+      return readStl(bytes, name, info, limits);
+    case MeshFormat::Ply:
+      return readPly(bytes, name, info, limits);
     default:
       break;
   }
@@ -74,9 +87,7 @@ std::vector<uint8_t> readFileBytes(const std::string& path) {
 }
 
 TriangleMesh readMeshFile(const std::string& path, LoadInfo* info, const LoadLimits& limits) {
-  const MeshFormat format = formatFromName(path);
-  if (format == MeshFormat::Unknown)
-    throw InvalidInputError(path + ": unsupported file type (expected .obj, .gltf or .glb)");
+  MeshFormat format = formatFromName(path);
   {
     std::ifstream probe(path, std::ios::binary | std::ios::ate);
     if (probe && probe.tellg() > 0 && static_cast<size_t>(probe.tellg()) > limits.max_bytes)
@@ -84,6 +95,10 @@ TriangleMesh readMeshFile(const std::string& path, LoadInfo* info, const LoadLim
                                std::to_string(limits.max_bytes >> 20) + " MiB");
   }
   const std::vector<uint8_t> bytes = readFileBytes(path);
+  if (format == MeshFormat::Unknown) format = detectFormat(bytes);
+  if (format == MeshFormat::Unknown)
+    throw InvalidInputError(path +
+                            ": unsupported file type (expected .obj, .gltf, .glb, .stl or .ply)");
   const std::string dir = directoryOf(path);
   ResourceResolver resolver = [dir](const std::string& uri, std::vector<uint8_t>* out) {
     std::ifstream in(dir + uri, std::ios::binary);
@@ -103,7 +118,7 @@ std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format) {
     case MeshFormat::Glb:
       return writeGltf(mesh, true);
     default:
-      throw InvalidInputError("unsupported output format (expected .obj, .gltf or .glb)");
+      throw InvalidInputError("unsupported output format (expected .obj, .gltf or .glb; STL and PLY are inputs only)");
   }
 }
 

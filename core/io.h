@@ -1,5 +1,6 @@
 // Mesh file input/output: OBJ, glTF 2.0 (.gltf with embedded, data-URI or
-// external buffers) and GLB. Readers work on bytes so the same code serves the
+// external buffers), GLB, STL (binary and ASCII) and PLY (ASCII and binary)
+// in; OBJ, glTF and GLB out. Readers work on bytes so the same code serves the
 // command line and the browser; every failure is an InvalidInputError or
 // IOError whose message names the file and the problem.
 #pragma once
@@ -13,12 +14,19 @@
 
 namespace aq {
 
-enum class MeshFormat { Obj, Gltf, Glb, Unknown };
+enum class MeshFormat { Obj, Gltf, Glb, Stl, Ply, Unknown };
 
 /// Format from a file name's extension (case-insensitive).
 MeshFormat formatFromName(const std::string& name);
-/// Format from the first bytes (GLB magic, '{' for glTF JSON, else OBJ text).
+/// Format from the first bytes (GLB magic, PLY magic, an STL's "solid" text or
+/// binary size 84 + 50·n, '{' for glTF JSON, else OBJ text).
 MeshFormat sniffFormat(const std::vector<uint8_t>& bytes);
+/// The same, but Unknown where nothing identifies the format (no OBJ default).
+MeshFormat detectFormat(const std::vector<uint8_t>& bytes);
+/// Binary STL (size exactly 84 + 50·n for its header's n) or ASCII STL text.
+bool looksLikeStl(const std::vector<uint8_t>& bytes);
+/// Begins with the PLY magic line "ply".
+bool looksLikePly(const std::vector<uint8_t>& bytes);
 
 /// Supplies the bytes of a resource referenced by a .gltf (an external .bin):
 /// returns false when it is not available.
@@ -39,6 +47,7 @@ struct LoadInfo {
   int polygons_triangulated = 0;  // OBJ faces with more than 3 corners
   int primitives = 0;             // glTF triangle primitives merged
   int skipped_primitives = 0;     // glTF points/lines primitives ignored
+  int skipped_faces = 0;          // PLY faces with fewer than 3 corners ignored
 };
 
 /// Parses bytes in the given format into a triangle soup. `name` is used in
@@ -53,9 +62,21 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
                       const ResourceResolver& resolver, LoadInfo* info = nullptr,
                       const LoadLimits& limits = {});
 
+/// STL, binary or ASCII (told apart by content); corners with equal
+/// coordinates are welded. ASCII coordinates are rounded to float32, as binary
+/// STL stores them, so both exports of one part give the same mesh.
+TriangleMesh readStl(const std::vector<uint8_t>& bytes, const std::string& name,
+                     LoadInfo* info = nullptr, const LoadLimits& limits = {});
+/// PLY, ASCII or binary (either byte order): the vertex element's x, y, z and
+/// the face element's index list; other properties and elements are skipped.
+TriangleMesh readPly(const std::vector<uint8_t>& bytes, const std::string& name,
+                     LoadInfo* info = nullptr, const LoadLimits& limits = {});
+
 /// Reads a whole file (IOError when it cannot be read).
 std::vector<uint8_t> readFileBytes(const std::string& path);
 /// Reads a mesh file from disk; external glTF buffers are resolved next to it.
+/// The extension picks the format; without a known one the content must
+/// identify it (detectFormat).
 TriangleMesh readMeshFile(const std::string& path, LoadInfo* info = nullptr,
                           const LoadLimits& limits = {});
 

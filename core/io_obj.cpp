@@ -8,6 +8,7 @@
 
 #include "errors.h"
 #include "io.h"
+#include "io_text.h"
 
 namespace aq {
 namespace {
@@ -35,7 +36,7 @@ class LineCursor {
     skipSpace();
     if (p_ >= end_) return false;
     const char* fast_stop = nullptr;
-    if (fastNumber(p_, end_, value, &fast_stop)) {
+    if (detail::fastNumber(p_, end_, value, &fast_stop)) {
       p_ = fast_stop;
       return true;
     }
@@ -49,55 +50,6 @@ class LineCursor {
   }
 
  private:
-  // Clinger's fast path: at most 15 significant digits and a decimal exponent
-  // within ±22 give exactly strtod's correctly rounded value with one IEEE
-  // multiplication or division (both operands exact). Anything else (more
-  // digits, inf/nan, hex, a number glued to other text) goes to strtod, which
-  // is slow in the wasm libc: most of a large OBJ's load time there.
-  static bool fastNumber(const char* p, const char* end, double* value, const char** stop) {
-    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
-                                        1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-                                        1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-    const char* s = p;
-    bool negative = false;
-    if (s < end && (*s == '-' || *s == '+')) negative = *s++ == '-';
-    uint64_t mantissa = 0;
-    int digits = 0, exponent = 0;
-    bool any = false;
-    auto digit = [&](bool fraction) {
-      if (mantissa != 0 || *s != '0') ++digits;
-      mantissa = mantissa * 10 + static_cast<uint64_t>(*s - '0');
-      if (fraction) --exponent;
-      any = true;
-      ++s;
-    };
-    while (s < end && *s >= '0' && *s <= '9' && digits <= 15) digit(false);
-    if (s < end && *s == '.') {
-      ++s;
-      while (s < end && *s >= '0' && *s <= '9' && digits <= 15) digit(true);
-    }
-    if (!any || digits > 15) return false;
-    if (s < end && (*s == 'e' || *s == 'E')) {
-      ++s;
-      bool negative_exponent = false;
-      if (s < end && (*s == '-' || *s == '+')) negative_exponent = *s++ == '-';
-      int e = 0, e_digits = 0;
-      while (s < end && *s >= '0' && *s <= '9' && e_digits < 4) {
-        e = e * 10 + (*s++ - '0');
-        ++e_digits;
-      }
-      if (e_digits == 0) return false;
-      exponent += negative_exponent ? -e : e;
-    }
-    if (s < end && !isSpace(*s) && *s != '\n' && *s != '\0') return false;
-    if (exponent < -22 || exponent > 22) return false;
-    double v = static_cast<double>(mantissa);  // exact: at most 15 digits < 2^53
-    v = exponent < 0 ? v / kPow10[-exponent] : v * kPow10[exponent];
-    *value = negative ? -v : v;
-    *stop = s;
-    return true;
-  }
-
   const char* p_;
   const char* end_;
 };

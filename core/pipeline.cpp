@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "errors.h"
+#include "quad_split.h"
 #include "topology.h"
 
 namespace aq {
@@ -227,7 +228,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
-  double spacing = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  double spacing =
+      options.spacing > 0 ? options.spacing : std::sqrt(area / quadDominantTarget(target));
   DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   struct Candidate {
@@ -268,7 +270,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     progress("tracing", static_cast<double>(it + 1) / max_tries);
     const auto t = Clock::now();
     Extraction ex = extractMesh(dense.graph);
-    const int v = ex.mesh.numVertices();  // before any fallback: drives the secant
+    // Before any fallback: drives the secant.
+    const int v = budgetCount(ex.mesh, checkPolygonMesh(ex.mesh));
     int replaced =
         replaceFailedComponents(normalized_, *topology_, dense.graph, dense.refinement_levels, &ex);
     if (replaced > 0) {
@@ -289,10 +292,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     ms_extract += elapsedMs(t);
     Candidate c;
     c.spacing = spacing;
-    c.vertices = ex.mesh.numVertices();
+    const PolygonMeshCheck check = checkPolygonMesh(ex.mesh);
+    c.vertices = budgetCount(ex.mesh, check);
     // A large part did not close when its input triangles put the count over twice the target.
     const bool large_part_open = replaced > 0 && c.vertices > 2 * target;
-    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
+    c.valid = sameTopologyAsInput(check);
     c.replaced = replaced;
     c.levels = dense.refinement_levels;
     c.graph = std::move(dense.graph);
@@ -351,8 +355,9 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       if (left >= best.replaced) continue;
       Candidate c;
       c.spacing = best.spacing;
-      c.vertices = composed.mesh.numVertices();
-      c.valid = sameTopologyAsInput(checkPolygonMesh(composed.mesh));
+      const PolygonMeshCheck check = checkPolygonMesh(composed.mesh);
+      c.vertices = budgetCount(composed.mesh, check);
+      c.valid = sameTopologyAsInput(check);
       c.replaced = left;
       c.levels = best.levels;
       c.fine_factor = factor;
@@ -382,7 +387,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const bool whole = best.valid && best.replaced == 0 && within(best, 0.1);
   // A closed part needs about 8 vertices for quads (a cube): below that the
   // budget cannot be met by any line set, and the fallback would only spend time.
-  const bool feasible = target >= 8 * stats_.input.components;
+  const bool feasible = quadDominantTarget(target) >= 8 * stats_.input.components;
   if (!whole && feasible && options.spacing <= 0) {
     remeshAnisotropic(options, true);
     const int v = result_.numVertices();
@@ -424,6 +429,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.eliminated_lines = 0;
   if (!best.valid) best.mesh = toPolygonMesh(normalized_);  // never an invalid mesh
   result_ = std::move(best.mesh);
+  splitResultIntoQuads(best.valid);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   const int v = result_.numVertices();
@@ -432,6 +438,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   if (!best.valid)
     stats_.output.note =
         "no spacing gave a mesh with the input's topology; input triangles returned";
+  if (!best.valid && options.quads_only) stats_.output.note += " (not split into quads)";
   else if (best.replaced > 0)
     stats_.output.note =
         std::to_string(best.replaced) +
@@ -498,7 +505,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   // retarget within the bucket gives exactly the mesh of a fresh run.
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
-  const int bucket = denseBucket(target);
+  const int bucket = denseBucket(quadDominantTarget(target));
   double spacing =
       options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
   DenseLineBuilder builder(normalized_, *topology_, field_, denseOptions());
@@ -558,7 +565,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
   // to a few ms each), so every prefix is valid. Bounded work (deterministic):
   // about 2·10⁷ node visits, then no more removals.
   if (uniform_lines) {
-    eo.max_gap = kMaxUniformGap * std::sqrt(area / target);
+    eo.max_gap = kMaxUniformGap * std::sqrt(area / quadDominantTarget(target));
     eo.accept = checkedRemovals();
   } else {
     eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
@@ -581,7 +588,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options, bool uniform_line
     const Statistics strict_stats = stats_;
     const EliminationSequence strict_sequence = sequence_;
     const std::vector<char> strict_kept = kept_lines_;
-    eo.max_gap = kRelaxedUniformGap * std::sqrt(area / target);
+    eo.max_gap = kRelaxedUniformGap * std::sqrt(area / quadDominantTarget(target));
     eo.accept = checkedRemovals();
     // The stage already reported 1: only the cancellation check is wanted here.
     runElimination(eo, [this](double) { progress("elimination", 1.0); });
@@ -616,8 +623,9 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
     Extraction ex = extractMesh(graph_, keep);
     c.keep = std::move(keep);
     c.removed = static_cast<int>(std::count(c.keep.begin(), c.keep.end(), 0));
-    c.vertices = ex.mesh.numVertices();
-    c.valid = sameTopologyAsInput(checkPolygonMesh(ex.mesh));
+    const PolygonMeshCheck check = checkPolygonMesh(ex.mesh);
+    c.vertices = budgetCount(ex.mesh, check);
+    c.valid = sameTopologyAsInput(check);
     c.mesh = std::move(ex.mesh);
     return c;
   };
@@ -630,7 +638,8 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
   int prefix = 0;
-  while (prefix < last && sequence.vertex_count[prefix + 1] >= target) ++prefix;
+  const int sequence_target = quadDominantTarget(target);  // what vertex_count estimates
+  while (prefix < last && sequence.vertex_count[prefix + 1] >= sequence_target) ++prefix;
   Candidate best = tryPrefix(prefix);
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
   //    removal can jump over the budget. From the prefixes just above and
@@ -683,16 +692,17 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
   //    with such components as input triangles, when no valid line set comes
   //    within 10 % of the target.
   if (!best.valid || std::abs(best.vertices - target) > 0.1 * target) {
-    const int p = sequence.prefixForTarget(target);
+    const int p = sequence.prefixForTarget(sequence_target);
     std::vector<char> keep = sequence.keepMask(p, nl);
     Extraction ex = extractMesh(graph_, keep);
     const int r = replaceFailedComponents(normalized_, *topology_, graph_, refinement_levels_, &ex);
-    const int v = ex.mesh.numVertices();
+    const PolygonMeshCheck check = checkPolygonMesh(ex.mesh);
+    const int v = budgetCount(ex.mesh, check);
     // Only small parts may stay triangles: a main part that fails (suzanne's
     // head at 500 vertices) is better as quads off the target.
     const int input_vertices =
         static_cast<int>(std::count(ex.vertex_node.begin(), ex.vertex_node.end(), -1));
-    if (r > 0 && 4 * input_vertices <= v && sameTopologyAsInput(checkPolygonMesh(ex.mesh)) &&
+    if (r > 0 && 4 * input_vertices <= ex.mesh.numVertices() && sameTopologyAsInput(check) &&
         (!best.valid || std::abs(v - target) < std::abs(best.vertices - target))) {
       best.prefix = p;
       best.removed = static_cast<int>(std::count(keep.begin(), keep.end(), 0));
@@ -718,10 +728,11 @@ void Pipeline::extractForTarget(int target) {
   // (Only where a prefix on the far side of the answer exists: tiny meshes
   // whose every prefix stays above the target gain nothing from it.)
   const std::vector<int>& counts = sequence_.vertex_count;
+  const int best_sequence_count = best.mesh.numVertices();  // what the counts estimate
   const bool far_side_exists =
-      !counts.empty() &&
-      (best.vertices > target ? *std::min_element(counts.begin(), counts.end()) < best.vertices
-                              : counts.front() > best.vertices);
+      !counts.empty() && (best.vertices > target
+                              ? *std::min_element(counts.begin(), counts.end()) < best_sequence_count
+                              : counts.front() > best_sequence_count);
   // Parts left as triangles are not a reason: no line set closes them.
   const bool misses =
       !best.valid || (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
@@ -745,6 +756,7 @@ void Pipeline::extractForTarget(int target) {
   kept_lines_ = best.keep;
   stats_.eliminated_lines = best.removed;
   result_ = std::move(best.mesh);
+  splitResultIntoQuads(best.valid);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   stats_.output.target_vertices = target;
@@ -754,6 +766,7 @@ void Pipeline::extractForTarget(int target) {
   if (!best.valid) {
     stats_.output.note =
         "no elimination prefix gave a mesh with the input's topology; input triangles returned";
+    if (options_.quads_only) stats_.output.note += " (not split into quads)";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
                          " component(s) too small or too holed for the dense lines kept as input "
@@ -786,6 +799,28 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
     measureMeshOnly();
   stats_.timings_ms["retarget"] = elapsedMs(start);
   stats_.peak_memory_mb = peakMemoryMb();
+}
+
+int Pipeline::budgetCount(const PolygonMesh& mesh, const PolygonMeshCheck& check) const {
+  // Extracted meshes reference every vertex: V + E + F is the split's count.
+  return options_.quads_only ? mesh.numVertices() + check.edges + check.faces
+                             : mesh.numVertices();
+}
+
+int Pipeline::quadDominantTarget(int target) const {
+  if (!options_.quads_only) return target;
+  // A closed quad mesh has F = V − χ and E = 2F: V + E + F = 4V − 3χ.
+  return std::max(4, (target + 3 * stats_.input.euler_characteristic + 2) / 4);
+}
+
+void Pipeline::splitResultIntoQuads(bool valid) {
+  // The input triangles of a failed run stay as they are (the note says so).
+  stats_.output.quads_only = options_.quads_only && valid;
+  if (!stats_.output.quads_only) return;
+  QuadSplitOptions split;
+  split.surface = &normalized_;
+  split.surface_tree = &inputTree();
+  result_ = splitIntoQuads(result_, split);
 }
 
 PolygonMesh Pipeline::normalizedResult() const {

@@ -35,6 +35,10 @@ struct RemeshOptions {
   double alpha_v = 0.2;        // weight of the volume term
   double max_aspect = 16.0;    // elimination guard: longest face side / shortest
   double dense_factor = 4.0;   // anisotropic: dense lines have this × the budget's vertices
+  // Every face of the result split into quads (quad_split.h), new points on
+  // the input surface; target_vertices counts the split mesh (V + E + F of
+  // the quad-dominant one, about 4 × its vertices).
+  bool quads_only = false;
   CleanOptions clean;          // repair tolerances
   CurvatureOptions curvature;  // principal curvature estimate
   CrossFieldOptions field;     // smooth curvature-aligned cross field
@@ -146,6 +150,15 @@ class Pipeline {
   std::function<bool(const std::vector<char>&)> checkedRemovals() const;
   /// sequence_ from eliminateLines with these options (kept for the checked fallback).
   void runElimination(const EliminationOptions& options, const std::function<void(double)>& report);
+  /// --quads-only: the count the budget applies to (V + E + F of the
+  /// quad-dominant mesh, else V), from a mesh and its check.
+  int budgetCount(const PolygonMesh& mesh, const PolygonMeshCheck& check) const;
+  /// The quad-dominant vertex count whose split has about `target` vertices
+  /// (4V − 3χ for a closed quad mesh); `target` itself without --quads-only.
+  int quadDominantTarget(int target) const;
+  /// Splits result_ (normalized units) into quads with --quads-only when it
+  /// is a valid extraction (not the input-triangle fallback).
+  void splitResultIntoQuads(bool valid);
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
   /// Two-sided Hausdorff distance of result_ to the input, relative to the diagonal.

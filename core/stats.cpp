@@ -47,6 +47,7 @@ std::string Statistics::toJson(int indent) const {
                  {"euler_characteristic", output.euler_characteristic},
                  {"target_vertices", output.target_vertices},
                  {"target_reached", output.target_reached},
+                 {"quads_only", output.quads_only},
                  {"note", output.note}};
   j["error"] = {{"hausdorff", error.hausdorff}, {"mean", error.mean}, {"rms", error.rms}};
   j["metrics_pending"] = metrics_pending;

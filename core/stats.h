@@ -42,6 +42,7 @@ struct Statistics {
     int euler_characteristic = 0;
     int target_vertices = 0;
     bool target_reached = true;
+    bool quads_only = false;  // every face was split into quads (--quads-only)
     std::string note;  // e.g. why the target could not be reached
   } output;
   struct Error {

@@ -338,15 +338,17 @@ TriangleMesh readPly(const std::vector<uint8_t>& bytes, const std::string& name,
   const int index_list = faceIndexList(header.elements[face_element]);
   if (index_list < 0)
     throw InvalidInputError(name + ": the PLY face element has no 'vertex_indices' list");
+  PlyBody body(bytes, header, name);
+  // Every count must fit in the body before anything is read or allocated.
+  for (const PlyElement& element : header.elements) body.checkCount(element);
   if (vertices.count > static_cast<uint64_t>(INT_MAX) ||
       vertices.count > 3 * static_cast<uint64_t>(limits.max_triangles))
     throw ResourceLimitError(name + ": " + std::to_string(vertices.count) +
-                             " vertices, more than the limit allows");
+                             " vertices, more than the limit of 3 per allowed triangle");
   const long long num_vertices = static_cast<long long>(vertices.count);
 
   TriangleMesh mesh;
   LoadInfo local_info;
-  PlyBody body(bytes, header, name);
   std::vector<int> corners;
   for (size_t e = 0; e < header.elements.size(); ++e) {
     const PlyElement& element = header.elements[e];

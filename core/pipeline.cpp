@@ -637,10 +637,29 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
   };
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
-  int prefix = 0;
-  const int sequence_target = quadDominantTarget(target);  // what vertex_count estimates
-  while (prefix < last && sequence.vertex_count[prefix + 1] >= sequence_target) ++prefix;
+  int sequence_target = quadDominantTarget(target);  // what vertex_count estimates
+  auto prefixFor = [&](int vertices) {
+    int p = 0;
+    while (p < last && sequence.vertex_count[p + 1] >= vertices) ++p;
+    return p;
+  };
+  int prefix = prefixFor(sequence_target);
   Candidate best = tryPrefix(prefix);
+  // --quads-only: V + E + F is about 4V, less where the mesh has larger
+  // polygons (cheburashka at 2000: 3.7V). The ratio of the first
+  // extraction corrects the estimate once.
+  if (options_.quads_only && best.valid && best.vertices > 0) {
+    sequence_target = static_cast<int>(std::lround(static_cast<double>(target) *
+                                                   best.mesh.numVertices() / best.vertices));
+    const int corrected = prefixFor(sequence_target);
+    if (corrected != prefix) {
+      Candidate c = tryPrefix(corrected);
+      if (better(c, best)) {
+        best = std::move(c);
+        prefix = corrected;
+      }
+    }
+  }
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
   //    removal can jump over the budget. From the prefixes just above and
   //    just below the target, remove later lines of the sequence or put back

@@ -12,11 +12,11 @@ if ! command -v clang++-14 >/dev/null; then
 fi
 CXX=clang++-14 CC=clang-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAQ_FUZZ=ON \
   -DAQ_BUILD_TESTS=OFF -DAQ_BUILD_BENCH=OFF >/dev/null
-cmake --build build-fuzz -j"$(nproc)" --target fuzz_obj fuzz_gltf fuzz_pipeline >/dev/null
+cmake --build build-fuzz -j"$(nproc)" --target fuzz_obj fuzz_gltf fuzz_stl fuzz_ply fuzz_pipeline >/dev/null
 
 work=build-fuzz/run
 rm -rf "$work"
-mkdir -p "$work/obj" "$work/gltf" "$work/pipeline" build-fuzz/crashes
+mkdir -p "$work/obj" "$work/gltf" "$work/stl" "$work/ply" "$work/pipeline" build-fuzz/crashes
 small() { find "$@" -type f -size -64k 2>/dev/null; }
 for f in $(small models -name '*.obj'; small /usr/share/assimp/models/OBJ -name '*.obj'); do
   cp "$f" "$work/obj/$(echo "$f" | md5sum | cut -c1-12)"
@@ -27,6 +27,12 @@ done
 for f in $(small /usr/share/assimp/models/glTF2 -name '*.glb'); do
   { printf '\1'; cat "$f"; } >"$work/gltf/$(echo "$f" | md5sum | cut -c1-12)"
 done
+for f in $(small fuzz/seeds/stl /usr/share/assimp/models/STL); do
+  cp "$f" "$work/stl/$(echo "$f" | md5sum | cut -c1-12)"
+done
+for f in $(small fuzz/seeds/ply /usr/share/assimp/models/PLY /usr/share/assimp/models/invalid -iname '*.ply'); do
+  cp "$f" "$work/ply/$(echo "$f" | md5sum | cut -c1-12)"
+done
 # Pipeline seeds (layout in fuzz/fuzz_mesh_bytes.h): flags, vertex count - 3
 # (+ spacing bits), lattice coordinates (16 = 1.0), triangles. A tetrahedron,
 # a square, an octahedron.
@@ -34,7 +40,7 @@ printf '\x10\x41\x00\x00\x00\x10\x00\x00\x00\x10\x00\x00\x00\x10\x00\x02\x01\x00
 printf '\x21\x81\x00\x00\x00\x10\x00\x00\x10\x10\x00\x00\x10\x00\x00\x01\x02\x00\x02\x03' >"$work/pipeline/square"
 printf '\x30\x83\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x00\x00\x10\x00\x00\xf0\x00\x02\x04\x02\x01\x04\x01\x03\x04\x03\x00\x04\x02\x00\x05\x01\x02\x05\x03\x01\x05\x00\x03\x05' >"$work/pipeline/octa"
 status=0
-for target in obj gltf pipeline; do
+for target in obj gltf stl ply pipeline; do
   max_len=65536 timeout=10
   # Whole-pipeline runs take up to seconds each under the sanitizers.
   [ "$target" = pipeline ] && max_len=1024 timeout=120  # a whole remesh under ASan: seconds, not a hang

@@ -22,6 +22,10 @@ add_executable(aq_tests
   test_lines.cpp
   test_extract.cpp
   test_hostile.cpp
+  test_stl.cpp
+  test_ply.cpp
+  test_quad_split.cpp
+  test_quads_only.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

@@ -199,6 +199,11 @@ aq::RemeshOptions parseOptions(const std::string& text, const aq::RemeshOptions&
     if (v->get<double>() < 0) throw aq::InvalidInputError("alpha_v must be >= 0");
     o.alpha_v = v->get<double>();
   }
+  for (const char* key : {"quadsOnly", "quads_only"})
+    if (j.contains(key) && !j[key].is_null()) {
+      if (!j[key].is_boolean()) throw aq::InvalidInputError(std::string(key) + " must be true or false");
+      o.quads_only = j[key].get<bool>();
+    }
   if (j.contains("mode") && !j["mode"].is_null()) {
     const std::string m = j["mode"].get<std::string>();
     if (m == "anisotropic")
@@ -226,6 +231,8 @@ aq::MeshFormat parseFormat(const std::string& format, const std::string& name,
   if (f == "obj") return aq::MeshFormat::Obj;
   if (f == "gltf") return aq::MeshFormat::Gltf;
   if (f == "glb") return aq::MeshFormat::Glb;
+  if (f == "stl") return aq::MeshFormat::Stl;
+  if (f == "ply") return aq::MeshFormat::Ply;
   if (!f.empty() && f != "auto")
     throw aq::InvalidInputError(name + ": unknown format '" + format + "'");
   const aq::MeshFormat byName = aq::formatFromName(name);
@@ -273,7 +280,7 @@ class Remesher {
   }
 
   /// Runs every stage after load. optionsJson: {targetVertices, spacing,
-  /// alphaN, alphaV, mode, maxTriangles, maxMemoryMb}; missing fields keep
+  /// alphaN, alphaV, mode, quadsOnly, maxTriangles, maxMemoryMb}; missing fields keep
   /// their previous values.
   std::string remesh(const std::string& optionsJson) {
     return guarded(name_, [&] {

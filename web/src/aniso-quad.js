@@ -5,6 +5,7 @@
 //
 // Attributes (mirrored as properties): src, target-vertices (targetVertices),
 // spacing, mode (anisotropic|uniform), alpha-n (alphaN), alpha-v (alphaV),
+// quads-only (quadsOnly, boolean: every face split into quads, 100 %),
 // layers (comma list of: input, field, singularities, keptLines,
 // removedLines, result, edges), show (DESIGN.md's short form: a comma list
 // of lines, removed, quads, field, singularities, input; `layers` wins when both are set).
@@ -50,6 +51,7 @@ const ATTRS = {
   mode: { prop: 'mode', type: 'string', def: 'anisotropic' },
   'alpha-n': { prop: 'alphaN', type: 'float', def: 0.8 },
   'alpha-v': { prop: 'alphaV', type: 'float', def: 0.2 },
+  'quads-only': { prop: 'quadsOnly', type: 'bool', def: false },
 };
 
 function makeWorker() {
@@ -276,6 +278,8 @@ for (const [attr, { prop, type, def }] of Object.entries(ATTRS)) {
   Object.defineProperty(AnisoQuadElement.prototype, prop, {
     get() {
       const v = this.getAttribute(attr);
+      // A boolean attribute is on when present (quads-only, quads-only=""), off when absent or "false".
+      if (type === 'bool') return v !== null && v !== 'false';
       if (v === null || v === '') return def;
       if (type === 'int') {
         const n = Math.round(Number(v));
@@ -288,7 +292,8 @@ for (const [attr, { prop, type, def }] of Object.entries(ATTRS)) {
       return v;
     },
     set(v) {
-      this.setAttribute(attr, String(v));
+      if (type === 'bool') this.toggleAttribute(attr, Boolean(v) && v !== 'false');
+      else this.setAttribute(attr, String(v));
     },
   });
 }

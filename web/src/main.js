@@ -36,6 +36,7 @@ const params = {
   alphaN: 0.8,
   alphaV: 0.2,
   mode: 'anisotropic',
+  quadsOnly: false,
   remesh: () => runRemesh(),
 };
 state.params = params;
@@ -58,6 +59,8 @@ gui.add(params, 'spacing', 0, 0.1, 0.001).name('spacing (0 = auto)');
 gui.add(params, 'alphaN', 0, 1, 0.05).name('αn (normal)');
 gui.add(params, 'alphaV', 0, 1, 0.05).name('αv (volume)');
 gui.add(params, 'mode', ['anisotropic', 'uniform']);
+// Pure quads: every face split in four through its centre; the target counts the split mesh.
+gui.add(params, 'quadsOnly').name('pure quads (100 %)').onChange(() => runRemesh());
 gui.add(params, 'remesh').name('Remesh');
 const exportGui = gui.addFolder('Export');
 const exports = {
@@ -183,7 +186,7 @@ function renderStats(stats, summary) {
   }
   if (stats) {
     const o = stats.output;
-    section(`Result (${stats.mode})`);
+    section(`Result (${stats.mode}${o.quads_only ? ', pure quads' : ''})`);
     row('vertices', `${fmt(o.vertices)} <small>(target ${fmt(o.target_vertices)})</small>`, 'output.vertices');
     row('faces', fmt(o.faces), 'output.faces');
     const pct = o.faces ? ` (${((100 * o.quads) / o.faces).toFixed(1)} %)` : '';
@@ -228,7 +231,14 @@ function renderStats(stats, summary) {
 
 // ---- the pipeline ----
 function remeshOptions() {
-  return { targetVertices: params.targetVertices, spacing: params.spacing, alphaN: params.alphaN, alphaV: params.alphaV, mode: params.mode };
+  return {
+    targetVertices: params.targetVertices,
+    spacing: params.spacing,
+    alphaN: params.alphaN,
+    alphaV: params.alphaV,
+    mode: params.mode,
+    quadsOnly: params.quadsOnly,
+  };
 }
 
 function showResult(msg) {
@@ -324,12 +334,12 @@ async function retarget({ metrics = true } = {}) {
 }
 
 // ---- files: button and drag-and-drop ----
-const MESH = /\.(obj|gltf|glb)$/i;
+const MESH = /\.(obj|gltf|glb|stl|ply)$/i;
 async function openFiles(fileList) {
   const files = [...fileList];
   const main = files.find((f) => MESH.test(f.name));
   if (!main) {
-    fail({ name: 'InvalidInputError', message: `${files.map((f) => f.name).join(', ') || 'nothing'}: not a mesh file (expected .obj, .gltf or .glb)` });
+    fail({ name: 'InvalidInputError', message: `${files.map((f) => f.name).join(', ') || 'nothing'}: not a mesh file (expected .obj, .gltf, .glb, .stl or .ply)` });
     return;
   }
   const resources = [];

@@ -17,11 +17,13 @@ function unwrap(text) {
   return value;
 }
 
-/** 'obj' | 'gltf' | 'glb' | '' (unknown: sniffed from the bytes) from a file name. */
+const FORMATS = ['obj', 'gltf', 'glb', 'stl', 'ply'];
+
+/** 'obj' | 'gltf' | 'glb' | 'stl' | 'ply' | '' (unknown: sniffed from the bytes) from a file name. */
 export function formatOf(name) {
   const m = /\.([a-z0-9]+)$/i.exec(name || '');
   const ext = m ? m[1].toLowerCase() : '';
-  return ext === 'obj' || ext === 'gltf' || ext === 'glb' ? ext : '';
+  return FORMATS.includes(ext) ? ext : '';
 }
 
 export class Remesher {
@@ -55,7 +57,7 @@ export class Remesher {
     return unwrap(this.native.load(toBytes(bytes), name, format || formatOf(name)));
   }
 
-  /** options: {targetVertices, spacing, alphaN, alphaV, mode, maxTriangles, maxMemoryMb}
+  /** options: {targetVertices, spacing, alphaN, alphaV, mode, quadsOnly, maxTriangles, maxMemoryMb}
    * (the last two: the resource guards' limits). Returns the statistics. */
   remesh(options = {}) {
     return unwrap(this.native.remesh(JSON.stringify(options)));

@@ -1,0 +1,226 @@
+// The pure-quad split on hand-made meshes: known counts (V + E + F), known
+// positions, orientation, manifoldness, topology, and the placement of the
+// new points on a surface.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "errors.h"
+#include "quad_split.h"
+#include "shapes.h"
+#include "topology.h"
+
+namespace {
+
+aq::PolygonMesh polygon(int n, double radius = 1.0) {
+  aq::PolygonMesh m;
+  std::vector<int> face;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    m.positions.emplace_back(radius * std::cos(a), radius * std::sin(a), 0.0);
+    face.push_back(i);
+  }
+  m.addFace(face);
+  return m;
+}
+
+// Newell normal of face f.
+aq::Vec3 faceNormal(const aq::PolygonMesh& m, int f) {
+  aq::Vec3 n = aq::Vec3::Zero();
+  for (int i = 0; i < m.faceSize(f); ++i)
+    n += m.positions[m.face(f)[i]].cross(m.positions[m.face(f)[(i + 1) % m.faceSize(f)]]);
+  return n;
+}
+
+void expectAllQuads(const aq::PolygonMesh& m) {
+  for (int f = 0; f < m.numFaces(); ++f) EXPECT_EQ(m.faceSize(f), 4) << "face " << f;
+}
+
+// Same topology, valid (manifold, oriented), every face a quad.
+void expectTopologyKept(const aq::PolygonMesh& before, const aq::PolygonMesh& after) {
+  const aq::PolygonMeshCheck a = aq::checkPolygonMesh(before), b = aq::checkPolygonMesh(after);
+  EXPECT_TRUE(b.valid()) << "nonmanifold " << b.nonmanifold_edges << " inconsistent "
+                         << b.inconsistent_edges << " degenerate " << b.degenerate_faces;
+  EXPECT_EQ(b.euler_characteristic, a.euler_characteristic);
+  EXPECT_EQ(b.components, a.components);
+  EXPECT_EQ(b.boundary_loops, a.boundary_loops);
+  // Every boundary edge is halved.
+  EXPECT_EQ(b.boundary_edges, 2 * a.boundary_edges);
+  expectAllQuads(after);
+}
+
+}  // namespace
+
+TEST(QuadSplit, TriangleBecomesThreeQuads) {
+  const aq::PolygonMesh tri = polygon(3);
+  const aq::PolygonMesh q = aq::splitIntoQuads(tri);
+  ASSERT_EQ(q.numVertices(), 3 + 3 + 1);
+  EXPECT_EQ(aq::quadSplitVertexCount(tri), 7);
+  ASSERT_EQ(q.numFaces(), 3);
+  expectTopologyKept(tri, q);
+  // Midpoints in side order, then the centre.
+  for (int i = 0; i < 3; ++i)
+    EXPECT_TRUE(q.positions[3 + i].isApprox(0.5 * (tri.positions[i] + tri.positions[(i + 1) % 3])));
+  EXPECT_LT(q.positions[6].norm(), 1e-15);
+  // Corner i's quad: corner, next midpoint, centre, previous midpoint.
+  const std::vector<int> expected = {0, 3, 6, 5, 1, 4, 6, 3, 2, 5, 6, 4};
+  EXPECT_EQ(q.indices, expected);
+  for (int f = 0; f < 3; ++f) EXPECT_GT(faceNormal(q, f).z(), 0) << "orientation of quad " << f;
+}
+
+TEST(QuadSplit, QuadAndPentagon) {
+  for (int n : {4, 5, 7}) {
+    const aq::PolygonMesh p = polygon(n);
+    const aq::PolygonMesh q = aq::splitIntoQuads(p);
+    EXPECT_EQ(q.numVertices(), 2 * n + 1) << n;
+    EXPECT_EQ(q.numFaces(), n) << n;
+    EXPECT_EQ(aq::quadSplitVertexCount(p), 2 * n + 1);
+    expectTopologyKept(p, q);
+    double area = 0;
+    for (int f = 0; f < q.numFaces(); ++f) {
+      EXPECT_GT(faceNormal(q, f).z(), 0) << n;
+      area += 0.5 * faceNormal(q, f).z();
+    }
+    EXPECT_NEAR(area, 0.5 * faceNormal(p, 0).z(), 1e-12) << "a planar split keeps the area";
+  }
+}
+
+TEST(QuadSplit, MeshWithBoundaryAndMixedFaces) {
+  // A 2 x 1 strip of quads with a triangle and a pentagon attached: V 9, E 12, F 4.
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0},
+                 {2, 1, 0}, {3, 0.5, 0}, {0.5, 2, 0}, {1.5, 2, 0}};
+  m.addFace({0, 1, 4, 3});
+  m.addFace({1, 2, 5, 4});
+  m.addFace({2, 6, 5});
+  m.addFace({3, 4, 5, 8, 7});
+  const aq::PolygonMeshCheck check = aq::checkPolygonMesh(m);
+  ASSERT_EQ(check.edges, 12);
+  ASSERT_EQ(check.boundary_loops, 1);
+  const aq::PolygonMesh q = aq::splitIntoQuads(m);
+  EXPECT_EQ(q.numVertices(), 9 + 12 + 4);
+  EXPECT_EQ(aq::quadSplitVertexCount(m), 25);
+  EXPECT_EQ(q.numFaces(), 4 + 4 + 3 + 5);
+  expectTopologyKept(m, q);
+  for (int f = 0; f < q.numFaces(); ++f) EXPECT_GT(faceNormal(q, f).z(), 0);
+  // Shared edges get one midpoint: the sides 1-4 of faces 0 and 1 meet there.
+  int uses = 0;
+  const aq::Vec3 mid(1, 0.5, 0);
+  for (int v = 0; v < q.numVertices(); ++v)
+    if ((q.positions[v] - mid).norm() < 1e-12) ++uses;
+  EXPECT_EQ(uses, 1);
+}
+
+TEST(QuadSplit, ClosedMeshStaysClosedAndOriented) {
+  // Cube (V 8, E 12, F 6) and a tetrahedron (4, 6, 4), one mesh of two parts.
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 0, 0}, {1, 0, 1}, {1, 1, 1},
+                 {1, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}, {3, 0, 1}};
+  for (const std::vector<int>& f : std::vector<std::vector<int>>{{0, 1, 2, 3},
+                                                                 {7, 6, 5, 4},
+                                                                 {0, 4, 5, 1},
+                                                                 {1, 5, 6, 2},
+                                                                 {2, 6, 7, 3},
+                                                                 {3, 7, 4, 0},
+                                                                 {8, 10, 9},
+                                                                 {8, 9, 11},
+                                                                 {9, 10, 11},
+                                                                 {8, 11, 10}})
+    m.addFace(f);
+  const aq::PolygonMesh q = aq::splitIntoQuads(m);
+  EXPECT_EQ(q.numVertices(), (8 + 12 + 6) + (4 + 6 + 4));
+  EXPECT_EQ(q.numFaces(), 24 + 12);
+  expectTopologyKept(m, q);
+  EXPECT_EQ(aq::checkPolygonMesh(q).components, 2);
+  EXPECT_EQ(aq::checkPolygonMesh(q).euler_characteristic, 4);
+}
+
+TEST(QuadSplit, NewPointsLandOnTheSurface) {
+  // An octahedron's faces split with the unit sphere as the surface: every
+  // new point moves from inside the sphere onto it.
+  const aq::TriangleMesh sphere = aq::shapes::icosphere(5);
+  aq::PolygonMesh octahedron;
+  octahedron.positions = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const std::vector<int>& f : std::vector<std::vector<int>>{{0, 2, 4},
+                                                                 {2, 1, 4},
+                                                                 {1, 3, 4},
+                                                                 {3, 0, 4},
+                                                                 {2, 0, 5},
+                                                                 {1, 2, 5},
+                                                                 {3, 1, 5},
+                                                                 {0, 3, 5}})
+    octahedron.addFace(f);
+  aq::QuadSplitOptions on_sphere;
+  on_sphere.surface = &sphere;
+  const aq::PolygonMesh flat = aq::splitIntoQuads(octahedron);
+  for (int smoothing : {0, 3}) {
+    on_sphere.smoothing_rounds = smoothing;
+    const aq::PolygonMesh round = aq::splitIntoQuads(octahedron, on_sphere);
+    ASSERT_EQ(round.numVertices(), flat.numVertices());
+    expectTopologyKept(octahedron, round);
+    for (int v = 6; v < round.numVertices(); ++v) {
+      EXPECT_LT(flat.positions[v].norm(), 0.9) << v;
+      // The icosphere's faces lie within 2e-4 inside the unit sphere.
+      EXPECT_NEAR(round.positions[v].norm(), 1.0, 3e-4) << v;
+    }
+    for (int v = 0; v < 6; ++v) EXPECT_EQ(round.positions[v], octahedron.positions[v]);
+  }
+  // Smoothing moves points along the surface, not away: an edge point stays
+  // near where the octahedron's symmetry puts it (the icosphere is not symmetric).
+  const aq::PolygonMesh smoothed = aq::splitIntoQuads(octahedron, on_sphere);
+  const aq::Vec3 mid = aq::Vec3(1, 1, 0).normalized();
+  double nearest = 1;
+  for (int v = 6; v < smoothed.numVertices(); ++v)
+    nearest = std::min(nearest, (smoothed.positions[v] - mid).norm());
+  EXPECT_LT(nearest, 0.01);
+}
+
+TEST(QuadSplit, PointsDoNotJumpToAnotherSheetOrFar) {
+  const aq::PolygonMesh square = polygon(4);  // faces +z
+  aq::TriangleMesh below;                     // a sheet 0.1 below, facing -z
+  below.positions = {{-5, -5, -0.1}, {5, -5, -0.1}, {0, 5, -0.1}};
+  below.triangles = {{0, 2, 1}};
+  aq::QuadSplitOptions options;
+  options.surface = &below;
+  options.smoothing_rounds = 0;
+  aq::PolygonMesh q = aq::splitIntoQuads(square, options);
+  for (int v = 4; v < q.numVertices(); ++v) EXPECT_EQ(q.positions[v].z(), 0.0) << "other sheet";
+  below.triangles = {{0, 1, 2}};  // facing +z: the points move onto it
+  q = aq::splitIntoQuads(square, options);
+  for (int v = 4; v < q.numVertices(); ++v) EXPECT_NEAR(q.positions[v].z(), -0.1, 1e-12);
+  for (aq::Vec3& p : below.positions) p.z() = -3;  // farther than half an edge: stay
+  q = aq::splitIntoQuads(square, options);
+  for (int v = 4; v < q.numVertices(); ++v) EXPECT_EQ(q.positions[v].z(), 0.0) << "too far";
+}
+
+TEST(QuadSplit, BoundaryMidpointsStayOnTheBoundary) {
+  // A flat grid, split with itself as the surface: boundary midpoints keep
+  // their place through the smoothing (it must not pull the border in).
+  const aq::TriangleMesh grid = aq::shapes::grid(8);
+  const aq::PolygonMesh mesh = aq::toPolygonMesh(grid);
+  aq::QuadSplitOptions options;
+  options.surface = &grid;
+  options.smoothing_rounds = 5;
+  const aq::PolygonMesh q = aq::splitIntoQuads(mesh, options);
+  expectTopologyKept(mesh, q);
+  const aq::BoundingBox before = aq::boundingBox(mesh.positions), after = aq::boundingBox(q.positions);
+  EXPECT_EQ(before.min, after.min);
+  EXPECT_EQ(before.max, after.max);
+  int on_border = 0;
+  for (int v = mesh.numVertices(); v < q.numVertices(); ++v) {
+    const aq::Vec3& p = q.positions[v];
+    on_border += p.x() == 0 || p.y() == 0 || p.x() == 1 || p.y() == 1;
+  }
+  EXPECT_EQ(on_border, 4 * 8) << "one midpoint per boundary edge, on the border";
+}
+
+TEST(QuadSplit, RejectsDegenerateFaces) {
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}};
+  m.addFace({0, 1});
+  EXPECT_THROW(aq::splitIntoQuads(m), aq::InvalidInputError);
+  m.offsets = {0};
+  m.indices.clear();
+  m.addFace({0, 1, 5});
+  EXPECT_THROW(aq::splitIntoQuads(m), aq::InvalidInputError);
+}

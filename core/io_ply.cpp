@@ -183,7 +183,9 @@ class PlyBody {
         throw InvalidInputError(name_ + ": malformed number '" + std::string(b, e).substr(0, 40) +
                                 "' in " + what + " (line " + std::to_string(tokens_.line()) +
                                 " of the file)");
-      return v;
+      // The declared precision, as the binary encodings store it: the ASCII and
+      // the binary file of one mesh give the same mesh.
+      return type == PlyType::Float32 && std::isfinite(v) ? static_cast<float>(v) : v;
     }
     const size_t n = sizeOf(type);
     if (static_cast<size_t>(end_ - p_) < n) throw truncated(what);

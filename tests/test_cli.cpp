@@ -135,3 +135,72 @@ TEST_F(Cli, ProgressGoesToStderrAndQuietSilencesIt) {
   const RunResult quiet = run(file("sphere.obj") + " --quiet -o " + file("o.obj"));
   EXPECT_EQ(quiet.err, "");
 }
+
+TEST_F(Cli, StlAndPlyInQuadsOnlyOut) {
+  // A sphere as ASCII STL and as binary little-endian PLY.
+  const aq::TriangleMesh sphere = aq::shapes::icosphere(3);
+  std::string stl = "solid ball\n";
+  char buf[160];
+  for (const auto& t : sphere.triangles) {
+    stl += "facet normal 0 0 0\nouter loop\n";
+    for (int c : t) {
+      const aq::Vec3& p = sphere.positions[c];
+      std::snprintf(buf, sizeof buf, "vertex %.9g %.9g %.9g\n", p.x(), p.y(), p.z());
+      stl += buf;
+    }
+    stl += "endloop\nendfacet\n";
+  }
+  stl += "endsolid ball\n";
+  write("ball.stl", stl);
+  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex " +
+                    std::to_string(sphere.numVertices()) +
+                    "\nproperty float x\nproperty float y\nproperty float z\nelement face " +
+                    std::to_string(sphere.numFaces()) +
+                    "\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const aq::Vec3& p : sphere.positions)
+    for (int k = 0; k < 3; ++k) {
+      const float f = static_cast<float>(p[k]);
+      ply.append(reinterpret_cast<const char*>(&f), 4);
+    }
+  for (const auto& t : sphere.triangles) {
+    ply += '\3';
+    ply.append(reinterpret_cast<const char*>(t.data()), 12);
+  }
+  { std::ofstream(file("ball.ply"), std::ios::binary) << ply; }
+  for (const char* name : {"ball.stl", "ball.ply"}) {
+    const RunResult r = run(file(name) + " --quiet --quads-only --target-vertices 1000 -o " +
+                            file(std::string(name) + ".obj") + " --stats " + file("s.json"));
+    ASSERT_EQ(r.code, 0) << name << ": " << r.err;
+    std::ifstream in(file("s.json"));
+    const nlohmann::json s = nlohmann::json::parse(in);
+    EXPECT_EQ(s["input"]["vertices"], sphere.numVertices()) << name << ": welded";
+    EXPECT_EQ(s["output"]["quads"], s["output"]["faces"]) << name;
+    EXPECT_EQ(s["output"]["quads_only"], true) << name;
+    EXPECT_NEAR(s["output"]["vertices"].get<int>(), 1000, 50) << name;
+  }
+}
+
+TEST_F(Cli, BadStlAndPlyExitOneWithOneLine) {
+  std::string binary(80, '\0');
+  const uint32_t count = 1000;  // a count past the file
+  binary.append(reinterpret_cast<const char*>(&count), 4);
+  binary.append(50, '\0');
+  { std::ofstream(file("lying.stl"), std::ios::binary) << binary; }
+  write("cut.stl", "solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0");
+  write("lying.ply",
+        "ply\nformat ascii 1.0\nelement vertex 99\nproperty float x\nproperty float y\n"
+        "property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n"
+        "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  write("cut.ply",
+        "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty "
+        "float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\n"
+        "end_header\n0123456789ab");
+  for (const char* name : {"lying.stl", "cut.stl", "lying.ply", "cut.ply"}) {
+    const std::string out = file(std::string(name) + ".out.obj");
+    const RunResult r = run(file(name) + " --quiet -o " + out);
+    EXPECT_EQ(r.code, 1) << name << ": " << r.err;
+    EXPECT_NE(r.err.find(file(name) + ": "), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_FALSE(fs::exists(out)) << name;
+  }
+}

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <set>
 
 #include "clean.h"
 #include "errors.h"
@@ -122,7 +123,57 @@ TEST(AssimpCorpus, LoaderNeverCrashes) {
   EXPECT_GT(loaded, 20);
 }
 
-// Every input a fuzzer once crashed on (fuzz/regressions/obj-* and gltf-*,
+// The STL and PLY files of the corpus (and its invalid folder): each loads
+// and repairs, or fails with one line naming the file; which do is known.
+TEST(AssimpCorpus, StlAndPlyLoadOrFailClearly) {
+  const fs::path root = "/usr/share/assimp/models";
+  if (!fs::exists(root / "STL")) GTEST_SKIP() << "assimp-testmodels not installed: skipping";
+  // Rejected on purpose: point clouds (no face element; issue623's header
+  // puts the face list in the vertex element) and an empty file.
+  const std::set<std::string> rejected_expected = {"issue623.ply", "points.ply", "pond.0.ply",
+                                                   "empty.ply"};
+  int loaded = 0;
+  for (const char* folder : {"STL", "PLY", "invalid"}) {
+    for (const auto& entry : fs::directory_iterator(root / folder)) {
+      const std::string path = entry.path().string(), file = entry.path().filename().string();
+      const aq::MeshFormat format = aq::formatFromName(path);
+      if (std::string(folder) == "invalid" && format != aq::MeshFormat::Ply &&
+          format != aq::MeshFormat::Stl)
+        continue;
+      try {
+        // STL/formatDetection has no extension: the content says STL.
+        const aq::TriangleMesh mesh = aq::clean(aq::readMeshFile(path));
+        EXPECT_GT(mesh.numFaces(), 0) << path;
+        EXPECT_EQ(rejected_expected.count(file), 0u) << path << " loaded";
+        ++loaded;
+      } catch (const aq::Error& e) {
+        const std::string message = e.what();
+        EXPECT_EQ(rejected_expected.count(file), 1u) << path << ": " << message;
+        EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << "names the file: " << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      }
+    }
+  }
+  EXPECT_EQ(loaded, 9 + 5);  // 9 STL files, 5 PLY meshes
+}
+
+// Spider_ascii.stl and Spider_binary.stl are one part; the ASCII one holds
+// 6 decimals, the binary one the full float32 values: the same mesh up to
+// that rounding.
+TEST(AssimpCorpus, SpiderAsciiAndBinaryAreTheSamePart) {
+  const std::string dir = "/usr/share/assimp/models/STL/";
+  if (!fs::exists(dir + "Spider_ascii.stl")) GTEST_SKIP() << "assimp-testmodels not installed";
+  const aq::TriangleMesh ascii = aq::readMeshFile(dir + "Spider_ascii.stl");
+  const aq::TriangleMesh binary = aq::readMeshFile(dir + "Spider_binary.stl");
+  ASSERT_EQ(ascii.triangles, binary.triangles);
+  ASSERT_EQ(ascii.numVertices(), binary.numVertices());
+  double worst = 0;
+  for (int v = 0; v < ascii.numVertices(); ++v)
+    worst = std::max(worst, (ascii.positions[v] - binary.positions[v]).lpNorm<Eigen::Infinity>());
+  EXPECT_LE(worst, 6e-7);
+}
+
+// Every input a fuzzer once crashed on (fuzz/regressions/obj-*, stl-*, ply-* and gltf-*,
 // the latter with libFuzzer's selector byte first) must now load or fail cleanly.
 TEST(FuzzRegressions, ReplayWithoutCrash) {
   const fs::path dir = fs::path(AQ_SOURCE_DIR) / "fuzz" / "regressions";
@@ -134,6 +185,10 @@ TEST(FuzzRegressions, ReplayWithoutCrash) {
     try {
       if (name.rfind("obj-", 0) == 0) {
         aq::clean(aq::readObj(bytes, name));
+      } else if (name.rfind("stl-", 0) == 0) {
+        aq::clean(aq::readStl(bytes, name));
+      } else if (name.rfind("ply-", 0) == 0) {
+        aq::clean(aq::readPly(bytes, name));
       } else if (name.rfind("gltf-", 0) == 0 && !bytes.empty()) {
         const bool binary = bytes[0] & 1;
         bytes.erase(bytes.begin());

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 #include "pipeline.h"
 #include "quad_split.h"
@@ -224,17 +225,16 @@ std::string testName(const ::testing::TestParamInfo<const char*>& info) {
 }
 
 class QuadsOnlyModel : public ::testing::TestWithParam<const char*> {};
-// The RMS bound (within 10 % of the quad-dominant result at the same
-// vertex count). Not met by the split of a quarter-budget mesh on most
-// models (it keeps that mesh's coarse grasp of creases and thin parts;
-// figures in the test output): run with --gtest_also_run_disabled_tests.
-class DISABLED_QuadsOnlyRmsWithinTenPercent : public ::testing::TestWithParam<const char*> {};
 
 }  // namespace
 
-TEST_P(QuadsOnlyModel, AllQuadsTopologyAndBudget) { checkModel(GetParam(), false); }
-TEST_P(DISABLED_QuadsOnlyRmsWithinTenPercent, AtEveryBudget) { checkModel(GetParam(), true); }
+// AQ_STRICT_QUADS_ONLY_RMS=1 also asserts the RMS bound (within 10 %
+// of the quad-dominant result at the same vertex count). The split of a
+// quarter-budget mesh does not meet it on most models (it keeps that mesh's
+// coarse grasp of creases and thin parts; the figures are printed either way).
+TEST_P(QuadsOnlyModel, AllQuadsTopologyAndBudget) {
+  const char* strict = std::getenv("AQ_STRICT_QUADS_ONLY_RMS");
+  checkModel(GetParam(), strict && std::string(strict) == "1");
+}
 
 INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel, ::testing::ValuesIn(kModels), testName);
-INSTANTIATE_TEST_SUITE_P(SharedModels, DISABLED_QuadsOnlyRmsWithinTenPercent,
-                         ::testing::ValuesIn(kModels), testName);

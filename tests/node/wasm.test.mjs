@@ -188,6 +188,45 @@ describe('wasm module', { skip: noWasm }, () => {
     assert.equal(again.input.raw_vertices, v);
   });
 
+  // The octahedron as binary STL (every triangle with its own corners) and
+  // as big-endian binary PLY: both load (STL by content, without extension
+  // too), weld to 6 vertices, and remesh to pure quads with quadsOnly.
+  function octahedronStl() {
+    const v = octahedron.split('\n').filter((l) => l.startsWith('v ')).map((l) => l.split(' ').slice(1).map(Number));
+    const f = octahedron.split('\n').filter((l) => l.startsWith('f ')).map((l) => l.split(' ').slice(1).map((i) => i - 1));
+    const out = new DataView(new ArrayBuffer(84 + 50 * f.length));
+    out.setUint32(80, f.length, true);
+    f.forEach((t, i) => t.forEach((c, k) => v[c].forEach((x, j) => out.setFloat32(84 + 50 * i + 12 + 12 * k + 4 * j, x, true))));
+    return { bytes: new Uint8Array(out.buffer), v, f };
+  }
+  test('STL and PLY load from bytes; quadsOnly gives 100 % quads', () => {
+    const { bytes: stl, v, f } = octahedronStl();
+    for (const name of ['octa.stl', 'octa-without-extension']) {
+      const s = r.load(stl, name);
+      assert.equal(s.vertices, 6, name);
+      assert.equal(s.faces, 8, name);
+    }
+    const header = `ply\nformat binary_big_endian 1.0\nelement vertex 6\nproperty double x\nproperty double y\nproperty double z\nelement face 8\nproperty list uchar ushort vertex_indices\nend_header\n`;
+    const body = new DataView(new ArrayBuffer(6 * 24 + 8 * 7));
+    v.forEach((p, i) => p.forEach((x, j) => body.setFloat64(24 * i + 8 * j, x, false)));
+    f.forEach((t, i) => {
+      body.setUint8(144 + 7 * i, 3);
+      t.forEach((c, k) => body.setUint16(144 + 7 * i + 1 + 2 * k, c, false));
+    });
+    const ply = new Uint8Array([...bytes(header), ...new Uint8Array(body.buffer)]);
+    assert.equal(r.load(ply, 'octa.ply').faces, 8);
+    const stats = r.remesh({ targetVertices: 200, quadsOnly: true });
+    assert.equal(stats.output.quads_only, true);
+    assert.equal(stats.output.quads, stats.output.faces);
+    const sizes = r.result().faceOffsets;
+    for (let i = 1; i < sizes.length; ++i) assert.equal(sizes[i] - sizes[i - 1], 4);
+    assert.throws(() => r.remesh({ quadsOnly: 'yes' }), { name: 'InvalidInputError' });
+    assert.equal(r.remesh({ quadsOnly: false }).output.quads_only, false);
+    // A lying header: one line naming the file, the previous mesh kept.
+    assert.throws(() => r.load(stl.subarray(0, 200), 'cut.stl'), { name: 'InvalidInputError', message: /^cut\.stl: truncated binary STL/ });
+    assert.equal(r.summary().name, 'octa.ply');
+  });
+
   test('a .gltf with an external .bin resolves through addResource', () => {
     // One triangle: positions float32 x 9 = 36 bytes, indices uint16 x 3 = 6 (+2 pad).
     const bin = new ArrayBuffer(44);

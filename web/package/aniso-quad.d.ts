@@ -58,6 +58,8 @@ export interface AnisoQuadStatistics {
     euler_characteristic: number;
     target_vertices: number;
     target_reached: boolean;
+    /** Every face was split into quads (`quads-only`). */
+    quads_only: boolean;
     note: string;
   };
   /** Two-sided distances to the input, relative to the bounding-box diagonal. */
@@ -100,13 +102,13 @@ export interface AnisoQuadEventMap extends Omit<HTMLElementEventMap, 'progress' 
  * `<aniso-quad src="model.glb" target-vertices="2000" mode="anisotropic">`.
  * Attributes are mirrored as properties (kebab-case ↔ camelCase). Changing
  * `src` loads and remeshes, `target-vertices` only re-extracts (retarget),
- * `spacing` / `mode` / `alpha-n` / `alpha-v` remesh the loaded model.
+ * `spacing` / `mode` / `alpha-n` / `alpha-v` / `quads-only` remesh the loaded model.
  * Removing the element from the DOM terminates its worker and frees its
  * WebGL resources. Events bubble and are composed.
  */
 export declare class AnisoQuadElement extends HTMLElement {
   static readonly observedAttributes: string[];
-  /** Attribute `src`: URL of an .obj / .gltf / .glb model. */
+  /** Attribute `src`: URL of an .obj / .gltf / .glb / .stl / .ply model. */
   src: string;
   /** Attribute `target-vertices` (default 2000). */
   targetVertices: number;
@@ -118,6 +120,8 @@ export declare class AnisoQuadElement extends HTMLElement {
   alphaN: number;
   /** Attribute `alpha-v` (default 0.2). */
   alphaV: number;
+  /** Boolean attribute `quads-only`: every face split into quads (100 %); the target counts the split mesh. */
+  quadsOnly: boolean;
   /** Attribute `layers`: comma-separated AnisoQuadLayer names to show. */
   layers: string;
   /** Attribute `show`: short form, comma-separated of lines, removed, quads, field, singularities, input (`layers` wins). */

@@ -63,6 +63,30 @@ function bumpyTorusObj(nu, nv) {
   return lines.join('\n') + '\n';
 }
 
+// A shipped OBJ as {v: [[x, y, z]...], f: [[a, b, c]...]} (0-based).
+function readObj(file) {
+  const lines = fs.readFileSync(file, 'utf8').split('\n');
+  const v = lines.filter((l) => l.startsWith('v ')).map((l) => l.trim().split(/\s+/).slice(1, 4).map(Number));
+  const f = lines.filter((l) => l.startsWith('f ')).map((l) => l.trim().split(/\s+/).slice(1, 4).map((t) => parseInt(t, 10) - 1));
+  return { v, f };
+}
+
+// Binary STL: every triangle with its own three corners, as exporters write it.
+function binaryStl({ v, f }) {
+  const out = Buffer.alloc(84 + 50 * f.length);
+  out.write('solid but binary', 0);  // the size, not the first word, says binary
+  out.writeUInt32LE(f.length, 80);
+  f.forEach((t, i) => t.forEach((c, k) => v[c].forEach((x, j) => out.writeFloatLE(x, 84 + 50 * i + 12 + 12 * k + 4 * j))));
+  return out;
+}
+
+// ASCII PLY with an extra vertex property and CRLF line ends.
+function asciiPly({ v, f }) {
+  const head = ['ply', 'format ascii 1.0', `element vertex ${v.length}`, 'property float x', 'property float y', 'property float z',
+    'property uchar red', `element face ${f.length}`, 'property list uchar int vertex_indices', 'end_header'];
+  return [...head, ...v.map((p) => `${p.join(' ')} 200`), ...f.map((t) => `3 ${t.join(' ')}`)].join('\r\n') + '\r\n';
+}
+
 // A model to drop: a real one when ../shared/models exists, else a shipped one.
 function dropModel() {
   const real = path.join(modelsDir, 'spot.obj');
@@ -70,9 +94,9 @@ function dropModel() {
   return path.join(repo, 'models', 'torus.obj');
 }
 
-function nativeStats(file, target) {
-  const out = path.join(tmp, `stats-${path.basename(file)}-${target}.json`);
-  execFileSync(cli, [file, '--target-vertices', String(target), '--stats', out, '--quiet']);
+function nativeStats(file, target, extra = []) {
+  const out = path.join(tmp, `stats-${path.basename(file)}-${target}${extra.join('')}.json`);
+  execFileSync(cli, [file, '--target-vertices', String(target), '--stats', out, '--quiet', ...extra]);
   return JSON.parse(fs.readFileSync(out, 'utf8'));
 }
 
@@ -295,6 +319,91 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     assert.equal(stats.input.vertices, v.length / 3);
     assert.equal(stats.input.faces, f.length / 3);
     if (cli) sameOutput(stats, nativeStats(path.join(dir, 'torus.gltf'), 2000));
+  });
+
+  // Drops bytes as a file named `name` (a DataTransfer, as a real drop).
+  async function dropBytes(name, bytes) {
+    await page.evaluate(
+      ({ name, base64 }) => {
+        const raw = Uint8Array.from(atob(base64), (c) => c.charCodeAt(0));
+        const dt = new DataTransfer();
+        dt.items.add(new File([raw], name));
+        const view = document.getElementById('view');
+        for (const type of ['dragenter', 'dragover', 'drop'])
+          view.dispatchEvent(new DragEvent(type, { dataTransfer: dt, bubbles: true, cancelable: true }));
+      },
+      { name, base64: Buffer.from(bytes).toString('base64') },
+    );
+  }
+
+  test('dropping an STL and a PLY remeshes each, as the native CLI does', async () => {
+    const mesh = readObj(path.join(repo, 'models', 'ellipsoid.obj'));
+    const files = { 'ellipsoid.stl': binaryStl(mesh), 'ellipsoid.ply': Buffer.from(asciiPly(mesh)) };
+    for (const [name, bytes] of Object.entries(files)) {
+      const before = await counts();
+      await dropBytes(name, bytes);
+      const stats = await waitForResult(before);
+      assert.equal(await aq(() => window.__aq.model), name);
+      assert.equal(stats.input.vertices, mesh.v.length, `${name}: welded to the OBJ's vertices`);
+      assert.equal(stats.input.faces, mesh.f.length, name);
+      assert.ok(stats.output.quads > 0.8 * stats.output.faces, name);
+      await shot(`dropped-${name.replace('.', '-')}`);
+      const file = path.join(tmp, name);
+      fs.writeFileSync(file, bytes);
+      if (cli) sameOutput(stats, nativeStats(file, 2000));
+    }
+    // A truncated STL: one line naming the file; the PLY's result stays.
+    const before = await counts();
+    await dropBytes('cut.stl', files['ellipsoid.stl'].subarray(0, 1000));
+    const err = await waitForError(before);
+    assert.match(err.message, /^cut\.stl: truncated binary STL/);
+    assert.equal(await aq(() => window.__aq.model), 'ellipsoid.ply');
+    assert.ok(await page.isVisible('#message'));
+  });
+
+  test('the pure quads toggle gives 100 % quads in the statistics, also after a retarget', async () => {
+    const toggle = page.locator('#gui').getByText('pure quads (100 %)', { exact: true });
+    const model = await aq(() => window.__aq.model);
+    let before = await counts();
+    await toggle.click();
+    let stats = await waitForResult(before);
+    assert.equal(await aq(() => window.__aq.params.quadsOnly), true);
+    assert.equal(stats.output.quads_only, true);
+    assert.equal(stats.output.quads, stats.output.faces, 'every face a quad');
+    assert.equal(stats.quality.quad_fraction, 1);
+    near(stats.output.vertices, 2000, 'pure-quad vertices');
+    const shown = await page.textContent('#stats tr[data-stat="output.quads"] td:last-child');
+    assert.match(shown, /\(100\.0 %\)/, `statistics panel: ${shown}`);
+    assert.match(await page.textContent('#stats'), /pure quads/);
+    const file = await shot('pure-quads');
+    console.log(`# pure quads on ${model}: ${stats.output.vertices} vertices, ${stats.output.faces} quads; screenshot ${file}`);
+    const px = await canvasPixels(['result']);
+    assert.ok(px.drawn > px.total * 0.03, 'the pure-quad mesh is drawn');
+    if (cli) sameOutput(stats, nativeStats(path.join(tmp, model), 2000, ['--quads-only']));
+    // The slider re-extracts and the result stays pure quads.
+    before = await counts();
+    const box = page.locator('#gui .lil-controller', { hasText: 'target vertices' }).locator('input');
+    await box.fill('1200');
+    await box.press('Enter');
+    await box.blur();
+    await waitForResult(before);
+    await waitFor(() => window.__aq.stats.metrics_pending === false && window.__aq.status !== 'busy');
+    stats = await aq(() => window.__aq.stats);
+    assert.equal(stats.output.target_vertices, 1200);
+    assert.equal(stats.output.quads, stats.output.faces, 'pure quads after the retarget');
+    near(stats.output.vertices, 1200, 'retargeted pure-quad vertices');
+    if (cli) sameOutput(stats, nativeStats(path.join(tmp, model), 1200, ['--quads-only']));
+    // Off again, back at 2000 for the next tests.
+    before = await counts();
+    await box.fill('2000');
+    await box.press('Enter');
+    await box.blur();
+    await waitForResult(before);
+    before = await counts();
+    await toggle.click();
+    stats = await waitForResult(before);
+    assert.equal(stats.output.quads_only, false);
+    if (cli) sameOutput(stats, nativeStats(path.join(tmp, model), 2000));
   });
 
   test('the target-vertices slider retargets the result', async () => {

@@ -10,6 +10,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -285,6 +286,13 @@ class PlyBody {
   const std::string& name_;
 };
 
+// A bad index as the file gave it (a double may hold any value: no cast to an integer).
+std::string indexText(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
 int findProperty(const PlyElement& element, const char* name) {
   for (size_t i = 0; i < element.properties.size(); ++i)
     if (element.properties[i].name == name) return static_cast<int>(i);
@@ -390,10 +398,8 @@ TriangleMesh readPly(const std::vector<uint8_t>& bytes, const std::string& name,
             const double v = body.value(property.type, what.c_str());
             if (!(v >= 0 && v < static_cast<double>(num_vertices)) || v != std::floor(v))
               throw InvalidInputError(name + ": face " + std::to_string(i) + " has vertex index " +
-                                      (std::isfinite(v) ? std::to_string(static_cast<long long>(v))
-                                                        : std::string("(not finite)")) +
-                                      " out of range (" + std::to_string(num_vertices) +
-                                      " vertices)");
+                                      indexText(v) + " out of range (" +
+                                      std::to_string(num_vertices) + " vertices)");
             // A polygon is kept whole only up to the size any real file uses.
             if (corners.size() < 65536) corners.push_back(static_cast<int>(v));
           }

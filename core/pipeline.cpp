@@ -271,7 +271,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     const auto t = Clock::now();
     Extraction ex = extractMesh(dense.graph);
     // Before any fallback: drives the secant.
-    const int v = budgetCount(ex.mesh, checkPolygonMesh(ex.mesh));
+    const int v = budgetCount(ex.mesh);
     int replaced =
         replaceFailedComponents(normalized_, *topology_, dense.graph, dense.refinement_levels, &ex);
     if (replaced > 0) {
@@ -437,12 +437,13 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.output.note.clear();
   if (!best.valid)
     stats_.output.note =
-        "no spacing gave a mesh with the input's topology; input triangles returned";
-  if (!best.valid && options.quads_only) stats_.output.note += " (not split into quads)";
+        "no spacing gave a mesh with the input's topology; input triangles returned" +
+        std::string(options.quads_only ? " (not split into quads)" : "");
   else if (best.replaced > 0)
     stats_.output.note =
         std::to_string(best.replaced) +
-        " component(s) too small or too holed for the spacing kept as input triangles";
+        " component(s) too small or too holed for the spacing kept as input triangles" +
+        (options.quads_only ? " (split into quads)" : "");
   if (best.valid && best.fine_factor > 0) {
     char factor[16];
     std::snprintf(factor, sizeof factor, "%.2f", best.fine_factor);
@@ -789,7 +790,8 @@ void Pipeline::extractForTarget(int target) {
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
                          " component(s) too small or too holed for the dense lines kept as input "
-                         "triangles";
+                         "triangles" +
+                         (options_.quads_only ? " (split into quads)" : "");
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note =
@@ -824,6 +826,10 @@ int Pipeline::budgetCount(const PolygonMesh& mesh, const PolygonMeshCheck& check
   // Extracted meshes reference every vertex: V + E + F is the split's count.
   return options_.quads_only ? mesh.numVertices() + check.edges + check.faces
                              : mesh.numVertices();
+}
+
+int Pipeline::budgetCount(const PolygonMesh& mesh) const {
+  return options_.quads_only ? quadSplitVertexCount(mesh) : mesh.numVertices();
 }
 
 int Pipeline::quadDominantTarget(int target) const {

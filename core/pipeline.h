@@ -153,6 +153,7 @@ class Pipeline {
   /// --quads-only: the count the budget applies to (V + E + F of the
   /// quad-dominant mesh, else V), from a mesh and its check.
   int budgetCount(const PolygonMesh& mesh, const PolygonMeshCheck& check) const;
+  int budgetCount(const PolygonMesh& mesh) const;
   /// The quad-dominant vertex count whose split has about `target` vertices
   /// (4V − 3χ for a closed quad mesh); `target` itself without --quads-only.
   int quadDominantTarget(int target) const;

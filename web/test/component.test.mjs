@@ -226,7 +226,17 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
   test('attributes are mirrored as properties (kebab-case ↔ camelCase)', async () => {
     const r = await page.evaluate(() => {
       const el = document.createElement('aniso-quad'); // never connected: no worker
-      const defaults = { targetVertices: el.targetVertices, spacing: el.spacing, mode: el.mode, alphaN: el.alphaN, alphaV: el.alphaV, src: el.src };
+      const defaults = { targetVertices: el.targetVertices, spacing: el.spacing, mode: el.mode, alphaN: el.alphaN, alphaV: el.alphaV, src: el.src, quadsOnly: el.quadsOnly };
+      // quads-only is a boolean attribute: present (any value but "false") = on.
+      const flags = [];
+      for (const value of ['', 'quads-only', 'true', 'false']) {
+        el.setAttribute('quads-only', value);
+        flags.push(el.quadsOnly);
+      }
+      el.quadsOnly = true;
+      flags.push(el.getAttribute('quads-only'));
+      el.quadsOnly = false;
+      flags.push(el.hasAttribute('quads-only'));
       el.setAttribute('target-vertices', '1234');
       el.setAttribute('alpha-n', '0.5');
       el.setAttribute('alpha-v', '0.25');
@@ -248,15 +258,16 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       for (const a of el.getAttributeNames()) attrs[a] = el.getAttribute(a);
       el.setAttribute('target-vertices', 'garbage');
       const garbage = el.targetVertices;
-      return { defaults, fromAttrs, attrs, garbage, observed: el.constructor.observedAttributes, workers: window.__workers.length };
+      return { defaults, flags, fromAttrs, attrs, garbage, observed: el.constructor.observedAttributes, workers: window.__workers.length };
     });
-    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.8, alphaV: 0.2, src: '' });
+    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.8, alphaV: 0.2, src: '', quadsOnly: false });
+    assert.deepEqual(r.flags, [true, true, true, false, '', false]);
     assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', src: 'models/sphere.obj', layers: 'result,edges', show: 'lines,quads' });
     assert.deepEqual(r.attrs, {
       'target-vertices': '777', 'alpha-n': '0.9', 'alpha-v': '0.1', spacing: '0.02', mode: 'anisotropic', src: 'models/torus.obj', layers: 'input', show: 'field',
     });
     assert.equal(r.garbage, 2000, 'an unparsable number falls back to the default');
-    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'layers', 'show']) assert.ok(r.observed.includes(a), a);
+    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'quads-only', 'layers', 'show']) assert.ok(r.observed.includes(a), a);
     assert.equal(r.workers, 2, 'a disconnected element starts no worker');
   });
 
@@ -296,6 +307,35 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
     assert.deepEqual(r.sent, ['remesh']);
     assert.equal(r.stats.mode, 'anisotropic');
     assert.deepEqual(r.stats.input, inputBefore, 'same model, not reloaded');
+    // quads-only remeshes; the budget counts the split mesh; a retarget stays pure quads.
+    r = await change('quads-only', '');
+    assert.deepEqual(r.sent, ['remesh']);
+    assert.equal(r.stats.output.quads_only, true);
+    assert.equal(r.stats.output.quads, r.stats.output.faces, 'every face a quad');
+    assert.ok(Math.abs(r.stats.output.vertices - 1100) <= 55, `${r.stats.output.vertices} vertices`);
+    r = await change('target-vertices', '1400');
+    assert.deepEqual(r.sent, ['retarget']);
+    assert.equal(r.stats.output.quads, r.stats.output.faces);
+    r = await page.evaluate(
+      () =>
+        new Promise((resolve) => {
+          const a = document.getElementById('a');
+          a.addEventListener('remeshed', (e) => resolve({ stats: e.detail, attr: a.hasAttribute('quads-only') }), { once: true });
+          a.quadsOnly = false;
+        }),
+    );
+    assert.deepEqual([r.attr, r.stats.output.quads_only], [false, false]);
+    // src may be an STL: a blob URL has no extension, the content says binary STL.
+    const ellipsoidObj = fs.readFileSync(path.join(repo, 'models', 'ellipsoid.obj'), 'utf8').split('\n');
+    const v = ellipsoidObj.filter((l) => l.startsWith('v ')).map((l) => l.trim().split(/\s+/).slice(1, 4).map(Number));
+    const f = ellipsoidObj.filter((l) => l.startsWith('f ')).map((l) => l.trim().split(/\s+/).slice(1, 4).map((t) => parseInt(t, 10) - 1));
+    const stl = Buffer.alloc(84 + 50 * f.length);
+    stl.writeUInt32LE(f.length, 80);
+    f.forEach((t, i) => t.forEach((c, k) => v[c].forEach((x, j) => stl.writeFloatLE(x, 84 + 50 * i + 12 + 12 * k + 4 * j))));
+    const blobUrl = await page.evaluate((b64) => URL.createObjectURL(new Blob([Uint8Array.from(atob(b64), (c) => c.charCodeAt(0))])), stl.toString('base64'));
+    r = await change('src', blobUrl);
+    assert.deepEqual(r.sent, ['load', 'remesh']);
+    assert.equal(r.stats.input.vertices, v.length, 'the STL welded to the OBJ vertices');
     r = await change('src', 'models/sphere.obj');
     assert.deepEqual(r.sent, ['load', 'remesh']);
     assert.notDeepEqual(r.stats.input, inputBefore);

@@ -292,8 +292,10 @@ for (const [attr, { prop, type, def }] of Object.entries(ATTRS)) {
       return v;
     },
     set(v) {
-      if (type === 'bool') this.toggleAttribute(attr, Boolean(v) && v !== 'false');
-      else this.setAttribute(attr, String(v));
+      if (type === 'bool') {
+        if (v && v !== 'false') this.setAttribute(attr, '');
+        else this.removeAttribute(attr);
+      } else this.setAttribute(attr, String(v));
     },
   });
 }

@@ -118,7 +118,8 @@ std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format) {
     case MeshFormat::Glb:
       return writeGltf(mesh, true);
     default:
-      throw InvalidInputError("unsupported output format (expected .obj, .gltf or .glb; STL and PLY are inputs only)");
+      throw InvalidInputError(
+          "unsupported output format (expected .obj, .gltf or .glb; STL and PLY are inputs only)");
   }
 }
 

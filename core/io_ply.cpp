@@ -28,12 +28,13 @@ bool parseType(const std::string& s, PlyType* type) {
   static const struct {
     const char* name;
     PlyType type;
-  } kTypes[] = {{"char", PlyType::Int8},     {"int8", PlyType::Int8},     {"uchar", PlyType::Uint8},
-                {"uint8", PlyType::Uint8},   {"short", PlyType::Int16},   {"int16", PlyType::Int16},
-                {"ushort", PlyType::Uint16}, {"uint16", PlyType::Uint16}, {"int", PlyType::Int32},
-                {"int32", PlyType::Int32},   {"uint", PlyType::Uint32},   {"uint32", PlyType::Uint32},
-                {"float", PlyType::Float32}, {"float32", PlyType::Float32},
-                {"double", PlyType::Float64}, {"float64", PlyType::Float64}};
+  } kTypes[] = {
+      {"char", PlyType::Int8},      {"int8", PlyType::Int8},       {"uchar", PlyType::Uint8},
+      {"uint8", PlyType::Uint8},    {"short", PlyType::Int16},     {"int16", PlyType::Int16},
+      {"ushort", PlyType::Uint16},  {"uint16", PlyType::Uint16},   {"int", PlyType::Int32},
+      {"int32", PlyType::Int32},    {"uint", PlyType::Uint32},     {"uint32", PlyType::Uint32},
+      {"float", PlyType::Float32},  {"float32", PlyType::Float32}, {"double", PlyType::Float64},
+      {"float64", PlyType::Float64}};
   for (const auto& t : kTypes)
     if (s == t.name) {
       *type = t.type;
@@ -147,8 +148,8 @@ PlyHeader parseHeader(const std::vector<uint8_t>& bytes, const std::string& name
       if (!ok) throw fail("malformed 'property' line");
       property.list = w[1] == "list";
       property.name = w.back();
-      if (property.list && (property.count_type == PlyType::Float32 ||
-                            property.count_type == PlyType::Float64))
+      if (property.list &&
+          (property.count_type == PlyType::Float32 || property.count_type == PlyType::Float64))
         throw fail("a list's count type must be an integer type");
       header.elements.back().properties.push_back(std::move(property));
     }

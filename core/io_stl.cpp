@@ -23,7 +23,7 @@
 namespace aq {
 namespace {
 
-constexpr size_t kBinaryHeader = 84;   // 80-byte comment + uint32 triangle count
+constexpr size_t kBinaryHeader = 84;    // 80-byte comment + uint32 triangle count
 constexpr size_t kBinaryTriangle = 50;  // normal, 3 corners (12 float32), uint16 attribute
 
 uint32_t readLe32(const uint8_t* p) {

@@ -650,8 +650,8 @@ Pipeline::ExtractionChoice Pipeline::chooseExtraction(const EliminationSequence&
   // polygons (cheburashka at 2000: 3.7V). The ratio of the first
   // extraction corrects the estimate once.
   if (options_.quads_only && best.valid && best.vertices > 0) {
-    sequence_target = static_cast<int>(std::lround(static_cast<double>(target) *
-                                                   best.mesh.numVertices() / best.vertices));
+    sequence_target = static_cast<int>(
+        std::lround(static_cast<double>(target) * best.mesh.numVertices() / best.vertices));
     const int corrected = prefixFor(sequence_target);
     if (corrected != prefix) {
       Candidate c = tryPrefix(corrected);
@@ -750,9 +750,9 @@ void Pipeline::extractForTarget(int target) {
   const std::vector<int>& counts = sequence_.vertex_count;
   const int best_sequence_count = best.mesh.numVertices();  // what the counts estimate
   const bool far_side_exists =
-      !counts.empty() && (best.vertices > target
-                              ? *std::min_element(counts.begin(), counts.end()) < best_sequence_count
-                              : counts.front() > best_sequence_count);
+      !counts.empty() && (best.vertices > target ? *std::min_element(counts.begin(), counts.end()) <
+                                                       best_sequence_count
+                                                 : counts.front() > best_sequence_count);
   // Parts left as triangles are not a reason: no line set closes them.
   const bool misses =
       !best.valid || (std::abs(best.vertices - target) > 0.1 * target && far_side_exists);
@@ -824,8 +824,7 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
 
 int Pipeline::budgetCount(const PolygonMesh& mesh, const PolygonMeshCheck& check) const {
   // Extracted meshes reference every vertex: V + E + F is the split's count.
-  return options_.quads_only ? mesh.numVertices() + check.edges + check.faces
-                             : mesh.numVertices();
+  return options_.quads_only ? mesh.numVertices() + check.edges + check.faces : mesh.numVertices();
 }
 
 int Pipeline::budgetCount(const PolygonMesh& mesh) const {

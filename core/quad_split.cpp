@@ -21,8 +21,9 @@ std::vector<int> sideEdges(const PolygonMesh& mesh, int* num_edges) {
   for (int f = 0; f < mesh.numFaces(); ++f) {
     const int* c = mesh.face(f);
     const int n = mesh.faceSize(f);
-    if (n < 3) throw InvalidInputError("quad split: face " + std::to_string(f) + " has " +
-                                       std::to_string(n) + " corners (at least 3 needed)");
+    if (n < 3)
+      throw InvalidInputError("quad split: face " + std::to_string(f) + " has " +
+                              std::to_string(n) + " corners (at least 3 needed)");
     for (int i = 0; i < n; ++i) {
       if (c[i] < 0 || c[i] >= mesh.numVertices())
         throw InvalidInputError("quad split: face " + std::to_string(f) + " has vertex index " +
@@ -129,7 +130,8 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
       const bool same_side = surface_normal.dot(normal[k]) > 0 || surface_normal.isZero(0);
       return same_side && closest.distance() <= options.max_move * length[k] ? closest.point : q;
     };
-    for (size_t k = 0; k < normal.size(); ++k) out.positions[nv + k] = place(k, out.positions[nv + k]);
+    for (size_t k = 0; k < normal.size(); ++k)
+      out.positions[nv + k] = place(k, out.positions[nv + k]);
     // Smoothing: an edge point's neighbours in the split mesh are its edge's
     // ends and the centres of its two faces, a centre's the midpoints of its
     // sides. Boundary (and non-manifold) edge points stay.

@@ -22,10 +22,10 @@ const int kCubeFaces[6][4] = {{0, 1, 2, 3}, {7, 6, 5, 4}, {0, 4, 5, 1},
 
 std::string asciiCube(const std::string& newline = "\n") {
   std::string s = "ply" + newline + "format ascii 1.0" + newline + "comment a cube" + newline +
-                  "element vertex 8" + newline + "property float x" + newline +
-                  "property float y" + newline + "property float z" + newline +
-                  "property uchar red" + newline + "element face 6" + newline +
-                  "property list uchar int vertex_indices" + newline + "end_header" + newline;
+                  "element vertex 8" + newline + "property float x" + newline + "property float y" +
+                  newline + "property float z" + newline + "property uchar red" + newline +
+                  "element face 6" + newline + "property list uchar int vertex_indices" + newline +
+                  "end_header" + newline;
   for (const auto& v : kCube)
     s += std::to_string(int(v[0])) + " " + std::to_string(int(v[1])) + " " +
          std::to_string(int(v[2])) + " 255" + newline;
@@ -136,8 +136,8 @@ TEST(PlyReader, BinaryCubeInEveryByteOrderAndType) {
                                          {"int", "uchar"},
                                          {"uint", "short"},
                                          {"char", "int"}}) {
-        const std::string what = std::string(big ? "BE " : "LE ") + coordinate + " " + count +
-                                 " " + index;
+        const std::string what =
+            std::string(big ? "BE " : "LE ") + coordinate + " " + count + " " + index;
         expectCube(aq::readPly(binaryCube(big, coordinate, count, index), "cube.ply"), what);
       }
 }
@@ -162,14 +162,14 @@ TEST(PlyReader, LyingHeadersAndTruncatedBodies) {
   for (size_t cut = body; cut < binary.size(); cut += 7) {
     const std::string e = errorOf(std::vector<uint8_t>(binary.begin(), binary.begin() + cut));
     EXPECT_NE(e.find("scan.ply: "), std::string::npos) << cut;
-    EXPECT_TRUE(e.find("truncated") != std::string::npos || e.find("announces") != std::string::npos)
+    EXPECT_TRUE(e.find("truncated") != std::string::npos ||
+                e.find("announces") != std::string::npos)
         << cut << ": " << e;
   }
   // A count past the file, checked before anything is allocated.
   std::string huge = asciiCube();
   huge.replace(huge.find("vertex 8"), 8, "vertex 4000000000");
-  EXPECT_NE(errorOf(bytesOf(huge)).find("announces 4000000000 vertex elements"),
-            std::string::npos)
+  EXPECT_NE(errorOf(bytesOf(huge)).find("announces 4000000000 vertex elements"), std::string::npos)
       << errorOf(bytesOf(huge));
   std::string faces = asciiCube();
   faces.replace(faces.find("face 6"), 6, "face 600");
@@ -192,8 +192,7 @@ TEST(PlyReader, LyingHeadersAndTruncatedBodies) {
   EXPECT_NE(errorOf(bytesOf(format)).find("unknown PLY format"), std::string::npos);
   std::string type = asciiCube();
   type.replace(type.find("float x"), 5, "half");
-  EXPECT_NE(errorOf(bytesOf(type)).find("scan.ply:5: malformed 'property' line"),
-            std::string::npos)
+  EXPECT_NE(errorOf(bytesOf(type)).find("scan.ply:5: malformed 'property' line"), std::string::npos)
       << errorOf(bytesOf(type));
   EXPECT_NE(errorOf(bytesOf("plyx\n")).find("not a PLY file"), std::string::npos);
   EXPECT_NE(errorOf({}).find("empty file"), std::string::npos);
@@ -226,11 +225,9 @@ TEST(PlyReader, BadContentIsNamed) {
 TEST(PlyReader, LimitsAsForObj) {
   aq::LoadLimits limits;
   limits.max_triangles = 11;
-  EXPECT_THROW(aq::readPly(bytesOf(asciiCube()), "c.ply", nullptr, limits),
-               aq::ResourceLimitError);
+  EXPECT_THROW(aq::readPly(bytesOf(asciiCube()), "c.ply", nullptr, limits), aq::ResourceLimitError);
   limits.max_triangles = 12;
   EXPECT_EQ(aq::readPly(bytesOf(asciiCube()), "c.ply", nullptr, limits).numFaces(), 12);
   limits.max_bytes = 100;
-  EXPECT_THROW(aq::readPly(bytesOf(asciiCube()), "c.ply", nullptr, limits),
-               aq::ResourceLimitError);
+  EXPECT_THROW(aq::readPly(bytesOf(asciiCube()), "c.ply", nullptr, limits), aq::ResourceLimitError);
 }

@@ -88,7 +88,7 @@ TEST(QuadSplit, QuadAndPentagon) {
 TEST(QuadSplit, MeshWithBoundaryAndMixedFaces) {
   // A 2 x 1 strip of quads with a triangle and a pentagon attached: V 9, E 12, F 4.
   aq::PolygonMesh m;
-  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0},
+  m.positions = {{0, 0, 0}, {1, 0, 0},   {2, 0, 0},   {0, 1, 0},  {1, 1, 0},
                  {2, 1, 0}, {3, 0.5, 0}, {0.5, 2, 0}, {1.5, 2, 0}};
   m.addFace({0, 1, 4, 3});
   m.addFace({1, 2, 5, 4});
@@ -114,8 +114,8 @@ TEST(QuadSplit, MeshWithBoundaryAndMixedFaces) {
 TEST(QuadSplit, ClosedMeshStaysClosedAndOriented) {
   // Cube (V 8, E 12, F 6) and a tetrahedron (4, 6, 4), one mesh of two parts.
   aq::PolygonMesh m;
-  m.positions = {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 0, 0}, {1, 0, 1}, {1, 1, 1},
-                 {1, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}, {3, 0, 1}};
+  m.positions = {{0, 0, 0}, {0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 0, 0}, {1, 0, 1},
+                 {1, 1, 1}, {1, 1, 0}, {3, 0, 0}, {4, 0, 0}, {3, 1, 0}, {3, 0, 1}};
   for (const std::vector<int>& f : std::vector<std::vector<int>>{{0, 1, 2, 3},
                                                                  {7, 6, 5, 4},
                                                                  {0, 4, 5, 1},
@@ -141,14 +141,8 @@ TEST(QuadSplit, NewPointsLandOnTheSurface) {
   const aq::TriangleMesh sphere = aq::shapes::icosphere(5);
   aq::PolygonMesh octahedron;
   octahedron.positions = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
-  for (const std::vector<int>& f : std::vector<std::vector<int>>{{0, 2, 4},
-                                                                 {2, 1, 4},
-                                                                 {1, 3, 4},
-                                                                 {3, 0, 4},
-                                                                 {2, 0, 5},
-                                                                 {1, 2, 5},
-                                                                 {3, 1, 5},
-                                                                 {0, 3, 5}})
+  for (const std::vector<int>& f : std::vector<std::vector<int>>{
+           {0, 2, 4}, {2, 1, 4}, {1, 3, 4}, {3, 0, 4}, {2, 0, 5}, {1, 2, 5}, {3, 1, 5}, {0, 3, 5}})
     octahedron.addFace(f);
   aq::QuadSplitOptions on_sphere;
   on_sphere.surface = &sphere;
@@ -203,7 +197,8 @@ TEST(QuadSplit, BoundaryMidpointsStayOnTheBoundary) {
   options.smoothing_rounds = 5;
   const aq::PolygonMesh q = aq::splitIntoQuads(mesh, options);
   expectTopologyKept(mesh, q);
-  const aq::BoundingBox before = aq::boundingBox(mesh.positions), after = aq::boundingBox(q.positions);
+  const aq::BoundingBox before = aq::boundingBox(mesh.positions),
+                        after = aq::boundingBox(q.positions);
   EXPECT_EQ(before.min, after.min);
   EXPECT_EQ(before.max, after.max);
   int on_border = 0;

@@ -22,8 +22,8 @@ void expectPureQuads(const aq::Pipeline& p, const std::string& what) {
   const auto& s = p.statistics();
   expectSameTopologyAsInput(p, what);
   EXPECT_TRUE(s.output.quads_only) << what;
-  EXPECT_EQ(s.output.quads, s.output.faces) << what << ": triangles " << s.output.triangles
-                                            << ", other " << s.output.other_polygons;
+  EXPECT_EQ(s.output.quads, s.output.faces)
+      << what << ": triangles " << s.output.triangles << ", other " << s.output.other_polygons;
   EXPECT_EQ(s.output.faces, p.result().numFaces()) << what;
   EXPECT_EQ(s.output.vertices, p.result().numVertices()) << what;
   EXPECT_EQ(s.quality.quad_fraction, 1.0) << what;
@@ -138,8 +138,8 @@ void checkModel(const std::string& file, bool strict) {
     // Nothing meshed at all (input triangles returned): the other budgets
     // fail alike (measured), and each such run takes seconds; CI skips them.
     if (i == 0 && s.output.note.find("input triangles returned") != std::string::npos)
-      GTEST_SKIP() << file << ": the quad-dominant run returns the input triangles at " << n
-                   << " (" << s.output.note << ")";
+      GTEST_SKIP() << file << ": the quad-dominant run returns the input triangles at " << n << " ("
+                   << s.output.note << ")";
     usable[i] = s.output.target_reached && s.output.note.empty() && s.output.quads > 0;
     if (!usable[i]) skipped += " @" + std::to_string(n) + " (" + s.output.note + ")";
     rows[i].target = n;
@@ -177,19 +177,19 @@ void checkModel(const std::string& file, bool strict) {
       EXPECT_NEAR(s.output.vertices, n, 0.05 * n) << what << ": " << s.output.note;
     else
       skipped += " @" + std::to_string(n) + " (budget not asserted: the quad-dominant run misses " +
-                 std::to_string(n / 4) + "; quads-only gives " +
-                 std::to_string(s.output.vertices) + ")";
+                 std::to_string(n / 4) + "; quads-only gives " + std::to_string(s.output.vertices) +
+                 ")";
     // The split puts its new points on the input: more accurate than the
     // quad-dominant mesh of a quarter of the vertices it starts from.
     EXPECT_LT(s.error.rms, rows[i].base_rms) << what;
     if (strict) {
       EXPECT_LE(s.error.rms, 1.10 * rows[i].quad_dominant_rms) << what;
     }
-    std::printf("%s @%d: quads-only %d vertices (%.1f %% quads) RMS %.5f; quad-dominant RMS %.5f "
-                "(ratio %.2f), quarter budget RMS %.5f\n",
-                file.c_str(), n, rows[i].vertices, rows[i].quads_percent, rows[i].rms,
-                rows[i].quad_dominant_rms, rows[i].rms / rows[i].quad_dominant_rms,
-                rows[i].base_rms);
+    std::printf(
+        "%s @%d: quads-only %d vertices (%.1f %% quads) RMS %.5f; quad-dominant RMS %.5f "
+        "(ratio %.2f), quarter budget RMS %.5f\n",
+        file.c_str(), n, rows[i].vertices, rows[i].quads_percent, rows[i].rms,
+        rows[i].quad_dominant_rms, rows[i].rms / rows[i].quad_dominant_rms, rows[i].base_rms);
   }
   if (!skipped.empty()) GTEST_SKIP() << file << ": not checked in full at" << skipped;
 }

@@ -129,8 +129,8 @@ TEST(StlReader, AsciiVariantsLoad) {
     EXPECT_EQ(m.positions, reference.positions);
   }
   std::string upper = asciiStl(tetra, "P");
-  for (const char* w : {"solid", "facet", "normal", "outer", "loop", "vertex", "endloop",
-                        "endfacet", "endsolid"}) {
+  for (const char* w :
+       {"solid", "facet", "normal", "outer", "loop", "vertex", "endloop", "endfacet", "endsolid"}) {
     std::string W = w;
     for (char& c : W) c = static_cast<char>(std::toupper(c));
     for (size_t at = upper.find(std::string(w) + " "); at != std::string::npos;

@@ -201,7 +201,8 @@ aq::RemeshOptions parseOptions(const std::string& text, const aq::RemeshOptions&
   }
   for (const char* key : {"quadsOnly", "quads_only"})
     if (j.contains(key) && !j[key].is_null()) {
-      if (!j[key].is_boolean()) throw aq::InvalidInputError(std::string(key) + " must be true or false");
+      if (!j[key].is_boolean())
+        throw aq::InvalidInputError(std::string(key) + " must be true or false");
       o.quads_only = j[key].get<bool>();
     }
   if (j.contains("mode") && !j["mode"].is_null()) {

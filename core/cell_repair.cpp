@@ -611,19 +611,6 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
         auto found = gap_piece.emplace(key, id);
         if (!found.second) regions.unite(id, found.first->second);
       }
-  if (std::getenv("AQ_DEBUG_REPAIR")) {
-    std::unordered_map<long long, int> seen;
-    for (size_t a = 0; a < arrangements.size(); ++a)
-      for (const Piece& piece : arrangements[a].pieces)
-        for (const auto& [edge, gap] : piece.sides) seen[(static_cast<long long>(edge) << 24) | gap]++;
-    int once = 0, twice = 0, more = 0;
-    for (const auto& [k, n] : seen) {
-      const int edge = static_cast<int>(k >> 24);
-      if (topo.twin(topo.edgeHalfedge(edge)) < 0) continue;
-      (n == 1 ? once : n == 2 ? twice : more)++;
-    }
-    std::fprintf(stderr, "gaps: once %d twice %d more %d\n", once, twice, more);
-  }
   // Per region: its cycles, and V − E + F of its pieces.
   std::unordered_map<int, std::vector<int>> region_cycles;
   std::unordered_map<int, PieceComplex> complexes;
@@ -658,15 +645,6 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
       if (c >= 0) d.bad[c] = 1;
   }
   d.count = static_cast<int>(std::count(d.bad.begin(), d.bad.end(), 1));
-  if (std::getenv("AQ_DEBUG_REPAIR")) {
-    int regions_bad = 0, multi = 0, euler_bad = 0;
-    for (auto& [r, list] : region_cycles) {
-      const PieceComplex& pc = complexes[r];
-      const long euler = static_cast<long>(pc.vertices.size()) - static_cast<long>(pc.edges.size()) + region_faces[r];
-      multi += list.size() > 1; euler_bad += euler != 1; regions_bad += list.size() > 1 || euler != 1;
-    }
-    std::fprintf(stderr, "defects: %d bad cycles; regions %zu, multi-cycle %d, non-disk %d\n", d.count, region_cycles.size(), multi, euler_bad);
-  }
   return d;
 }
 
@@ -703,25 +681,6 @@ class PatchBuilder {
     patch.cycles = set;
     std::vector<Vec3> positions;
     for (const Point& p : points_) positions.push_back(p.position);
-    if (std::getenv("AQ_DEBUG_HOLES")) {
-      std::map<std::pair<int, int>, int> count;
-      for (const auto& t : tris_)
-        for (int k = 0; k < 3; ++k) count[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}]++;
-      for (const auto& [e, n] : count) {
-        if (n != 1) continue;
-        const Point& a = points_[e.first];
-        const Point& b = points_[e.second];
-        if (existingVertex(a) >= 0 || existingVertex(b) >= 0) continue;
-        if (a.w_vertex >= 0 && b.w_vertex >= 0) {
-          // both working vertices: a mesh edge; interior if it has a twin
-          bool interior = false;
-          for (int f : {0}) (void)f;
-          std::fprintf(stderr, "   open edge between working vertices %d %d (%g %g %g)\n", a.w_vertex, b.w_vertex, a.position[0], a.position[1], a.position[2]);
-        } else {
-          std::fprintf(stderr, "   open edge keys %llx %llx w %d %d node %d %d\n", (unsigned long long)a.key, (unsigned long long)b.key, a.w_vertex, b.w_vertex, a.node, b.node);
-        }
-      }
-    }
     CollapsibleMesh patch_mesh(std::move(positions), tris_);
     // Points on the borders with kept faces: into the corners where the
     // link condition allows, the rest stay and go into the kept polygon.
@@ -744,7 +703,7 @@ class PatchBuilder {
       pinned[p] = existingVertex(points_[p]) >= 0;
     for (const auto& entry : leftovers)
       for (int p : entry.first) pinned[p] = 1;
-    if (!std::getenv("AQ_NO_DECIMATE")) patch_mesh.coarsen(target_edge_, pinned);
+    patch_mesh.coarsen(target_edge_, pinned);
     // Output ids: existing vertices, or new ones.
     std::vector<int> id(points_.size(), -1);
     auto outputOf = [&](int p) {
@@ -755,24 +714,6 @@ class PatchBuilder {
       patch.positions.push_back(points_[p].position);
       return id[p];
     };
-    if (std::getenv("AQ_DEBUG_HOLES")) {
-      std::map<std::pair<int, int>, int> count;
-      for (const auto& t : patch_mesh.triangles())
-        for (int k = 0; k < 3; ++k) count[{std::min(t[k], t[(k + 1) % 3]), std::max(t[k], t[(k + 1) % 3])}]++;
-      std::unordered_set<int> leftover_points;
-      for (const auto& entry : leftovers) leftover_points.insert(entry.first.begin(), entry.first.end());
-      for (const auto& [e, n] : count) {
-        if (n != 1) continue;
-        const Point& a = points_[e.first];
-        const Point& b = points_[e.second];
-        if (existingVertex(a) >= 0 || existingVertex(b) >= 0 || leftover_points.count(e.first) || leftover_points.count(e.second)) continue;
-        if (a.w_vertex >= 0 && b.w_vertex >= 0) continue;  // mesh boundary
-        const long long ka = a.key, kb = b.key;
-        const int la = static_cast<int>((ka >> 28) & 0xffffffff), pa = static_cast<int>(ka & 0xfffffff);
-        const int lb = static_cast<int>((kb >> 28) & 0xffffffff), pb = static_cast<int>(kb & 0xfffffff);
-        std::fprintf(stderr, "   inner open edge: line %d point %d (node %d w %d) — line %d point %d (node %d w %d); line %d closed %d removable %d nodes %zu\n", la & 0xffff, pa, a.node, a.w_vertex, lb & 0xffff, pb, b.node, b.w_vertex, la & 0xffff, (int)g_.lines[la & 0xffff].closed, (int)g_.lines[la & 0xffff].removable, g_.lines[la & 0xffff].nodes.size());
-      }
-    }
     std::vector<std::array<int, 3>> triangles;
     for (const auto& t : patch_mesh.triangles()) {
       const std::array<int, 3> o{outputOf(t[0]), outputOf(t[1]), outputOf(t[2])};
@@ -969,11 +910,6 @@ class PatchBuilder {
       int start = -1;
       for (int i = 0; i < n && start < 0; ++i)
         if (isCorner(i)) start = i;
-      if (std::getenv("AQ_DEBUG_REPAIR")) {
-        int missing = 0, nb = 0, corners = 0;
-        for (int i = 0; i < n; ++i) { missing += seq[i] < 0; nb += border[i]; corners += seq[i] >= 0 && isCorner(i); }
-        std::fprintf(stderr, "     cycle %d (face %d): %d points, %d missing, %d border steps, %d corners\n", c, cells_.cycle_face[c], n, missing, nb, corners);
-      }
       if (start < 0) continue;
       std::vector<int> chain{seq[start]};
       bool all_border = true;
@@ -1101,23 +1037,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
             set[f] = 1;
             faces.push_back(f);
           }
-      static const bool debug = std::getenv("AQ_DEBUG_REPAIR") != nullptr;
-      if (debug) std::fprintf(stderr, "part %d ring %d: %zu faces, patch ok %d tris %zu insert %zu\n", c, ring, faces.size(), patch.ok, patch.faces.size(), patch.insertions.size());
       if (!patch.ok) continue;
-      if (std::getenv("AQ_DEBUG_HOLES")) {
-        for (const auto& [key, ids] : patch.insertions) {
-          int users = 0;
-          for (int f : part_faces[c]) {
-            if (set[f]) continue;
-            const int n = out.faceSize(f);
-            for (int i = 0; i < n; ++i) {
-              const int a = out.face(f)[i], b = out.face(f)[(i + 1) % n];
-              if (std::min(a, b) == key.first && std::max(a, b) == key.second) ++users;
-            }
-          }
-          if (users != 1) std::fprintf(stderr, "   insertion on {%d,%d} (%zu points) used by %d kept faces\n", key.first, key.second, ids.size(), users);
-        }
-      }
       PolygonMesh trial;
       trial.positions = out.positions;
       trial.positions.insert(trial.positions.end(), new_positions.begin(), new_positions.end());
@@ -1131,71 +1051,6 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       for (const auto& face : patch.faces) {
         trial.addFace(face);
         trial_faces.push_back(trial.numFaces() - 1);
-      }
-      if (debug) {
-        const PolygonMeshCheck k = checkFaces(trial, trial_faces);
-        std::fprintf(stderr, "   valid=%d nme=%d inc=%d nmv=%d deg=%d comp=%d chi=%d/%d loops=%d/%d\n", k.valid(), k.nonmanifold_edges, k.inconsistent_edges, k.nonmanifold_vertices, k.degenerate_faces, k.components, k.euler_characteristic, want[c].euler, k.boundary_loops, want[c].boundary_loops);
-        if (const char* dump = std::getenv("AQ_DUMP_PATCH")) {
-          std::vector<int> joined = badlyJoinedFaces(trial, trial_faces);
-          FILE* fo = std::fopen((std::string(dump) + "-bad" + std::to_string(ring) + ".obj").c_str(), "w");
-          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
-          for (int f : joined) { std::fprintf(fo, "f"); for (int i = 0; i < trial.faceSize(f); ++i) std::fprintf(fo, " %d", trial.face(f)[i] + 1); std::fprintf(fo, "\n"); }
-          std::fclose(fo);
-          fo = std::fopen((std::string(dump) + "-patch" + std::to_string(ring) + ".obj").c_str(), "w");
-          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
-          for (const auto& t : patch.faces) { std::fprintf(fo, "f"); for (int v : t) std::fprintf(fo, " %d", v + 1); std::fprintf(fo, "\n"); }
-          std::fclose(fo);
-          std::fprintf(stderr, "   badly joined %zu\n", joined.size());
-          // Boundary edges of the trial part.
-          std::map<std::pair<int, int>, int> count;
-          for (int f : trial_faces)
-            for (int i = 0; i < trial.faceSize(f); ++i) {
-              const int a = trial.face(f)[i], b = trial.face(f)[(i + 1) % trial.faceSize(f)];
-              count[{std::min(a, b), std::max(a, b)}]++;
-            }
-          fo = std::fopen((std::string(dump) + "-border" + std::to_string(ring) + ".obj").c_str(), "w");
-          for (const Vec3& q : trial.positions) std::fprintf(fo, "v %g %g %g\n", q[0], q[1], q[2]);
-          int nb = 0;
-          int old2 = 0, old1 = 0, new2 = 0;
-          for (const auto& [e, n] : count)
-            if (n == 1) {
-              std::fprintf(fo, "l %d %d\n", e.first + 1, e.second + 1); ++nb;
-              const int o = (e.first < out.numVertices()) + (e.second < out.numVertices());
-              (o == 2 ? old2 : o == 1 ? old1 : new2)++;
-            }
-          std::fprintf(stderr, "   border edges old-old %d old-new %d new-new %d\n", old2, old1, new2);
-          std::fclose(fo);
-          std::fprintf(stderr, "   border edges %d\n", nb);
-        }
-      }
-      if (std::getenv("AQ_DEBUG_HOLES")) {
-        std::map<std::pair<int, int>, int> count;
-        for (int f : trial_faces)
-          for (int i = 0; i < trial.faceSize(f); ++i) {
-            const int a = trial.face(f)[i], b = trial.face(f)[(i + 1) % trial.faceSize(f)];
-            count[{std::min(a, b), std::max(a, b)}]++;
-          }
-        for (const auto& [e, n] : count)
-          if (n == 1) {
-            const Vec3 pa = trial.positions[e.first], pb = trial.positions[e.second];
-            int wa = -1, wb = -1;
-            for (int v = 0; v < mesh.numVertices(); ++v) {
-              if (mesh.positions[v] == pa) wa = v;
-              if (mesh.positions[v] == pb) wb = v;
-            }
-            std::fprintf(stderr, "   hole edge %d-%d: working vertices %d %d\n", e.first, e.second, wa, wb);
-            if (wa >= 0 && wb >= 0) {
-              for (int h = 0; h < topo.numHalfedges(); ++h)
-                if (topo.from(h) == wa && topo.to(h) == wb) {
-                  for (int t : {Topology::face(h), topo.twin(h) >= 0 ? Topology::face(topo.twin(h)) : -1}) {
-                    if (t < 0) continue;
-                    const auto ch = chordsIn(g, cells, defects, t);
-                    std::fprintf(stderr, "     triangle %d (%d %d %d): %zu chords\n", t, mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2], ch.size());
-                    for (const Chord& x : ch) std::fprintf(stderr, "       arc %d line %d p %d q %d cycles %d %d\n", x.arc, cells.arcs[x.arc].line, x.p, x.q, cells.half_arc_cycle[2 * x.arc], cells.half_arc_cycle[2 * x.arc + 1]);
-                  }
-                }
-            }
-          }
       }
       if (!partValid(trial, trial_faces, want[c])) continue;
       done = true;

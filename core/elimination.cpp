@@ -251,13 +251,6 @@ class LiveGraph {
       ++adjacent_[x][y];
       ++adjacent_[y][x];
     }
-    if (std::getenv("AQ_DEBUG_GUARD")) {
-      int multi = 0, pairs = 0;
-      for (int c = 0; c < nc; ++c)
-        for (const auto& [d, n] : adjacent_[c])
-          if (d > c) { ++pairs; multi += n > 1; }
-      std::fprintf(stderr, "dense cell pairs %d, with several arcs %d\n", pairs, multi);
-    }
     cell_bad_.assign(nc, 0);
     if (options_.bad_cells)
       for (int c = 0; c < nc && c < static_cast<int>(options_.bad_cells->size()); ++c)
@@ -282,7 +275,6 @@ class LiveGraph {
       if (nextIndex(l, i) >= 0 && arc_alive_[line_start_[l] + i]) {
         const auto sides = arcSides(l, i);
         if (sides.first < 0 || sides.second < 0) {
-          ++refusals_[0];
           ok = false;
           return;
         }
@@ -339,10 +331,8 @@ class LiveGraph {
       if (a == b && continues[k]) {
         // The rest of an edge whose first arc joined these cells already.
       } else if (a == b) {
-        ++refusals_[1];
         ok = false;
       } else if (cell_bad_[a] || cell_bad_[b]) {
-        ++refusals_[2];
         ok = false;
       } else {
         scratch[std::max(a, b)] = std::min(a, b);
@@ -372,7 +362,6 @@ class LiveGraph {
         if (it == group.end() || it->second != group[c]) continue;
         auto g = gone.find(pairKey(c, d));
         if (n - (g == gone.end() ? 0 : g->second) > 0) {
-          ++refusals_[0];
           return false;
         }
       }
@@ -553,8 +542,6 @@ class LiveGraph {
   std::vector<char> cell_bad_;
   std::vector<std::unordered_map<int, int>> adjacent_;  // per cell (root): arcs to each neighbour
   std::vector<int> prune_;
- public:
-  mutable int refusals_[3] = {0, 0, 0};
 };
 
 }  // namespace
@@ -622,8 +609,6 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
       progress(double(seq.order.size()) / std::max(removable, 1));
   }
   if (progress) progress(1.0);
-  if (std::getenv("AQ_DEBUG_GUARD"))
-    std::fprintf(stderr, "guard refusals: arc left between joined cells %d, same cell %d, bad cell %d; removed %zu blocked %d\n", live.refusals_[0], live.refusals_[1], live.refusals_[2], seq.order.size(), seq.blocked);
   return seq;
 }
 

@@ -8,6 +8,7 @@
 
 #include "errors.h"
 #include "quad_pairing.h"
+#include "quad_split.h"
 #include "topology.h"
 
 namespace aq {
@@ -205,7 +206,7 @@ bool Pipeline::sameTopologyAsInput(const PolygonMeshCheck& c) const {
 }
 
 int denseBucket(int target_vertices) {
-  int bucket = 2048;
+  int bucket = 512;
   while (bucket < target_vertices && bucket < (1 << 28)) bucket *= 2;
   return bucket;
 }
@@ -239,11 +240,9 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
   if (repair.failed_components > 0)
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
                                          &c.extraction, ro.target_edge);
-  if (!std::getenv("AQ_NO_CUT")) {
-    c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
-    cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
-  }
-  c.vertices = c.extraction.mesh.numVertices();
+  c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
+  cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
+  c.vertices = budgetCount(c.extraction.mesh);
   c.valid = sameTopologyAsInput(checkPolygonMesh(c.extraction.mesh));
   c.removed = keep.empty() ? 0 : static_cast<int>(std::count(keep.begin(), keep.end(), 0));
   c.keep = std::move(keep);
@@ -283,7 +282,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
-  const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  const double spacing0 =
+      options.spacing > 0 ? options.spacing : std::sqrt(area / quadDominantTarget(target));
   // The working mesh resolves the search's finer spacings (finer ones still
   // multiply the frequency); it and the field's scale are rounded down to a
   // power of √2, so that nearby targets share them and the result changes
@@ -314,7 +314,6 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     Candidate c = repairCandidate(dense_extraction_, {});
     ms_extract += elapsedMs(t);
     const int v = c.vertices;
-    if (std::getenv("AQ_DEBUG_UNIFORM")) std::fprintf(stderr, "uniform try %d: spacing %.5f -> %d vertices, valid %d, repaired %d, replaced %d\n", it, spacing, v, c.valid, c.repaired_cells, c.replaced);
     if (!have_best || betterCandidate(c, best, target)) {
       best = std::move(c);
       best_graph = graph_;
@@ -363,11 +362,11 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // retarget within the bucket gives exactly the mesh of a fresh run.
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
-  const int bucket = denseBucket(target);
+  const int bucket = denseBucket(quadDominantTarget(target));
   double spacing =
       options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
   computeField(options, spacing, options.field_scale * std::sqrt(area / bucket));
-  repair_edge_ = std::sqrt(area / target);
+  repair_edge_ = std::sqrt(area / quadDominantTarget(target));
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -411,17 +410,33 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto tryPrefix = [&](int prefix) { return extractCandidate(sequence.keepMask(prefix, nl)); };
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
-  int prefix = 0;
-  while (prefix < last && sequence.vertex_count[prefix + 1] >= target) ++prefix;
   // The sequence's counts are exact (the cell guard): the nearer of the two
-  // prefixes around the target, unless the repairs moved it.
-  if (prefix < last && std::abs(sequence.vertex_count[prefix + 1] - target) <
-                           std::abs(sequence.vertex_count[prefix] - target))
-    ++prefix;
+  // prefixes around the target, unless the repairs moved it. With
+  // --quads-only they count the quad-dominant mesh: V + E + F is about 4V
+  // (less where polygons are larger), and the first extraction's ratio
+  // corrects the estimate once.
+  auto prefixFor = [&](int count) {
+    int p = 0;
+    while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
+    if (p < last && std::abs(sequence.vertex_count[p + 1] - count) <
+                        std::abs(sequence.vertex_count[p] - count))
+      ++p;
+    return p;
+  };
+  int prefix = prefixFor(quadDominantTarget(target));
   Candidate best = tryPrefix(prefix);
+  if (options_.quads_only && best.valid && best.vertices > 0) {
+    const int corrected = prefixFor(static_cast<int>(std::lround(
+        static_cast<double>(target) * best.extraction.mesh.numVertices() / best.vertices)));
+    if (corrected != prefix) {
+      Candidate c = tryPrefix(corrected);
+      if (betterCandidate(c, best, target)) {
+        best = std::move(c);
+        prefix = corrected;
+      }
+    }
+  }
   int best_prefix = prefix;
-  if (std::getenv("AQ_DEBUG_CHOOSE"))
-    std::fprintf(stderr, "sequence %d removals, prefix %d est %d: valid %d vertices %d repaired %d replaced %d\n", last, prefix, sequence.vertex_count[prefix], best.valid, best.vertices, best.repaired_cells, best.replaced);
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one
   //    removal can jump over the budget. From the prefixes just above and
   //    just below the target, remove later lines of the sequence or put back
@@ -474,6 +489,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
 void Pipeline::extractForTarget(int target) {
   const auto start = Clock::now();
   progress("extraction", 0.0);
+  repair_edge_ = std::sqrt(normalizedArea() / quadDominantTarget(target));
   Candidate best = chooseExtraction(target);
   setResult(std::move(best), target);
   stats_.timings_ms["extraction"] = elapsedMs(start);
@@ -492,12 +508,7 @@ void Pipeline::setResult(Candidate&& best, int target) {
   result_ = std::move(best.extraction.mesh);
   repaired_faces_ = std::move(best.extraction.repaired);
   repaired_faces_.resize(result_.numFaces(), 0);
-  if (std::getenv("AQ_DEBUG_FACES")) {
-    int counts[2][5] = {{0}};
-    for (int f = 0; f < result_.numFaces(); ++f)
-      ++counts[repaired_faces_[f] ? 1 : 0][std::min(result_.faceSize(f), 7) - 3];
-    std::fprintf(stderr, "faces (3,4,5,6,7+): kept %d %d %d %d %d, repaired %d %d %d %d %d\n", counts[0][0], counts[0][1], counts[0][2], counts[0][3], counts[0][4], counts[1][0], counts[1][1], counts[1][2], counts[1][3], counts[1][4]);
-  }
+  splitResultIntoQuads(best.valid);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   stats_.output.repaired_cells = best.valid ? best.repaired_cells : 0;
@@ -523,9 +534,11 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.note.clear();
   if (!best.valid) {
     stats_.output.note = "no line set gave a mesh with the input's topology; input triangles returned";
+    if (options_.quads_only) stats_.output.note += " (not split into quads)";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
-                         " part(s) smaller than the line spacing kept as input triangles";
+                         " part(s) smaller than the line spacing kept as input triangles" +
+                         (options_.quads_only ? " (split into quads)" : "");
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note =
@@ -538,7 +551,12 @@ void Pipeline::setResult(Candidate&& best, int target) {
 
 void Pipeline::retarget(int target_vertices, bool with_metrics) {
   if (!loaded() || graph_.nodes.empty()) throw InvalidInputError("retarget needs a remeshed model");
-  if (options_.mode == RemeshMode::Uniform) {
+  // Uniform results, and targets whose dense lines are another bucket's (the
+  // elimination of far denser lines than a target needs stops above it),
+  // are a fresh run: a retarget always gives a fresh run's mesh.
+  if (options_.mode == RemeshMode::Uniform ||
+      denseBucket(quadDominantTarget(std::max(target_vertices, 4))) !=
+          denseBucket(quadDominantTarget(std::max(options_.target_vertices, 4)))) {
     RemeshOptions options = options_;
     options.target_vertices = target_vertices;
     remesh(options);
@@ -552,6 +570,31 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
     measureMeshOnly();
   stats_.timings_ms["retarget"] = elapsedMs(start);
   stats_.peak_memory_mb = peakMemoryMb();
+}
+
+int Pipeline::budgetCount(const PolygonMesh& mesh) const {
+  return options_.quads_only ? quadSplitVertexCount(mesh) : mesh.numVertices();
+}
+
+int Pipeline::quadDominantTarget(int target) const {
+  if (!options_.quads_only) return target;
+  // A closed quad mesh has F = V − χ and E = 2F: V + E + F = 4V − 3χ.
+  return std::max(4, (target + 3 * stats_.input.euler_characteristic + 2) / 4);
+}
+
+void Pipeline::splitResultIntoQuads(bool valid) {
+  // The input triangles of a failed run stay as they are (the note says so).
+  stats_.output.quads_only = options_.quads_only && valid;
+  if (!stats_.output.quads_only) return;
+  QuadSplitOptions split;
+  split.surface = &normalized_;
+  split.surface_tree = &inputTree();
+  // Face f's pieces come in order, one per corner.
+  std::vector<char> flags;
+  for (int f = 0; f < result_.numFaces(); ++f)
+    flags.insert(flags.end(), result_.faceSize(f), repaired_faces_[f]);
+  result_ = splitIntoQuads(result_, split);
+  repaired_faces_ = std::move(flags);
 }
 
 PolygonMesh Pipeline::normalizedResult() const {

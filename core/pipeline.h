@@ -47,6 +47,10 @@ struct RemeshOptions {
   // (the spacing of a uniform mesh of the target's size; anisotropic: of the
   // bucket's). Curvature noise below it creates no singularity.
   double field_scale = 1.0;  // default 1
+  // Every face of the result split into quads (quad_split.h), new points on
+  // the input surface; target_vertices counts the split mesh (V + E + F of
+  // the quad-dominant one, about 4 × its vertices).
+  bool quads_only = false;
   CleanOptions clean;          // repair tolerances
   CurvatureOptions curvature;  // principal curvature estimate
   CrossFieldOptions field;     // smooth curvature-aligned cross field (scale set from field_scale)
@@ -78,8 +82,9 @@ class Pipeline {
   /// Runs every stage after load for these options.
   void remesh(const RemeshOptions& options);
   /// Re-extracts the anisotropic result for another vertex budget from the
-  /// kept elimination sequence (no earlier stage re-runs); a uniform result
-  /// is remeshed again. Throws InvalidInputError before remesh().
+  /// kept elimination sequence (no earlier stage re-runs) when the budget is
+  /// in the same bucket (denseBucket); otherwise, and for a uniform result,
+  /// remeshes. Throws InvalidInputError before remesh().
   /// with_metrics = false is the slider's fast path: the two-sided distance
   /// and the alignment (90 % of a retarget at 100k triangles) are skipped,
   /// statistics().metrics_pending is set and error / alignment read 0 until
@@ -174,6 +179,16 @@ class Pipeline {
   Candidate chooseExtraction(int target) const;
   /// Installs a candidate as the result (input units, statistics).
   void setResult(Candidate&& best, int target);
+  /// --quads-only: the count the budget applies to (V + E + F of the
+  /// quad-dominant mesh, else V).
+  int budgetCount(const PolygonMesh& mesh) const;
+  /// The quad-dominant vertex count whose split has about `target` vertices
+  /// (4V − 3χ for a closed quad mesh); `target` itself without --quads-only.
+  int quadDominantTarget(int target) const;
+  /// Splits result_ (normalized units) into quads with --quads-only when it
+  /// is a valid extraction (not the input-triangle fallback); the repaired
+  /// flags follow the pieces.
+  void splitResultIntoQuads(bool valid);
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
   /// Quad counts, valences and corner angles only (cheap).
@@ -229,8 +244,9 @@ class Pipeline {
 };
 
 /// The vertex budget the anisotropic dense lines are sized for: the smallest
-/// power of two >= target (at least 2048). Targets in one bucket share their
-/// dense lines and elimination sequence, so retargeting among them is exact.
+/// power of two >= target (at least 512). Targets in one bucket share their
+/// dense lines and elimination sequence, so retargeting among them is exact
+/// (and a retarget to another bucket remeshes).
 int denseBucket(int target_vertices);
 
 /// Estimated peak memory in MB of loading and remeshing `triangles` triangles

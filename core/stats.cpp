@@ -52,6 +52,7 @@ std::string Statistics::toJson(int indent) const {
                  {"target_reached", output.target_reached},
                  {"repaired_cells", output.repaired_cells},
                  {"repaired_area_fraction", output.repaired_area_fraction},
+                 {"quads_only", output.quads_only},
                  {"note", output.note}};
   j["error"] = {{"hausdorff", error.hausdorff}, {"mean", error.mean}, {"rms", error.rms}};
   j["metrics_pending"] = metrics_pending;

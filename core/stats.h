@@ -45,6 +45,7 @@ struct Statistics {
     bool target_reached = true;
     int repaired_cells = 0;               // cells that did not close, replaced by triangles
     double repaired_area_fraction = 0;    // their share of the output's area
+    bool quads_only = false;  // every face was split into quads (--quads-only)
     std::string note;  // e.g. why the target could not be reached
   } output;
   struct Error {

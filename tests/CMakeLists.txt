@@ -27,6 +27,10 @@ add_executable(aq_tests
   test_edge_collapse.cpp
   test_cell_repair.cpp
   test_quad_pairing.cpp
+  test_stl.cpp
+  test_ply.cpp
+  test_quad_split.cpp
+  test_quads_only.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

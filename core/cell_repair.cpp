@@ -10,9 +10,6 @@
 #include <unordered_map>
 #include <unordered_set>
 
-#include <cstdio>
-#include <cstdlib>
-
 #include "edge_collapse.h"
 #include "quad_pairing.h"
 #include "errors.h"
@@ -34,13 +31,9 @@ struct UnionFind {
   }
 };
 
-// ---- parts ---------------------------------------------------------------------
+}  // namespace
 
-// Euler characteristic and boundary loops of every part of the mesh.
-struct PartTopology {
-  int euler = 0;
-  int boundary_loops = 0;
-};
+// ---- parts ---------------------------------------------------------------------
 
 std::vector<PartTopology> partTopologies(const TriangleMesh& mesh, const Topology& topo) {
   const int nc = topo.numComponents();
@@ -60,7 +53,6 @@ std::vector<PartTopology> partTopologies(const TriangleMesh& mesh, const Topolog
   return parts;
 }
 
-// Validity report of a subset of a polygon mesh's faces.
 PolygonMeshCheck checkFaces(const PolygonMesh& mesh, const std::vector<int>& faces) {
   PolygonMesh part;
   std::unordered_map<int, int> index;
@@ -86,6 +78,8 @@ bool partValid(const PolygonMesh& m, const std::vector<int>& faces, const PartTo
   return c.valid() && c.components == 1 && c.euler_characteristic == want.euler &&
          c.boundary_loops == want.boundary_loops;
 }
+
+namespace {
 
 // Faces (of the subset) that repeat a vertex, or share an edge or a vertex
 // with other faces in a way that is not a manifold: more than two faces on an
@@ -661,6 +655,7 @@ struct Patch {
   // Per border edge {u, v} (u < v) of a kept face: the new vertices from u to v.
   std::map<std::pair<int, int>, std::vector<int>> insertions;
   std::vector<char> cycles;  // per cycle: replaced by the patch
+  long long pieces = 0;      // triangles cut from the working mesh for it (its cost)
 };
 
 class PatchBuilder {
@@ -677,7 +672,9 @@ class PatchBuilder {
     points_.clear();
     point_index_.clear();
     tris_.clear();
-    if (!collectPieces(&set)) return patch;
+    const bool collected = collectPieces(&set);
+    patch.pieces = static_cast<long long>(tris_.size());
+    if (!collected) return patch;
     patch.cycles = set;
     std::vector<Vec3> positions;
     for (const Point& p : points_) positions.push_back(p.position);
@@ -1031,6 +1028,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
         }
       const int base = out.numVertices() + static_cast<int>(new_positions.size());
       Patch patch = builder.build(cycles, base);
+      report.work += patch.pieces;
       if (patch.ok)
         for (int f : part_faces[c])
           if (!set[f] && patch.cycles[face_cycle[f]]) {

@@ -35,6 +35,19 @@
 
 namespace aq {
 
+/// Euler characteristic and boundary loops of one part (component) of a mesh.
+struct PartTopology {
+  int euler = 0;
+  int boundary_loops = 0;
+};
+/// Per component of `topology` (the topology of `mesh`).
+std::vector<PartTopology> partTopologies(const TriangleMesh& mesh, const Topology& topology);
+/// Validity report of a subset of a polygon mesh's faces (the mesh's
+/// positions are not copied: cost is the subset's size).
+PolygonMeshCheck checkFaces(const PolygonMesh& mesh, const std::vector<int>& faces);
+/// The faces are one valid (manifold, oriented) piece with the part's topology.
+bool partValid(const PolygonMesh& mesh, const std::vector<int>& faces, const PartTopology& want);
+
 /// The bad cells of a dense extraction (all lines kept), and what it takes
 /// to find them again in the extraction of any subset of the lines.
 struct CellDefects {
@@ -82,6 +95,7 @@ struct CellRepairReport {
   int repaired_faces = 0;     // triangles written for them
   double repaired_area = 0;   // area of those triangles (mesh units²)
   int failed_components = 0;  // parts whose faces still lack the mesh's topology
+  long long work = 0;         // working-mesh pieces cut and coarsened (what the repair cost)
 };
 
 /// Repairs the bad faces of `ex` (extracted from `graph` with record_cells)

@@ -96,6 +96,37 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
       if (q == r) return false;
     }
   }
+  // A part never vanishes: the collapse of the last triangle of a part (a
+  // lone triangle's edge) is refused.
+  {
+    auto dying = [&](int t) {
+      bool has_u = false, has_v = false;
+      for (int k = 0; k < 3; ++k) {
+        const int x = resolve(tris_[t][k]);
+        has_u = has_u || x == u;
+        has_v = has_v || x == v;
+      }
+      return has_u && has_v;
+    };
+    auto keepsATriangle = [&](int w) {
+      for (int t : around(w))
+        if (!dying(t)) return true;
+      return false;
+    };
+    bool survives = keepsATriangle(v);
+    for (int t : ring_u) {
+      if (survives) break;
+      if (!dying(t)) {
+        survives = true;
+        break;
+      }
+      for (int k = 0; k < 3 && !survives; ++k) {
+        const int w = resolve(tris_[t][k]);
+        survives = w != u && w != v && keepsATriangle(w);
+      }
+    }
+    if (!survives) return false;
+  }
   // No triangle turns over or flattens into a sliver by moving u onto v.
   const Vec3& target = positions_[v];
   for (int t : ring_u) {
@@ -114,12 +145,20 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
   for (int t : ring_u) {
     bool has_v = false;
     for (int k = 0; k < 3; ++k) has_v = resolve(tris_[t][k]) == v || has_v;
-    if (has_v)
-      alive_[t] = 0;
-    else
-      incident_[v].push_back(t);
+    if (has_v) alive_[t] = 0;
   }
   merged_[u] = v;
+  // v's list holds only its living triangles: a vertex that takes in many
+  // collapses (coarsening far past the mesh's edges) keeps a list of its
+  // degree, not of everything it absorbed.
+  std::vector<int> star = ring_v;
+  for (int t : ring_u)
+    if (alive_[t]) star.push_back(t);
+  star.erase(std::remove_if(star.begin(), star.end(), [&](int t) { return !alive_[t]; }), star.end());
+  std::sort(star.begin(), star.end());
+  star.erase(std::unique(star.begin(), star.end()), star.end());
+  incident_[v] = std::move(star);
+  std::vector<int>().swap(incident_[u]);
   return true;
 }
 
@@ -132,18 +171,30 @@ void CollapsibleMesh::coarsen(double target_edge, const std::vector<char>& pinne
     bool operator<(const Candidate& o) const { return length > o.length; }
   };
   std::priority_queue<Candidate> queue;
-  auto pushAround = [&](int p) {
-    for (int t : around(p))
-      for (int k = 0; k < 3; ++k) {
-        const int a = resolve(tris_[t][k]), b = resolve(tris_[t][(k + 1) % 3]);
-        const double len = (positions_[a] - positions_[b]).norm();
-        if (len >= target_edge) continue;
-        if (!isPinned(a)) queue.push({len, a, b});
-        if (!isPinned(b)) queue.push({len, b, a});
-      }
+  auto push = [&](int a, int b) {
+    const double len = (positions_[a] - positions_[b]).norm();
+    if (len >= target_edge) return;
+    if (!isPinned(a)) queue.push({len, a, b});
+    if (!isPinned(b)) queue.push({len, b, a});
   };
-  for (int v = 0; v < static_cast<int>(positions_.size()); ++v)
-    if (resolve(v) == v && !isPinned(v) && !incident_[v].empty()) pushAround(v);
+  // After u went into v only the edges at v changed: they are pushed again
+  // (all edges around v would make the queue grow with v's degree squared).
+  auto pushAround = [&](int v) {
+    for (int t : around(v))
+      for (int k = 0; k < 3; ++k)
+        if (resolve(tris_[t][k]) == v) {
+          push(v, resolve(tris_[t][(k + 1) % 3]));
+          push(resolve(tris_[t][(k + 2) % 3]), v);  // the one before v (a border edge has no other)
+          break;
+        }
+  };
+  for (int t = 0; t < static_cast<int>(tris_.size()); ++t) {
+    if (!alive_[t]) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int a = resolve(tris_[t][k]), b = resolve(tris_[t][(k + 1) % 3]);
+      if (a != b) push(a, b);
+    }
+  }
   while (!queue.empty()) {
     const Candidate c = queue.top();
     queue.pop();

@@ -1,9 +1,12 @@
 #include "extract.h"
 
 #include <algorithm>
+#include <numeric>
 
+#include "cell_repair.h"
 #include "edge_collapse.h"
 #include "quad_pairing.h"
+#include "quad_split.h"
 #include "errors.h"
 
 namespace aq {
@@ -259,8 +262,10 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
 
 namespace {
 
-// Component of the input under every face of an extraction (of its first
-// vertex's node), -1 where unknown.
+// Component of the input under every face of an extraction: of its first
+// vertex on a graph node; faces with no such vertex (the inside of a repaired
+// patch) take the component of the output piece they are joined to, since
+// different input components share no output vertex. -1 where unknown.
 std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
                                 const std::vector<int>& input_face, const Extraction& ex) {
   const std::vector<int>& comp = topo.faceComponent();
@@ -274,42 +279,93 @@ std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
       if (input_tri >= 0 && input_tri < topo.numFaces()) face_comp[f] = comp[input_tri];
     }
   }
+  // Output pieces (vertices joined by faces), iteratively with path halving.
+  std::vector<int> root(out.numVertices());
+  std::iota(root.begin(), root.end(), 0);
+  auto find = [&](int v) {
+    while (root[v] != v) v = root[v] = root[root[v]];
+    return v;
+  };
+  for (int f = 0; f < out.numFaces(); ++f)
+    for (int i = 1; i < out.faceSize(f); ++i) root[find(out.face(f)[i])] = find(out.face(f)[0]);
+  std::vector<int> piece_comp(out.numVertices(), -1);
+  for (int f = 0; f < out.numFaces(); ++f)
+    if (face_comp[f] >= 0 && out.faceSize(f) > 0) piece_comp[find(out.face(f)[0])] = face_comp[f];
+  for (int f = 0; f < out.numFaces(); ++f)
+    if (face_comp[f] < 0 && out.faceSize(f) > 0) face_comp[f] = piece_comp[find(out.face(f)[0])];
   return face_comp;
+}
+
+// A part's replacement: its triangles coarsened towards the edge and paired
+// into quads; a part that spans more than a few cells is coarsened further
+// and split into quads (the split halves the edges: V + E + F vertices,
+// about as many as at the edge length itself).
+PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& triangles,
+                            double coarsen_edge) {
+  std::vector<int> local(mesh.numVertices(), -1);
+  TriangleMesh own;
+  for (int t : triangles) {
+    std::array<int, 3> tri;
+    for (int k = 0; k < 3; ++k) {
+      int& l = local[mesh.triangles[t][k]];
+      if (l < 0) {
+        l = own.numVertices();
+        own.positions.push_back(mesh.positions[mesh.triangles[t][k]]);
+      }
+      tri[k] = l;
+    }
+    own.triangles.push_back(tri);
+  }
+  auto paired = [&](const std::vector<std::array<int, 3>>& tris) {
+    PolygonMesh part;
+    std::vector<int> used(own.numVertices(), -1);
+    for (const auto& face : pairTrianglesIntoQuads(own.positions, tris)) {
+      std::vector<int> ids;
+      for (int v : face) {
+        if (used[v] < 0) {
+          used[v] = part.numVertices();
+          part.positions.push_back(own.positions[v]);
+        }
+        ids.push_back(used[v]);
+      }
+      part.addFace(ids);
+    }
+    return part;
+  };
+  // Coarsening stops once every edge reaches its length, so the edges end
+  // about 1.6 times longer on average: it aims at 0.6 of the spacing.
+  CollapsibleMesh coarse(own.positions, own.triangles);
+  coarse.coarsen(0.6 * coarsen_edge, {});
+  PolygonMesh part = paired(coarse.triangles());
+  constexpr int kFewCells = 24;  // vertices below which a part stays as it is
+  if (!(coarsen_edge > 0) || part.numVertices() < kFewCells) return part;
+  // A split mesh of triangles has about 6 times their vertices (V + E + F),
+  // of paired quads about 4 times: coarsened by about √6 more first.
+  coarse.coarsen(1.47 * coarsen_edge, {});
+  part = paired(coarse.triangles());
+  QuadSplitOptions split;
+  split.surface = &own;
+  return splitIntoQuads(part, split);
 }
 
 }  // namespace
 
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& graph,
                             const std::vector<int>& input_face, Extraction* ex,
-                            double coarsen_edge) {
+                            double coarsen_edge, PartReplacements* cache) {
   const int nc = topo.numComponents();
   if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
-  // What every component must be: its input triangles' topology.
-  std::vector<PolygonMeshCheck> want(nc);
-  {
-    std::vector<PolygonMesh> parts(nc);
-    for (int c = 0; c < nc; ++c) parts[c].positions = mesh.positions;
-    for (int t = 0; t < mesh.numFaces(); ++t)
-      parts[comp[t]].addFace({mesh.triangles[t][0], mesh.triangles[t][1], mesh.triangles[t][2]});
-    for (int c = 0; c < nc; ++c) want[c] = checkPolygonMesh(parts[c]);
-  }
+  // Every component must have its input triangles' topology (checked on
+  // each part's own faces: a thousand parts cost no more than one).
+  const std::vector<PartTopology> want = partTopologies(mesh, topo);
   const std::vector<int> face_comp = faceComponents(topo, graph, input_face, *ex);
   const PolygonMesh& out = ex->mesh;
+  std::vector<std::vector<int>> part_faces(nc);
+  for (int f = 0; f < out.numFaces(); ++f)
+    if (face_comp[f] >= 0) part_faces[face_comp[f]].push_back(f);
   std::vector<char> ok(nc, 0);
-  {
-    std::vector<PolygonMesh> parts(nc);
-    for (int c = 0; c < nc; ++c) parts[c].positions = out.positions;
-    for (int f = 0; f < out.numFaces(); ++f)
-      if (face_comp[f] >= 0)
-        parts[face_comp[f]].addFace(std::vector<int>(out.face(f), out.face(f) + out.faceSize(f)));
-    for (int c = 0; c < nc; ++c) {
-      const PolygonMeshCheck b = checkPolygonMesh(parts[c]);
-      ok[c] = b.valid() && b.faces > 0 && b.components == 1 &&
-              b.euler_characteristic == want[c].euler_characteristic &&
-              b.boundary_loops == want[c].boundary_loops;
-    }
-  }
+  for (int c = 0; c < nc; ++c) ok[c] = partValid(out, part_faces[c], want[c]);
   const int replaced = static_cast<int>(std::count(ok.begin(), ok.end(), 0));
   if (replaced == 0) return 0;
   Extraction res;
@@ -330,25 +386,34 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
     res.mesh.addFace(face);
     res.repaired.push_back(flags ? ex->repaired[f] : 0);
   }
-  // The failed parts' triangles, coarsened together (they share no vertex).
-  std::vector<std::array<int, 3>> part_triangles;
-  for (int t = 0; t < mesh.numFaces(); ++t)
-    if (!ok[comp[t]]) part_triangles.push_back(mesh.triangles[t]);
-  CollapsibleMesh coarse(mesh.positions, part_triangles);
-  coarse.coarsen(coarsen_edge, {});
-  std::vector<int> imap(mesh.numVertices(), -1);
-  for (const auto& t : pairTrianglesIntoQuads(mesh.positions, coarse.triangles())) {
-    std::vector<int> face;
-    for (int v : t) {
-      if (imap[v] < 0) {
-        imap[v] = static_cast<int>(res.mesh.positions.size());
-        res.mesh.positions.push_back(mesh.positions[v]);
-        res.vertex_node.push_back(-1);
-      }
-      face.push_back(imap[v]);
+  PartReplacements local;
+  if (!cache) cache = &local;
+  if (cache->edge != coarsen_edge || static_cast<int>(cache->parts.size()) != nc) {
+    cache->edge = coarsen_edge;
+    cache->parts.assign(nc, PolygonMesh());
+    cache->made.assign(nc, 0);
+  }
+  std::vector<std::vector<int>> part_triangles;
+  for (int c = 0; c < nc; ++c)
+    if (!ok[c] && !cache->made[c]) part_triangles.resize(nc);
+  for (int t = 0; t < mesh.numFaces() && !part_triangles.empty(); ++t)
+    if (!ok[comp[t]] && !cache->made[comp[t]]) part_triangles[comp[t]].push_back(t);
+  for (int c = 0; c < nc; ++c) {
+    if (ok[c]) continue;
+    if (!cache->made[c]) {
+      cache->parts[c] = replacementPart(mesh, part_triangles[c], coarsen_edge);
+      cache->made[c] = 1;
     }
-    res.mesh.addFace(face);
-    res.repaired.push_back(1);
+    const PolygonMesh& part = cache->parts[c];
+    const int offset = res.mesh.numVertices();
+    res.mesh.positions.insert(res.mesh.positions.end(), part.positions.begin(), part.positions.end());
+    res.vertex_node.resize(res.mesh.positions.size(), -1);
+    for (int f = 0; f < part.numFaces(); ++f) {
+      std::vector<int> face(part.face(f), part.face(f) + part.faceSize(f));
+      for (int& v : face) v += offset;
+      res.mesh.addFace(face);
+      res.repaired.push_back(1);
+    }
   }
   res.pruned_arcs = ex->pruned_arcs;
   res.collapsed_faces = ex->collapsed_faces;

@@ -68,17 +68,30 @@ struct Extraction {
 Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {},
                        const ExtractOptions& options = {});
 
+/// The replacement of each part that no line set closes, made once per part
+/// (parts share no vertex, so each is coarsened on its own) and kept for
+/// the next extraction of the same search.
+struct PartReplacements {
+  double edge = 0;                 // the coarsen_edge they were made for
+  std::vector<PolygonMesh> parts;  // per component
+  std::vector<char> made;          // per component
+};
+
 /// Per connected component of the input, checks that the extracted faces on
 /// it (located through the nodes' faces) form a valid mesh with the
 /// component's Euler characteristic and boundary loops; a component that
 /// fails (e.g. far smaller than the spacing: no line crosses it) is replaced
-/// by its input triangles, coarsened (edge_collapse.h) towards
-/// `coarsen_edge` when it is positive, so the result always has the input's
-/// topology and a part far smaller than a cell costs a few vertices.
-/// `input_face` maps every face of the mesh the graph was traced on to the
-/// input face that contains it. Returns the number of replaced components.
+/// by its input triangles coarsened (edge_collapse.h) towards twice
+/// `coarsen_edge` when it is positive, paired into quads and, where the
+/// part spans more than a few cells, split into quads (quad_split.h), so the
+/// result always has the input's topology, a part larger than a few cells
+/// comes back as quads, and a part far smaller than a cell costs a few
+/// vertices. `input_face` maps every face of the mesh the graph was traced
+/// on to the input face that contains it. `cache` (optional) keeps the
+/// replacements between calls. Returns the number of replaced components.
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
                             const LineGraph& graph, const std::vector<int>& input_face,
-                            Extraction* extraction, double coarsen_edge = 0.0);
+                            Extraction* extraction, double coarsen_edge = 0.0,
+                            PartReplacements* cache = nullptr);
 
 }  // namespace aq

@@ -163,7 +163,9 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   progress("clean", 1.0);
 }
 
-void Pipeline::remesh(const RemeshOptions& options) {
+void Pipeline::remesh(const RemeshOptions& options) { remesh(options, true); }
+
+void Pipeline::remesh(const RemeshOptions& options, bool with_metrics) {
   if (!loaded()) throw InvalidInputError("no mesh loaded");
   checkMemoryLimit(normalized_.triangles.size(), options.target_vertices, options.limits, name_);
   const auto start = Clock::now();
@@ -177,7 +179,10 @@ void Pipeline::remesh(const RemeshOptions& options) {
   } else {
     remeshAnisotropic(options);
   }
-  measure();
+  if (with_metrics)
+    measure();
+  else
+    measureMeshOnly();
   double total = elapsedMs(start);
   for (const char* s : {"load", "clean"}) total += stats_.timings_ms[s];
   stats_.timings_ms["total"] = total;
@@ -236,10 +241,11 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
       repairCells(graph_, *graph_mesh_, *graph_topology_, cell_defects_, &c.extraction, ro);
   c.repaired_cells = repair.repaired_cells;
   c.repaired_area = repair.repaired_area;
+  c.repair_work = repair.work;
   c.extraction.cells = CellComplex();  // only the repair needs it
   if (repair.failed_components > 0)
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
-                                         &c.extraction, ro.target_edge);
+                                         &c.extraction, ro.target_edge, &replacements_);
   c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
   cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
   c.vertices = budgetCount(c.extraction.mesh);
@@ -407,7 +413,18 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   const EliminationSequence& sequence = sequence_;
   const int nl = static_cast<int>(graph_.lines.size());
   const int last = static_cast<int>(sequence.order.size());
-  auto tryPrefix = [&](int prefix) { return extractCandidate(sequence.keepMask(prefix, nl)); };
+  // Repairs of large regions (a budget far below the dense count on a part
+  // with many holes) cost a good part of a second each: past a few working
+  // meshes' worth of repaired pieces, the search takes the best it has.
+  long long spent = 0;
+  const long long affordable_work = 2LL * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+  auto affordable = [&] { return spent < affordable_work; };
+  auto extract = [&](std::vector<char> keep) {
+    Candidate c = extractCandidate(std::move(keep));
+    spent += c.repair_work;
+    return c;
+  };
+  auto tryPrefix = [&](int prefix) { return extract(sequence.keepMask(prefix, nl)); };
   // 1. The longest prefix that stays at or above the target (the sequence's
   //    counts are close estimates of the extracted ones).
   // The sequence's counts are exact (the cell guard): the nearer of the two
@@ -445,7 +462,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto refine = [&](Candidate c, int at) {
     int budget = 24;
     for (const bool remove : {true, false}) {
-      for (int j = remove ? at : at - 1; j >= 0 && j < last && budget > 0 && c.valid;
+      for (int j = remove ? at : at - 1; j >= 0 && j < last && budget > 0 && c.valid && affordable();
            j += remove ? 1 : -1) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
             std::abs(c.vertices - target) <= 0.01 * target)
@@ -454,7 +471,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
         if ((c.keep[line] != 0) != remove) continue;
         std::vector<char> keep = c.keep;
         keep[line] = remove ? 0 : 1;
-        Candidate t = extractCandidate(std::move(keep));
+        Candidate t = extract(std::move(keep));
         --budget;
         if (t.valid && t.replaced <= c.replaced &&
             std::abs(t.vertices - target) < std::abs(c.vertices - target))
@@ -465,21 +482,21 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   };
   // Refined only where the nearest prefix misses the target by more than
   // a few percent (each try is an extraction with its repairs).
-  if (best.valid && std::abs(best.vertices - target) > 0.025 * target) {
+  if (best.valid && std::abs(best.vertices - target) > 0.025 * target && affordable()) {
     const int above_prefix = best.vertices >= target ? prefix : std::max(prefix - 1, 0);
     Candidate above = refine(above_prefix == prefix ? best : tryPrefix(above_prefix), above_prefix);
     if (betterCandidate(above, best, target)) best = std::move(above);
     const int below_prefix = above_prefix + 1;
-    if (below_prefix <= last && std::abs(best.vertices - target) > 0.025 * target) {
+    if (below_prefix <= last && std::abs(best.vertices - target) > 0.025 * target && affordable()) {
       Candidate below = refine(below_prefix == prefix ? best : tryPrefix(below_prefix), below_prefix);
       if (betterCandidate(below, best, target)) best = std::move(below), best_prefix = below_prefix;
     }
   }
   // 3. Not valid even with the repair (a part no line set closes and the
   //    repair could not mend): neighbouring prefixes.
-  for (int radius = 2; !best.valid && radius <= 8; radius *= 2)
+  for (int radius = 2; !best.valid && radius <= 8 && affordable(); radius *= 2)
     for (int p : {best_prefix - radius, best_prefix + radius})
-      if (p >= 0 && p <= last) {
+      if (p >= 0 && p <= last && affordable()) {
         Candidate c = tryPrefix(p);
         if (betterCandidate(c, best, target)) best = std::move(c);
       }
@@ -537,7 +554,8 @@ void Pipeline::setResult(Candidate&& best, int target) {
     if (options_.quads_only) stats_.output.note += " (not split into quads)";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
-                         " part(s) smaller than the line spacing kept as input triangles" +
+                         " part(s) that no line set closes remeshed from their own triangles "
+                         "(coarsened to the spacing; quads where larger than a few cells)" +
                          (options_.quads_only ? " (split into quads)" : "");
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
@@ -549,7 +567,7 @@ void Pipeline::setResult(Candidate&& best, int target) {
   }
 }
 
-void Pipeline::retarget(int target_vertices, bool with_metrics) {
+bool Pipeline::retarget(int target_vertices, bool with_metrics) {
   if (!loaded() || graph_.nodes.empty()) throw InvalidInputError("retarget needs a remeshed model");
   // Uniform results, and targets whose dense lines are another bucket's (the
   // elimination of far denser lines than a target needs stops above it),
@@ -559,8 +577,8 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
           denseBucket(quadDominantTarget(std::max(options_.target_vertices, 4)))) {
     RemeshOptions options = options_;
     options.target_vertices = target_vertices;
-    remesh(options);
-    return;
+    remesh(options, with_metrics);
+    return true;
   }
   const auto start = Clock::now();
   extractForTarget(std::max(target_vertices, 4));
@@ -570,6 +588,7 @@ void Pipeline::retarget(int target_vertices, bool with_metrics) {
     measureMeshOnly();
   stats_.timings_ms["retarget"] = elapsedMs(start);
   stats_.peak_memory_mb = peakMemoryMb();
+  return false;
 }
 
 int Pipeline::budgetCount(const PolygonMesh& mesh) const {

@@ -90,7 +90,8 @@ class Pipeline {
   /// statistics().metrics_pending is set and error / alignment read 0 until
   /// measure() runs; the mesh quality counts (quads, valences, angles) are
   /// always filled.
-  void retarget(int target_vertices, bool with_metrics = true);
+  /// Returns true where it remeshed (the field and dense lines changed too).
+  bool retarget(int target_vertices, bool with_metrics = true);
   /// The metrics stage: two-sided error, quad quality, alignment of the
   /// current result (run by remesh() and retarget(); again after a
   /// retarget without metrics). Clears statistics().metrics_pending.
@@ -138,6 +139,7 @@ class Pipeline {
   Vec3 denormalize(const Vec3& p) const { return p * scale_ + center_; }
 
  private:
+  void remesh(const RemeshOptions& options, bool with_metrics);
   void progress(const std::string& stage, double fraction);
   void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
   void fillOutputStatistics();
@@ -166,6 +168,7 @@ class Pipeline {
     int repaired_cells = 0;
     double repaired_area = 0;
     int replaced = 0;      // parts left as input triangles
+    long long repair_work = 0;  // what its repair cost (CellRepairReport::work)
   };
   Candidate extractCandidate(std::vector<char> keep) const;
   /// The same from an extraction made with record_cells.
@@ -219,6 +222,7 @@ class Pipeline {
   const Topology* graph_topology_ = nullptr;
   std::vector<int> graph_input_face_;         // per face of *graph_mesh_: the input face
   CellDefects cell_defects_;                  // of graph_'s dense cells
+  mutable PartReplacements replacements_;      // parts no line set closes, made once per search
   double repair_edge_ = 0;                    // repaired cells' edge length: the output spacing
   Extraction dense_extraction_;               // of graph_ with every line (cells recorded)
   std::vector<char> kept_lines_;  // per line of graph_: kept in result_

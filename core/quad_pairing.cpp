@@ -91,6 +91,55 @@ Vec3 polygonNormal(const std::vector<Vec3>& p) {
   return n;
 }
 
+// A polygon no good diagonal cuts (a long side with T-vertices, a ring of
+// many corners) as quads around a new point at its centre: corners
+// 2i, 2i+1, 2i+2 and the centre, and one triangle where the count is odd.
+// Only where every corner sees the centre (the polygon is star-shaped from
+// it); the parity puts the straightest corners in the quads' middles, where
+// the cut does not change them. Empty where it does not apply.
+std::vector<std::vector<int>> centreFan(PolygonMesh* mesh, const std::vector<int>& ring,
+                                        const PolygonCutOptions& options) {
+  const int n = static_cast<int>(ring.size());
+  if (n < 5) return {};
+  std::vector<Vec3> pts;
+  Vec3 centre = Vec3::Zero();
+  for (int v : ring) {
+    pts.push_back(mesh->positions[v]);
+    centre += mesh->positions[v];
+  }
+  centre /= n;
+  const Vec3 normal = polygonNormal(pts);
+  if (!(normal.norm() > 0)) return {};
+  for (int i = 0; i < n; ++i) {
+    const Vec3& a = pts[i];
+    const Vec3& b = pts[(i + 1) % n];
+    const Vec3 side = (b - a).cross(centre - a);
+    // The centre strictly inside every side's half-plane, not too flat a triangle.
+    if (!(side.dot(normal) > 0) || cornerAngle(a, centre, b) < 0.5 * options.min_corner) return {};
+  }
+  // Parity: the middle corners (odd offsets) should be the straight ones.
+  int best_offset = 0;
+  double best_cost = 1e300;
+  for (int offset = 0; offset < 2; ++offset) {
+    double cost = 0;
+    for (int k = 0; k < n / 2; ++k) {
+      const int i = (offset + 2 * k + 1) % n;
+      cost += std::abs(3.141592653589793 - cornerAngle(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]));
+    }
+    if (cost < best_cost) best_cost = cost, best_offset = offset;
+  }
+  const int c = mesh->numVertices();
+  mesh->positions.push_back(centre);
+  std::vector<std::vector<int>> faces;
+  int k = 0;
+  for (; k + 2 <= n - (n % 2); k += 2) {
+    const int i = best_offset + k;
+    faces.push_back({ring[i % n], ring[(i + 1) % n], ring[(i + 2) % n], c});
+  }
+  if (n % 2 == 1) faces.push_back({ring[(best_offset + k) % n], ring[(best_offset + k + 1) % n], c});
+  return faces;
+}
+
 }  // namespace
 
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
@@ -166,9 +215,13 @@ int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
       ring = std::move(rest);
       was_cut = true;
     }
-    out.addFace(ring);
-    out_flags.push_back(flag);
-    cut += was_cut;
+    std::vector<std::vector<int>> fan = centreFan(&out, ring, options);
+    if (fan.empty()) fan.push_back(ring);
+    for (const auto& face : fan) {
+      out.addFace(face);
+      out_flags.push_back(flag);
+    }
+    cut += was_cut || fan.size() > 1;
   }
   *mesh = std::move(out);
   if (flags) *flags = std::move(out_flags);

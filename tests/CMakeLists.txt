@@ -31,6 +31,7 @@ add_executable(aq_tests
   test_ply.cpp
   test_quad_split.cpp
   test_quads_only.cpp
+  test_real_meshes.cpp
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)

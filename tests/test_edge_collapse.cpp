@@ -28,6 +28,23 @@ TEST(EdgeCollapse, SphereCoarsensToATetrahedronNeverToAPillow) {
   EXPECT_EQ(tris.size(), 4u);
 }
 
+// Coarsening far past a part's size never removes the part: a lone
+// triangle (a disk) stays, as does a strip's last triangle.
+TEST(EdgeCollapse, APartNeverVanishes) {
+  CollapsibleMesh lone({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
+  lone.coarsen(10.0, {});
+  EXPECT_EQ(lone.triangles().size(), 1u);
+  CollapsibleMesh strip({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 2, 0}},
+                        {{0, 1, 2}, {1, 3, 2}, {2, 3, 4}});
+  strip.coarsen(10.0, {});
+  const auto tris = strip.triangles();
+  ASSERT_GE(tris.size(), 1u);
+  const PolygonMeshCheck c = checkOf(strip.positions(), tris);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.euler_characteristic, 1);
+  EXPECT_EQ(c.boundary_loops, 1);
+}
+
 TEST(EdgeCollapse, TorusKeepsItsGenusAndOrientation) {
   const TriangleMesh torus = shapes::torus(1.0, 0.4, 24, 12);
   CollapsibleMesh m(torus.positions, torus.triangles);

@@ -166,6 +166,46 @@ TEST(ReplaceFailedComponents, APartSmallerThanTheSpacingKeepsItsTriangles) {
   EXPECT_EQ(tiny_triangles, tiny.numFaces());
 }
 
+// A part that spans many cells but that no line set closes (here: one the
+// lines never reached) comes back as quads, coarsened to about the spacing,
+// with its topology; the cache gives the same replacement without redoing it.
+TEST(ReplaceFailedComponents, APartOfManyCellsComesBackAsQuads) {
+  TriangleMesh m = shapes::torus(1.0, 0.3, 90, 30);
+  const TriangleMesh lost = shapes::torus(0.5, 0.2, 60, 24);
+  test::append(m, test::translated(lost, Vec3(0, 0, 3.0)));
+  const Topology topo(m);
+  ASSERT_EQ(topo.numComponents(), 2);
+  const int first_part_faces = shapes::torus(1.0, 0.3, 90, 30).numFaces();
+  const TriangleMesh first_part = shapes::torus(1.0, 0.3, 90, 30);
+  const Topology first_topo(first_part);
+  const CrossField field = test::torusField(first_part, first_topo);
+  const test::QuadRun run = test::runQuad(first_part, field, 2 * M_PI * 0.3 / 6);
+  std::vector<int> input_face(first_part_faces);
+  for (int f = 0; f < first_part_faces; ++f) input_face[f] = f;
+  const double spacing = 2 * M_PI * 0.2 / 8;
+  PartReplacements cache;
+  Extraction replaced = run.extraction;
+  EXPECT_EQ(replaceFailedComponents(m, topo, run.graph, input_face, &replaced, spacing, &cache), 1);
+  const PolygonMeshCheck c = checkPolygonMesh(replaced.mesh);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.components, 2);
+  EXPECT_EQ(c.euler_characteristic, 0);
+  int quads = 0, faces = 0;
+  for (int f = 0; f < replaced.mesh.numFaces(); ++f)
+    if (replaced.repaired[f]) ++faces, quads += replaced.mesh.faceSize(f) == 4;
+  EXPECT_GT(faces, 0);
+  EXPECT_EQ(quads, faces);
+  // About area / spacing² vertices (the torus' area is 4π² R r).
+  const int part_vertices = replaced.mesh.numVertices() - run.extraction.mesh.numVertices();
+  const double expected = 4 * M_PI * M_PI * 0.5 * 0.2 / (spacing * spacing);
+  EXPECT_GT(part_vertices, 0.4 * expected);
+  EXPECT_LT(part_vertices, 2.5 * expected);
+  EXPECT_EQ(cache.made[topo.faceComponent()[first_part_faces]], 1);
+  Extraction again = run.extraction;
+  replaceFailedComponents(m, topo, run.graph, input_face, &again, spacing, &cache);
+  EXPECT_EQ(again.mesh.positions, replaced.mesh.positions);
+}
+
 // The teapot at 500 uniform vertices: its spout does not close at the target
 // spacing; its cells are repaired where they are, the count stays near.
 TEST(UniformThinParts, TeapotAt500IsWithinTenPercent) {

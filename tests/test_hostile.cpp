@@ -439,7 +439,7 @@ TEST(Hostile, PartTooSmallForTheLinesIsKeptAsTrianglesAlone) {
   // The tiny sphere as a few triangles of its own (coarsened towards the
   // spacing: the 162 vertices of its input would spend a third of the
   // budget on a part smaller than a cell), the big one quads near the budget.
-  EXPECT_NE(s.output.note.find("kept as input triangles"), std::string::npos) << s.output.note;
+  EXPECT_NE(s.output.note.find("remeshed from their own triangles"), std::string::npos) << s.output.note;
   EXPECT_NEAR(s.output.vertices, 500, 25) << s.output.note;
   const auto& repaired = p.repairedFaces();
   const int tiny_faces = static_cast<int>(std::count(repaired.begin(), repaired.end(), 1));

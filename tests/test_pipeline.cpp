@@ -133,22 +133,38 @@ void expectRetargetEqualsFreshRun(const std::string& path, int from, int to, aq:
 TEST(AnisotropicPipeline, RetargetEqualsFreshRun) {
   AQ_REQUIRE_SHARED_MODEL(path, "rocker-arm.obj");
   aq::Pipeline fresh;
-  expectRetargetEqualsFreshRun(path, 1500, 800, &fresh);
+  expectRetargetEqualsFreshRun(path, 1500, 1100, &fresh);
 }
 
-// The bunny's holes break a cell in every prefix of the greedy order below
-// ~900 vertices: at 500 the same order with each removal checked by an
-// extraction is used (897 vertices before it). A retarget decides the same
-// way, so it still gives the fresh run's mesh.
+// A low budget on a scan with holes: the dense lines are sized for the
+// bucket of 512, a retarget within it gives the fresh run's mesh.
 TEST(AnisotropicPipeline, LowBudgetOnAHoledScanIsReached) {
   AQ_REQUIRE_SHARED_MODEL(path, "stanford-bunny.obj");
   aq::Pipeline fresh;
-  expectRetargetEqualsFreshRun(path, 2000, 500, &fresh);
+  expectRetargetEqualsFreshRun(path, 400, 500, &fresh);
   expectSameTopologyAsInput(fresh, "bunny @500");
   const auto& out = fresh.statistics().output;
   EXPECT_NEAR(out.vertices, 500, 50) << out.note;
-  EXPECT_GE(quadFraction(fresh), 0.7);            // 0.75 measured; uniform mode: 0.76
-  EXPECT_LT(fresh.statistics().error.rms, 0.01);  // 0.0068 measured; uniform mode: 0.0064
+  EXPECT_GE(quadFraction(fresh), 0.7);
+  EXPECT_LT(fresh.statistics().error.rms, 0.01);
+}
+
+// A retarget to another bucket's budget is a fresh run.
+TEST(AnisotropicPipeline, RetargetToAnotherBucketIsAFreshRun) {
+  const aq::TriangleMesh shape = aq::shapes::ellipsoid(1.0, 0.7, 0.4, 4);
+  aq::Pipeline retargeted, fresh;
+  retargeted.loadSoup(shape, "ellipsoid");
+  fresh.loadSoup(shape, "ellipsoid");
+  aq::RemeshOptions options;
+  options.target_vertices = 1500;
+  ASSERT_NE(aq::denseBucket(1500), aq::denseBucket(400));
+  retargeted.remesh(options);
+  retargeted.retarget(400);
+  options.target_vertices = 400;
+  fresh.remesh(options);
+  EXPECT_EQ(retargeted.result().indices, fresh.result().indices);
+  EXPECT_EQ(retargeted.result().positions, fresh.result().positions);
+  EXPECT_EQ(retargeted.statistics().output.target_vertices, 400);
 }
 
 // RemeshOptions::quality sets the metrics' sampling only: the same mesh, the

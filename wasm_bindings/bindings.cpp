@@ -296,7 +296,8 @@ class Remesher {
   }
 
   /// A new vertex target: re-extracts from the kept elimination sequence
-  /// (milliseconds); a uniform run is remeshed again.
+  /// (milliseconds); a uniform run, or a target in another dense bucket, is
+  /// remeshed again (retargetRemeshed() then says so: new field and lines).
   std::string retarget(int targetVertices) { return retargetImpl(targetVertices, true); }
   /// The slider's path: the same without the metrics stage (distance and
   /// alignment read 0, stats.metrics_pending is true until measure()).
@@ -320,8 +321,9 @@ class Remesher {
         pipeline_->remesh(o);
         options_ = o;
         remeshed_ = true;
+        retarget_remeshed_ = true;
       } else {
-        pipeline_->retarget(targetVertices, withMetrics);
+        retarget_remeshed_ = pipeline_->retarget(targetVertices, withMetrics);
         options_.target_vertices = targetVertices;
       }
       return pipeline_->statistics().toJson(-1);
@@ -332,6 +334,7 @@ class Remesher {
   std::string summaryJson() const { return summary().dump(); }
   bool loaded() const { return pipeline_->loaded(); }
   bool remeshed() const { return remeshed_; }
+  bool retargetRemeshed() const { return retarget_remeshed_; }
 
   // ---- the repaired input (original units) ----
   val inputPositions() const { return floats(flatten(pipeline_->inputMesh().positions)); }
@@ -362,6 +365,17 @@ class Remesher {
     for (int f = 0; f < m.numFaces(); ++f)
       for (int k = 1; k + 1 < m.faceSize(f); ++k) sizes.push_back(m.faceSize(f));
     return ints(sizes);
+  }
+  /// Per triangle of resultTriangles(): 1 where its face came from a repair
+  /// (a cell's own triangles stitched to its corners), else 0.
+  val resultTriangleRepaired() const {
+    const aq::PolygonMesh& m = pipeline_->result();
+    const std::vector<char>& repaired = pipeline_->repairedFaces();
+    std::vector<uint8_t> flags;
+    for (int f = 0; f < m.numFaces(); ++f)
+      for (int k = 1; k + 1 < m.faceSize(f); ++k)
+        flags.push_back(f < static_cast<int>(repaired.size()) && repaired[f] ? 1 : 0);
+    return bytes(flags);
   }
   /// Each polygon edge once, as index pairs (crisp quad edges, no diagonals).
   val resultEdges() const {
@@ -469,6 +483,7 @@ class Remesher {
   std::map<std::string, std::vector<uint8_t>> resources_;
   std::string name_;
   bool remeshed_ = false;
+  bool retarget_remeshed_ = false;
 };
 
 EMSCRIPTEN_BINDINGS(aniso_quad) {
@@ -481,6 +496,7 @@ EMSCRIPTEN_BINDINGS(aniso_quad) {
       .function("remesh", &Remesher::remesh)
       .function("retarget", &Remesher::retarget)
       .function("retargetFast", &Remesher::retargetFast)
+      .function("retargetRemeshed", &Remesher::retargetRemeshed)
       .function("measure", &Remesher::measure)
       .function("statsJson", &Remesher::statsJson)
       .function("summaryJson", &Remesher::summaryJson)
@@ -493,6 +509,7 @@ EMSCRIPTEN_BINDINGS(aniso_quad) {
       .function("resultFaceIndices", &Remesher::resultFaceIndices)
       .function("resultTriangles", &Remesher::resultTriangles)
       .function("resultTriangleFaceSizes", &Remesher::resultTriangleFaceSizes)
+      .function("resultTriangleRepaired", &Remesher::resultTriangleRepaired)
       .function("resultEdges", &Remesher::resultEdges)
       .function("lines", &Remesher::lines)
       .function("field", &Remesher::field)

@@ -74,6 +74,9 @@ describe('wasm module', { skip: noWasm }, () => {
     for (let f = 0; f < stats.output.faces; ++f) tris += res.faceOffsets[f + 1] - res.faceOffsets[f] - 2;
     assert.equal(res.triangles.length, tris * 3);
     assert.equal(res.triangleFaceSizes.length, tris);
+    assert.ok(res.triangleRepaired instanceof Uint8Array);
+    assert.equal(res.triangleRepaired.length, tris);
+    for (const flag of res.triangleRepaired) assert.ok(flag === 0 || flag === 1);
     for (const i of res.faceIndices) assert.ok(i >= 0 && i < stats.output.vertices);
     // Each edge once; a closed mesh has E = V + F - 2 (Euler 2).
     if (stats.output.boundary_edges === 0 && stats.output.euler_characteristic === 2)
@@ -105,6 +108,17 @@ describe('wasm module', { skip: noWasm }, () => {
     assert.equal(measured.metrics_pending, false);
     assert.equal(measured.error.rms, full.error.rms);
     assert.equal(measured.quality.alignment_deg, full.quality.alignment_deg);
+  });
+
+  test('a retarget to another dense bucket remeshes and says so', () => {
+    const ellipsoid = fs.readFileSync(path.join(repoRoot, 'models', 'ellipsoid.obj'));
+    r.load(new Uint8Array(ellipsoid), 'ellipsoid.obj');
+    r.remesh({ targetVertices: 900 });
+    r.retarget(700); // the same bucket (1024): the kept sequence
+    assert.equal(r.retargetRemeshed(), false);
+    const low = r.retarget(300); // the bucket of 512: a fresh run, new field
+    assert.equal(r.retargetRemeshed(), true);
+    assert.ok(Math.abs(low.output.vertices - 300) <= 0.1 * 300, `${low.output.vertices} vertices`);
   });
 
   test('measure before any remesh is a named error', async () => {

@@ -6,7 +6,7 @@ import bunny from 'bunny';
 import { Viewer } from './viewer.js';
 import { RemeshClient } from './client.js';
 
-const STAGES = ['load', 'clean', 'curvature', 'cross_field', 'parameterization', 'tracing', 'elimination', 'extraction', 'metrics'];
+const STAGES = ['load', 'clean', 'working_mesh', 'curvature', 'cross_field', 'parameterization', 'tracing', 'elimination', 'extraction', 'metrics'];
 const $ = (id) => document.getElementById(id);
 
 // State visible to the browser tests (window.__aq).
@@ -193,6 +193,8 @@ function renderStats(stats, summary) {
     row('quads', fmt(o.quads) + pct, 'output.quads');
     row('triangles', fmt(o.triangles));
     row('other polygons', fmt(o.other_polygons));
+    if (o.repaired_cells > 0)
+      row('repaired cells', `${fmt(o.repaired_cells)} <small>(${fmt(100 * o.repaired_area_fraction, 1)} % of the area)</small>`, 'output.repaired_cells');
     row('boundary edges', fmt(o.boundary_edges));
     row('non-manifold edges', fmt(o.nonmanifold_edges));
     row('components / Euler', `${fmt(o.components)} / ${fmt(o.euler_characteristic)}`);
@@ -201,6 +203,7 @@ function renderStats(stats, summary) {
     row('dense lines', fmt(stats.dense.lines));
     row('nodes', fmt(stats.dense.nodes));
     row('spacing', fmt(stats.dense.spacing, 4));
+    if (stats.dense.working_mesh_faces > 0) row('working mesh triangles', fmt(stats.dense.working_mesh_faces));
     row('eliminated lines', fmt(stats.eliminated_lines));
     row('singularities', fmt(stats.singularities));
     if (stats.quality) {

@@ -74,6 +74,12 @@ export class Remesher {
     return unwrap(this.native.retargetFast(Math.round(targetVertices)));
   }
 
+  /** Whether the last retarget remeshed (another dense bucket, or uniform
+   * mode): its field and singularities are new too. */
+  retargetRemeshed() {
+    return this.native.retargetRemeshed();
+  }
+
   /** Runs the metrics stage on the current result. Returns the statistics. */
   measure() {
     return unwrap(this.native.measure());
@@ -101,6 +107,7 @@ export class Remesher {
       faceIndices: n.resultFaceIndices(),
       triangles: n.resultTriangles(),
       triangleFaceSizes: n.resultTriangleFaceSizes(),
+      triangleRepaired: n.resultTriangleRepaired(),
       edges: n.resultEdges(),
     };
   }

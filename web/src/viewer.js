@@ -13,6 +13,9 @@ const COLORS = {
   quad: 0xe9edf2,
   triangle: 0xffc94d,
   other: 0xf59f9f,
+  // Faces from a local repair (a cell's own triangles stitched to its corners).
+  repairedQuad: 0xd0bfff,
+  repairedOther: 0xa38cf0,
   edge: 0x1d2430,
   family: [0xd9480f, 0x1971c2],
   removed: 0x9aa3ad,
@@ -224,13 +227,17 @@ export class Viewer {
     const tri = res.triangles;
     const pos = res.positions;
     const n = tri.length;
-    // Non-indexed so each face carries its own colour (quad / triangle / other).
+    // Non-indexed so each face carries its own colour (quad / triangle /
+    // other; repaired faces in their own two shades).
     const p = new Float32Array(n * 3);
     const c = new Float32Array(n * 3);
     const colors = { 4: new THREE.Color(COLORS.quad), 3: new THREE.Color(COLORS.triangle), other: new THREE.Color(COLORS.other) };
+    const repairedQuad = new THREE.Color(COLORS.repairedQuad);
+    const repairedOther = new THREE.Color(COLORS.repairedOther);
     for (let t = 0; t < n / 3; ++t) {
       const size = res.triangleFaceSizes[t];
-      const col = colors[size] || colors.other;
+      const repaired = res.triangleRepaired && res.triangleRepaired[t];
+      const col = repaired ? (size === 4 ? repairedQuad : repairedOther) : colors[size] || colors.other;
       for (let k = 0; k < 3; ++k) {
         const v = tri[3 * t + k];
         const o = 9 * t + 3 * k;

@@ -36,7 +36,8 @@ const ready = Remesher.create(createAnisoQuad, { locateFile: () => wasmUrl }).th
 });
 ready.catch((e) => self.postMessage({ type: 'error', name: 'InternalError', message: `cannot start WebAssembly: ${e && e.message ? e.message : e}` }));
 
-// A retarget changes only the result and which lines are kept.
+// A retarget within the dense bucket changes only the result and which lines
+// are kept; one that remeshed changes the field too.
 function resultBuffers(withField = true) {
   const buffers = { result: remesher.result(), lines: remesher.lines() };
   if (withField) {
@@ -69,7 +70,7 @@ const handlers = {
     // metrics: false is the slider's path (stats.metrics_pending; measured on release).
     const stats = msg.metrics === false ? remesher.retargetFast(msg.targetVertices) : remesher.retarget(msg.targetVertices);
     stats.worker_ms = performance.now() - t0;
-    post({ type: 'result', stage: 'retarget', stats, buffers: resultBuffers(false), id: msg.id });
+    post({ type: 'result', stage: 'retarget', stats, buffers: resultBuffers(remesher.retargetRemeshed()), id: msg.id });
   },
   export(msg) {
     const format = msg.format || 'obj';

@@ -413,18 +413,13 @@ class Remesher {
   val field() const { return FlatLines(pipeline_->fieldPolylines()).toJs(); }
   /// {positions: Float32Array (x,y,z per singularity), indices: Float32Array}.
   val singularities() const {
-    // At the centroid of the triangle that holds each one, in input units.
+    // At the centroid of the working-mesh triangle that holds each one, in input units.
     val out = val::object();
     std::vector<float> pos;
     std::vector<float> index;
-    const aq::TriangleMesh& m = pipeline_->normalizedMesh();
-    for (const aq::FieldSingularity& s : pipeline_->crossField().singularities) {
-      if (s.face < 0 || s.face >= m.numFaces()) continue;
-      const auto& t = m.triangles[s.face];
-      const aq::Vec3 c =
-          pipeline_->denormalize((m.positions[t[0]] + m.positions[t[1]] + m.positions[t[2]]) / 3.0);
-      for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(c[k]));
-      index.push_back(static_cast<float>(s.index()));
+    for (const auto& [position, singularity_index] : pipeline_->singularityPositions()) {
+      for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(position[k]));
+      index.push_back(static_cast<float>(singularity_index));
     }
     out.set("positions", floats(pos));
     out.set("indices", floats(index));

@@ -70,8 +70,10 @@ describe('wasm module: std::bad_alloc at the 4 GB heap limit', { skip: noWasm, t
     // An abort or trap would be a RuntimeError / WebAssembly.RuntimeError, not ours.
     assert.equal(error.name, 'ResourceLimitError', `${error.name}: ${error.message}`);
     assert.equal(error.message, 'octa.obj: out of memory (the WebAssembly heap is limited to 4096 MB); try a smaller model or a lower target');
-    // A genuine failure at the heap's limit, not the guard's estimate.
-    assert.ok(heapMb > 3000, `heap grew to ${heapMb.toFixed(0)} MB before failing`);
+    // A genuine failure at the heap's limit, not the guard's estimate: the
+    // heap is past half its limit, where the next doubling of a large array
+    // (how the working mesh grows) no longer fits.
+    assert.ok(heapMb > 2048, `heap grew to ${heapMb.toFixed(0)} MB before failing`);
     console.log(`# bad_alloc after ${ms.toFixed(0)} ms with a ${heapMb.toFixed(0)} MB heap: "${error.message}"`);
   });
 

@@ -141,8 +141,11 @@ describe('wasm module', { skip: noWasm }, () => {
       }
       const field = r.field();
       if (field.family.length > 0) {
-        // Two segments (one per direction of the cross) per vertex.
-        assert.equal(field.family.length, 2 * stats.input.vertices, `${model}: field segments`);
+        // Two segments (one per direction of the cross) per vertex of the
+        // working mesh (which refines the input), at most ~40k vertices drawn.
+        assert.equal(field.family.length % 2, 0, `${model}: field segments in pairs`);
+        assert.ok(field.family.length >= 2 * stats.input.vertices, `${model}: ${field.family.length} field segments`);
+        assert.ok(field.family.length <= 2 * 40000 + 2, `${model}: ${field.family.length} field segments`);
         assert.deepEqual([...new Set(field.family)].sort(), [0, 1]);
       }
     }

@@ -525,7 +525,10 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& xy) 
 
 struct PairHash {
   size_t operator()(const std::pair<long long, long long>& p) const {
-    return std::hash<long long>()(p.first * 1000003LL ^ p.second);
+    // Unsigned: the keys use all 64 bits, and a signed product would overflow.
+    const unsigned long long a = static_cast<unsigned long long>(p.first);
+    const unsigned long long b = static_cast<unsigned long long>(p.second);
+    return std::hash<unsigned long long>()(a * 1000003ULL ^ b);
   }
 };
 

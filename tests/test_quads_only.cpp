@@ -124,25 +124,22 @@ void checkModel(const std::string& file, bool strict) {
   if (strict) {
     EXPECT_NEAR(split.output.vertices, target, 0.05 * target) << what << ": " << split.output.note;
   }
-  const int chi = split.input.euler_characteristic;
-  options.quads_only = false;
-  const int start_target = std::max(4, (target + 3 * chi + 2) / 4);
-  options.target_vertices = start_target;
-  p.remesh(options);
-  const double start_rms = p.statistics().error.rms;
+  std::printf("%s: quads-only %d vertices, RMS %.5f\n", what.c_str(), split.output.vertices,
+              split.error.rms);
+  if (!strict) return;
   // The split puts its new points on the input: more accurate than the mesh
   // it starts from (with the repairs the vertex estimate misses, the mesh it
-  // splits is not always the fresh run at that target: strict only).
-  if (strict) {
-    EXPECT_LT(split.error.rms, start_rms) << what;
-  }
-  std::printf("%s: quads-only %d vertices RMS %.5f; the mesh it splits (target %d) RMS %.5f\n",
-              what.c_str(), split.output.vertices, split.error.rms, start_target, start_rms);
-  if (strict) {
-    options.target_vertices = target;
-    p.remesh(options);
-    EXPECT_LE(split.error.rms, 1.10 * p.statistics().error.rms) << what;
-  }
+  // splits is not always the fresh run at that target).
+  const int chi = split.input.euler_characteristic;
+  options.quads_only = false;
+  options.target_vertices = std::max(4, (target + 3 * chi + 2) / 4);
+  p.remesh(options);
+  const double start_rms = p.statistics().error.rms;
+  EXPECT_LT(split.error.rms, start_rms) << what << ": the mesh it splits (target "
+                                        << options.target_vertices << ") RMS " << start_rms;
+  options.target_vertices = target;
+  p.remesh(options);
+  EXPECT_LE(split.error.rms, 1.10 * p.statistics().error.rms) << what;
 }
 
 const char* kModels[] = {"boot.obj",

@@ -22,6 +22,11 @@ endif()
 add_compile_options(-ffp-contract=off)
 
 if(AQ_SANITIZE)
+  # -O1 with line tables only: what the sanitizers need for their reports, and
+  # a third less compile time than -O2 -g (the sanitizer builds dominate ./test).
+  string(REGEX REPLACE "-O[0-9s]|-g[0-9]?" "" CMAKE_CXX_FLAGS_RELWITHDEBINFO "${CMAKE_CXX_FLAGS_RELWITHDEBINFO}")
+  string(REGEX REPLACE "-O[0-9s]|-g[0-9]?" "" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
+  add_compile_options(-O1 -g1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

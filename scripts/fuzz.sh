@@ -10,8 +10,9 @@ if ! command -v clang++-14 >/dev/null; then
   echo "fuzz: clang++-14 missing (apt-get install clang-14 libclang-rt-14-dev)" >&2
   exit 1
 fi
+# AQ_FUZZ_BUILD_TESTS=ON keeps the tests in this build (./test runs them here too).
 CXX=clang++-14 CC=clang-14 cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAQ_FUZZ=ON \
-  -DAQ_BUILD_TESTS=OFF -DAQ_BUILD_BENCH=OFF >/dev/null
+  -DAQ_BUILD_TESTS="${AQ_FUZZ_BUILD_TESTS:-OFF}" -DAQ_BUILD_BENCH=OFF >/dev/null
 cmake --build build-fuzz -j"$(nproc)" --target fuzz_obj fuzz_gltf fuzz_stl fuzz_ply fuzz_pipeline >/dev/null
 
 work=build-fuzz/run

@@ -560,7 +560,12 @@ TEST(HostileLimits, CliMaxMemory) {
   // The estimate is fitted to uninstrumented builds (28 MB measured here, 45
   // estimated); AddressSanitizer's shadow memory, redzones and quarantine add
   // a multiple plus a fixed part (194 MB measured for this run).
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)  // clang's spelling of __SANITIZE_ADDRESS__
+#define AQ_ADDRESS_SANITIZER 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__) || defined(AQ_ADDRESS_SANITIZER)
   const double instrumentation = 4.0, fixed_mb = 256.0;
 #else
   const double instrumentation = 1.0, fixed_mb = 0.0;

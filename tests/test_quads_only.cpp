@@ -142,34 +142,8 @@ void checkModel(const std::string& file, bool strict) {
   EXPECT_LE(split.error.rms, 1.10 * p.statistics().error.rms) << what;
 }
 
-const char* kModels[] = {"boot.obj",
-                         "cheburashka.obj",
-                         "fandisk.obj",
-                         "fertility.obj",
-                         "kitten.obj",
-                         "lilium.obj",
-                         "plane_holes.obj",
-                         "prusa_extruder_cover.obj",
-                         "prusa_x_end_idler.obj",
-                         "rocker-arm.obj",
-                         "scorpion.obj",
-                         "skull_lowres.obj",
-                         "spot.obj",
-                         "stanford-bunny.obj",
-                         "suzanne.obj",
-                         "teapot.obj",
-                         "trimesh_featuretype.obj",
-                         "trimesh_plate_holes.obj",
-                         "trimesh_tray_bottom.obj",
-                         "truck.obj",
-                         "voron_xy_joint_right_lower.obj"};
-
 std::string testName(const ::testing::TestParamInfo<const char*>& info) {
-  std::string name = info.param;
-  name = name.substr(0, name.find('.'));
-  for (char& c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return name;
+  return aq::test::modelTestName(info.param);
 }
 
 class QuadsOnlyModel : public ::testing::TestWithParam<const char*> {};
@@ -186,4 +160,4 @@ TEST_P(QuadsOnlyModel, AllQuadsTopologyAndBudget) {
   checkModel(GetParam(), aq::test::strictAcceptance());
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel, ::testing::ValuesIn(kModels), testName);
+INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel, ::testing::ValuesIn(aq::test::sharedModelFiles()), testName);

@@ -16,37 +16,13 @@
 
 namespace {
 
-const char* kRealMeshes[] = {"boot.obj",
-                             "cheburashka.obj",
-                             "fandisk.obj",
-                             "fertility.obj",
-                             "kitten.obj",
-                             "lilium.obj",
-                             "plane_holes.obj",
-                             "prusa_extruder_cover.obj",
-                             "prusa_x_end_idler.obj",
-                             "rocker-arm.obj",
-                             "scorpion.obj",
-                             "skull_lowres.obj",
-                             "spot.obj",
-                             "stanford-bunny.obj",
-                             "suzanne.obj",
-                             "teapot.obj",
-                             "trimesh_featuretype.obj",
-                             "trimesh_plate_holes.obj",
-                             "trimesh_tray_bottom.obj",
-                             "truck.obj",
-                             "voron_xy_joint_right_lower.obj"};
 
 using Param = std::tuple<const char*, aq::RemeshMode>;
 
 class RealMesh : public ::testing::TestWithParam<Param> {};
 
 std::string paramName(const ::testing::TestParamInfo<Param>& info) {
-  std::string name = std::get<0>(info.param);
-  name = name.substr(0, name.find('.'));
-  for (char& c : name)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  const std::string name = aq::test::modelTestName(std::get<0>(info.param));
   return name + (std::get<1>(info.param) == aq::RemeshMode::Uniform ? "_uniform" : "_anisotropic");
 }
 
@@ -94,6 +70,6 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
 
 INSTANTIATE_TEST_SUITE_P(
     SharedModels, RealMesh,
-    ::testing::Combine(::testing::ValuesIn(kRealMeshes),
+    ::testing::Combine(::testing::ValuesIn(aq::test::sharedModelFiles()),
                        ::testing::Values(aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform)),
     paramName);

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <cctype>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -22,6 +23,28 @@ namespace aq::test {
 inline bool strictAcceptance() {
   const char* v = std::getenv("AQ_STRICT_ACCEPTANCE");
   return v && std::string(v) == "1";
+}
+
+// The meshes of ../shared/models (its README: sources and licences), for
+// the tests that sweep every one of them.
+inline const std::vector<const char*>& sharedModelFiles() {
+  static const std::vector<const char*> files = {
+      "boot.obj",          "cheburashka.obj",         "fandisk.obj",
+      "fertility.obj",     "kitten.obj",              "lilium.obj",
+      "plane_holes.obj",   "prusa_extruder_cover.obj", "prusa_x_end_idler.obj",
+      "rocker-arm.obj",    "scorpion.obj",            "skull_lowres.obj",
+      "spot.obj",          "stanford-bunny.obj",      "suzanne.obj",
+      "teapot.obj",        "trimesh_featuretype.obj", "trimesh_plate_holes.obj",
+      "trimesh_tray_bottom.obj", "truck.obj",         "voron_xy_joint_right_lower.obj"};
+  return files;
+}
+
+// A GoogleTest name for a model file: its stem, other characters as '_'.
+inline std::string modelTestName(const std::string& file) {
+  std::string name = file.substr(0, file.find('.'));
+  for (char& c : name)
+    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+  return name;
 }
 
 inline std::string sharedModel(const std::string& file) {

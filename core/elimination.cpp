@@ -5,11 +5,25 @@
 #include <queue>
 #include <tuple>
 #include <unordered_map>
-#include <cstdio>
-#include <cstdlib>
 
 namespace aq {
 namespace {
+
+// The mean distance between consecutive nodes along the lines of the dense
+// graph: the length unit of Ev (1 when the graph has no arcs).
+double meanArcLength(const LineGraph& graph) {
+  double sum = 0;
+  long long arcs = 0;
+  for (const DenseLine& line : graph.lines) {
+    const int n = static_cast<int>(line.nodes.size());
+    for (int i = 0; i + 1 < n + (line.closed ? 1 : 0) && n > 1; ++i) {
+      sum += (graph.nodes[line.nodes[(i + 1) % n]].position - graph.nodes[line.nodes[i]].position)
+                 .norm();
+      ++arcs;
+    }
+  }
+  return arcs > 0 && sum > 0 ? sum / arcs : 1.0;
+}
 
 struct Occurrence {
   int line;
@@ -42,6 +56,7 @@ class LiveGraph {
       }
     }
     node_alive_.assign(graph.nodes.size(), 1);
+    unit_ = meanArcLength(graph);
     if (options.cells) {
       initGuard(*options.cells);
     } else {
@@ -66,11 +81,14 @@ class LiveGraph {
     return g_.nodes[g_.lines[line].nodes[index]].position;
   }
 
+  // E(L) (elimination.h). Both terms are dimensionless: En is an angle, Ev a
+  // volume in units of the dense arc length (unit_), so neither depends on
+  // the model's size or on the dense resolution.
   double error(int l) const {
     const DenseLine& line = g_.lines[l];
     double sum_en = 0, sum_ev = 0;
     int count = 0;
-    const int n = static_cast<int>(line.nodes.size());
+    const double unit4 = unit_ * unit_ * unit_ * unit_;
     forEachAlive(l, [&](int i) {
       const int node = line.nodes[i];
       if (g_.nodes[node].kind != NodeKind::Crossing) return;
@@ -83,17 +101,21 @@ class LiveGraph {
       const Vec3 b = position(other.line, p3) - v2;
       const double na = a.norm(), nb = b.norm();
       if (!(na > 0 && nb > 0)) return;
-      const double en = std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
+      sum_en += std::acos(std::clamp(a.dot(b) / (na * nb), -1.0, 1.0));
       int i6 = next_[l][i];
       if (i6 < 0) i6 = prev_[l][i];
       const double along = i6 >= 0 && i6 != i ? (position(l, i6) - v2).norm() : 0.0;
-      sum_en += en;
-      sum_ev += 0.5 * a.cross(b).norm() * along;
+      // Removing v2 replaces v1v2v3 by the chord v1v3: the surface there moves
+      // by up to the triangle's height h, over a strip |v1v3| wide and |v2v6|
+      // long. h²·|v1v3|·|v2v6| is the squared error it adds (up to a constant).
+      const double chord = (a + b).norm();
+      const double h = chord > 0 ? a.cross(b).norm() / chord : 0.0;
+      sum_ev += h * h * chord * along / unit4;
       ++count;
     });
-    (void)n;
-    const double en = count ? sum_en / count : 0.0;
-    return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-sum_ev));
+    if (count == 0) return 0.0;
+    const double en = sum_en / count, ev = sum_ev / count;
+    return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-ev));
   }
 
   // Whether removing l keeps faces within the aspect bound and closed lines crossed enough.
@@ -524,6 +546,7 @@ class LiveGraph {
 
   const LineGraph& g_;
   const EliminationOptions& options_;
+  double unit_ = 1.0;  // Ev's length unit: meanArcLength of the dense graph
   std::vector<char> kept_;
   std::vector<std::vector<Occurrence>> occurrences_;
   std::vector<std::vector<int>> prev_, next_;  // -2 marks an unlinked index

@@ -12,10 +12,19 @@
 // * En(v2) = the turning angle of L′ at v2: the angle between v1v2 and v2v3
 //   (the paper's eq. 3 approximates the normal change across L by it);
 //   En(L) is its mean over the crossing nodes of L (eq. 4).
-// * Ev(v2) = the volume of the prism of triangle (v1, v2, v3) swept along
-//   |v2v6|: ½ |v1v2 × v2v3| · |v2v6| (eq. 5 as the figure describes it);
-//   Ev(L) is its sum over L (eq. 6). Lengths are in units of the normalized
-//   bounding-box diagonal, so E does not depend on the model's units.
+// * Ev(v2) = the squared error of removing v2: L′ then runs along the chord
+//   v1v3, so the surface moves by up to the height h of triangle (v1, v2, v3)
+//   over a strip |v1v3| wide and |v2v6| long: h²·|v1v3|·|v2v6| (the prism of
+//   eq. 5, weighted by its height, as the RMS error weighs it). Ev(L) is its
+//   mean over the crossing nodes of L, in units of the mean arc length of the
+//   dense graph (to the fourth power). Both terms are then dimensionless and
+//   independent of the model's size and of the dense resolution; Ev grows
+//   with the gaps around a line (∝ gap⁵·κ²) where En grows with the gap
+//   only, so Ev keeps lines where the kept ones are already sparse. Measured
+//   over the 21 real models at 500–4000 vertices (BENCHMARKS.md, "Elimination
+//   metric"): the paper's sum of prisms in diagonal units is ~10⁻⁵ and
+//   changed nothing; this Ev lowers the RMS by 16 % (geometric mean) and
+//   αn = αv = 0.5 orders best (0.8 / 0.2 is 4 % worse).
 // Boundary lines are never removed. Guards keep the result a valid mesh: a
 // removal is skipped when it would stretch a face beyond `max_aspect` or
 // leave a closed line with fewer than `min_closed_crossings` crossings, and,
@@ -41,8 +50,8 @@
 namespace aq {
 
 struct EliminationOptions {
-  double alpha_n = 0.8;  // weight of the normal-variation term En; paper default 0.8
-  double alpha_v = 0.2;  // weight of the volume term Ev; paper default 0.2
+  double alpha_n = 0.5;  // weight of the normal-variation term En; default 0.5 (paper 0.8)
+  double alpha_v = 0.5;  // weight of the volume term Ev; default 0.5 (paper 0.2)
   double max_aspect =
       16.0;  // a removal may not make a face longer across than this × its length along; default 16
   int min_closed_crossings = 3;  // a closed line keeps at least this many crossings; default 3

@@ -34,8 +34,8 @@ struct RemeshOptions {
   int target_vertices = 2000;  // output vertex budget
   double spacing = 0.0;        // dense line spacing / diagonal; 0 = automatic
   RemeshMode mode = RemeshMode::Anisotropic;
-  double alpha_n = 0.8;        // weight of the normal-variation term (paper §III)
-  double alpha_v = 0.2;        // weight of the volume term
+  double alpha_n = 0.5;        // weight of the normal-variation term (paper §III; default 0.5)
+  double alpha_v = 0.5;        // weight of the volume term (default 0.5)
   double max_aspect = 16.0;    // elimination guard: longest face side / shortest
   double dense_factor = 4.0;   // anisotropic: dense lines have this × the budget's vertices
   // The working mesh (working_mesh.h) resolves the dense spacing s: its edges

@@ -66,17 +66,51 @@ TEST(Elimination, ErrorMatchesTheTurningAngleOfTheCrossingLines) {
   const std::vector<double> e = aq::lineErrors(g, only_normals);
   EXPECT_NEAR(e[0], 1.0 - std::exp(-2 * M_PI / parallels), 1e-9);
   EXPECT_NEAR(e[parallels], 1.0 - std::exp(-2 * M_PI / meridians), 1e-9);
-  // Default weights on a torus of normalized size: Ev(L) sums the prisms
-  // ½|v1v2 × v2v3|·|v2v6| over the line; on parallel v = 0 every node sees the
-  // same prism (the meridian circle of radius r, the parallel of radius R + r).
-  const double R = 0.2, r = 0.05;
-  const aq::LineGraph small = torusGraph(parallels, meridians, R, r);
+  // Ev at the default weights: at a node v2 of parallel 0 (v = 0) the meridian
+  // turns by dv between chords c = 2r·sin(dv/2); removing v2 moves the surface
+  // by h = c·sin(dv/2) over a strip |v1v3| = 2c·cos(dv/2) wide and |v2v6| =
+  // 2(R + r)·sin(du/2) long. Every node sees the same, so Ev(L) (the mean) is
+  // h²·|v1v3|·|v2v6| / unit⁴, unit being the mean arc length of the graph.
   const double dv = 2 * M_PI / parallels, du = 2 * M_PI / meridians;
-  const double chord = 2 * r * std::sin(dv / 2);  // |v1v2| = |v2v3|
-  const double prism = 0.5 * chord * chord * std::sin(dv) * 2 * (R + r) * std::sin(du / 2);
-  const std::vector<double> d = aq::lineErrors(small);
-  EXPECT_NEAR(d[0], 0.8 * (1.0 - std::exp(-dv)) + 0.2 * (1.0 - std::exp(-meridians * prism)), 1e-9);
+  auto expectedError = [&](double R, double r) {
+    const double c = 2 * r * std::sin(dv / 2);
+    const double h = c * std::sin(dv / 2), width = 2 * c * std::cos(dv / 2);
+    const double along = 2 * (R + r) * std::sin(du / 2);
+    double arcs = 0;  // each parallel has `meridians` arcs, each meridian `parallels`
+    for (int p = 0; p < parallels; ++p)
+      arcs += meridians * 2 * (R + r * std::cos(2 * M_PI * p / parallels)) * std::sin(du / 2);
+    arcs += meridians * parallels * c;
+    const double unit = arcs / (2.0 * meridians * parallels);
+    const double ev = h * h * width * along / std::pow(unit, 4);
+    return 0.5 * (1.0 - std::exp(-dv)) + 0.5 * (1.0 - std::exp(-ev));
+  };
+  const std::vector<double> d = aq::lineErrors(g);
+  EXPECT_NEAR(d[0], expectedError(2.0, 0.5), 1e-9);
   EXPECT_LT(d[parallels], d[0]);
+  // Both terms are dimensionless: the same torus 1000 times larger (or smaller) scores the same.
+  for (double scale : {1e-3, 1e3}) {
+    const std::vector<double> scaled = aq::lineErrors(torusGraph(parallels, meridians, 2.0 * scale, 0.5 * scale));
+    for (size_t l = 0; l < d.size(); ++l) EXPECT_NEAR(scaled[l], d[l], 1e-9) << "line " << l;
+  }
+}
+
+TEST(Elimination, TheVolumeTermChangesTheOrder) {
+  // A torus whose meridians are unevenly spaced. En of a parallel is the
+  // meridians' turn, the same at every node; Ev grows with the gaps between
+  // parallels and along them, so at αn = 0.8 moving αv alone reorders lines.
+  std::vector<double> us;
+  for (int m = 0; m < 24; ++m) us.push_back(M_PI * m / 24);       // dense half
+  for (int m = 0; m < 8; ++m) us.push_back(M_PI + M_PI * m / 8);  // sparse half
+  const aq::LineGraph g = torusGraph(12, us);
+  aq::EliminationOptions with_volume, without_volume;
+  with_volume.alpha_n = without_volume.alpha_n = 0.8;
+  with_volume.alpha_v = 0.8;
+  without_volume.alpha_v = 0.0;
+  const std::vector<double> e = aq::lineErrors(g, with_volume);
+  const std::vector<double> n = aq::lineErrors(g, without_volume);
+  // At the default weights Ev is a real part of E, not a tie-breaker.
+  EXPECT_GT(e[0] - n[0], 0.1 * e[0]);
+  EXPECT_NE(aq::eliminateLines(g, with_volume).order, aq::eliminateLines(g, without_volume).order);
 }
 
 TEST(Elimination, RemovesLinesAcrossTheFlatDirectionFirst) {
@@ -226,7 +260,9 @@ TEST(Elimination, CellGuardKeepsEveryPrefixADiskMeshWithExactCounts) {
       valid += ok;
       if (!ok && check_counts) ADD_FAILURE() << "prefix " << p << " of " << seq.order.size() << ": valid " << c.valid() << " chi " << c.euler_characteristic << " loops " << c.boundary_loops << " comps " << c.components << " nmv " << c.nonmanifold_vertices << " nme " << c.nonmanifold_edges << " deg " << c.degenerate_faces;
       ++checked;
-      if (check_counts) EXPECT_EQ(seq.vertex_count[p], e.mesh.numVertices()) << "prefix " << p;
+      if (check_counts) {
+        EXPECT_EQ(seq.vertex_count[p], e.mesh.numVertices()) << "prefix " << p;
+      }
     }
     return std::pair<int, int>{valid, checked};
   };

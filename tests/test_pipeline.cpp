@@ -3,6 +3,7 @@
 // exact retargeting from the kept elimination sequence.
 #include <gtest/gtest.h>
 
+#include "elimination.h"
 #include "errors.h"
 #include "pipeline.h"
 #include "shapes.h"
@@ -61,6 +62,53 @@ TEST(AnisotropicPipeline, BeatsUniformOnFandisk) {
     EXPECT_NEAR(anisotropic_vertices, budget, 0.05 * budget);
     EXPECT_LT(anisotropic_rms, uniform_rms) << "budget " << budget;
   }
+}
+
+// Issue 18: both weights of E(L) matter at their defaults, and the metric
+// does not depend on the model's units.
+TEST(AnisotropicPipeline, VolumeWeightChangesTheMeshAndScaleDoesNot) {
+  AQ_REQUIRE_SHARED_MODEL(path, "spot.obj");
+  const aq::TriangleMesh mesh = aq::readMeshFile(path);
+  auto run = [](const aq::TriangleMesh& m, double alpha_v) {
+    aq::Pipeline p;
+    p.loadSoup(m, "spot");
+    aq::RemeshOptions options;
+    options.target_vertices = 1000;
+    options.alpha_n = 0.8;
+    options.alpha_v = alpha_v;
+    p.remesh(options);
+    expectSameTopologyAsInput(p, "spot");
+    return std::make_pair(p.result(), p.eliminationSequence().order);
+  };
+  const auto [low, low_order] = run(mesh, 0.2);
+  const auto [high, high_order] = run(mesh, 0.8);
+  EXPECT_NE(low_order, high_order) << "αv alone did not change the elimination order";
+  EXPECT_TRUE(low.indices != high.indices || low.positions != high.positions)
+      << "αv alone did not change the mesh";
+  // E(L) of the real dense lines is the same in any units: scale them by 1000.
+  aq::Pipeline p;
+  p.loadSoup(mesh, "spot");
+  aq::RemeshOptions options;
+  options.target_vertices = 1000;
+  p.remesh(options);
+  aq::LineGraph scaled = p.denseLines();
+  for (aq::LineNode& n : scaled.nodes) n.position *= 1000.0;
+  scaled.spacing *= 1000.0;
+  const std::vector<double> e = aq::lineErrors(p.denseLines());
+  const std::vector<double> e_scaled = aq::lineErrors(scaled);
+  ASSERT_EQ(e.size(), e_scaled.size());
+  double ev_share = 0;
+  for (size_t l = 0; l < e.size(); ++l) EXPECT_NEAR(e_scaled[l], e[l], 1e-9) << "line " << l;
+  // And the volume term is a real share of E on this model, not a tie-breaker.
+  aq::EliminationOptions only_normals;
+  only_normals.alpha_v = 0.0;
+  const std::vector<double> en = aq::lineErrors(p.denseLines(), only_normals);
+  double sum = 0;
+  for (size_t l = 0; l < e.size(); ++l) {
+    ev_share += e[l] - en[l];
+    sum += e[l];
+  }
+  EXPECT_GT(ev_share, 0.1 * sum);
 }
 
 TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargeting) {

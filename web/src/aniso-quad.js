@@ -49,8 +49,8 @@ const ATTRS = {
   'target-vertices': { prop: 'targetVertices', type: 'int', def: 2000 },
   spacing: { prop: 'spacing', type: 'float', def: 0 },
   mode: { prop: 'mode', type: 'string', def: 'anisotropic' },
-  'alpha-n': { prop: 'alphaN', type: 'float', def: 0.8 },
-  'alpha-v': { prop: 'alphaV', type: 'float', def: 0.2 },
+  'alpha-n': { prop: 'alphaN', type: 'float', def: 0.5 },
+  'alpha-v': { prop: 'alphaV', type: 'float', def: 0.5 },
   'quads-only': { prop: 'quadsOnly', type: 'bool', def: false },
 };
 

@@ -33,8 +33,8 @@ state.client = client;
 const params = {
   targetVertices: 2000,
   spacing: 0,
-  alphaN: 0.8,
-  alphaV: 0.2,
+  alphaN: 0.5,
+  alphaV: 0.5,
   mode: 'anisotropic',
   quadsOnly: false,
   remesh: () => runRemesh(),

@@ -260,7 +260,7 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       const garbage = el.targetVertices;
       return { defaults, flags, fromAttrs, attrs, garbage, observed: el.constructor.observedAttributes, workers: window.__workers.length };
     });
-    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.8, alphaV: 0.2, src: '', quadsOnly: false });
+    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.5, alphaV: 0.5, src: '', quadsOnly: false });
     assert.deepEqual(r.flags, [true, true, true, false, '', false]);
     assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', src: 'models/sphere.obj', layers: 'result,edges', show: 'lines,quads' });
     assert.deepEqual(r.attrs, {

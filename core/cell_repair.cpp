@@ -1043,17 +1043,25 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       trial.positions = out.positions;
       trial.positions.insert(trial.positions.end(), new_positions.begin(), new_positions.end());
       trial.positions.insert(trial.positions.end(), patch.positions.begin(), patch.positions.end());
-      std::vector<int> trial_faces;
+      std::vector<int> trial_faces, kept_source;
       for (int f : part_faces[c]) {
         if (set[f]) continue;
         trial.addFace(withInsertions(out, f, patch.insertions));
         trial_faces.push_back(trial.numFaces() - 1);
+        kept_source.push_back(f);
       }
       for (const auto& face : patch.faces) {
         trial.addFace(face);
         trial_faces.push_back(trial.numFaces() - 1);
       }
-      if (!partValid(trial, trial_faces, want[c])) continue;
+      if (!partValid(trial, trial_faces, want[c])) {
+        // Kept faces the patch joins badly (a pair of faces closed on
+        // themselves beside it, a fan that meets it at a vertex) are part of
+        // the defect: the next ring takes them in.
+        for (int t : badlyJoinedFaces(trial, trial_faces))
+          if (t < static_cast<int>(kept_source.size())) set[kept_source[t]] = 1;
+        continue;
+      }
       done = true;
       for (int f : faces) replaced[f] = 1;
       new_positions.insert(new_positions.end(), patch.positions.begin(), patch.positions.end());

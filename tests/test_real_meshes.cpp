@@ -2,19 +2,54 @@
 // genus-23 tray, plates with holes, scans with handles and thin limbs, a
 // 50-part truck) gets a real quad mesh (issue 15): at 1000, 2000 and 4000
 // vertices, in both modes (uniform at 2000 only unless strict), the
-// repaired input's topology and never the input triangles back. The issue's quad share (85 %), budget (5 %) and
-// repaired share (< 25 % of the area) are printed per row and asserted with
-// AQ_STRICT_ACCEPTANCE=1 (not met on every model yet: BENCHMARKS.md).
+// repaired input's topology and never the input triangles back. The issue's
+// quad share (85 %), budget (5 %) and repaired share (< 25 % of the area)
+// are asserted on every row but the few listed in kShortRows, which do not
+// meet them yet (BENCHMARKS.md); AQ_STRICT_ACCEPTANCE=1 asserts those too.
 // Skipped when the folder is absent.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
+#include <tuple>
 
 #include "pipeline.h"
 #include "test_util.h"
 
 namespace {
+
+// Rows that do not meet the issue's bounds yet (BENCHMARKS.md, "Real
+// meshes"): printed as SHORT, asserted only when strict. A row that starts
+// to meet them should leave this list.
+struct ShortRow {
+  const char* model;  // file stem
+  aq::RemeshMode mode;
+  int target;
+};
+constexpr ShortRow kShortRows[] = {
+    // 60 thin non-manifold panels, most smaller than a cell.
+    {"truck", aq::RemeshMode::Anisotropic, 1000},
+    {"truck", aq::RemeshMode::Anisotropic, 2000},
+    {"truck", aq::RemeshMode::Anisotropic, 4000},
+    {"truck", aq::RemeshMode::Uniform, 1000},
+    {"truck", aq::RemeshMode::Uniform, 2000},
+    {"truck", aq::RemeshMode::Uniform, 4000},
+    // Genus 23 at a low budget: the lines around the holes cannot all go.
+    {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 1000},
+    {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 2000},
+    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 1000},
+    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 2000},  // 36 % of the area repaired
+    {"voron_xy_joint_right_lower", aq::RemeshMode::Uniform, 1000},  // 26 % repaired
+    // 85.0 %, on the bound.
+    {"plane_holes", aq::RemeshMode::Uniform, 1000},
+};
+
+bool shortRow(const std::string& file, aq::RemeshMode mode, int target) {
+  const std::string stem = file.substr(0, file.find('.'));
+  for (const ShortRow& r : kShortRows)
+    if (stem == r.model && mode == r.mode && target == r.target) return true;
+  return false;
+}
 
 
 using Param = std::tuple<const char*, aq::RemeshMode>;
@@ -50,7 +85,8 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
     aq::test::expectSameTopologyAsInput(pipeline, what);
     EXPECT_EQ(s.output.note.find("input triangles returned"), std::string::npos) << what;
     const double quads = s.output.faces ? double(s.output.quads) / s.output.faces : 0.0;
-    if (aq::test::strictAcceptance()) {
+    const bool known_short = shortRow(file, mode, target);
+    if (!known_short || aq::test::strictAcceptance()) {
       EXPECT_GE(quads, 0.85) << what << ": " << s.output.note;
       EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << what << ": " << s.output.note;
       // Repairs are local: a small share of the surface.
@@ -58,9 +94,10 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
     }
     singularities[i] = s.singularities;
     std::printf("%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
-                "(%.3f of the area), RMS %.5f\n",
+                "(%.3f of the area), RMS %.5f%s\n",
                 what.c_str(), s.output.vertices, 100 * quads, s.singularities,
-                s.output.repaired_cells, s.output.repaired_area_fraction, s.error.rms);
+                s.output.repaired_cells, s.output.repaired_area_fraction, s.error.rms,
+                known_short ? "  SHORT (kShortRows)" : "");
   }
   // A field at the output's scale: fewer singularities for fewer vertices.
   if (aq::test::strictAcceptance()) {

@@ -294,14 +294,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // multiply the frequency); it and the field's scale are rounded down to a
   // power of √2, so that nearby targets share them and the result changes
   // smoothly with the target.
-  // 0.5 rather than 0.7: measured over the 21 real models at 1000–4000
-  // vertices, the same RMS (geometric mean 0.99×), 10 % less time, and the
-  // finer working mesh's extra singularities on CAD fillets gone
-  // (prusa_extruder_cover at 2000: 190 → 126).
-  constexpr double kWorkingSpacing = 0.5;
   auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
-  computeField(options, rounded(kWorkingSpacing * spacing0),
-               rounded(options.field_scale * spacing0));
+  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0));
   repair_edge_ = spacing0;
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   Candidate best;

@@ -289,7 +289,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
   const double spacing0 =
-      options.spacing > 0 ? options.spacing : std::sqrt(area / quadDominantTarget(target));
+      options.spacing > 0 ? options.spacing : std::sqrt(area / target);
   // The working mesh resolves the search's finer spacings (finer ones still
   // multiply the frequency); it and the field's scale are rounded down to a
   // power of √2, so that nearby targets share them and the result changes
@@ -368,11 +368,11 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // retarget within the bucket gives exactly the mesh of a fresh run.
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
-  const int bucket = denseBucket(quadDominantTarget(target));
+  const int bucket = denseBucket(target);
   double spacing =
       options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
   computeField(options, spacing, options.field_scale * std::sqrt(area / bucket));
-  repair_edge_ = std::sqrt(area / quadDominantTarget(target));
+  repair_edge_ = std::sqrt(area / target);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
   for (int attempt = 0; attempt < 3; ++attempt) {
@@ -440,7 +440,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
       ++p;
     return p;
   };
-  int prefix = prefixFor(quadDominantTarget(target));
+  int prefix = prefixFor(target);
   Candidate best = tryPrefix(prefix);
   if (options_.quads_only && best.valid && best.vertices > 0) {
     const int corrected = prefixFor(static_cast<int>(std::lround(
@@ -506,7 +506,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
 void Pipeline::extractForTarget(int target) {
   const auto start = Clock::now();
   progress("extraction", 0.0);
-  repair_edge_ = std::sqrt(normalizedArea() / quadDominantTarget(target));
+  repair_edge_ = std::sqrt(normalizedArea() / target);
   Candidate best = chooseExtraction(target);
   setResult(std::move(best), target);
   stats_.timings_ms["extraction"] = elapsedMs(start);
@@ -573,8 +573,8 @@ bool Pipeline::retarget(int target_vertices, bool with_metrics) {
   // elimination of far denser lines than a target needs stops above it),
   // are a fresh run: a retarget always gives a fresh run's mesh.
   if (options_.mode == RemeshMode::Uniform ||
-      denseBucket(quadDominantTarget(std::max(target_vertices, 4))) !=
-          denseBucket(quadDominantTarget(std::max(options_.target_vertices, 4)))) {
+      denseBucket(std::max(target_vertices, 4)) !=
+          denseBucket(std::max(options_.target_vertices, 4))) {
     RemeshOptions options = options_;
     options.target_vertices = target_vertices;
     remesh(options, with_metrics);
@@ -592,13 +592,7 @@ bool Pipeline::retarget(int target_vertices, bool with_metrics) {
 }
 
 int Pipeline::budgetCount(const PolygonMesh& mesh) const {
-  return options_.quads_only ? quadSplitVertexCount(mesh) : mesh.numVertices();
-}
-
-int Pipeline::quadDominantTarget(int target) const {
-  if (!options_.quads_only) return target;
-  // A closed quad mesh has F = V − χ and E = 2F: V + E + F = 4V − 3χ.
-  return std::max(4, (target + 3 * stats_.input.euler_characteristic + 2) / 4);
+  return options_.quads_only ? pureQuadVertexCount(mesh) : mesh.numVertices();
 }
 
 void Pipeline::splitResultIntoQuads(bool valid) {
@@ -608,12 +602,7 @@ void Pipeline::splitResultIntoQuads(bool valid) {
   QuadSplitOptions split;
   split.surface = &normalized_;
   split.surface_tree = &inputTree();
-  // Face f's pieces come in order, one per corner.
-  std::vector<char> flags;
-  for (int f = 0; f < result_.numFaces(); ++f)
-    flags.insert(flags.end(), result_.faceSize(f), repaired_faces_[f]);
-  result_ = splitIntoQuads(result_, split);
-  repaired_faces_ = std::move(flags);
+  result_ = makePureQuads(result_, &repaired_faces_, split);
 }
 
 PolygonMesh Pipeline::normalizedResult() const {

@@ -182,13 +182,11 @@ class Pipeline {
   Candidate chooseExtraction(int target) const;
   /// Installs a candidate as the result (input units, statistics).
   void setResult(Candidate&& best, int target);
-  /// --quads-only: the count the budget applies to (V + E + F of the
-  /// quad-dominant mesh, else V).
+  /// The count the budget applies to: with --quads-only the vertices of
+  /// makePureQuads(mesh) (the quad-dominant ones and the midpoints that join
+  /// its odd faces), else V.
   int budgetCount(const PolygonMesh& mesh) const;
-  /// The quad-dominant vertex count whose split has about `target` vertices
-  /// (4V − 3χ for a closed quad mesh); `target` itself without --quads-only.
-  int quadDominantTarget(int target) const;
-  /// Splits result_ (normalized units) into quads with --quads-only when it
+  /// Makes result_ (normalized units) pure quads with --quads-only when it
   /// is a valid extraction (not the input-triangle fallback); the repaired
   /// flags follow the pieces.
   void splitResultIntoQuads(bool valid);

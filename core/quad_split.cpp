@@ -1,7 +1,10 @@
 #include "quad_split.h"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 #include <utility>
@@ -9,6 +12,7 @@
 
 #include "edge_sort.h"
 #include "errors.h"
+#include "quad_pairing.h"
 
 namespace aq {
 namespace {
@@ -65,20 +69,104 @@ Vec3 polygonNormal(const PolygonMesh& mesh, int f) {
   return normal;
 }
 
-}  // namespace
+// The edges that get a midpoint so that every face has an even number of
+// corners (a T-join of the odd faces), and the triangle pairs to merge
+// (their shared edge). Per edge: its sides (one or two).
+struct PureQuadPlan {
+  std::vector<char> split;     // per edge
+  std::vector<int> merge;      // edges between two triangles to remove
+  std::vector<int> edge_of_side;
+  std::vector<std::array<int, 2>> edge_sides;  // side indices, -1 where none
+  int num_edges = 0;
+};
 
-int quadSplitVertexCount(const PolygonMesh& mesh) {
-  std::vector<uint64_t> keys;
-  keys.reserve(mesh.indices.size());
-  for (int f = 0; f < mesh.numFaces(); ++f) {
-    const int* c = mesh.face(f);
-    const int n = mesh.faceSize(f);
-    for (int i = 0; i < n; ++i) keys.push_back(detail::undirectedKey(c[i], c[(i + 1) % n]));
+PureQuadPlan planPureQuads(const PolygonMesh& mesh) {
+  PureQuadPlan plan;
+  plan.edge_of_side = sideEdges(mesh, &plan.num_edges);
+  const int nf = mesh.numFaces();
+  plan.edge_sides.assign(plan.num_edges, {-1, -1});
+  std::vector<int> face_of_side(mesh.indices.size());
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      const int side = mesh.offsets[f] + i;
+      face_of_side[side] = f;
+      auto& s = plan.edge_sides[plan.edge_of_side[side]];
+      (s[0] < 0 ? s[0] : s[1]) = side;  // a third side (non-manifold) is ignored
+    }
+  plan.split.assign(plan.num_edges, 0);
+  std::vector<char> open(nf, 0);  // an odd face not yet joined
+  for (int f = 0; f < nf; ++f) open[f] = mesh.faceSize(f) % 2;
+  std::vector<int> parent_edge(nf, -1), seen(nf, -1);
+  std::deque<int> queue;
+  for (int s = 0; s < nf; ++s) {
+    if (!open[s]) continue;
+    // Breadth-first across interior edges to the nearest other open face,
+    // noting the nearest face with a boundary edge on the way.
+    queue.clear();
+    queue.push_back(s);
+    seen[s] = s;
+    parent_edge[s] = -1;
+    int found = -1, boundary_face = -1, boundary_edge = -1;
+    while (!queue.empty() && found < 0) {
+      const int f = queue.front();
+      queue.pop_front();
+      for (int i = 0; i < mesh.faceSize(f) && found < 0; ++i) {
+        const int e = plan.edge_of_side[mesh.offsets[f] + i];
+        const auto& sides = plan.edge_sides[e];
+        if (sides[1] < 0) {
+          if (boundary_face < 0) boundary_face = f, boundary_edge = e;
+          continue;
+        }
+        const int g = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+        if (g == f || seen[g] == s) continue;
+        seen[g] = s;
+        parent_edge[g] = e;
+        if (open[g]) found = g;
+        queue.push_back(g);
+      }
+    }
+    auto toggleBackFrom = [&](int f) {
+      while (f != s) {
+        const int e = parent_edge[f];
+        plan.split[e] ^= 1;
+        const auto& sides = plan.edge_sides[e];
+        f = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+      }
+    };
+    if (found >= 0) {
+      open[s] = open[found] = 0;
+      toggleBackFrom(found);
+    } else if (boundary_face >= 0) {
+      open[s] = 0;
+      toggleBackFrom(boundary_face);
+      plan.split[boundary_edge] ^= 1;
+    }
+    // Neither: a closed part with an odd count of odd faces cannot happen on a
+    // manifold mesh; the face stays as it is.
   }
-  std::sort(keys.begin(), keys.end());
-  const int edges = static_cast<int>(std::unique(keys.begin(), keys.end()) - keys.begin());
-  return mesh.numVertices() + edges + mesh.numFaces();
+  // Two triangles whose only midpoint is on the edge between them: one quad instead.
+  auto onlySplitSide = [&](int f) {
+    if (mesh.faceSize(f) != 3) return -1;
+    int edge = -1, count = 0;
+    for (int i = 0; i < 3; ++i) {
+      const int e = plan.edge_of_side[mesh.offsets[f] + i];
+      if (plan.split[e]) ++count, edge = e;
+    }
+    return count == 1 ? edge : -1;
+  };
+  for (int e = 0; e < plan.num_edges; ++e) {
+    const auto& sides = plan.edge_sides[e];
+    if (!plan.split[e] || sides[1] < 0) continue;
+    const int f = face_of_side[sides[0]], g = face_of_side[sides[1]];
+    if (f != g && onlySplitSide(f) == e && onlySplitSide(g) == e) {
+      plan.split[e] = 0;
+      plan.merge.push_back(e);
+    }
+  }
+  return plan;
 }
+
+}  // namespace
 
 PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& options) {
   int num_edges = 0;
@@ -179,6 +267,153 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
     }
   }
   return out;
+}
+
+}  // namespace aq
+
+namespace aq {
+
+int pureQuadVertexCount(const PolygonMesh& mesh) { return makePureQuads(mesh).numVertices(); }
+
+PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
+                          const QuadSplitOptions& options) {
+  const PureQuadPlan plan = planPureQuads(mesh);
+  const int nv = mesh.numVertices(), nf = mesh.numFaces();
+  std::vector<int> face_of_side(mesh.indices.size());
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < mesh.faceSize(f); ++i) face_of_side[mesh.offsets[f] + i] = f;
+  PolygonMesh out;
+  out.positions = mesh.positions;
+  // A midpoint per split edge; where one side is a triangle the point moves
+  // a quarter of the way to its third corner (the quad it makes is not flat there).
+  std::vector<int> midpoint(plan.num_edges, -1);
+  for (int e = 0; e < plan.num_edges; ++e) {
+    if (!plan.split[e]) continue;
+    const int side = plan.edge_sides[e][0];
+    const int f = face_of_side[side], i = side - mesh.offsets[f], n = mesh.faceSize(f);
+    Vec3 p = 0.5 * (mesh.positions[mesh.face(f)[i]] + mesh.positions[mesh.face(f)[(i + 1) % n]]);
+    int triangles = 0;
+    Vec3 towards = Vec3::Zero();
+    for (int sk : plan.edge_sides[e]) {
+      if (sk < 0) continue;
+      const int g = face_of_side[sk], j = sk - mesh.offsets[g];
+      if (mesh.faceSize(g) != 3) continue;
+      int split_sides = 0;
+      for (int c = 0; c < 3; ++c) split_sides += plan.split[plan.edge_of_side[mesh.offsets[g] + c]];
+      if (split_sides != 1) continue;  // not a triangle turned quad
+      ++triangles;
+      towards += mesh.positions[mesh.face(g)[(j + 2) % 3]] - p;
+    }
+    if (triangles == 1) p += 0.25 * towards;
+    midpoint[e] = out.numVertices();
+    out.positions.push_back(p);
+  }
+  // Faces with their midpoints; merged triangle pairs as one quad.
+  std::vector<char> merged_edge(plan.num_edges, 0);
+  for (int e : plan.merge) merged_edge[e] = 1;
+  std::vector<char> done(nf, 0), out_flags;
+  const bool with_flags = flags && !flags->empty();
+  for (int f = 0; f < nf; ++f) {
+    if (done[f]) continue;
+    const int n = mesh.faceSize(f);
+    const int* c = mesh.face(f);
+    const char flag = with_flags ? (*flags)[f] : 0;
+    int merge_side = -1;
+    for (int i = 0; i < n; ++i)
+      if (merged_edge[plan.edge_of_side[mesh.offsets[f] + i]]) merge_side = i;
+    if (merge_side >= 0) {
+      // Triangle (a, b, x) with the shared edge a→b and the other (b, a, y): quad (x, a, y, b).
+      const int side = mesh.offsets[f] + merge_side;
+      const int e = plan.edge_of_side[side];
+      const int other = plan.edge_sides[e][0] == side ? plan.edge_sides[e][1] : plan.edge_sides[e][0];
+      const int g = face_of_side[other], j = other - mesh.offsets[g];
+      const int a = c[merge_side], b = c[(merge_side + 1) % 3], x = c[(merge_side + 2) % 3];
+      out.addFace({x, a, mesh.face(g)[(j + 2) % 3], b});
+      out_flags.push_back(flag || (with_flags && (*flags)[g]));
+      done[f] = done[g] = 1;
+      continue;
+    }
+    std::vector<int> ring;
+    for (int i = 0; i < n; ++i) {
+      ring.push_back(c[i]);
+      const int e = plan.edge_of_side[mesh.offsets[f] + i];
+      if (plan.split[e]) ring.push_back(midpoint[e]);
+    }
+    out.addFace(ring);
+    out_flags.push_back(flag);
+  }
+  cutPolygonsIntoQuads(&out, &out_flags);
+  // What no diagonal cut and no star-shaped fan took: quads around a centre
+  // point all the same (new edges only meet the new point, so none can
+  // repeat an edge), the straightest corners in the quads' middles.
+  PolygonMesh pure;
+  pure.positions = std::move(out.positions);
+  std::vector<char> pure_flags;
+  for (int f = 0; f < out.numFaces(); ++f) {
+    const int n = out.faceSize(f);
+    const int* c = out.face(f);
+    if (n <= 4 || n % 2 == 1) {
+      pure.addFace(std::vector<int>(c, c + n));
+      pure_flags.push_back(out_flags[f]);
+      continue;
+    }
+    Vec3 centre = Vec3::Zero();
+    for (int i = 0; i < n; ++i) centre += pure.positions[c[i]];
+    double straight[2] = {0, 0};
+    for (int i = 0; i < n; ++i) {
+      const Vec3 u = pure.positions[c[i]] - pure.positions[c[(i + n - 1) % n]];
+      const Vec3 v = pure.positions[c[(i + 1) % n]] - pure.positions[c[i]];
+      const double turn = std::atan2(u.cross(v).norm(), u.dot(v));
+      straight[i % 2] += turn;  // small turn: straight corner
+    }
+    const int offset = straight[1] <= straight[0] ? 0 : 1;  // odd positions are the middles
+    const int centre_index = pure.numVertices();
+    pure.positions.push_back(centre / n);
+    for (int k = 0; k < n; k += 2) {
+      const int i = offset + k;
+      pure.addFace({c[i % n], c[(i + 1) % n], c[(i + 2) % n], centre_index});
+      pure_flags.push_back(out_flags[f]);
+    }
+  }
+  if (options.surface && !options.surface->triangles.empty() && pure.numVertices() > nv) {
+    // The new points onto the surface, each near where it is, within
+    // max_move times its edges' mean length and on a sheet facing its faces' way.
+    const int added = pure.numVertices() - nv;
+    std::vector<Vec3> normal(added, Vec3::Zero());
+    std::vector<double> length(added, 0.0);
+    std::vector<int> count(added, 0);
+    for (int f = 0; f < pure.numFaces(); ++f) {
+      const Vec3 fn = polygonNormal(pure, f);
+      const int n = pure.faceSize(f);
+      const int* c = pure.face(f);
+      for (int i = 0; i < n; ++i) {
+        if (c[i] < nv) continue;
+        normal[c[i] - nv] += fn;
+        length[c[i] - nv] += (pure.positions[c[(i + 1) % n]] - pure.positions[c[i]]).norm() +
+                             (pure.positions[c[(i + n - 1) % n]] - pure.positions[c[i]]).norm();
+        count[c[i] - nv] += 2;
+      }
+    }
+    std::optional<AabbTree> own_tree;
+    const AabbTree* tree = options.surface_tree;
+    if (!tree) tree = &own_tree.emplace(*options.surface);
+    const TriangleMesh& surface = *options.surface;
+    int hint = -1;
+    for (int k = 0; k < added; ++k) {
+      Vec3& q = pure.positions[nv + k];
+      const ClosestPoint closest = tree->closestPoint(q, hint);
+      if (closest.face < 0 || count[k] == 0) continue;
+      hint = closest.face;
+      const auto& t = surface.triangles[closest.face];
+      const Vec3 surface_normal = (surface.positions[t[1]] - surface.positions[t[0]])
+                                      .cross(surface.positions[t[2]] - surface.positions[t[0]]);
+      const bool same_side = surface_normal.dot(normal[k]) > 0 || surface_normal.isZero(0);
+      if (same_side && closest.distance() <= options.max_move * length[k] / count[k])
+        q = closest.point;
+    }
+  }
+  if (flags) *flags = std::move(pure_flags);
+  return pure;
 }
 
 }  // namespace aq

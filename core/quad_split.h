@@ -1,11 +1,14 @@
-// Pure-quad output (the --quads-only option): every polygon split into quads
-// through its centre and its edge midpoints, the face split of one
-// Catmull-Clark step without its smoothing. An n-gon becomes n quads, so
-// triangles and pentagons of a quad-dominant mesh become quads too, and the
-// split mesh has V + E + F vertices: the original ones, one per edge and one
-// per face. The split keeps the topology (components, boundary loops, Euler
-// characteristic), manifoldness and orientation of its input.
+// Pure quads. splitIntoQuads: every polygon split into quads through its
+// centre and its edge midpoints, the face split of one Catmull-Clark step
+// without its smoothing (the parts remeshed from their own triangles use it).
+// An n-gon becomes n quads, and the split mesh has V + E + F vertices: the
+// original ones, one per edge and one per face. makePureQuads (the
+// --quads-only output, below) changes only the faces it must and adds a few
+// per cent of points. Both keep the topology (components, boundary loops,
+// Euler characteristic), manifoldness and orientation of their input.
 #pragma once
+
+#include <vector>
 
 #include "aabb_tree.h"
 #include "mesh.h"
@@ -39,7 +42,28 @@ struct QuadSplitOptions {
 /// Throws InvalidInputError for a face with fewer than 3 corners.
 PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& options = {});
 
-/// The vertex count of splitIntoQuads(mesh) without building it: V + E + F.
-int quadSplitVertexCount(const PolygonMesh& mesh);
+/// Pure quads from a quad-dominant mesh at nearly its own vertex count (the
+/// --quads-only output): only the faces with an odd number of corners change.
+/// Their count is even on every closed part (the corners add up to twice the
+/// edges), so they are joined in pairs by paths across the faces between
+/// them, each path edge gets a midpoint, and every face then has an even
+/// number of corners (a path's ends gain one, the faces it crosses two); an
+/// odd face left over on a part with boundary takes a midpoint on a boundary
+/// edge. Two triangles paired across their shared edge become one quad
+/// instead. The even polygons are cut into quads along diagonals between
+/// their corners (cutPolygonsIntoQuads), around a centre point where no
+/// diagonal is good, and as a fan of quads where nothing else applies. New
+/// points are placed on options.surface as in splitIntoQuads; a midpoint
+/// that turns a triangle into a quad moves a quarter of the way towards the
+/// triangle's third corner first, so that the quad is not flat at it.
+/// `flags` (per face, or empty) is carried to the pieces. Keeps the topology,
+/// manifoldness and orientation of the input.
+PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags = nullptr,
+                          const QuadSplitOptions& options = {});
+
+/// The vertex count of makePureQuads(mesh) without placing any point: the
+/// input's vertices and the midpoints (centre points of polygons no diagonal
+/// cuts are not counted; they are rare).
+int pureQuadVertexCount(const PolygonMesh& mesh);
 
 }  // namespace aq

@@ -1,9 +1,12 @@
 // The pure-quad split on hand-made meshes: known counts (V + E + F), known
 // positions, orientation, manifoldness, topology, and the placement of the
-// new points on a surface.
+// new points on a surface. Then makePureQuads (the --quads-only output):
+// known midpoint counts on strips, and closed and open meshes with odd faces
+// scattered over them.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "errors.h"
 #include "quad_split.h"
@@ -32,6 +35,26 @@ aq::Vec3 faceNormal(const aq::PolygonMesh& m, int f) {
   return n;
 }
 
+aq::PolygonMesh polygonsOf(const aq::TriangleMesh& t) {
+  aq::PolygonMesh m;
+  m.positions = t.positions;
+  for (const auto& tri : t.triangles) m.addFace({tri[0], tri[1], tri[2]});
+  return m;
+}
+
+// Largest corner angle of face f (radians).
+double largestCorner(const aq::PolygonMesh& m, int f) {
+  double worst = 0;
+  const int n = m.faceSize(f);
+  for (int i = 0; i < n; ++i) {
+    const aq::Vec3& p = m.positions[m.face(f)[i]];
+    const aq::Vec3 a = m.positions[m.face(f)[(i + n - 1) % n]] - p;
+    const aq::Vec3 b = m.positions[m.face(f)[(i + 1) % n]] - p;
+    worst = std::max(worst, std::atan2(a.cross(b).norm(), a.dot(b)));
+  }
+  return worst;
+}
+
 void expectAllQuads(const aq::PolygonMesh& m) {
   for (int f = 0; f < m.numFaces(); ++f) EXPECT_EQ(m.faceSize(f), 4) << "face " << f;
 }
@@ -55,7 +78,6 @@ TEST(QuadSplit, TriangleBecomesThreeQuads) {
   const aq::PolygonMesh tri = polygon(3);
   const aq::PolygonMesh q = aq::splitIntoQuads(tri);
   ASSERT_EQ(q.numVertices(), 3 + 3 + 1);
-  EXPECT_EQ(aq::quadSplitVertexCount(tri), 7);
   ASSERT_EQ(q.numFaces(), 3);
   expectTopologyKept(tri, q);
   // Midpoints in side order, then the centre.
@@ -74,7 +96,6 @@ TEST(QuadSplit, QuadAndPentagon) {
     const aq::PolygonMesh q = aq::splitIntoQuads(p);
     EXPECT_EQ(q.numVertices(), 2 * n + 1) << n;
     EXPECT_EQ(q.numFaces(), n) << n;
-    EXPECT_EQ(aq::quadSplitVertexCount(p), 2 * n + 1);
     expectTopologyKept(p, q);
     double area = 0;
     for (int f = 0; f < q.numFaces(); ++f) {
@@ -99,7 +120,6 @@ TEST(QuadSplit, MeshWithBoundaryAndMixedFaces) {
   ASSERT_EQ(check.boundary_loops, 1);
   const aq::PolygonMesh q = aq::splitIntoQuads(m);
   EXPECT_EQ(q.numVertices(), 9 + 12 + 4);
-  EXPECT_EQ(aq::quadSplitVertexCount(m), 25);
   EXPECT_EQ(q.numFaces(), 4 + 4 + 3 + 5);
   expectTopologyKept(m, q);
   for (int f = 0; f < q.numFaces(); ++f) EXPECT_GT(faceNormal(q, f).z(), 0);
@@ -218,4 +238,127 @@ TEST(QuadSplit, RejectsDegenerateFaces) {
   m.indices.clear();
   m.addFace({0, 1, 5});
   EXPECT_THROW(aq::splitIntoQuads(m), aq::InvalidInputError);
+}
+
+// Same topology, valid and oriented, pure quads; boundary edges may gain midpoints.
+void expectPureQuadsOf(const aq::PolygonMesh& before, const aq::PolygonMesh& after) {
+  const aq::PolygonMeshCheck a = aq::checkPolygonMesh(before), b = aq::checkPolygonMesh(after);
+  EXPECT_TRUE(b.valid()) << "nonmanifold " << b.nonmanifold_edges << " vertices "
+                         << b.nonmanifold_vertices << " inconsistent " << b.inconsistent_edges
+                         << " degenerate " << b.degenerate_faces;
+  EXPECT_EQ(b.euler_characteristic, a.euler_characteristic);
+  EXPECT_EQ(b.components, a.components);
+  EXPECT_EQ(b.boundary_loops, a.boundary_loops);
+  expectAllQuads(after);
+  EXPECT_EQ(aq::pureQuadVertexCount(before), after.numVertices());
+}
+
+TEST(PureQuads, QuadsStayAsTheyAre) {
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}, {1, 1, 0}, {2, 1, 0}};
+  m.addFace({0, 1, 4, 3});
+  m.addFace({1, 2, 5, 4});
+  const aq::PolygonMesh q = aq::makePureQuads(m);
+  EXPECT_EQ(q.positions, m.positions);
+  EXPECT_EQ(q.indices, m.indices);
+}
+
+TEST(PureQuads, TwoTrianglesSideBySideBecomeOneQuad) {
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+  m.addFace({0, 1, 2});
+  m.addFace({0, 2, 3});
+  const aq::PolygonMesh q = aq::makePureQuads(m);
+  ASSERT_EQ(q.numFaces(), 1);
+  EXPECT_EQ(q.numVertices(), 4);
+  expectPureQuadsOf(m, q);
+  EXPECT_GT(faceNormal(q, 0).z(), 0);
+}
+
+TEST(PureQuads, TrianglesAtTheEndsOfAStripAreJoinedAcrossIt) {
+  // A strip: triangle, four quads, triangle. The path between the triangles
+  // crosses the five edges between the cells: five midpoints, each quad of
+  // the strip cut in two along the path, each triangle a quad.
+  aq::PolygonMesh m;
+  for (int i = 0; i <= 4; ++i) {
+    m.positions.emplace_back(i, 0, 0);
+    m.positions.emplace_back(i, 1, 0);
+  }
+  m.positions.emplace_back(-1, 0.5, 0);  // 10: the left triangle's apex
+  m.positions.emplace_back(5, 0.5, 0);   // 11: the right one's
+  m.addFace({10, 0, 1});
+  for (int i = 0; i < 4; ++i) m.addFace({2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1});
+  m.addFace({8, 11, 9});
+  std::vector<char> flags = {1, 0, 0, 0, 0, 0};
+  const aq::PolygonMesh q = aq::makePureQuads(m, &flags);
+  EXPECT_EQ(q.numVertices(), 12 + 5);
+  expectPureQuadsOf(m, q);
+  ASSERT_EQ(flags.size(), static_cast<size_t>(q.numFaces()));
+  int flagged = 0;
+  for (char f : flags) flagged += f;
+  EXPECT_EQ(flagged, 1) << "the left triangle's flag goes to its quad";
+  for (int f = 0; f < q.numFaces(); ++f) {
+    EXPECT_GT(faceNormal(q, f).z(), 0) << "orientation of face " << f;
+    EXPECT_LT(largestCorner(q, f), 0.97 * M_PI) << "face " << f << " is flat at a corner";
+  }
+}
+
+TEST(PureQuads, ALoneOddFaceTakesAMidpointOnTheBoundary) {
+  for (int n : {3, 5, 7}) {
+    const aq::PolygonMesh p = polygon(n);
+    const aq::PolygonMesh q = aq::makePureQuads(p);
+    expectPureQuadsOf(p, q);
+    for (int f = 0; f < q.numFaces(); ++f) EXPECT_GT(faceNormal(q, f).z(), 0) << n;
+  }
+  // The triangle's quad is not flat at its new corner.
+  const aq::PolygonMesh q = aq::makePureQuads(polygon(3));
+  ASSERT_EQ(q.numFaces(), 1);
+  EXPECT_EQ(q.numVertices(), 4);
+  EXPECT_LT(largestCorner(q, 0), 0.97 * M_PI);
+}
+
+TEST(PureQuads, ClosedTriangleMeshes) {
+  // Every face odd: pairs across edges and paths, a closed pure-quad mesh.
+  for (int level : {0, 1, 2}) {
+    const aq::PolygonMesh m = polygonsOf(aq::shapes::icosphere(level));
+    const aq::PolygonMesh q = aq::makePureQuads(m);
+    expectPureQuadsOf(m, q);
+    EXPECT_EQ(aq::checkPolygonMesh(q).boundary_edges, 0);
+    // Far fewer points than a split of every face (V + E + F).
+    EXPECT_LT(q.numVertices(), m.numVertices() + m.numFaces() / 2 + 1) << level;
+  }
+}
+
+TEST(PureQuads, OddFacesScatteredOverQuadMeshes) {
+  // A torus and an open cylinder of quads with random quads cut into two
+  // triangles: every face comes out a quad and the topology stays.
+  std::mt19937 rng(7);
+  for (int shape = 0; shape < 2; ++shape)
+    for (int trial = 0; trial < 10; ++trial) {
+      const int nu = 16, nv = 8;
+      aq::PolygonMesh m;
+      for (int j = 0; j < nv + (shape == 1); ++j)
+        for (int i = 0; i < nu; ++i) {
+          const double u = 2 * M_PI * i / nu, v = 2 * M_PI * j / nv;
+          if (shape == 0)
+            m.positions.emplace_back((2 + 0.5 * std::cos(v)) * std::cos(u),
+                                     (2 + 0.5 * std::cos(v)) * std::sin(u), 0.5 * std::sin(v));
+          else
+            m.positions.emplace_back(std::cos(u), std::sin(u), 0.3 * j);
+        }
+      auto at = [&](int i, int j) { return (j % (nv + (shape == 1))) * nu + (i % nu); };
+      std::bernoulli_distribution cut(0.15);
+      for (int j = 0; j < nv; ++j)
+        for (int i = 0; i < nu; ++i) {
+          const int a = at(i, j), b = at(i + 1, j), c = at(i + 1, j + 1), d = at(i, j + 1);
+          if (cut(rng)) {
+            m.addFace({a, b, c});
+            m.addFace({a, c, d});
+          } else {
+            m.addFace({a, b, c, d});
+          }
+        }
+      const aq::PolygonMesh q = aq::makePureQuads(m);
+      expectPureQuadsOf(m, q);
+    }
 }

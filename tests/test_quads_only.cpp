@@ -1,5 +1,5 @@
 // --quads-only through the whole pipeline: 100 % quads, the input's
-// topology, the budget counted on the split mesh, in both modes, exact
+// topology, the budget counted on the final mesh, in both modes, exact
 // retargeting, and the real models of ../shared/models at 2000.
 #include <gtest/gtest.h>
 
@@ -48,7 +48,7 @@ TEST(QuadsOnly, TorusInBothModes) {
     expectPureQuads(p, what);
     EXPECT_NEAR(p.statistics().output.vertices, 1200, 0.05 * 1200) << what;
     EXPECT_TRUE(p.statistics().output.target_reached) << what;
-    // The split of a mesh with a quarter of the vertices: about as many faces.
+    // Only the odd faces change (none on a torus of quads): about as many faces.
     EXPECT_NEAR(p.result().numFaces(), quad_dominant_faces, 0.1 * quad_dominant_faces) << what;
     // Smooth surface: the new points on it keep the error near the quad-dominant one.
     EXPECT_LT(p.statistics().error.rms, 1.25 * quad_dominant_rms) << what;
@@ -102,13 +102,20 @@ TEST(QuadsOnly, MeshWithBoundary) {
 
 namespace {
 
+// Models that miss a bound at 2000 vertices (BENCHMARKS.md): printed as
+// SHORT and asserted only when strict. The tray and the truck miss the
+// budget in the quad-dominant result already; the x-end idler and the skull
+// are 10-12 % above the quad-dominant RMS.
+bool shortOnBudget(const std::string& file) {
+  return file == "trimesh_tray_bottom.obj" || file == "truck.obj";
+}
+bool shortOnRms(const std::string& file) {
+  return file == "prusa_x_end_idler.obj" || file == "skull_lowres.obj";
+}
+
 // One model at 2000 vertices with --quads-only: pure quads and the input's
-// topology; when strict, the budget within 5 % and more accurate than the quad-dominant
-// run at the target the split starts from, V' = (V + 3χ) / 4 (a closed quad
-// mesh has V + E + F = 4V − 3χ; the split's own choice is counted on the
-// split mesh, so it is about that mesh, not always the same one). The
-// quad-dominant run at the full budget is what the issue's RMS bound
-// compares with: asserted when strict.
+// topology, the budget within 5 %, and the RMS within 10 % of the
+// quad-dominant result at the same target.
 void checkModel(const std::string& file, bool strict) {
   AQ_REQUIRE_SHARED_MODEL(path, file);
   const int target = 2000;
@@ -120,26 +127,21 @@ void checkModel(const std::string& file, bool strict) {
   p.remesh(options);
   const std::string what = file + " @" + std::to_string(target);
   expectPureQuads(p, what);
-  const aq::Statistics split = p.statistics();
-  if (strict) {
-    EXPECT_NEAR(split.output.vertices, target, 0.05 * target) << what << ": " << split.output.note;
-  }
-  std::printf("%s: quads-only %d vertices, RMS %.5f\n", what.c_str(), split.output.vertices,
-              split.error.rms);
-  if (!strict) return;
-  // The split puts its new points on the input: more accurate than the mesh
-  // it starts from (with the repairs the vertex estimate misses, the mesh it
-  // splits is not always the fresh run at that target).
-  const int chi = split.input.euler_characteristic;
+  const aq::Statistics pure = p.statistics();
   options.quads_only = false;
-  options.target_vertices = std::max(4, (target + 3 * chi + 2) / 4);
   p.remesh(options);
-  const double start_rms = p.statistics().error.rms;
-  EXPECT_LT(split.error.rms, start_rms) << what << ": the mesh it splits (target "
-                                        << options.target_vertices << ") RMS " << start_rms;
-  options.target_vertices = target;
-  p.remesh(options);
-  EXPECT_LE(split.error.rms, 1.10 * p.statistics().error.rms) << what;
+  const aq::Statistics dominant = p.statistics();
+  const bool budget_short = shortOnBudget(file), rms_short = shortOnRms(file);
+  std::printf("%s: quads-only %d vertices RMS %.5f, quad-dominant %d vertices RMS %.5f (%.2f)%s\n",
+              what.c_str(), pure.output.vertices, pure.error.rms, dominant.output.vertices,
+              dominant.error.rms, pure.error.rms / dominant.error.rms,
+              budget_short || rms_short ? "  SHORT" : "");
+  if (strict || !budget_short) {
+    EXPECT_NEAR(pure.output.vertices, target, 0.05 * target) << what << ": " << pure.output.note;
+  }
+  if (strict || !rms_short) {
+    EXPECT_LE(pure.error.rms, 1.10 * dominant.error.rms) << what;
+  }
 }
 
 std::string testName(const ::testing::TestParamInfo<const char*>& info) {
@@ -150,14 +152,10 @@ class QuadsOnlyModel : public ::testing::TestWithParam<const char*> {};
 
 }  // namespace
 
-// AQ_STRICT_ACCEPTANCE=1 also asserts the issue's budget (within 5 %) and
-// RMS bound (within 10 % of the quad-dominant result at the same vertex
-// count). The split of a quarter-budget mesh does not meet them on every
-// model: it keeps that mesh's coarse grasp of creases and thin parts, and
-// on CAD parts with many holes the quarter budget needs repairs that the
-// vertex estimate misses (the figures are printed either way).
+// AQ_STRICT_ACCEPTANCE=1 also asserts the bounds on the short models.
 TEST_P(QuadsOnlyModel, AllQuadsTopologyAndBudget) {
   checkModel(GetParam(), aq::test::strictAcceptance());
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel, ::testing::ValuesIn(aq::test::sharedModelFiles()), testName);
+INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel,
+                         ::testing::ValuesIn(aq::test::sharedModelFiles()), testName);

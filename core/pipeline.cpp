@@ -551,12 +551,12 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.note.clear();
   if (!best.valid) {
     stats_.output.note = "no line set gave a mesh with the input's topology; input triangles returned";
-    if (options_.quads_only) stats_.output.note += " (not split into quads)";
+    if (options_.quads_only) stats_.output.note += " (not made into quads)";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
                          " part(s) that no line set closes remeshed from their own triangles "
                          "(coarsened to the spacing; quads where larger than a few cells)" +
-                         (options_.quads_only ? " (split into quads)" : "");
+                         (options_.quads_only ? " (made into pure quads)" : "");
   } else if (!stats_.output.target_reached) {
     const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
     stats_.output.note =

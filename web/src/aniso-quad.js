@@ -5,7 +5,7 @@
 //
 // Attributes (mirrored as properties): src, target-vertices (targetVertices),
 // spacing, mode (anisotropic|uniform), alpha-n (alphaN), alpha-v (alphaV),
-// quads-only (quadsOnly, boolean: every face split into quads, 100 %),
+// quads-only (quadsOnly, boolean: pure quads, 100 %),
 // layers (comma list of: input, field, singularities, keptLines,
 // removedLines, result, edges), show (DESIGN.md's short form: a comma list
 // of lines, removed, quads, field, singularities, input; `layers` wins when both are set).

@@ -248,6 +248,12 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
                                          &c.extraction, ro.target_edge, &replacements_);
   c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
   cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
+  // The triangles the repair's pairing left (a few per patch) join in pairs
+  // across their patch: measured over the 126 rows of the real meshes, the
+  // truck 57–82 → 83–92 % quads, the tray 79–95 → 97–99 %, the boot 87–96 →
+  // 96–100 %, the same RMS overall (BENCHMARKS.md, session 6).
+  if (c.repaired_cells > 0 || c.replaced > 0)
+    c.extraction.mesh = makePureQuads(c.extraction.mesh, &c.extraction.repaired, {}, true);
   c.vertices = budgetCount(c.extraction.mesh);
   c.valid = sameTopologyAsInput(checkPolygonMesh(c.extraction.mesh));
   c.removed = keep.empty() ? 0 : static_cast<int>(std::count(keep.begin(), keep.end(), 0));

@@ -80,7 +80,7 @@ struct PureQuadPlan {
   int num_edges = 0;
 };
 
-PureQuadPlan planPureQuads(const PolygonMesh& mesh) {
+PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* region) {
   PureQuadPlan plan;
   plan.edge_of_side = sideEdges(mesh, &plan.num_edges);
   const int nf = mesh.numFaces();
@@ -95,7 +95,10 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh) {
     }
   plan.split.assign(plan.num_edges, 0);
   std::vector<char> open(nf, 0);  // an odd face not yet joined
-  for (int f = 0; f < nf; ++f) open[f] = mesh.faceSize(f) % 2;
+  // Outside the region (when given) nothing changes: no face there is joined
+  // and no path crosses it.
+  auto inside = [&](int f) { return !region || (*region)[f]; };
+  for (int f = 0; f < nf; ++f) open[f] = inside(f) && mesh.faceSize(f) % 2;
   std::vector<int> parent_edge(nf, -1), seen(nf, -1);
   std::deque<int> queue;
   for (int s = 0; s < nf; ++s) {
@@ -118,7 +121,7 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh) {
           continue;
         }
         const int g = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
-        if (g == f || seen[g] == s) continue;
+        if (g == f || seen[g] == s || !inside(g)) continue;
         seen[g] = s;
         parent_edge[g] = e;
         if (open[g]) found = g;
@@ -154,11 +157,35 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh) {
     }
     return count == 1 ? edge : -1;
   };
+  // Only where the quad is a good one (QuadPairingOptions' bounds: two
+  // triangles the pairing refused stay apart, joined by their midpoint).
+  const QuadPairingOptions good;
+  auto goodQuad = [&](int f, int side_f, int g, int side_g) {
+    const int* c = mesh.face(f);
+    const int i = side_f - mesh.offsets[f], j = side_g - mesh.offsets[g];
+    const Vec3& a = mesh.positions[c[i]];
+    const Vec3& b = mesh.positions[c[(i + 1) % 3]];
+    const Vec3& x = mesh.positions[c[(i + 2) % 3]];
+    const Vec3& y = mesh.positions[mesh.face(g)[(j + 2) % 3]];
+    const Vec3 n1 = (b - a).cross(x - a), n2 = (a - b).cross(y - b);
+    if (!(n1.norm() > 0 && n2.norm() > 0)) return false;
+    if (std::atan2(n1.cross(n2).norm(), n1.dot(n2)) > good.max_fold) return false;
+    // Convex: a and b on either side of the other diagonal.
+    if ((y - x).cross(a - x).dot((y - x).cross(b - x)) >= 0) return false;
+    const Vec3 q[4] = {x, a, y, b};
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 u = q[(k + 3) % 4] - q[k], v = q[(k + 1) % 4] - q[k];
+      const double corner = std::atan2(u.cross(v).norm(), u.dot(v));
+      if (corner < good.min_corner || corner > good.max_corner) return false;
+    }
+    return true;
+  };
   for (int e = 0; e < plan.num_edges; ++e) {
     const auto& sides = plan.edge_sides[e];
     if (!plan.split[e] || sides[1] < 0) continue;
     const int f = face_of_side[sides[0]], g = face_of_side[sides[1]];
-    if (f != g && onlySplitSide(f) == e && onlySplitSide(g) == e) {
+    if (f != g && onlySplitSide(f) == e && onlySplitSide(g) == e &&
+        goodQuad(f, sides[0], g, sides[1])) {
       plan.split[e] = 0;
       plan.merge.push_back(e);
     }
@@ -276,8 +303,11 @@ namespace aq {
 int pureQuadVertexCount(const PolygonMesh& mesh) { return makePureQuads(mesh).numVertices(); }
 
 PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
-                          const QuadSplitOptions& options) {
-  const PureQuadPlan plan = planPureQuads(mesh);
+                          const QuadSplitOptions& options, bool flagged_only) {
+  if (flagged_only && (!flags || static_cast<int>(flags->size()) != mesh.numFaces()))
+    throw InvalidInputError("pure quads: flagged_only needs a flag per face");
+  const std::vector<char> region = flagged_only ? *flags : std::vector<char>();
+  const PureQuadPlan plan = planPureQuads(mesh, flagged_only ? &region : nullptr);
   const int nv = mesh.numVertices(), nf = mesh.numFaces();
   std::vector<int> face_of_side(mesh.indices.size());
   for (int f = 0; f < nf; ++f)
@@ -352,7 +382,7 @@ PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
   for (int f = 0; f < out.numFaces(); ++f) {
     const int n = out.faceSize(f);
     const int* c = out.face(f);
-    if (n <= 4 || n % 2 == 1) {
+    if (n <= 4 || n % 2 == 1 || (flagged_only && !out_flags[f])) {
       pure.addFace(std::vector<int>(c, c + n));
       pure_flags.push_back(out_flags[f]);
       continue;

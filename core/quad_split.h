@@ -56,10 +56,13 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
 /// points are placed on options.surface as in splitIntoQuads; a midpoint
 /// that turns a triangle into a quad moves a quarter of the way towards the
 /// triangle's third corner first, so that the quad is not flat at it.
-/// `flags` (per face, or empty) is carried to the pieces. Keeps the topology,
-/// manifoldness and orientation of the input.
+/// `flags` (per face, or empty) is carried to the pieces. With flagged_only
+/// only the flagged faces change (the repaired patches of a quad-dominant
+/// result): odd faces are joined by paths across flagged faces only, and one
+/// with no partner there stays as it is. Keeps the topology, manifoldness
+/// and orientation of the input.
 PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags = nullptr,
-                          const QuadSplitOptions& options = {});
+                          const QuadSplitOptions& options = {}, bool flagged_only = false);
 
 /// The vertex count of makePureQuads(mesh) without placing any point: the
 /// input's vertices and the midpoints (centre points of polygons no diagonal

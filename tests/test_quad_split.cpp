@@ -362,3 +362,44 @@ TEST(PureQuads, OddFacesScatteredOverQuadMeshes) {
       expectPureQuadsOf(m, q);
     }
 }
+
+TEST(PureQuads, FlaggedOnlyChangesTheFlaggedFaces) {
+  // A strip of six triangles (three squares cut along a diagonal) beside a
+  // strip of quads; the left and the right pair are flagged, the middle pair
+  // is not.
+  aq::PolygonMesh m;
+  for (int i = 0; i <= 3; ++i)
+    for (int j = 0; j <= 2; ++j) m.positions.emplace_back(i, j, 0);
+  auto at = [](int i, int j) { return 3 * i + j; };
+  std::vector<char> flags;
+  for (int i = 0; i < 3; ++i) {
+    m.addFace({at(i, 0), at(i + 1, 0), at(i + 1, 1), at(i, 1)});  // quads, unflagged
+    flags.push_back(0);
+    m.addFace({at(i, 1), at(i + 1, 1), at(i + 1, 2)});
+    m.addFace({at(i, 1), at(i + 1, 2), at(i, 2)});
+    flags.push_back(i != 1);
+    flags.push_back(i != 1);
+  }
+  std::vector<char> out_flags = flags;
+  const aq::PolygonMesh q = aq::makePureQuads(m, &out_flags, {}, true);
+  ASSERT_EQ(out_flags.size(), static_cast<size_t>(q.numFaces()));
+  const aq::PolygonMeshCheck a = aq::checkPolygonMesh(m), b = aq::checkPolygonMesh(q);
+  EXPECT_TRUE(b.valid());
+  EXPECT_EQ(b.euler_characteristic, a.euler_characteristic);
+  EXPECT_EQ(b.boundary_loops, a.boundary_loops);
+  // The flagged pairs became one quad each; the unflagged pair stays two triangles.
+  int triangles = 0, quads = 0;
+  for (int f = 0; f < q.numFaces(); ++f) {
+    triangles += q.faceSize(f) == 3;
+    quads += q.faceSize(f) == 4;
+    if (q.faceSize(f) == 3) {
+      EXPECT_EQ(out_flags[f], 0) << "only the unflagged triangles stay";
+    }
+  }
+  EXPECT_EQ(triangles, 2);
+  EXPECT_EQ(quads, 3 + 2);
+  EXPECT_EQ(q.numVertices(), m.numVertices());
+  // Without a flag per face it is refused.
+  std::vector<char> none;
+  EXPECT_THROW(aq::makePureQuads(m, &none, {}, true), aq::InvalidInputError);
+}

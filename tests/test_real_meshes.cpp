@@ -27,21 +27,17 @@ struct ShortRow {
   int target;
 };
 constexpr ShortRow kShortRows[] = {
-    // 60 thin non-manifold panels, most smaller than a cell.
+    // 60 thin non-manifold panels, most smaller than a cell: 7-9 % over the
+    // budget at 1000 and 2000, 83-84 % quads in uniform mode.
     {"truck", aq::RemeshMode::Anisotropic, 1000},
     {"truck", aq::RemeshMode::Anisotropic, 2000},
-    {"truck", aq::RemeshMode::Anisotropic, 4000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
-    {"truck", aq::RemeshMode::Uniform, 4000},
     // Genus 23 at a low budget: the lines around the holes cannot all go.
     {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 1000},
     {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 2000},
-    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 1000},
-    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 2000},  // 36 % of the area repaired
-    {"voron_xy_joint_right_lower", aq::RemeshMode::Uniform, 1000},  // 26 % repaired
-    // 85.0 %, on the bound.
-    {"plane_holes", aq::RemeshMode::Uniform, 1000},
+    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 1000},  // 54 % of the area repaired
+    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 2000},  // 35 %
 };
 
 bool shortRow(const std::string& file, aq::RemeshMode mode, int target) {

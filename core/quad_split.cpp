@@ -69,6 +69,22 @@ Vec3 polygonNormal(const PolygonMesh& mesh, int f) {
   return normal;
 }
 
+// A new point q onto the surface: its closest point there, unless that lies
+// farther than max_move from q or on a sheet facing the other way than
+// `normal` (then q itself). `hint` carries the last face found.
+Vec3 placeOnSurface(const AabbTree& tree, const TriangleMesh& surface, const Vec3& q,
+                    const Vec3& normal, double max_move, int* hint) {
+  const ClosestPoint closest = tree.closestPoint(q, *hint);
+  if (closest.face < 0) return q;
+  *hint = closest.face;
+  const auto& t = surface.triangles[closest.face];
+  const Vec3 surface_normal = (surface.positions[t[1]] - surface.positions[t[0]])
+                                  .cross(surface.positions[t[2]] - surface.positions[t[0]]);
+  // Where the triangle is degenerate its normal cannot tell.
+  const bool same_side = surface_normal.dot(normal) > 0 || surface_normal.isZero(0);
+  return same_side && closest.distance() <= max_move ? closest.point : q;
+}
+
 // The edges that get a midpoint so that every face has an even number of
 // corners (a T-join of the odd faces), and the triangle pairs to merge
 // (their shared edge). Per edge: its sides (one or two).
@@ -77,6 +93,7 @@ struct PureQuadPlan {
   std::vector<int> merge;      // edges between two triangles to remove
   std::vector<int> edge_of_side;
   std::vector<std::array<int, 2>> edge_sides;  // side indices, -1 where none
+  std::vector<int> face_of_side;
   int num_edges = 0;
 };
 
@@ -85,7 +102,8 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
   plan.edge_of_side = sideEdges(mesh, &plan.num_edges);
   const int nf = mesh.numFaces();
   plan.edge_sides.assign(plan.num_edges, {-1, -1});
-  std::vector<int> face_of_side(mesh.indices.size());
+  plan.face_of_side.assign(mesh.indices.size(), -1);
+  std::vector<int>& face_of_side = plan.face_of_side;
   for (int f = 0; f < nf; ++f)
     for (int i = 0; i < mesh.faceSize(f); ++i) {
       const int side = mesh.offsets[f] + i;
@@ -231,19 +249,9 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
     const AabbTree* tree = options.surface_tree;
     if (!tree) tree = &own_tree.emplace(*options.surface);
     const TriangleMesh& surface = *options.surface;
-    // New point k onto the surface near q, unless that surface point lies too
-    // far or on a sheet facing the other way (then q itself).
     int hint = -1;
-    auto place = [&](size_t k, const Vec3& q) -> Vec3 {
-      const ClosestPoint closest = tree->closestPoint(q, hint);
-      if (closest.face < 0) return q;
-      hint = closest.face;
-      const auto& t = surface.triangles[closest.face];
-      const Vec3 surface_normal = (surface.positions[t[1]] - surface.positions[t[0]])
-                                      .cross(surface.positions[t[2]] - surface.positions[t[0]]);
-      // Where the triangle is degenerate its normal cannot tell.
-      const bool same_side = surface_normal.dot(normal[k]) > 0 || surface_normal.isZero(0);
-      return same_side && closest.distance() <= options.max_move * length[k] ? closest.point : q;
+    auto place = [&](size_t k, const Vec3& q) {
+      return placeOnSurface(*tree, surface, q, normal[k], options.max_move * length[k], &hint);
     };
     for (size_t k = 0; k < normal.size(); ++k)
       out.positions[nv + k] = place(k, out.positions[nv + k]);
@@ -296,22 +304,15 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
   return out;
 }
 
-}  // namespace aq
-
-namespace aq {
-
 int pureQuadVertexCount(const PolygonMesh& mesh) { return makePureQuads(mesh).numVertices(); }
 
 PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
                           const QuadSplitOptions& options, bool flagged_only) {
   if (flagged_only && (!flags || static_cast<int>(flags->size()) != mesh.numFaces()))
     throw InvalidInputError("pure quads: flagged_only needs a flag per face");
-  const std::vector<char> region = flagged_only ? *flags : std::vector<char>();
-  const PureQuadPlan plan = planPureQuads(mesh, flagged_only ? &region : nullptr);
+  const PureQuadPlan plan = planPureQuads(mesh, flagged_only ? flags : nullptr);
+  const std::vector<int>& face_of_side = plan.face_of_side;
   const int nv = mesh.numVertices(), nf = mesh.numFaces();
-  std::vector<int> face_of_side(mesh.indices.size());
-  for (int f = 0; f < nf; ++f)
-    for (int i = 0; i < mesh.faceSize(f); ++i) face_of_side[mesh.offsets[f] + i] = f;
   PolygonMesh out;
   out.positions = mesh.positions;
   // A midpoint per split edge; where one side is a triangle the point moves
@@ -429,18 +430,10 @@ PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
     if (!tree) tree = &own_tree.emplace(*options.surface);
     const TriangleMesh& surface = *options.surface;
     int hint = -1;
-    for (int k = 0; k < added; ++k) {
-      Vec3& q = pure.positions[nv + k];
-      const ClosestPoint closest = tree->closestPoint(q, hint);
-      if (closest.face < 0 || count[k] == 0) continue;
-      hint = closest.face;
-      const auto& t = surface.triangles[closest.face];
-      const Vec3 surface_normal = (surface.positions[t[1]] - surface.positions[t[0]])
-                                      .cross(surface.positions[t[2]] - surface.positions[t[0]]);
-      const bool same_side = surface_normal.dot(normal[k]) > 0 || surface_normal.isZero(0);
-      if (same_side && closest.distance() <= options.max_move * length[k] / count[k])
-        q = closest.point;
-    }
+    for (int k = 0; k < added; ++k)
+      if (count[k] > 0)
+        pure.positions[nv + k] = placeOnSurface(*tree, surface, pure.positions[nv + k], normal[k],
+                                                options.max_move * length[k] / count[k], &hint);
   }
   if (flags) *flags = std::move(pure_flags);
   return pure;

@@ -50,9 +50,10 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
 /// number of corners (a path's ends gain one, the faces it crosses two); an
 /// odd face left over on a part with boundary takes a midpoint on a boundary
 /// edge. Two triangles paired across their shared edge become one quad
-/// instead. The even polygons are cut into quads along diagonals between
-/// their corners (cutPolygonsIntoQuads), around a centre point where no
-/// diagonal is good, and as a fan of quads where nothing else applies. New
+/// instead where that quad is a good one (QuadPairingOptions' bounds). The
+/// even polygons are cut into quads along diagonals between their corners
+/// (cutPolygonsIntoQuads), and around a centre point where no diagonal is
+/// good. New
 /// points are placed on options.surface as in splitIntoQuads; a midpoint
 /// that turns a triangle into a quad moves a quarter of the way towards the
 /// triangle's third corner first, so that the quad is not flat at it.
@@ -64,9 +65,9 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
 PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags = nullptr,
                           const QuadSplitOptions& options = {}, bool flagged_only = false);
 
-/// The vertex count of makePureQuads(mesh) without placing any point: the
-/// input's vertices and the midpoints (centre points of polygons no diagonal
-/// cuts are not counted; they are rare).
+/// The vertex count of makePureQuads(mesh) (run without a surface: placing
+/// the points changes no count): the input's vertices, the midpoints and the
+/// centre points.
 int pureQuadVertexCount(const PolygonMesh& mesh);
 
 }  // namespace aq

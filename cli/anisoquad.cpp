@@ -1,12 +1,13 @@
 // anisoquad: the command-line remesher (DESIGN.md §2 "Command-line tool").
 // Exit codes: 0 success, 1 bad input, 2 bad usage, 3 internal failure.
+#include <unistd.h>
+
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
-#include <cmath>
-#include <unistd.h>
 
 #include "errors.h"
 #include "io.h"
@@ -17,22 +18,29 @@ namespace {
 const char* kUsage =
     "usage: anisoquad INPUT [-o OUTPUT] [--target-vertices N] [--spacing S]\n"
     "                 [--mode anisotropic|uniform] [--alpha-n A] [--alpha-v B] [--quads-only]\n"
+    "                 [--crease-angle DEG|off] [--creases CREASES.obj]\n"
     "                 [--stats STATS.json] [--lines LINES.obj] [--field FIELD.obj] [--quiet]\n"
     "\n"
     "  INPUT               .obj, .gltf, .glb, .stl (binary or ASCII) or .ply (ASCII or binary)\n"
     "  -o OUTPUT           .obj (polygons) or .gltf/.glb (triangulated + edge lines)\n"
     "  --target-vertices N output vertex count (default 2000)\n"
-    "  --spacing S         dense line spacing, fraction of the bounding-box diagonal (default: auto)\n"
+    "  --spacing S         dense line spacing, fraction of the bounding-box diagonal (default: "
+    "auto)\n"
     "  --mode M            anisotropic (default) or uniform (no elimination)\n"
     "  --alpha-n A         weight of the normal-variation term (default 0.5)\n"
     "  --alpha-v B         weight of the volume term (default 0.5)\n"
     "  --quads-only        pure quads (100 %): odd faces joined by edge midpoints, then cut\n"
     "                      into quads; the target counts the final mesh\n"
+    "  --crease-angle DEG  edges sharper than DEG degrees are creases: lines run along them,\n"
+    "                      are never removed, and their corners are vertices (default off;\n"
+    "                      35 is a good start for CAD parts)\n"
+    "  --creases FILE      write the detected crease curves as OBJ polylines\n"
     "  --stats FILE        write statistics as JSON\n"
     "  --lines FILE        write the dense curvature lines as OBJ polylines\n"
     "  --field FILE        write the cross field as OBJ line segments\n"
     "  --max-triangles N   refuse inputs with more triangles (default 50000000)\n"
-    "  --max-memory MB     refuse inputs whose run is estimated to need more memory (default 8192)\n"
+    "  --max-memory MB     refuse inputs whose run is estimated to need more memory (default "
+    "8192)\n"
     "  --quiet             no progress on stderr\n";
 
 struct UsageError : std::runtime_error {
@@ -40,7 +48,7 @@ struct UsageError : std::runtime_error {
 };
 
 struct Arguments {
-  std::string input, output, stats, lines, field;
+  std::string input, output, stats, lines, field, creases;
   aq::RemeshOptions options;
   bool quiet = false;
 };
@@ -77,15 +85,30 @@ Arguments parseArguments(int argc, char** argv) {
         throw UsageError("--spacing expects a fraction of the diagonal in (0, 1)");
     } else if (a == "--mode") {
       const std::string m = value();
-      if (m == "anisotropic") args.options.mode = aq::RemeshMode::Anisotropic;
-      else if (m == "uniform") args.options.mode = aq::RemeshMode::Uniform;
-      else throw UsageError("--mode expects anisotropic or uniform, got '" + m + "'");
+      if (m == "anisotropic")
+        args.options.mode = aq::RemeshMode::Anisotropic;
+      else if (m == "uniform")
+        args.options.mode = aq::RemeshMode::Uniform;
+      else
+        throw UsageError("--mode expects anisotropic or uniform, got '" + m + "'");
     } else if (a == "--alpha-n") {
       args.options.alpha_n = parseNumber(a, value());
       if (args.options.alpha_n < 0) throw UsageError("--alpha-n must be >= 0");
     } else if (a == "--alpha-v") {
       args.options.alpha_v = parseNumber(a, value());
       if (args.options.alpha_v < 0) throw UsageError("--alpha-v must be >= 0");
+    } else if (a == "--crease-angle") {
+      const std::string v = value();
+      if (v == "off") {
+        args.options.creases.angle = 0;
+      } else {
+        const double deg = parseNumber(a, v.c_str());
+        if (!(deg > 0 && deg < 180))
+          throw UsageError("--crease-angle expects degrees in (0, 180) or off, got '" + v + "'");
+        args.options.creases.angle = deg * 3.14159265358979323846 / 180.0;
+      }
+    } else if (a == "--creases") {
+      args.creases = value();
     } else if (a == "--quads-only") {
       args.options.quads_only = true;
     } else if (a == "--stats") {
@@ -100,7 +123,8 @@ Arguments parseArguments(int argc, char** argv) {
       args.options.limits.max_triangles = static_cast<size_t>(n);
     } else if (a == "--max-memory") {
       const double mb = parseNumber(a, value());
-      if (mb < 1 || mb > 1e9) throw UsageError("--max-memory expects megabytes from 1 to 1000000000");
+      if (mb < 1 || mb > 1e9)
+        throw UsageError("--max-memory expects megabytes from 1 to 1000000000");
       args.options.limits.max_memory_mb = static_cast<size_t>(mb);
     } else if (a == "--quiet" || a == "-q") {
       args.quiet = true;
@@ -158,8 +182,6 @@ class ProgressPrinter {
 
 }  // namespace
 
-
-
 int main(int argc, char** argv) {
   Arguments args;
   try {
@@ -176,18 +198,24 @@ int main(int argc, char** argv) {
     // Serialize everything first so that a failure leaves no partial output.
     std::vector<std::pair<std::string, std::vector<uint8_t>>> outputs;
     if (!args.output.empty())
-      outputs.push_back({args.output, aq::writeMesh(pipeline.result(), aq::formatFromName(args.output))});
-    if (!args.lines.empty()) outputs.push_back({args.lines, aq::writeObjPolylines(pipeline.linePolylines())});
-    if (!args.field.empty()) outputs.push_back({args.field, aq::writeObjPolylines(pipeline.fieldPolylines())});
+      outputs.push_back(
+          {args.output, aq::writeMesh(pipeline.result(), aq::formatFromName(args.output))});
+    if (!args.lines.empty())
+      outputs.push_back({args.lines, aq::writeObjPolylines(pipeline.linePolylines())});
+    if (!args.field.empty())
+      outputs.push_back({args.field, aq::writeObjPolylines(pipeline.fieldPolylines())});
+    if (!args.creases.empty())
+      outputs.push_back({args.creases, aq::writeObjPolylines(pipeline.creasePolylines())});
     const std::string json = pipeline.statistics().toJson();
-    if (!args.stats.empty()) outputs.push_back({args.stats, std::vector<uint8_t>(json.begin(), json.end())});
+    if (!args.stats.empty())
+      outputs.push_back({args.stats, std::vector<uint8_t>(json.begin(), json.end())});
     for (const auto& [path, bytes] : outputs) aq::writeFileAtomic(path, bytes);
     printer.finish();
     if (args.stats.empty() && !args.quiet) std::printf("%s\n", json.c_str());
     const auto& out = pipeline.statistics().output;
     if (!args.quiet)
-      std::fprintf(stderr, "anisoquad: %d vertices, %d faces (%d quads)%s%s\n", out.vertices, out.faces,
-                   out.quads, out.note.empty() ? "" : "; ", out.note.c_str());
+      std::fprintf(stderr, "anisoquad: %d vertices, %d faces (%d quads)%s%s\n", out.vertices,
+                   out.faces, out.quads, out.note.empty() ? "" : "; ", out.note.c_str());
     return 0;
   } catch (const aq::InvalidInputError& e) {
     printer.finish();

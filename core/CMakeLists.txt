@@ -23,6 +23,7 @@ add_library(aq_core STATIC
   extract.cpp
   elimination.cpp
   working_mesh.cpp
+  creases.cpp
   cell_repair.cpp
   edge_collapse.cpp
   quad_pairing.cpp

@@ -23,6 +23,8 @@ constexpr double kShift = 1e-10;
 // A component whose total alignment pull λ Σ a_v (dimensionless) is below this is
 // treated as free: a sphere stored in single precision has ~1e-9 of pure noise.
 constexpr double kFreeComponent = 1e-6;
+// Weight of a fixed direction against its smoothness row (creases).
+constexpr double kFixedWeight = 1e3;
 
 // Unit tangent reference vector of each vertex: d1 when it is usable.
 Vec3 tangentBasis(const Vec3& d, const Vec3& n) {
@@ -362,8 +364,9 @@ void averageTangentPlanes(const Topology& topology, const std::vector<double>& a
         // Back towards the true normal, onto the cone of the bound.
         const Vec3 t = n - c * n0;
         const double t_len = t.norm();
-        n = t_len > 1e-12 ? Vec3(min_cosine * n0 + std::sqrt(1.0 - min_cosine * min_cosine) * t / t_len)
-                          : n0;
+        n = t_len > 1e-12
+                ? Vec3(min_cosine * n0 + std::sqrt(1.0 - min_cosine * min_cosine) * t / t_len)
+                : n0;
       }
       (*normals)[v] = n;
     }
@@ -605,10 +608,28 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
       continue;
     }
     target[v] = kappa[v] / m;
-    const double coherence = std::clamp((m / magnitude[v] - options.min_coherence) / ramp, 0.0, 1.0);
+    const double coherence =
+        std::clamp((m / magnitude[v] - options.min_coherence) / ramp, 0.0, 1.0);
     const double turn2 = scale * scale * magnitude[v];  // (ℓ |k1 − k2|)²
     const double significance = tau2 > 0.0 ? turn2 / (turn2 + tau2) : 1.0;
     field.alignment[v] = coherence * significance * area[v] / (scale * scale);
+  }
+
+  // Fixed directions: the target is the given tangent, with a weight that
+  // dominates the smoothness term (the cross holds it to ~1e-4 rad).
+  std::vector<char> fixed(nv, 0);
+  if (options.fixed_directions) {
+    if (!sized(*options.fixed_directions))
+      throw InvalidInputError("cross field: fixed directions do not belong to the mesh");
+    for (int v = 0; v < nv; ++v) {
+      const Vec3& n = field.normals[v];
+      Vec3 t = (*options.fixed_directions)[v];
+      t -= t.dot(n) * n;
+      if (!(t.norm() > 1e-12)) continue;
+      const double angle = std::atan2(t.dot(n.cross(basis[v])), t.dot(basis[v]));
+      target[v] = std::polar(1.0, 4.0 * angle);
+      fixed[v] = 1;
+    }
   }
 
   // Hermitian system K z = b of the energy Σ w |z_j − r_ij z_i|² + λ Σ a_v |z_v − q_v|², where
@@ -627,7 +648,8 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   }
   Eigen::VectorXcd rhs = Eigen::VectorXcd::Zero(nv);
   for (int v = 0; v < nv; ++v) {
-    const double a = options.alignment_weight * field.alignment[v];
+    const double a = fixed[v] ? kFixedWeight * (diagonal[v] + 1.0)
+                              : options.alignment_weight * field.alignment[v];
     // A relative shift keeps components without any alignment (or isolated vertices) regular.
     triplets.emplace_back(v, v, diagonal[v] * (1.0 + kShift) + a + kShift);
     rhs[v] = a * target[v];
@@ -643,7 +665,8 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   const int nc = topology.numComponents();
   std::vector<double> pull(nc, 0.0);
   for (int v = 0; v < nv; ++v)
-    if (component[v] >= 0) pull[component[v]] += options.alignment_weight * field.alignment[v];
+    if (component[v] >= 0)
+      pull[component[v]] += fixed[v] ? 1.0 : options.alignment_weight * field.alignment[v];
   std::vector<char> free(nc, 0);
   bool any_free = false;
   for (int c = 0; c < nc; ++c) any_free |= (free[c] = pull[c] <= kFreeComponent);
@@ -671,6 +694,10 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     const double theta = std::isfinite(std::arg(z[v])) ? std::arg(z[v]) / 4.0 : 0.0;
     const Vec3& n = field.normals[v];
     field.directions[v] = std::cos(theta) * basis[v] + std::sin(theta) * n.cross(basis[v]);
+    if (fixed[v]) {  // exactly the tangent
+      const Vec3& t = (*options.fixed_directions)[v];
+      field.directions[v] = (t - t.dot(n) * n).normalized();
+    }
   }
   computeMatchingsAndSingularities(mesh, topology, &field);
   return field;

@@ -52,6 +52,10 @@ struct CrossFieldOptions {
   // by multigrid-preconditioned conjugate gradients (same field to ~1e-4°),
   // which is faster already at a few thousand vertices.
   int direct_solver_max_vertices = 2000;  // default 2000
+  // Hard constraints (creases.h): per vertex a tangent the cross must
+  // contain (zero: free). The crease tangents, so that one family of lines
+  // runs along every crease. Default none.
+  const std::vector<Vec3>* fixed_directions = nullptr;
 };
 
 struct FieldSingularity {

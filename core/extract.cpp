@@ -155,7 +155,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
       used[ha] = 1;
       cycle.push_back(ha);
       const Arc& a = arcs[ha / 2];
-      if (!(!g.lines[a.line].removable && ha % 2 == 1)) exterior = false;
+      if (!(g.lines[a.line].family < 0 && ha % 2 == 1)) exterior = false;
       const int v = ha % 2 == 0 ? a.to : a.from;
       const int back = ha ^ 1;
       const int deg = out_size[v];

@@ -6,6 +6,7 @@
 #include <map>
 #include <utility>
 
+#include "creases.h"
 #include "errors.h"
 #include "parallel.h"
 
@@ -723,7 +724,11 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
 DenseLineBuilder::DenseLineBuilder(const TriangleMesh& mesh, const Topology& topology,
                                    const CrossField& field, const DenseLinesOptions& options,
                                    const std::vector<int>* face_origin)
-    : face_origin_(face_origin), mesh_(mesh), topology_(topology), field_(field), options_(options) {}
+    : face_origin_(face_origin),
+      mesh_(mesh),
+      topology_(topology),
+      field_(field),
+      options_(options) {}
 
 DenseLines DenseLineBuilder::build(double spacing) {
   using Clock = std::chrono::steady_clock;
@@ -789,18 +794,29 @@ DenseLines DenseLineBuilder::build(double spacing) {
   }
   // The given star index is the input topology's (level 0).
   if (want > 0) po.star_index = nullptr;
-  out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
-                                *out.topology, m);
-  out.frequency_multiplier = m;
   // Level k's face f lies in level 0's face f / 4^k (refineForSpacing's order).
   out.input_face.resize(work.mesh.numFaces());
   for (int f = 0; f < work.mesh.numFaces(); ++f) {
     const int f0 = f >> (2 * want);
     out.input_face[f] = face_origin_ ? (*face_origin_)[f0] : f0;
   }
+  std::vector<char> crease_edge;
+  if (options_.creases && options_.crease_topology && face_origin_ && !options_.creases->empty()) {
+    crease_edge =
+        creaseEdgesOf(*out.topology, out.input_face, *options_.crease_topology, *options_.creases);
+    po.stiff_edges = &crease_edge;
+  }
+  out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
+                                *out.topology, m);
+  out.frequency_multiplier = m;
+  if (!crease_edge.empty()) {
+    snapCreasesToLevels(work.mesh, *out.topology, crease_edge, spacing, &out.param);
+  }
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();
   out.graph = traceLines(work.mesh, *out.topology, out.param, options_.lines);
+  if (!crease_edge.empty())
+    out.crease_coverage = markCreaseLines(work.mesh, *out.topology, crease_edge, &out.graph);
   out.tracing_ms = ms(t1);
   return out;
 }

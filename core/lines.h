@@ -45,6 +45,8 @@
 
 namespace aq {
 
+struct Creases;
+
 enum class NodeKind : uint8_t {
   Crossing,     // two lines cross inside a regular face
   Boundary,     // an interior line ends on a boundary line
@@ -93,7 +95,8 @@ struct LinePoint {
 struct DenseLine {
   int family = 0;  // 0: θ iso-line, 1: φ iso-line, -1: boundary loop
   bool closed = false;
-  bool removable = true;  // false for boundary lines
+  bool removable = true;  // false for boundary and crease lines
+  bool crease = false;    // runs along a sharp crease (creases.h markCreaseLines)
   LineEnd begin = LineEnd::None, end = LineEnd::None;
   std::vector<LinePoint> points;  // geometry in order (closed: not repeated)
   std::vector<int> nodes;         // node ids in order
@@ -159,6 +162,11 @@ struct DenseLinesOptions {
   int max_multiplier = 4;         // default 4
   int hybrid_max_faces = 100000;  // default 100k
   int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
+  // The input's creases and topology (creases.h; needs the builder's
+  // face_origin): the parameterization is snapped so that every crease is an
+  // iso-line, and the lines on them are marked as crease lines. Default none.
+  const Creases* creases = nullptr;
+  const Topology* crease_topology = nullptr;
   PgpOptions pgp;  // pgp.spacing is overridden by build()'s argument; pgp.star_index, if
                    // set, must be the input topology's (used on it, not on refined levels)
   LineOptions lines;
@@ -174,6 +182,7 @@ struct DenseLines {
   // with DenseLineBuilder's face_origin, the input face that does.
   std::vector<int> input_face;
   int frequency_multiplier = 1;  // m of multiplyFrequency
+  double crease_coverage = 1.0;  // share of crease edges on crease lines (1 without creases)
   double parameterization_ms = 0, tracing_ms = 0;
 };
 

@@ -6,6 +6,7 @@
 #include <future>
 #include <random>
 #include <string>
+#include <unordered_map>
 #include <utility>
 
 #include "errors.h"
@@ -399,6 +400,59 @@ void fillStatistics(const QualityReport& report, Statistics& stats) {
   stats.quality.min_angle_deg = report.mesh.corner_angle_min;
   stats.quality.alignment_deg = report.alignment.mean_deg;
   stats.quality.alignment_edges = report.alignment.edges_measured;
+}
+
+CurveCoverage curveCoverage(const std::vector<std::vector<Vec3>>& curves, const PolygonMesh& output,
+                            double tolerance, double step) {
+  if (!(tolerance > 0) || !(step > 0))
+    throw InvalidInputError("curve coverage: tolerance and step must be positive");
+  // Output edges hashed into a grid of cells 2 × tolerance wide (by their
+  // bounding boxes grown by the tolerance), so a query reads one cell.
+  const double cell = 2.0 * tolerance;
+  auto key = [cell](const Vec3& p, int axis) {
+    return static_cast<long long>(std::floor(p[axis] / cell));
+  };
+  auto hash = [](long long x, long long y, long long z) {
+    return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL);
+  };
+  std::unordered_map<long long, std::vector<std::pair<int, int>>> grid;
+  for (int f = 0; f < output.numFaces(); ++f)
+    for (int k = 0, n = output.faceSize(f); k < n; ++k) {
+      const int a = output.face(f)[k], b = output.face(f)[(k + 1) % n];
+      const Vec3 lo = output.positions[a].cwiseMin(output.positions[b]) - Vec3::Constant(tolerance);
+      const Vec3 hi = output.positions[a].cwiseMax(output.positions[b]) + Vec3::Constant(tolerance);
+      const long long span = (key(hi, 0) - key(lo, 0) + 1) * (key(hi, 1) - key(lo, 1) + 1) *
+                             (key(hi, 2) - key(lo, 2) + 1);
+      if (span > 1000000)
+        continue;  // an edge across the whole model: cannot be near a crease sample
+      for (long long x = key(lo, 0); x <= key(hi, 0); ++x)
+        for (long long y = key(lo, 1); y <= key(hi, 1); ++y)
+          for (long long z = key(lo, 2); z <= key(hi, 2); ++z)
+            grid[hash(x, y, z)].push_back({a, b});
+    }
+  CurveCoverage result;
+  auto covered = [&](const Vec3& p) {
+    const auto it = grid.find(hash(key(p, 0), key(p, 1), key(p, 2)));
+    if (it == grid.end()) return false;
+    for (const auto& e : it->second) {
+      const Vec3& a = output.positions[e.first];
+      const Vec3 d = output.positions[e.second] - a;
+      const double len2 = d.squaredNorm();
+      const double t = len2 > 0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+      if ((a + t * d - p).norm() <= tolerance) return true;
+    }
+    return false;
+  };
+  for (const auto& curve : curves)
+    for (size_t i = 0; i + 1 < curve.size(); ++i) {
+      const Vec3 d = curve[i + 1] - curve[i];
+      const int n = std::max(1, static_cast<int>(std::ceil(d.norm() / step)));
+      for (int k = 0; k < n; ++k) {
+        ++result.samples;
+        result.covered += covered(curve[i] + (static_cast<double>(k) / n) * d);
+      }
+    }
+  return result;
 }
 
 }  // namespace aq

@@ -133,6 +133,17 @@ QualityReport measureQuality(const TriangleMesh& input, const AabbTree& input_tr
                              const std::vector<double>& k1, const std::vector<double>& k2,
                              const QualityOptions& options = {});
 
+/// How well polylines (crease curves) are kept as edges: points sampled along
+/// `curves` every `step` (and at every polyline vertex), and how many lie
+/// within `tolerance` of an edge of `output`.
+struct CurveCoverage {
+  int samples = 0;
+  int covered = 0;
+  double fraction() const { return samples > 0 ? static_cast<double>(covered) / samples : 1.0; }
+};
+CurveCoverage curveCoverage(const std::vector<std::vector<Vec3>>& curves,
+                            const PolygonMesh& output, double tolerance, double step);
+
 /// Copies the two-sided distance into stats.error (hausdorff, mean, rms) and
 /// the mesh quality and alignment into stats.quality (zeros where the report
 /// has none).

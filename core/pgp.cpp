@@ -872,6 +872,12 @@ Parameterization computeParameterization(const TriangleMesh& mesh, const Topolog
     correctCurl(topology, field->matching, options, star_index, computePhases, &delta);
   else
     computePhases();
+  if (options.stiff_edges) {
+    if (static_cast<int>(options.stiff_edges->size()) != ne)
+      throw InvalidInputError("parameterization: stiff edges do not belong to the mesh");
+    for (int e = 0; e < ne; ++e)
+      if ((*options.stiff_edges)[e]) weight[e] *= options.stiff_weight;
+  }
 
   // Quadratic form Q with x_ᵀ Q x = Σ w |P^r X_j − R(Δ) X_i|².
   using Mat4 = Eigen::Matrix4d;

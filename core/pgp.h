@@ -137,6 +137,11 @@ struct PgpOptions {
   // Optional StarIndex of the topology, built ahead (it must be this
   // topology's: checked by counts); built here when none. Default none.
   const StarIndex* star_index = nullptr;
+  // Edges whose energy term is weighted stiff_weight times (creases: the
+  // coordinate across a crease changes little along it, so that snapping it
+  // to a level moves the lines beside it little). Default none.
+  const std::vector<char>* stiff_edges = nullptr;
+  double stiff_weight = 1000.0;  // default 1000
 };
 
 /// Result of the parameterization on a triangle mesh.

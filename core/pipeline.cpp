@@ -123,6 +123,8 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   working_topology_.reset();
   working_spacing_ = working_field_scale_ = 0;
   topology_.reset();
+  creases_ = Creases();
+  creases_detected_ = false;
   Topology topology;
   try {
     mesh_ = clean(soup, &stats_.input.repairs, clean_options, &topology);
@@ -187,6 +189,17 @@ void Pipeline::remesh(const RemeshOptions& options, bool with_metrics) {
   for (const char* s : {"load", "clean"}) total += stats_.timings_ms[s];
   stats_.timings_ms["total"] = total;
   stats_.peak_memory_mb = peakMemoryMb();
+}
+
+std::vector<PolylineGroup> Pipeline::creasePolylines() const {
+  PolylineGroup group{"creases", {}};
+  for (const CreaseCurve& c : creases_.curves) {
+    std::vector<Vec3> poly;
+    for (int v : c.vertices) poly.push_back(denormalize(normalized_.positions[v]));
+    if (c.closed && !poly.empty()) poly.push_back(poly.front());
+    group.polylines.push_back(std::move(poly));
+  }
+  return {group};
 }
 
 std::vector<PolylineGroup> Pipeline::linePolylines() const {
@@ -294,8 +307,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   const double area = normalizedArea();
   // A quad mesh of spacing s has about area / s² vertices.
-  const double spacing0 =
-      options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
   // The working mesh resolves the search's finer spacings (finer ones still
   // multiply the frequency); it and the field's scale are rounded down to a
   // power of √2, so that nearby targets share them and the result changes
@@ -441,8 +453,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto prefixFor = [&](int count) {
     int p = 0;
     while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
-    if (p < last && std::abs(sequence.vertex_count[p + 1] - count) <
-                        std::abs(sequence.vertex_count[p] - count))
+    if (p < last &&
+        std::abs(sequence.vertex_count[p + 1] - count) < std::abs(sequence.vertex_count[p] - count))
       ++p;
     return p;
   };
@@ -468,8 +480,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto refine = [&](Candidate c, int at) {
     int budget = 24;
     for (const bool remove : {true, false}) {
-      for (int j = remove ? at : at - 1; j >= 0 && j < last && budget > 0 && c.valid && affordable();
-           j += remove ? 1 : -1) {
+      for (int j = remove ? at : at - 1;
+           j >= 0 && j < last && budget > 0 && c.valid && affordable(); j += remove ? 1 : -1) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
             std::abs(c.vertices - target) <= 0.01 * target)
           break;
@@ -494,7 +506,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
     if (betterCandidate(above, best, target)) best = std::move(above);
     const int below_prefix = above_prefix + 1;
     if (below_prefix <= last && std::abs(best.vertices - target) > 0.025 * target && affordable()) {
-      Candidate below = refine(below_prefix == prefix ? best : tryPrefix(below_prefix), below_prefix);
+      Candidate below =
+          refine(below_prefix == prefix ? best : tryPrefix(below_prefix), below_prefix);
       if (betterCandidate(below, best, target)) best = std::move(below), best_prefix = below_prefix;
     }
   }
@@ -556,7 +569,8 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.target_reached = target <= 0 || std::abs(v - target) <= 0.05 * target;
   stats_.output.note.clear();
   if (!best.valid) {
-    stats_.output.note = "no line set gave a mesh with the input's topology; input triangles returned";
+    stats_.output.note =
+        "no line set gave a mesh with the input's topology; input triangles returned";
     if (options_.quads_only) stats_.output.note += " (not made into quads)";
   } else if (best.replaced > 0) {
     stats_.output.note = std::to_string(best.replaced) +
@@ -625,6 +639,9 @@ void Pipeline::measureMeshOnly() {
   stats_.metrics_pending = true;
 }
 
+// "Creases kept": a crease point within 0.2 % of the diagonal of an output edge.
+constexpr double kCreaseTolerance = 0.002;
+
 void Pipeline::measure() {
   if (!loaded() || result_.numFaces() == 0)
     throw InvalidInputError("measure needs a remeshed model");
@@ -635,6 +652,19 @@ void Pipeline::measure() {
   quality_ = measureQuality(normalized_, inputTree(), normalizedResult(), curvature_.d1,
                             curvature_.k1, curvature_.k2, options_.quality);
   fillStatistics(quality_, stats_);
+  stats_.quality.creases_kept = -1;
+  if (!creases_.empty()) {
+    std::vector<std::vector<Vec3>> curves;
+    for (const CreaseCurve& c : creases_.curves) {
+      std::vector<Vec3> poly;
+      for (int v : c.vertices) poly.push_back(normalized_.positions[v]);
+      if (c.closed && !poly.empty()) poly.push_back(poly.front());
+      curves.push_back(std::move(poly));
+    }
+    stats_.quality.creases_kept =
+        curveCoverage(curves, normalizedResult(), kCreaseTolerance, kCreaseTolerance / 2)
+            .fraction();
+  }
   stats_.timings_ms["metrics"] = elapsedMs(start);
   progress("metrics", 1.0);
 }
@@ -657,6 +687,10 @@ const StarIndex& Pipeline::starIndex() {
 DenseLinesOptions Pipeline::denseOptions() {
   DenseLinesOptions options;
   options.pgp.star_index = &starIndex();
+  if (!creases_.empty()) {
+    options.creases = &creases_;
+    options.crease_topology = &*topology_;
+  }
   return options;
 }
 
@@ -678,6 +712,11 @@ bool sameFieldOptions(const CrossFieldOptions& a, const CrossFieldOptions& b) {
          a.full_coherence == b.full_coherence && a.significant_turn == b.significant_turn &&
          a.eigen_iterations == b.eigen_iterations && a.eigen_refinements == b.eigen_refinements &&
          a.direct_solver_max_vertices == b.direct_solver_max_vertices;
+}
+
+bool sameCreaseOptions(const CreaseOptions& a, const CreaseOptions& b) {
+  return a.angle == b.angle && a.min_curve_length == b.min_curve_length &&
+         a.min_contrast == b.min_contrast && a.corner_angle == b.corner_angle;
 }
 
 int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
@@ -702,12 +741,20 @@ int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
 
 void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale) {
   if (!topology_) topology_.emplace(normalized_);
-  const bool same = working_topology_ && working_spacing_ == spacing &&
-                    working_field_scale_ == field_scale &&
-                    working_options_.working_max_faces == options.working_max_faces &&
-                    working_options_.curvature.smoothing_iterations ==
-                        options.curvature.smoothing_iterations &&
-                    sameFieldOptions(working_options_.field, options.field);
+  const bool same =
+      working_topology_ && working_spacing_ == spacing && working_field_scale_ == field_scale &&
+      working_options_.working_max_faces == options.working_max_faces &&
+      working_options_.curvature.smoothing_iterations == options.curvature.smoothing_iterations &&
+      sameFieldOptions(working_options_.field, options.field) &&
+      sameCreaseOptions(working_options_.creases, options.creases);
+  if (!creases_detected_ || !sameCreaseOptions(creases_options_, options.creases)) {
+    creases_ = detectCreases(normalized_, *topology_, options.creases);
+    creases_options_ = options.creases;
+    creases_detected_ = true;
+    stats_.input.creases = static_cast<int>(creases_.curves.size());
+    stats_.input.crease_length = creases_.length;  // normalized: relative to the diagonal
+    stats_.input.crease_corners = static_cast<int>(creases_.corners.size());
+  }
   if (same) {
     builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
                                                   denseOptions(), &working_.face_origin);
@@ -740,6 +787,14 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   progress("cross_field", 0.0);
   CrossFieldOptions fo = options.field;
   fo.scale = field_scale;
+  std::vector<Vec3> crease_tangents;
+  if (!creases_.empty()) {
+    crease_tangents = creaseTangents(
+        working_.mesh, *working_topology_,
+        creaseEdgesOf(*working_topology_, working_.face_origin, *topology_, creases_),
+        options.creases.corner_angle);
+    fo.fixed_directions = &crease_tangents;
+  }
   field_ = computeCrossField(working_.mesh, *working_topology_, working_curvature, fo);
   stats_.singularities = static_cast<int>(field_.singularities.size());
   stats_.singularity_indices.clear();

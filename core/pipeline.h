@@ -14,6 +14,7 @@
 
 #include "cell_repair.h"
 #include "clean.h"
+#include "creases.h"
 #include "cross_field.h"
 #include "curvature.h"
 #include "elimination.h"
@@ -52,6 +53,9 @@ struct RemeshOptions {
   // the quad-dominant one, about 4 × its vertices).
   bool quads_only = false;
   CleanOptions clean;          // repair tolerances
+  // Sharp creases kept as lines (creases.h). Off by default in this release
+  // (angle 0); --crease-angle 35 turns them on.
+  CreaseOptions creases = {0.0};
   CurvatureOptions curvature;  // principal curvature estimate
   CrossFieldOptions field;     // smooth curvature-aligned cross field (scale set from field_scale)
   CellRepairOptions repair;    // local repair of cells that do not close
@@ -121,6 +125,10 @@ class Pipeline {
   /// Where the field's singularities are (centroids of their working
   /// triangles, input units) and their indices.
   std::vector<std::pair<Vec3, double>> singularityPositions() const;
+  /// The sharp creases of normalizedMesh() (computed by remesh()).
+  const Creases& creases() const { return creases_; }
+  /// Crease curves as polylines in input units (one group, "creases").
+  std::vector<PolylineGroup> creasePolylines() const;
   /// Per face of result(): whether it is a repaired cell's triangle.
   const std::vector<char>& repairedFaces() const { return repaired_faces_; }
   /// Dense lines and their intersection graph in normalized units (after
@@ -206,6 +214,9 @@ class Pipeline {
   std::vector<char> repaired_faces_;  // per face of result_
   Statistics stats_;
   std::optional<Topology> topology_;  // of normalized_
+  Creases creases_;                   // of normalized_, for creases_options_
+  CreaseOptions creases_options_;
+  bool creases_detected_ = false;
   PrincipalCurvature curvature_;      // of normalized_ (metrics)
   // The working mesh, its topology, curvature and field, and what they were
   // built for (reused while the spacing and scale stay the same).

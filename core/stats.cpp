@@ -21,6 +21,10 @@ std::string Statistics::toJson(int indent) const {
                 {"euler_characteristic", input.euler_characteristic},
                 {"raw_vertices", input.raw_vertices},
                 {"raw_faces", input.raw_faces},
+                {"creases",
+                 {{"count", input.creases},
+                  {"length", input.crease_length},
+                  {"corners", input.crease_corners}}},
                 {"repairs",
                  {{"welded_vertices", r.welded_vertices},
                   {"degenerate_faces", r.degenerate_faces},
@@ -62,6 +66,7 @@ std::string Statistics::toJson(int indent) const {
                   {"min_angle_deg", quality.min_angle_deg},
                   {"alignment_deg", quality.alignment_deg},
                   {"alignment_edges", quality.alignment_edges}};
+  if (quality.creases_kept >= 0) j["quality"]["creases_kept"] = quality.creases_kept;
   json t = json::object();
   for (const char* stage : {"load", "clean", "curvature", "cross_field", "parameterization",
                             "tracing", "elimination", "extraction", "metrics", "total"})

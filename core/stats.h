@@ -17,8 +17,11 @@ struct Statistics {
     int components = 0;
     int boundary_loops = 0;
     int euler_characteristic = 0;
-    int raw_vertices = 0;  // as read from the file
-    int raw_faces = 0;     // triangles as read (polygons triangulated)
+    int raw_vertices = 0;      // as read from the file
+    int raw_faces = 0;         // triangles as read (polygons triangulated)
+    int creases = 0;           // sharp crease curves (creases.h)
+    double crease_length = 0;  // their total length, relative to the diagonal
+    int crease_corners = 0;    // where three creases meet or one turns sharply
     RepairReport repairs;
   } input;
   struct Dense {
@@ -43,10 +46,10 @@ struct Statistics {
     int euler_characteristic = 0;
     int target_vertices = 0;
     bool target_reached = true;
-    int repaired_cells = 0;               // cells that did not close, replaced by triangles
-    double repaired_area_fraction = 0;    // their share of the output's area
-    bool quads_only = false;  // every face was split into quads (--quads-only)
-    std::string note;  // e.g. why the target could not be reached
+    int repaired_cells = 0;             // cells that did not close, replaced by triangles
+    double repaired_area_fraction = 0;  // their share of the output's area
+    bool quads_only = false;            // every face was split into quads (--quads-only)
+    std::string note;                   // e.g. why the target could not be reached
   } output;
   struct Error {
     double hausdorff = 0, mean = 0, rms = 0;  // two-sided, relative to the bounding-box diagonal
@@ -58,6 +61,9 @@ struct Statistics {
     double min_angle_deg = 0;        // smallest corner angle of any face
     double alignment_deg = 0;        // mean angle of edges to the nearest principal direction
     int alignment_edges = 0;         // edges measured (in anisotropic regions)
+    // Share of points along the detected creases within 0.2 % of the
+    // diagonal of an output edge; -1 where no crease was detected.
+    double creases_kept = -1;
   } quality;
   // The error and alignment are not computed yet (Pipeline::retarget without
   // metrics); they read 0 until Pipeline::measure() runs.

@@ -30,6 +30,7 @@ add_executable(aq_tests
   test_stl.cpp
   test_ply.cpp
   test_quad_split.cpp
+  test_creases.cpp
   test_quads_only.cpp
   test_real_meshes.cpp
 )

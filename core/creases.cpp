@@ -1,0 +1,437 @@
+#include "creases.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+#include <unordered_map>
+
+#include "errors.h"
+#include "union_find.h"
+
+namespace aq {
+
+namespace {
+
+// A chain of crease edges between corners (or a loop): its vertices and the
+// halfedges from each to the next.
+struct Chain {
+  std::vector<int> vertices;
+  std::vector<int> halfedges;
+  bool closed = false;
+};
+
+// Outgoing crease halfedges per vertex (both halfedges of an interior edge
+// are listed, each at its origin).
+std::vector<std::vector<int>> creaseOutgoing(const Topology& topo,
+                                             const std::vector<char>& crease_edge) {
+  std::vector<std::vector<int>> out(topo.numVertices());
+  for (int h = 0; h < topo.numHalfedges(); ++h)
+    if (crease_edge[topo.edge(h)]) out[topo.from(h)].push_back(h);
+  return out;
+}
+
+double turnAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 u = b - a, w = c - b;
+  const double nu = u.norm(), nw = w.norm();
+  if (!(nu > 0) || !(nw > 0)) return 0.0;
+  return std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0));
+}
+
+std::vector<char> cornersOf(const TriangleMesh& mesh, const Topology& topo,
+                            const std::vector<std::vector<int>>& out, double corner_angle) {
+  std::vector<char> corner(topo.numVertices(), 0);
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    const auto& o = out[v];
+    if (o.empty()) continue;
+    if (o.size() != 2) {
+      corner[v] = 1;
+      continue;
+    }
+    const Vec3& p = mesh.positions[v];
+    corner[v] =
+        turnAngle(mesh.positions[topo.to(o[0])], p, mesh.positions[topo.to(o[1])]) > corner_angle;
+  }
+  return corner;
+}
+
+// Every crease edge in exactly one chain; chains start and end at corners,
+// or are loops through none.
+std::vector<Chain> creaseChains(const Topology& topo, const std::vector<char>& crease_edge,
+                                const std::vector<std::vector<int>>& out,
+                                const std::vector<char>& corner) {
+  std::vector<char> visited(topo.numEdges(), 0);
+  std::vector<Chain> chains;
+  auto walk = [&](int v0, int h0) {
+    Chain c;
+    c.vertices.push_back(v0);
+    int h = h0;
+    while (true) {
+      visited[topo.edge(h)] = 1;
+      c.halfedges.push_back(h);
+      const int w = topo.to(h);
+      if (w == v0 && !corner[v0]) {
+        c.closed = true;
+        break;
+      }
+      c.vertices.push_back(w);
+      if (corner[w]) break;
+      int next = -1;
+      for (int g : out[w])
+        if (!visited[topo.edge(g)]) {
+          next = g;
+          break;
+        }
+      if (next < 0) break;
+      h = next;
+    }
+    chains.push_back(std::move(c));
+  };
+  for (int v = 0; v < topo.numVertices(); ++v)
+    if (corner[v])
+      for (int h : out[v])
+        if (!visited[topo.edge(h)]) walk(v, h);
+  for (int h = 0; h < topo.numHalfedges(); ++h)
+    if (crease_edge[topo.edge(h)] && !visited[topo.edge(h)]) walk(topo.from(h), h);
+  return chains;
+}
+
+double chainLength(const TriangleMesh& mesh, const Topology& topo, const Chain& c) {
+  double len = 0;
+  for (int h : c.halfedges)
+    len += (mesh.positions[topo.to(h)] - mesh.positions[topo.from(h)]).norm();
+  return len;
+}
+
+}  // namespace
+
+Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
+                      const CreaseOptions& options) {
+  if (topo.numVertices() != mesh.numVertices() || topo.numFaces() != mesh.numFaces())
+    throw InvalidInputError("creases: topology does not belong to the mesh");
+  if (!(options.angle >= 0) || !(options.min_curve_length >= 0) || !(options.corner_angle >= 0) ||
+      !(options.min_contrast >= 0))
+    throw InvalidInputError("creases: negative or undefined option");
+  Creases result;
+  result.edge.assign(topo.numEdges(), 0);
+  if (options.angle <= 0) return result;
+
+  const int nf = mesh.numFaces();
+  std::vector<Vec3> normal(nf);
+  std::vector<char> has_normal(nf, 0);
+  for (int f = 0; f < nf; ++f) {
+    const auto& t = mesh.triangles[f];
+    const Vec3 n = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                       .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    const double len = n.norm();
+    // A face with no area (a sliver of collinear points) has no normal.
+    double longest = 0;
+    for (int c = 0; c < 3; ++c)
+      longest = std::max(longest, (mesh.positions[t[(c + 1) % 3]] - mesh.positions[t[c]]).norm());
+    if (len > 1e-12 * longest * longest) {
+      normal[f] = n / len;
+      has_normal[f] = 1;
+    }
+  }
+  // Dihedral angle per edge (-1: boundary or no normal).
+  std::vector<double> dihedral(topo.numEdges(), -1.0);
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    const int h = topo.edgeHalfedge(e), tw = topo.twin(h);
+    if (tw < 0) continue;
+    const int f = Topology::face(h), g = Topology::face(tw);
+    if (has_normal[f] && has_normal[g])
+      dihedral[e] = std::acos(std::clamp(normal[f].dot(normal[g]), -1.0, 1.0));
+  }
+  for (int e = 0; e < topo.numEdges(); ++e) {
+    if (!(dihedral[e] > options.angle)) continue;
+    // The contrast against the sides: the bend at the faces' other edges
+    // that are not sharp themselves (at a corner two sharp edges share a face).
+    const int h = topo.edgeHalfedge(e);
+    double side = 0;
+    for (int g : {h, topo.twin(h)})
+      for (int k : {Topology::next(g), Topology::prev(g)}) {
+        const double bend = dihedral[topo.edge(k)];
+        if (bend <= options.angle) side = std::max(side, bend);
+      }
+    result.edge[e] = dihedral[e] >= options.min_contrast * side;
+  }
+
+  // Noise: connected crease networks shorter than min_curve_length go.
+  {
+    detail::UnionFind sets(topo.numVertices());
+    for (int e = 0; e < topo.numEdges(); ++e)
+      if (result.edge[e]) {
+        const int h = topo.edgeHalfedge(e);
+        sets.unite(topo.from(h), topo.to(h));
+      }
+    std::unordered_map<int, double> network_length;
+    for (int e = 0; e < topo.numEdges(); ++e)
+      if (result.edge[e]) {
+        const int h = topo.edgeHalfedge(e);
+        network_length[sets.find(topo.from(h))] +=
+            (mesh.positions[topo.to(h)] - mesh.positions[topo.from(h)]).norm();
+      }
+    for (int e = 0; e < topo.numEdges(); ++e)
+      if (result.edge[e] &&
+          network_length[sets.find(topo.from(topo.edgeHalfedge(e)))] < options.min_curve_length)
+        result.edge[e] = 0;
+  }
+
+  const auto out = creaseOutgoing(topo, result.edge);
+  const std::vector<char> corner = cornersOf(mesh, topo, out, options.corner_angle);
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (out[v].size() == 1)
+      result.dart_ends.push_back(v);
+    else if (corner[v])
+      result.corners.push_back(v);
+  }
+  for (Chain& c : creaseChains(topo, result.edge, out, corner)) {
+    CreaseCurve curve;
+    curve.length = chainLength(mesh, topo, c);
+    curve.closed = c.closed;
+    curve.vertices = std::move(c.vertices);
+    result.length += curve.length;
+    result.curves.push_back(std::move(curve));
+  }
+  return result;
+}
+
+std::vector<char> creaseEdgesOf(const Topology& refined, const std::vector<int>& input_face,
+                                const Topology& input, const Creases& creases) {
+  if (static_cast<int>(input_face.size()) != refined.numFaces() ||
+      static_cast<int>(creases.edge.size()) != input.numEdges())
+    throw InvalidInputError("creases: face map or creases do not belong to the meshes");
+  std::vector<char> out(refined.numEdges(), 0);
+  if (creases.empty()) return out;
+  for (int e = 0; e < refined.numEdges(); ++e) {
+    const int h = refined.edgeHalfedge(e), tw = refined.twin(h);
+    if (tw < 0) continue;
+    const int f = input_face[Topology::face(h)], g = input_face[Topology::face(tw)];
+    if (f == g || f < 0 || g < 0) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int ih = 3 * f + k, itw = input.twin(ih);
+      if (itw >= 0 && Topology::face(itw) == g && creases.edge[input.edge(ih)]) out[e] = 1;
+    }
+  }
+  return out;
+}
+
+std::vector<Vec3> creaseTangents(const TriangleMesh& mesh, const Topology& topo,
+                                 const std::vector<char>& crease_edge, double corner_angle) {
+  const auto out = creaseOutgoing(topo, crease_edge);
+  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  std::vector<Vec3> tangent(topo.numVertices(), Vec3::Zero());
+  for (int v = 0; v < topo.numVertices(); ++v) {
+    if (out[v].size() != 2 || corner[v]) continue;
+    const Vec3& p = mesh.positions[v];
+    const Vec3 a = (p - mesh.positions[topo.to(out[v][0])]).normalized();
+    const Vec3 b = (mesh.positions[topo.to(out[v][1])] - p).normalized();
+    const Vec3 t = a + b;
+    if (t.norm() > 0) tangent[v] = t.normalized();
+  }
+  return tangent;
+}
+
+std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topo,
+                                const std::vector<char>& crease_edge, double corner_angle) {
+  return cornersOf(mesh, topo, creaseOutgoing(topo, crease_edge), corner_angle);
+}
+
+namespace {
+
+// (P^r x)[c] = sign · x[component] for the quarter turn P(u, v) = (v, −u).
+std::pair<int, int> rotatedComponent(int r, int c) {
+  int comp = c, sign = 1;
+  for (int i = 0; i < ((r % 4) + 4) % 4; ++i) {
+    // (P y)[0] = y[1], (P y)[1] = −y[0]: step back through one turn.
+    if (comp == 0) {
+      comp = 1;
+    } else {
+      comp = 0;
+      sign = -sign;
+    }
+  }
+  return {comp, sign};
+}
+
+// A shift of one coordinate of a vertex's own chart.
+struct Shift {
+  int component = 0;
+  double amount = 0;
+};
+
+}  // namespace
+
+int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
+                        const std::vector<char>& crease_edge, double radius,
+                        Parameterization* param, double corner_angle) {
+  const int nv = topo.numVertices();
+  if (static_cast<int>(crease_edge.size()) != topo.numEdges() ||
+      static_cast<int>(param->coords.size()) != nv)
+    throw InvalidInputError("creases: parameterization does not belong to the mesh");
+  if (!(radius > 0)) throw InvalidInputError("creases: snapping radius must be positive");
+  const auto out = creaseOutgoing(topo, crease_edge);
+  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  // The shift of every crease vertex off a corner that puts its curve on a level.
+  std::vector<Shift> shift(nv);
+  std::vector<char> source(nv, 0);
+  for (const Chain& c : creaseChains(topo, crease_edge, out, corner)) {
+    if (c.halfedges.empty()) continue;
+    // Charts along the chain: x_{v0} = chart[i](x_{v_i}).
+    const int n = static_cast<int>(c.vertices.size());
+    std::vector<FrameTransform> chart(n);
+    for (int i = 0; i + 1 < n; ++i)
+      chart[i + 1] = chart[i].compose(param->transform[c.halfedges[i]]);
+    // The component across the crease: the one that changes less along it
+    // (the field runs along the crease, so the other one counts periods).
+    Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+    for (int i = 0; i < n; ++i) {
+      const Vec2 x = chart[i].apply(param->coords[c.vertices[i]]);
+      lo = lo.cwiseMin(x);
+      hi = hi.cwiseMax(x);
+    }
+    const int across = hi[1] - lo[1] <= hi[0] - lo[0] ? 1 : 0;
+    if (c.closed) {
+      // Around a loop the level must come back to itself.
+      const FrameTransform around = chart[n - 1].compose(param->transform[c.halfedges.back()]);
+      if (around.r != 0 || around.k[across] != 0) continue;
+    }
+    double mean = 0;
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      if (corner[c.vertices[i]]) continue;
+      mean += chart[i].apply(param->coords[c.vertices[i]])[across];
+      ++count;
+    }
+    if (count == 0) continue;
+    const double level = std::round(mean / count);
+    for (int i = 0; i < n; ++i) {
+      const int v = c.vertices[i];
+      // Corners are not sources: snapping both coordinates there would make
+      // two lines touch at a vertex without crossing; they follow their
+      // neighbours below.
+      if (corner[v]) continue;
+      // x_{v0}[across] = sign · x_v[component] + k.
+      const auto [component, sign] = rotatedComponent(chart[i].r, across);
+      const double value = chart[i].apply(param->coords[v])[across];
+      shift[v] = {component, sign * (level - value)};
+      source[v] = 1;
+    }
+  }
+
+  // The shift fades linearly to zero at `radius` from the creases (nearest
+  // source, Dijkstra over the edges), carried through the charts: the lines
+  // beside a crease move with it and the coordinate across it stays monotone.
+  std::vector<double> dist(nv, radius);
+  std::vector<Shift> carried(nv);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int v = 0; v < nv; ++v)
+    if (source[v]) {
+      dist[v] = 0;
+      carried[v] = {shift[v].component, shift[v].amount};
+      queue.push({0.0, v});
+    }
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > dist[u]) continue;
+    for (int g : topo.outgoing(u)) {
+      const int w = topo.to(g);
+      if (source[w]) continue;
+      const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
+      if (dw >= dist[w]) continue;
+      dist[w] = dw;
+      // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
+      const auto [component, sign] = rotatedComponent(param->transform[g].r, carried[u].component);
+      carried[w] = {component, sign * carried[u].amount};
+      queue.push({dw, w});
+    }
+  }
+  int moved = 0;
+  for (int v = 0; v < nv; ++v) {
+    if (!(dist[v] < radius) || carried[v].amount == 0) continue;
+    const double fade = source[v] ? 1.0 : 1.0 - dist[v] / radius;
+    if (source[v])
+      param->coords[v][carried[v].component] += carried[v].amount;
+    else
+      param->coords[v][carried[v].component] += fade * carried[v].amount;
+    ++moved;
+  }
+  // Exactly on the level (the sum above may round).
+  for (int v = 0; v < nv; ++v)
+    if (source[v])
+      param->coords[v][shift[v].component] = std::round(param->coords[v][shift[v].component]);
+  return moved;
+}
+
+double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
+                       const std::vector<char>& crease_edge, LineGraph* graph,
+                       double corner_angle) {
+  const int nv = topo.numVertices();
+  std::vector<char> on_crease(nv, 0);
+  int total = 0;
+  for (int e = 0; e < topo.numEdges(); ++e)
+    if (crease_edge[e]) {
+      const int h = topo.edgeHalfedge(e);
+      on_crease[topo.from(h)] = on_crease[topo.to(h)] = 1;
+      ++total;
+    }
+  if (total == 0) return 1.0;
+  // Which crease vertex a line point sits on (exactly: the tracing places a
+  // level through a vertex at the vertex).
+  auto vertexAt = [&](const LinePoint& p) {
+    if (p.edge < 0) return -1;
+    const int h = topo.edgeHalfedge(p.edge);
+    for (int v : {topo.from(h), topo.to(h)})
+      if (on_crease[v] && mesh.positions[v] == p.position) return v;
+    return -1;
+  };
+  std::vector<int> line_of_vertex(nv, -1);
+  for (int l = 0; l < static_cast<int>(graph->lines.size()); ++l) {
+    DenseLine& line = graph->lines[l];
+    if (line.family < 0) continue;
+    std::vector<int> visited;
+    for (const LinePoint& p : line.points) {
+      const int v = vertexAt(p);
+      if (v >= 0 && (visited.empty() || visited.back() != v)) visited.push_back(v);
+    }
+    if (visited.size() < 2) continue;
+    line.removable = false;
+    line.crease = true;
+    for (int v : visited) line_of_vertex[v] = l;
+  }
+  int covered = 0;
+  for (int e = 0; e < topo.numEdges(); ++e)
+    if (crease_edge[e]) {
+      const int h = topo.edgeHalfedge(e);
+      const int a = line_of_vertex[topo.from(h)], b = line_of_vertex[topo.to(h)];
+      covered += a >= 0 && a == b;
+    }
+
+  // Corners: the node where two crease lines cross next to a corner moves onto it.
+  const auto out = creaseOutgoing(topo, crease_edge);
+  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  for (int v = 0; v < nv; ++v) {
+    if (!corner[v] || out[v].size() < 2) continue;
+    double reach = 0;
+    for (int h : out[v])
+      reach = std::max(reach, (mesh.positions[topo.to(h)] - mesh.positions[v]).norm());
+    reach *= 2.0;
+    int best = -1;
+    double best_d = reach;
+    for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
+      const LineNode& node = graph->nodes[n];
+      if (node.kind != NodeKind::Crossing) continue;
+      if (!graph->lines[node.lines[0]].crease || !graph->lines[node.lines[1]].crease) continue;
+      const double dist = (node.position - mesh.positions[v]).norm();
+      if (dist < best_d) {
+        best_d = dist;
+        best = n;
+      }
+    }
+    if (best >= 0) graph->nodes[best].position = mesh.positions[v];
+  }
+  return static_cast<double>(covered) / total;
+}
+
+}  // namespace aq

@@ -1,0 +1,173 @@
+// Creases (creases.h) on shapes whose creases are known: a cube (12 creases,
+// 8 corners), a capped cylinder (two circular creases), smooth shapes (none);
+// their map onto a refinement; and the pipeline keeping a cube's edges.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "creases.h"
+#include "errors.h"
+#include "metrics.h"
+#include "pipeline.h"
+#include "shapes.h"
+#include "topology.h"
+#include "working_mesh.h"
+
+namespace {
+
+// A unit cube, each face split into n × n squares of two triangles.
+aq::TriangleMesh cube(int n) {
+  aq::TriangleMesh m;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int base = m.numVertices();
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i <= n; ++i)
+        for (int j = 0; j <= n; ++j) {
+          aq::Vec3 p;
+          p[axis] = side;
+          p[u] = static_cast<double>(i) / n;
+          p[v] = static_cast<double>(j) / n;
+          m.positions.push_back(p);
+        }
+      auto id = [&](int i, int j) { return base + i * (n + 1) + j; };
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          std::array<int, 4> q{id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
+          if (side == 0) std::swap(q[1], q[3]);  // outward normals
+          m.triangles.push_back({q[0], q[1], q[2]});
+          m.triangles.push_back({q[0], q[2], q[3]});
+        }
+    }
+  return m;
+}
+
+// The cube's soup welded (its faces share no vertex yet).
+aq::TriangleMesh weldedCube(int n) {
+  aq::RepairReport report;
+  return aq::clean(cube(n), &report);
+}
+
+TEST(Creases, CubeHasTwelveCreasesAndEightCorners) {
+  const aq::TriangleMesh m = weldedCube(6);
+  const aq::Topology topo(m);
+  const aq::Creases c = aq::detectCreases(m, topo);
+  EXPECT_EQ(c.curves.size(), 12u);
+  EXPECT_EQ(c.corners.size(), 8u);
+  EXPECT_TRUE(c.dart_ends.empty());
+  EXPECT_NEAR(c.length, 12.0, 1e-9);
+  for (const aq::CreaseCurve& curve : c.curves) {
+    EXPECT_FALSE(curve.closed);
+    EXPECT_EQ(curve.vertices.size(), 7u);  // 6 edges per cube edge
+    EXPECT_NEAR(curve.length, 1.0, 1e-9);
+  }
+  // Off: nothing.
+  aq::CreaseOptions off;
+  off.angle = 0;
+  EXPECT_TRUE(aq::detectCreases(m, topo, off).empty());
+}
+
+TEST(Creases, CylinderCapsAreTwoClosedCreases) {
+  // A cylinder's open ends closed by fans: the two rims are creases (90°),
+  // the side's facets (360° / 48 = 7.5°) are not.
+  aq::TriangleMesh m = aq::shapes::cylinder(0.5, 1.0, 48, 12);
+  const aq::Topology open(m);
+  for (const auto& loop : open.boundaryLoops()) {
+    aq::Vec3 centre = aq::Vec3::Zero();
+    for (int h : loop) centre += m.positions[open.from(h)];
+    centre /= static_cast<double>(loop.size());
+    const int c = m.numVertices();
+    m.positions.push_back(centre);
+    for (int h : loop) m.triangles.push_back({open.to(h), open.from(h), c});
+  }
+  const aq::Topology topo(m);
+  ASSERT_TRUE(topo.boundaryLoops().empty());
+  const aq::Creases c = aq::detectCreases(m, topo);
+  ASSERT_EQ(c.curves.size(), 2u);
+  for (const aq::CreaseCurve& curve : c.curves) {
+    EXPECT_TRUE(curve.closed);
+    EXPECT_EQ(curve.vertices.size(), 48u);
+  }
+  EXPECT_TRUE(c.corners.empty());
+}
+
+TEST(Creases, SmoothShapesHaveNone) {
+  for (const aq::TriangleMesh& m : {aq::shapes::icosphere(3), aq::shapes::torus(2.0, 0.5, 64, 24),
+                                    aq::shapes::ellipsoid(1.0, 0.6, 0.3, 3)}) {
+    const aq::Topology topo(m);
+    EXPECT_TRUE(aq::detectCreases(m, topo).empty());
+  }
+}
+
+TEST(Creases, MapOntoARefinement) {
+  const aq::TriangleMesh m = weldedCube(2);
+  const aq::Topology topo(m);
+  const aq::Creases c = aq::detectCreases(m, topo);
+  aq::WorkingMeshOptions wo;
+  wo.max_edge = 0.1;
+  const aq::WorkingMesh w = aq::refineLongEdges(m, topo, wo);
+  const aq::Topology wt(w.mesh);
+  const std::vector<char> edges = aq::creaseEdgesOf(wt, w.face_origin, topo, c);
+  double length = 0;
+  for (int e = 0; e < wt.numEdges(); ++e)
+    if (edges[e]) {
+      const int h = wt.edgeHalfedge(e);
+      length += (w.mesh.positions[wt.to(h)] - w.mesh.positions[wt.from(h)]).norm();
+    }
+  EXPECT_NEAR(length, 12.0, 1e-9);  // the same 12 edges, split
+  // Tangents: along the cube's edges, zero at the 8 corners.
+  const std::vector<aq::Vec3> t = aq::creaseTangents(w.mesh, wt, edges);
+  int free_corners = 0;
+  for (int v = 0; v < wt.numVertices(); ++v) {
+    const aq::Vec3& p = w.mesh.positions[v];
+    int on_faces = 0;
+    for (int k = 0; k < 3; ++k) on_faces += p[k] == 0.0 || p[k] == 1.0;
+    if (on_faces == 3) free_corners += t[v].norm() == 0.0;
+    if (on_faces == 2 && t[v].norm() > 0) {
+      // One coordinate varies along the edge: the tangent is that axis.
+      EXPECT_NEAR(t[v].cwiseAbs().maxCoeff(), 1.0, 1e-9);
+    }
+  }
+  EXPECT_EQ(free_corners, 8);
+}
+
+TEST(Creases, RejectsBadOptions) {
+  const aq::TriangleMesh m = weldedCube(1);
+  const aq::Topology topo(m);
+  aq::CreaseOptions o;
+  o.angle = -1;
+  EXPECT_THROW(aq::detectCreases(m, topo, o), aq::InvalidInputError);
+}
+
+// The pipeline with creases on: most of the cube's edges are kept as output
+// edges (crease points within 0.2 % of the diagonal of one; 85–87 % measured,
+// the rest is at the corners, where the field's singularities cut them) and
+// the output has the cube's topology. Not yet: closer to the cube than
+// without creases (the corners cost more than the edges gain).
+TEST(Creases, PipelineKeepsTheCubesEdges) {
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    for (int on = 0; on < 2; ++on) {
+      aq::Pipeline p;
+      p.loadSoup(cube(12), "cube");
+      aq::RemeshOptions o;
+      o.mode = mode;
+      o.target_vertices = 600;
+      if (on) o.creases.angle = 35.0 * M_PI / 180.0;
+      p.remesh(o);
+      const aq::Statistics& s = p.statistics();
+      EXPECT_EQ(s.output.components, 1);
+      EXPECT_EQ(s.output.euler_characteristic, 2);
+      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+      if (on) {
+        EXPECT_EQ(s.input.creases, 12);
+        EXPECT_EQ(s.input.crease_corners, 8);
+        EXPECT_GE(s.quality.creases_kept, 0.8);
+      } else {
+        EXPECT_EQ(s.input.creases, 0);
+        EXPECT_LT(s.quality.creases_kept, 0);
+      }
+    }
+  }
+}
+
+}  // namespace

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
       {"ellipsoid.obj", aq::shapes::ellipsoid(1.0, 0.7, 0.4, 4)},
       {"sphere.obj", aq::shapes::icosphere(4)},
       {"cylinder.obj", aq::shapes::cylinder(0.5, 2.0, 64, 48)},
+      {"puck.obj", aq::shapes::cappedCylinder(0.5, 0.6, 64, 12, 10)},
+      {"cube.obj", aq::shapes::cube(16)},
   };
   for (const Shape& s : shapes) {
     aq::writeFileAtomic(dir + "/" + s.name, aq::writeObj(aq::toPolygonMesh(s.mesh)));

@@ -204,7 +204,7 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology&
       while (next < nn && line.node_points[next] <= p) node = next++;
       d->point_node[d->point_start[l] + p] = node;
       const bool has_next = line.closed || p + 1 < np;
-      if (line.removable && has_next && line.points[p].face >= 0 && line.points[p].face < nf)
+      if (line.family >= 0 && has_next && line.points[p].face >= 0 && line.points[p].face < nf)
         ++count[line.points[p].face + 1];
     }
   }
@@ -213,7 +213,7 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology&
   d->face_segments.resize(count[nf]);
   for (int l = 0; l < nl; ++l) {
     const DenseLine& line = g.lines[l];
-    if (!line.removable) continue;
+    if (line.family < 0) continue;  // interior lines, crease lines too
     const int np = static_cast<int>(line.points.size());
     for (int p = 0; p < np; ++p) {
       const int t = line.points[p].face;
@@ -221,7 +221,7 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology&
     }
   }
   for (const DenseLine& line : g.lines) {
-    if (line.removable) continue;
+    if (line.family >= 0) continue;  // boundary lines only
     for (const LinePoint& p : line.points) {
       if (p.node < 0 || g.nodes[p.node].kind != NodeKind::Corner || p.face < 0 || p.edge >= 0)
         continue;
@@ -236,7 +236,7 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology&
   d->border_edge_point.assign(topo.numEdges(), -1);
   for (int l = 0; l < nl; ++l) {
     const DenseLine& line = g.lines[l];
-    if (line.removable) continue;
+    if (line.family >= 0) continue;  // boundary lines only
     for (int p = 0; p < static_cast<int>(line.points.size()); ++p) {
       const LinePoint& lp = line.points[p];
       if (lp.edge >= 0 || lp.face < 0 || lp.face >= nf) continue;
@@ -889,7 +889,7 @@ class PatchBuilder {
         const CellArc& arc = cells_.arcs[h / 2];
         const DenseLine& line = g_.lines[arc.line];
         const int twin = cells_.half_arc_cycle[h ^ 1];
-        const bool kept_side = line.removable && !(twin >= 0 && set[twin]);
+        const bool kept_side = line.family >= 0 && !(twin >= 0 && set[twin]);
         std::vector<int> pts;
         forEachSegment(g_, arc, [&](int p, int q) {
           if (pts.empty()) pts.push_back(p);

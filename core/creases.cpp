@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "errors.h"
+#include "extract.h"
 #include "union_find.h"
 
 namespace aq {
@@ -233,7 +234,10 @@ std::vector<Vec3> creaseTangents(const TriangleMesh& mesh, const Topology& topo,
 
 std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topo,
                                 const std::vector<char>& crease_edge, double corner_angle) {
-  return cornersOf(mesh, topo, creaseOutgoing(topo, crease_edge), corner_angle);
+  const auto out = creaseOutgoing(topo, crease_edge);
+  std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  for (int v = 0; v < topo.numVertices(); ++v) corner[v] = corner[v] && out[v].size() >= 2;
+  return corner;
 }
 
 namespace {
@@ -364,6 +368,195 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
   return moved;
 }
 
+namespace {
+
+// Joins the crease line ends `which` (indices into `ends`) at one
+// Singularity node on corner vertex v: the first end's node becomes it, the
+// others' lines end there too (their own end nodes are left unused, with no
+// direction), in counter-clockwise order about the corner's normal.
+void joinAtCorner(const TriangleMesh& mesh, const Topology& topo, int v,
+                  const std::vector<NodeDirection>& ends, const std::vector<int>& which,
+                  LineGraph* graph) {
+  const Vec3& p = mesh.positions[v];
+  Vec3 normal = Vec3::Zero();
+  for (int h : topo.outgoing(v)) {
+    const auto& t = mesh.triangles[Topology::face(h)];
+    normal += (mesh.positions[t[1]] - mesh.positions[t[0]])
+                  .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+  }
+  normal = normal.norm() > 0 ? normal.normalized() : Vec3(0, 0, 1);
+  const Vec3 a = std::abs(normal.x()) < 0.9 ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+  const Vec3 u = normal.cross(a).normalized(), w = normal.cross(u);
+  const int node = graph->nodeAt(ends[which[0]]);
+  std::vector<std::pair<double, NodeDirection>> around;
+  for (int k : which) {
+    const NodeDirection& d = ends[k];
+    DenseLine& line = graph->lines[d.line];
+    // The end point moves onto the corner; the direction leaves towards the
+    // line's next point.
+    const int at = line.node_points[d.index];
+    const int next = std::clamp(at + d.dir, 0, static_cast<int>(line.points.size()) - 1);
+    const Vec3 towards = line.points[next].position - p;
+    const int old = line.nodes[d.index];
+    if (old != node) {  // left unused: a Singularity node of degree 0
+      graph->nodes[old].kind = NodeKind::Singularity;
+      graph->nodes[old].around.clear();
+      graph->nodes[old].lines = {-1, -1};
+    }
+    line.points[at].position = p;
+    line.points[at].node = node;
+    line.nodes[d.index] = node;
+    around.push_back({std::atan2(towards.dot(w), towards.dot(u)), d});
+  }
+  std::sort(around.begin(), around.end(),
+            [](const auto& x, const auto& y) { return x.first < y.first; });
+  LineNode& n = graph->nodes[node];
+  n.kind = NodeKind::Singularity;
+  n.position = p;
+  n.edge = -1;
+  n.around.clear();
+  for (const auto& e : around) n.around.push_back(e.second);
+  n.lines = {around[0].second.line, around[1].second.line};
+}
+
+}  // namespace
+
+namespace {
+
+// A corner's join: the crease line ends that come in along its creases.
+struct CornerJoin {
+  int vertex = -1;
+  std::vector<int> ends;  // indices into the list of crease line ends
+};
+
+// Defects of the extraction of every line: what a join must not add.
+int extractionDefects(const LineGraph& graph) {
+  const PolygonMeshCheck c = checkPolygonMesh(extractMesh(graph).mesh);
+  return c.nonmanifold_edges + c.inconsistent_edges + c.nonmanifold_vertices + c.degenerate_faces;
+}
+
+// Corners: the crease lines that end in the singular faces around a corner
+// (where three creases meet, the field is singular) join there, at one node
+// on the corner; at a corner without such ends the node where two crease
+// lines cross next to it moves onto it. A join moves line ends onto the
+// corner, which could carry an arc across a line that passes between them:
+// the joins are checked together against the extraction of every line, and
+// the first one that adds a defect is dropped (binary search), until the
+// rest add none.
+void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
+                          const std::vector<char>& crease_edge, double corner_angle,
+                          LineGraph* graph) {
+  const int nv = topo.numVertices();
+  const auto out = creaseOutgoing(topo, crease_edge);
+  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  std::vector<NodeDirection> ends;  // crease line ends (SingularEnd)
+  for (int l = 0; l < static_cast<int>(graph->lines.size()); ++l) {
+    const DenseLine& line = graph->lines[l];
+    if (!line.crease || line.closed || line.nodes.empty()) continue;
+    const int last = static_cast<int>(line.nodes.size()) - 1;
+    if (graph->nodes[line.nodes[0]].kind == NodeKind::SingularEnd) ends.push_back({l, 0, +1});
+    if (last > 0 && graph->nodes[line.nodes[last]].kind == NodeKind::SingularEnd)
+      ends.push_back({l, last, -1});
+  }
+  std::vector<char> taken(ends.size(), 0);
+  std::vector<CornerJoin> joins;
+  for (int v = 0; v < nv; ++v) {
+    if (!corner[v] || out[v].size() < 2) continue;
+    const Vec3& p = mesh.positions[v];
+    double reach = 0;
+    for (int h : out[v]) reach = std::max(reach, (mesh.positions[topo.to(h)] - p).norm());
+    // Per crease leaving v, the crease line end within 1.5 edges that comes
+    // in along it (its next node lies in the crease's direction).
+    CornerJoin join;
+    join.vertex = v;
+    for (int h : out[v]) {
+      const Vec3 along = (mesh.positions[topo.to(h)] - p).normalized();
+      int best_end = -1;
+      double best_cos = 0.8;
+      for (size_t k = 0; k < ends.size(); ++k) {
+        if (taken[k]) continue;
+        const NodeDirection& d = ends[k];
+        if ((graph->nodes[graph->nodeAt(d)].position - p).norm() > 1.5 * reach) continue;
+        const DenseLine& line = graph->lines[d.line];
+        const int j = d.index + d.dir;
+        if (j < 0 || j >= static_cast<int>(line.nodes.size())) continue;
+        const Vec3 towards = graph->nodes[line.nodes[j]].position - p;
+        if (!(towards.norm() > 0)) continue;
+        const double c = towards.normalized().dot(along);
+        if (c > best_cos) {
+          best_cos = c;
+          best_end = static_cast<int>(k);
+        }
+      }
+      if (best_end >= 0) {
+        join.ends.push_back(best_end);
+        taken[best_end] = 1;
+      }
+    }
+    // One line may not come in twice (it would close on itself).
+    bool repeated = false;
+    for (size_t a = 0; a < join.ends.size(); ++a)
+      for (size_t b = a + 1; b < join.ends.size(); ++b)
+        repeated = repeated || ends[join.ends[a]].line == ends[join.ends[b]].line;
+    if (join.ends.size() >= 2 && !repeated) {
+      joins.push_back(std::move(join));
+      continue;
+    }
+    for (int k : join.ends) taken[k] = 0;
+    int best = -1;
+    double best_d = 2.0 * reach;
+    for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
+      const LineNode& node = graph->nodes[n];
+      if (node.kind != NodeKind::Crossing) continue;
+      if (!graph->lines[node.lines[0]].crease || !graph->lines[node.lines[1]].crease) continue;
+      const double dist = (node.position - p).norm();
+      if (dist < best_d) {
+        best_d = dist;
+        best = n;
+      }
+    }
+    if (best >= 0) graph->nodes[best].position = p;
+  }
+  if (joins.empty()) return;
+
+  const LineGraph before = *graph;
+  const int base = extractionDefects(before);
+  auto applied = [&](const std::vector<int>& which) {
+    LineGraph g = before;
+    for (int j : which) {
+      std::vector<int> idx(joins[j].ends.begin(), joins[j].ends.end());
+      joinAtCorner(mesh, topo, joins[j].vertex, ends, idx, &g);
+    }
+    return g;
+  };
+  std::vector<int> accepted, remaining(joins.size());
+  for (size_t j = 0; j < joins.size(); ++j) remaining[j] = static_cast<int>(j);
+  while (!remaining.empty()) {
+    std::vector<int> all = accepted;
+    all.insert(all.end(), remaining.begin(), remaining.end());
+    if (extractionDefects(applied(all)) <= base) {
+      accepted = std::move(all);
+      break;
+    }
+    // The shortest prefix of `remaining` that adds a defect ends at the bad join.
+    int lo = 0, hi = static_cast<int>(remaining.size()) - 1;
+    while (lo < hi) {
+      const int mid = (lo + hi) / 2;
+      std::vector<int> trial = accepted;
+      trial.insert(trial.end(), remaining.begin(), remaining.begin() + mid + 1);
+      if (extractionDefects(applied(trial)) <= base)
+        lo = mid + 1;
+      else
+        hi = mid;
+    }
+    accepted.insert(accepted.end(), remaining.begin(), remaining.begin() + lo);
+    remaining.erase(remaining.begin(), remaining.begin() + lo + 1);
+  }
+  *graph = applied(accepted);
+}
+
+}  // namespace
+
 double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
                        const std::vector<char>& crease_edge, LineGraph* graph,
                        double corner_angle) {
@@ -408,29 +601,7 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
       covered += a >= 0 && a == b;
     }
 
-  // Corners: the node where two crease lines cross next to a corner moves onto it.
-  const auto out = creaseOutgoing(topo, crease_edge);
-  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
-  for (int v = 0; v < nv; ++v) {
-    if (!corner[v] || out[v].size() < 2) continue;
-    double reach = 0;
-    for (int h : out[v])
-      reach = std::max(reach, (mesh.positions[topo.to(h)] - mesh.positions[v]).norm());
-    reach *= 2.0;
-    int best = -1;
-    double best_d = reach;
-    for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
-      const LineNode& node = graph->nodes[n];
-      if (node.kind != NodeKind::Crossing) continue;
-      if (!graph->lines[node.lines[0]].crease || !graph->lines[node.lines[1]].crease) continue;
-      const double dist = (node.position - mesh.positions[v]).norm();
-      if (dist < best_d) {
-        best_d = dist;
-        best = n;
-      }
-    }
-    if (best >= 0) graph->nodes[best].position = mesh.positions[v];
-  }
+  joinCreasesAtCorners(mesh, topo, crease_edge, corner_angle, graph);
   return static_cast<double>(covered) / total;
 }
 

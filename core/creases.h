@@ -80,7 +80,7 @@ std::vector<Vec3> creaseTangents(const TriangleMesh& mesh, const Topology& topol
                                  double corner_angle = CreaseOptions().corner_angle);
 
 /// Per vertex: a crease corner (≥ 3 crease edges, or 2 meeting at a turn
-/// above corner_angle) or a dart end (1 crease edge).
+/// above corner_angle; dart ends are not corners).
 std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topology,
                                 const std::vector<char>& crease_edge,
                                 double corner_angle = CreaseOptions().corner_angle);

@@ -115,7 +115,7 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
     if (out_size[n] == 0) continue;
     bool boundary = false;
     for (int s = 0; s < out_size[n]; ++s)
-      boundary = boundary || !g.lines[arcs[outOf(n, s) / 2].line].removable;
+      boundary = boundary || g.lines[arcs[outOf(n, s) / 2].line].family < 0;
     on_boundary[n] = boundary;
     if (out_size[n] >= 3 || g.nodes[n].kind == NodeKind::Corner ||
         g.nodes[n].kind == NodeKind::Singularity) {

@@ -667,7 +667,7 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
                         : node.kind == NodeKind::Boundary ? 3
                         : node.kind == NodeKind::Corner   ? 2
                         : node.kind == NodeKind::Singularity
-                            ? std::max<size_t>(node.around.size(), 1)
+                            ? node.around.size()  // any (0: left unused by a crease corner)
                             : 1;
     // A boundary hit whose boundary line was not added has degree 1.
     if (node.around.size() != want &&

@@ -1,5 +1,6 @@
 #include "shapes.h"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -80,6 +81,81 @@ TriangleMesh cylinder(double r, double height, int nu, int nv) {
     for (int i = 0; i < nu; ++i) {
       mesh.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       mesh.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return mesh;
+}
+
+TriangleMesh cappedCylinder(double r, double height, int nu, int nv, int rings) {
+  TriangleMesh mesh = cylinder(r, height, nu, nv);
+  for (int end = 0; end < 2; ++end) {
+    const double z = end ? height : 0.0;
+    // Ring k (k = rings: the rim) of radius r k / rings; the centre last.
+    std::vector<int> previous(nu);
+    for (int i = 0; i < nu; ++i) previous[i] = (end ? nv * nu : 0) + i;  // the rim
+    for (int k = rings - 1; k >= 1; --k) {
+      std::vector<int> ring(nu);
+      for (int i = 0; i < nu; ++i) {
+        const double u = 2 * kPi * i / nu;
+        ring[i] = mesh.numVertices();
+        mesh.positions.emplace_back(r * k / rings * std::cos(u), r * k / rings * std::sin(u), z);
+      }
+      for (int i = 0; i < nu; ++i) {
+        const int a = previous[i], b = previous[(i + 1) % nu];
+        const int c = ring[(i + 1) % nu], d = ring[i];
+        // Outward normals: -z at the bottom, +z at the top.
+        if (end) {
+          mesh.triangles.push_back({a, b, c});
+          mesh.triangles.push_back({a, c, d});
+        } else {
+          mesh.triangles.push_back({a, c, b});
+          mesh.triangles.push_back({a, d, c});
+        }
+      }
+      previous = ring;
+    }
+    const int centre = mesh.numVertices();
+    mesh.positions.emplace_back(0.0, 0.0, z);
+    for (int i = 0; i < nu; ++i) {
+      const int a = previous[i], b = previous[(i + 1) % nu];
+      if (end)
+        mesh.triangles.push_back({a, b, centre});
+      else
+        mesh.triangles.push_back({a, centre, b});
+    }
+  }
+  return mesh;
+}
+
+TriangleMesh cube(int n) {
+  TriangleMesh mesh;
+  std::map<std::array<int, 3>, int> index;  // lattice point → vertex
+  auto vertex = [&](const std::array<int, 3>& q) {
+    const auto it = index.find(q);
+    if (it != index.end()) return it->second;
+    const int id = mesh.numVertices();
+    mesh.positions.emplace_back(double(q[0]) / n, double(q[1]) / n, double(q[2]) / n);
+    index.emplace(q, id);
+    return id;
+  };
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          std::array<int, 4> quad;
+          const int di[4] = {0, 1, 1, 0}, dj[4] = {0, 0, 1, 1};
+          for (int c = 0; c < 4; ++c) {
+            std::array<int, 3> q{};
+            q[axis] = side * n;
+            q[u] = i + di[c];
+            q[v] = j + dj[c];
+            quad[c] = vertex(q);
+          }
+          // (u, v, axis) is right-handed: counter-clockwise seen from +axis.
+          if (side == 0) std::swap(quad[1], quad[3]);
+          mesh.triangles.push_back({quad[0], quad[1], quad[2]});
+          mesh.triangles.push_back({quad[0], quad[2], quad[3]});
+        }
     }
   return mesh;
 }

@@ -13,6 +13,12 @@ TriangleMesh icosphere(int level);
 TriangleMesh torus(double R, double r, int nu, int nv);
 /// Open cylinder of radius r along z from 0 to height, nu around, nv along.
 TriangleMesh cylinder(double r, double height, int nu, int nv);
+/// Closed cylinder: the open one with a disk on each end, `rings` concentric
+/// rings per disk (nu around, nv along). Its two rims are 90° creases.
+TriangleMesh cappedCylinder(double r, double height, int nu, int nv, int rings);
+/// Unit cube [0, 1]³, each face an n × n grid of squares split into two
+/// triangles, vertices shared: 12 creases, 8 corners.
+TriangleMesh cube(int n);
 /// Ellipsoid with semi-axes a, b, c (a scaled icosphere).
 TriangleMesh ellipsoid(double a, double b, double c, int level);
 /// Flat n x n grid of the unit square in the z = 0 plane.

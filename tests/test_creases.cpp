@@ -15,38 +15,7 @@
 
 namespace {
 
-// A unit cube, each face split into n × n squares of two triangles.
-aq::TriangleMesh cube(int n) {
-  aq::TriangleMesh m;
-  for (int axis = 0; axis < 3; ++axis)
-    for (int side = 0; side < 2; ++side) {
-      const int base = m.numVertices();
-      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
-      for (int i = 0; i <= n; ++i)
-        for (int j = 0; j <= n; ++j) {
-          aq::Vec3 p;
-          p[axis] = side;
-          p[u] = static_cast<double>(i) / n;
-          p[v] = static_cast<double>(j) / n;
-          m.positions.push_back(p);
-        }
-      auto id = [&](int i, int j) { return base + i * (n + 1) + j; };
-      for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) {
-          std::array<int, 4> q{id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
-          if (side == 0) std::swap(q[1], q[3]);  // outward normals
-          m.triangles.push_back({q[0], q[1], q[2]});
-          m.triangles.push_back({q[0], q[2], q[3]});
-        }
-    }
-  return m;
-}
-
-// The cube's soup welded (its faces share no vertex yet).
-aq::TriangleMesh weldedCube(int n) {
-  aq::RepairReport report;
-  return aq::clean(cube(n), &report);
-}
+aq::TriangleMesh weldedCube(int n) { return aq::shapes::cube(n); }
 
 TEST(Creases, CubeHasTwelveCreasesAndEightCorners) {
   const aq::TriangleMesh m = weldedCube(6);
@@ -68,18 +37,9 @@ TEST(Creases, CubeHasTwelveCreasesAndEightCorners) {
 }
 
 TEST(Creases, CylinderCapsAreTwoClosedCreases) {
-  // A cylinder's open ends closed by fans: the two rims are creases (90°),
-  // the side's facets (360° / 48 = 7.5°) are not.
-  aq::TriangleMesh m = aq::shapes::cylinder(0.5, 1.0, 48, 12);
-  const aq::Topology open(m);
-  for (const auto& loop : open.boundaryLoops()) {
-    aq::Vec3 centre = aq::Vec3::Zero();
-    for (int h : loop) centre += m.positions[open.from(h)];
-    centre /= static_cast<double>(loop.size());
-    const int c = m.numVertices();
-    m.positions.push_back(centre);
-    for (int h : loop) m.triangles.push_back({open.to(h), open.from(h), c});
-  }
+  // The rims are creases (90°), the side's facets (360° / 48 = 7.5°) and the
+  // disks' rings are not.
+  const aq::TriangleMesh m = aq::shapes::cappedCylinder(0.5, 1.0, 48, 12, 6);
   const aq::Topology topo(m);
   ASSERT_TRUE(topo.boundaryLoops().empty());
   const aq::Creases c = aq::detectCreases(m, topo);
@@ -148,7 +108,7 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
   for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
     for (int on = 0; on < 2; ++on) {
       aq::Pipeline p;
-      p.loadSoup(cube(12), "cube");
+      p.loadSoup(aq::shapes::cube(12), "cube");
       aq::RemeshOptions o;
       o.mode = mode;
       o.target_vertices = 600;

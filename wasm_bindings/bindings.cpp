@@ -199,6 +199,12 @@ aq::RemeshOptions parseOptions(const std::string& text, const aq::RemeshOptions&
     if (v->get<double>() < 0) throw aq::InvalidInputError("alpha_v must be >= 0");
     o.alpha_v = v->get<double>();
   }
+  if (const json* v = number("creaseAngle", "crease_angle")) {
+    const double deg = v->get<double>();
+    if (!(deg >= 0 && deg < 180))
+      throw aq::InvalidInputError("crease angle must be in degrees from 0 (off) to 180");
+    o.creases.angle = deg * 3.14159265358979323846 / 180.0;
+  }
   for (const char* key : {"quadsOnly", "quads_only"})
     if (j.contains(key) && !j[key].is_null()) {
       if (!j[key].is_boolean())
@@ -281,7 +287,8 @@ class Remesher {
   }
 
   /// Runs every stage after load. optionsJson: {targetVertices, spacing,
-  /// alphaN, alphaV, mode, quadsOnly, maxTriangles, maxMemoryMb}; missing fields keep
+  /// alphaN, alphaV, mode, quadsOnly, creaseAngle (degrees, 0 = off), maxTriangles,
+  /// maxMemoryMb}; missing fields keep
   /// their previous values.
   std::string remesh(const std::string& optionsJson) {
     return guarded(name_, [&] {
@@ -411,6 +418,8 @@ class Remesher {
   val lines() const { return FlatLines(pipeline_->linePolylines()).toJs(); }
   /// {positions, offsets, ...} of the cross field segments.
   val field() const { return FlatLines(pipeline_->fieldPolylines()).toJs(); }
+  /// {positions, offsets, ...} of the detected crease curves (empty with creases off).
+  val creases() const { return FlatLines(pipeline_->creasePolylines()).toJs(); }
   /// {positions: Float32Array (x,y,z per singularity), indices: Float32Array}.
   val singularities() const {
     // At the centroid of the working-mesh triangle that holds each one, in input units.
@@ -508,6 +517,7 @@ EMSCRIPTEN_BINDINGS(aniso_quad) {
       .function("resultEdges", &Remesher::resultEdges)
       .function("lines", &Remesher::lines)
       .function("field", &Remesher::field)
+      .function("creases", &Remesher::creases)
       .function("singularities", &Remesher::singularities)
       .function("exportMesh", &Remesher::exportMesh)
       .function("exportLines", &Remesher::exportLines)

@@ -5,10 +5,12 @@
 //
 // Attributes (mirrored as properties): src, target-vertices (targetVertices),
 // spacing, mode (anisotropic|uniform), alpha-n (alphaN), alpha-v (alphaV),
-// quads-only (quadsOnly, boolean: pure quads, 100 %),
-// layers (comma list of: input, field, singularities, keptLines,
+// quads-only (quadsOnly, boolean: pure quads, 100 %), crease-angle (creaseAngle,
+// degrees: sharp creases kept as lines; 0 = off),
+// layers (comma list of: input, field, singularities, creases, keptLines,
 // removedLines, result, edges), show (DESIGN.md's short form: a comma list
-// of lines, removed, quads, field, singularities, input; `layers` wins when both are set).
+// of lines, removed, quads, field, singularities, creases, input; `layers`
+// wins when both are set).
 // Events (CustomEvents that bubble and are composed): progress (detail
 // {stage, fraction}), remeshed (detail = statistics), error (detail {name, message}).
 // Methods: load(file | Blob | ArrayBuffer | typed array | URL string, name?),
@@ -27,6 +29,7 @@ const SHOW_LAYERS = {
   field: ['field'],
   singularities: ['singularities'],
   input: ['input'],
+  creases: ['creases'],
 };
 
 const STYLE = `
@@ -52,6 +55,7 @@ const ATTRS = {
   'alpha-n': { prop: 'alphaN', type: 'float', def: 0.5 },
   'alpha-v': { prop: 'alphaV', type: 'float', def: 0.5 },
   'quads-only': { prop: 'quadsOnly', type: 'bool', def: false },
+  'crease-angle': { prop: 'creaseAngle', type: 'float', def: 0 },
 };
 
 function makeWorker() {

@@ -37,6 +37,7 @@ const params = {
   alphaV: 0.5,
   mode: 'anisotropic',
   quadsOnly: false,
+  creaseAngle: 0,
   remesh: () => runRemesh(),
 };
 state.params = params;
@@ -61,6 +62,8 @@ gui.add(params, 'alphaV', 0, 1, 0.05).name('αv (volume)');
 gui.add(params, 'mode', ['anisotropic', 'uniform']);
 // Pure quads: every face split in four through its centre; the target counts the split mesh.
 gui.add(params, 'quadsOnly').name('pure quads (100 %)').onChange(() => runRemesh());
+// Sharp creases (degrees; 0 = off, 35 suits CAD parts): lines along them, never removed.
+gui.add(params, 'creaseAngle', 0, 90, 1).name('crease angle (0 = off)');
 gui.add(params, 'remesh').name('Remesh');
 const exportGui = gui.addFolder('Export');
 const exports = {
@@ -81,6 +84,7 @@ const layerNames = {
   input: 'input mesh',
   field: 'cross field',
   singularities: 'singularities',
+  creases: 'creases',
   keptLines: 'kept lines',
   removedLines: 'removed lines (dimmed)',
   result: 'quad result',
@@ -206,6 +210,9 @@ function renderStats(stats, summary) {
     if (stats.dense.working_mesh_faces > 0) row('working mesh triangles', fmt(stats.dense.working_mesh_faces));
     row('eliminated lines', fmt(stats.eliminated_lines));
     row('singularities', fmt(stats.singularities));
+    const cr = stats.input.creases;
+    if (cr && cr.count > 0)
+      row('creases', `${fmt(cr.count)} curves, ${fmt(cr.corners)} corners <small>(length ${fmt(cr.length, 2)} × diagonal)</small>`, 'input.creases');
     if (stats.quality) {
       const q = stats.quality;
       section('Quality');
@@ -214,6 +221,8 @@ function renderStats(stats, summary) {
       row('mean |corner − 90°|', fmt(q.angle_deviation_deg, 1) + '°');
       row('min corner angle', fmt(q.min_angle_deg, 1) + '°');
       row('alignment to curvature', stats.metrics_pending ? 'measured on release' : fmt(q.alignment_deg, 1) + '°');
+      if (q.creases_kept !== undefined)
+        row('creases kept', stats.metrics_pending ? 'measured on release' : fmt(100 * q.creases_kept, 1) + ' %', 'quality.creases_kept');
     }
     section('Error (/ diagonal)');
     if (stats.metrics_pending) {
@@ -241,6 +250,7 @@ function remeshOptions() {
     alphaV: params.alphaV,
     mode: params.mode,
     quadsOnly: params.quadsOnly,
+    creaseAngle: params.creaseAngle,
   };
 }
 

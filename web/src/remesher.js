@@ -57,7 +57,8 @@ export class Remesher {
     return unwrap(this.native.load(toBytes(bytes), name, format || formatOf(name)));
   }
 
-  /** options: {targetVertices, spacing, alphaN, alphaV, mode, quadsOnly, maxTriangles, maxMemoryMb}
+  /** options: {targetVertices, spacing, alphaN, alphaV, mode, quadsOnly, creaseAngle (degrees,
+   * 0 = off), maxTriangles, maxMemoryMb}
    * (the last two: the resource guards' limits). Returns the statistics. */
   remesh(options = {}) {
     return unwrap(this.native.remesh(JSON.stringify(options)));
@@ -120,6 +121,11 @@ export class Remesher {
   /** Cross-field segments: {positions, offsets, family, kept, groups}. */
   field() {
     return this.native.field();
+  }
+
+  /** Detected crease curves: {positions, offsets, ...} (no lines with creases off). */
+  creases() {
+    return this.native.creases();
   }
 
   /** {positions: Float32Array, indices: Float32Array}. */

@@ -5,7 +5,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 
-export const LAYERS = ['input', 'field', 'singularities', 'keptLines', 'removedLines', 'result', 'edges'];
+export const LAYERS = ['input', 'field', 'singularities', 'creases', 'keptLines', 'removedLines', 'result', 'edges'];
 
 const COLORS = {
   background: 0xf4f5f7,
@@ -21,6 +21,7 @@ const COLORS = {
   removed: 0x9aa3ad,
   field: 0x2b8a3e,
   field2: 0x8ce99a,
+  crease: 0xf03e3e,
   positive: 0xe03131,
   negative: 0x364fc7,
 };
@@ -58,7 +59,7 @@ export class Viewer {
       this.layers[name] = g;
       this.root.add(g);
     }
-    this.visible = { input: false, field: false, singularities: true, keptLines: true, removedLines: false, result: true, edges: true };
+    this.visible = { input: false, field: false, singularities: true, creases: true, keptLines: true, removedLines: false, result: true, edges: true };
     this.applyVisibility();
 
     this.resizeObserver = new ResizeObserver(() => this.resize());
@@ -112,7 +113,7 @@ export class Viewer {
     // While a new model waits for its result, show it as the input mesh.
     if (this.waiting) {
       this.layers.input.visible = true;
-      for (const name of ['result', 'edges', 'keptLines', 'removedLines', 'field', 'singularities']) this.layers[name].visible = false;
+      for (const name of ['result', 'edges', 'keptLines', 'removedLines', 'field', 'singularities', 'creases']) this.layers[name].visible = false;
     }
     this.requestRender();
   }
@@ -218,6 +219,7 @@ export class Viewer {
     if (buffers.lines) this.setLines(buffers.lines);
     if (buffers.field) this.setField(buffers.field);
     if (buffers.singularities) this.setSingularities(buffers.singularities);
+    if (buffers.creases) this.setCreases(buffers.creases);
     this.requestRender();
   }
 
@@ -318,6 +320,18 @@ export class Viewer {
     g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
     g.setIndex(Viewer.segments(field));
     this.layers.field.add(new THREE.LineSegments(g, new THREE.LineBasicMaterial({ vertexColors: true })));
+  }
+
+  // The detected crease curves, drawn over the result.
+  setCreases(creases) {
+    this.clearLayer('creases');
+    if (creases.offsets.length <= 1) return;
+    const g = new THREE.BufferGeometry();
+    g.setAttribute('position', new THREE.BufferAttribute(creases.positions, 3));
+    g.setIndex(Viewer.segments(creases));
+    const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: COLORS.crease, depthTest: true }));
+    lines.renderOrder = 5;
+    this.layers.creases.add(lines);
   }
 
   setSingularities(sing) {

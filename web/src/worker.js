@@ -43,6 +43,7 @@ function resultBuffers(withField = true) {
   if (withField) {
     buffers.field = remesher.field();
     buffers.singularities = remesher.singularities();
+    buffers.creases = remesher.creases();
   }
   return buffers;
 }

@@ -265,12 +265,17 @@ struct Shift {
 
 }  // namespace
 
-int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
+// How far above its level a crease is set (periods): lines along creases lie
+// this close to them (about 1e-6 of an edge), never through their vertices.
+constexpr double kLevelOffset = 1e-6;
+
+int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
                         const std::vector<char>& crease_edge, double radius,
                         Parameterization* param, double corner_angle) {
   const int nv = topo.numVertices();
   if (static_cast<int>(crease_edge.size()) != topo.numEdges() ||
-      static_cast<int>(param->coords.size()) != nv)
+      static_cast<int>(param->coords.size()) != nv ||
+      static_cast<int>(field.directions.size()) != nv)
     throw InvalidInputError("creases: parameterization does not belong to the mesh");
   if (!(radius > 0)) throw InvalidInputError("creases: snapping radius must be positive");
   const auto out = creaseOutgoing(topo, crease_edge);
@@ -293,7 +298,21 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
       lo = lo.cwiseMin(x);
       hi = hi.cwiseMax(x);
     }
-    const int across = hi[1] - lo[1] <= hi[0] - lo[0] ? 1 : 0;
+    int across = hi[1] - lo[1] <= hi[0] - lo[0] ? 1 : 0;
+    // Where the field holds the tangent (off corners) it decides: the
+    // coordinate whose gradient is not the tangent is the one across.
+    for (int i = 0; i < n; ++i) {
+      const int v = c.vertices[i];
+      if (corner[v] || i + 1 >= n) continue;
+      const Vec3 t = mesh.positions[c.vertices[i + 1]] - mesh.positions[v];
+      const Vec3& d = field.directions[v];
+      const int own = std::abs(t.dot(d)) >= std::abs(t.dot(field.normals[v].cross(d))) ? 1 : 0;
+      for (int k = 0; k < 2; ++k)
+        if (rotatedComponent(chart[i].r, k).first == own) across = k;
+      break;
+    }
+    // A chain shorter than the spacing carries no line of its own.
+    if (chainLength(mesh, topo, c) < radius) continue;
     if (c.closed) {
       // Around a loop the level must come back to itself.
       const FrameTransform around = chart[n - 1].compose(param->transform[c.halfedges.back()]);
@@ -318,7 +337,7 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
       const auto [component, sign] = rotatedComponent(chart[i].r, across);
       const double value = chart[i].apply(param->coords[v])[across];
       shift[v] = {component, sign * (level - value)};
-      source[v] = 1;
+      source[v] = static_cast<char>(sign > 0 ? 1 : 2);
     }
   }
 
@@ -361,10 +380,14 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo,
       param->coords[v][carried[v].component] += fade * carried[v].amount;
     ++moved;
   }
-  // Exactly on the level (the sum above may round).
+  // A hair above the level, in the curve's chart: the level then runs beside
+  // the crease (kLevelOffset periods off, on the same side all along),
+  // crossing no vertex exactly, so no chord degenerates to a point.
   for (int v = 0; v < nv; ++v)
     if (source[v])
-      param->coords[v][shift[v].component] = std::round(param->coords[v][shift[v].component]);
+      param->coords[v][shift[v].component] =
+          std::round(param->coords[v][shift[v].component]) +
+          (source[v] == 1 ? kLevelOffset : -kLevelOffset);
   return moved;
 }
 
@@ -575,8 +598,9 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
   auto vertexAt = [&](const LinePoint& p) {
     if (p.edge < 0) return -1;
     const int h = topo.edgeHalfedge(p.edge);
+    const double near = 1e-3 * (mesh.positions[topo.to(h)] - mesh.positions[topo.from(h)]).norm();
     for (int v : {topo.from(h), topo.to(h)})
-      if (on_crease[v] && mesh.positions[v] == p.position) return v;
+      if (on_crease[v] && (mesh.positions[v] - p.position).norm() <= near) return v;
     return -1;
   };
   std::vector<int> line_of_vertex(nv, -1);

@@ -86,15 +86,17 @@ std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topolo
                                 double corner_angle = CreaseOptions().corner_angle);
 
 /// Makes every crease an iso-line of the parameterization: along each crease
-/// curve of the mesh (crease_edge, split at corners), the coordinate that
-/// runs across it (the one that changes less along it) is set, at every
+/// curve of the mesh (crease_edge, split at corners) at least `radius` long,
+/// the coordinate that runs across it (the field's branch that is not the
+/// crease tangent) is set, at every
 /// vertex of the curve, to the integer nearest to its mean along the curve,
 /// in the curve's first chart; the vertices within `radius` of a crease (the
 /// line spacing) move with it, by a shift that fades to zero at `radius`, so
 /// the coordinate stays monotone across the crease. Vertices keep their
 /// charts and the transforms stay exact. Returns the number of vertices moved.
 int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topology,
-                        const std::vector<char>& crease_edge, double radius,
+                        const CrossField& field, const std::vector<char>& crease_edge,
+                        double radius,
                         Parameterization* param,
                         double corner_angle = CreaseOptions().corner_angle);
 

@@ -810,7 +810,7 @@ DenseLines DenseLineBuilder::build(double spacing) {
                                 *out.topology, m);
   out.frequency_multiplier = m;
   if (!crease_edge.empty()) {
-    snapCreasesToLevels(work.mesh, *out.topology, crease_edge, spacing, &out.param);
+    snapCreasesToLevels(work.mesh, *out.topology, work.field, crease_edge, spacing, &out.param);
   }
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();

@@ -99,13 +99,13 @@ TEST(Creases, RejectsBadOptions) {
   EXPECT_THROW(aq::detectCreases(m, topo, o), aq::InvalidInputError);
 }
 
-// The pipeline with creases on: most of the cube's edges are kept as output
-// edges (crease points within 0.2 % of the diagonal of one; 85–87 % measured,
-// the rest is at the corners, where the field's singularities cut them) and
-// the output has the cube's topology. Not yet: closer to the cube than
-// without creases (the corners cost more than the edges gain).
+// The pipeline with creases on: the cube's edges are kept as output edges
+// (crease points within 0.2 % of the diagonal of one), its corners are
+// vertices, the output has the cube's topology, and it is closer to the cube
+// than without creases, in both modes.
 TEST(Creases, PipelineKeepsTheCubesEdges) {
   for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    double rms[2] = {0, 0};
     for (int on = 0; on < 2; ++on) {
       aq::Pipeline p;
       p.loadSoup(aq::shapes::cube(12), "cube");
@@ -118,15 +118,52 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
       EXPECT_EQ(s.output.components, 1);
       EXPECT_EQ(s.output.euler_characteristic, 2);
       EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+      rms[on] = s.error.rms;
       if (on) {
         EXPECT_EQ(s.input.creases, 12);
         EXPECT_EQ(s.input.crease_corners, 8);
-        EXPECT_GE(s.quality.creases_kept, 0.8);
+        EXPECT_GE(s.quality.creases_kept, 0.9);
+        // Every corner of the cube is an output vertex.
+        int corners = 0;
+        for (const aq::Vec3& q : p.result().positions) {
+          int at = 0;
+          for (int k = 0; k < 3; ++k) at += std::abs(q[k]) < 1e-9 || std::abs(q[k] - 1) < 1e-9;
+          corners += at == 3;
+        }
+        EXPECT_EQ(corners, 8);
       } else {
         EXPECT_EQ(s.input.creases, 0);
         EXPECT_LT(s.quality.creases_kept, 0);
       }
     }
+    EXPECT_LT(rms[1], 0.5 * rms[0]);
+  }
+}
+
+// A capped cylinder (a puck): its two circular rims are kept, and the
+// result is closer to it than without creases, in both modes.
+TEST(Creases, PipelineKeepsThePucksRims) {
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    double rms[2] = {0, 0};
+    for (int on = 0; on < 2; ++on) {
+      aq::Pipeline p;
+      p.loadSoup(aq::shapes::cappedCylinder(0.5, 0.6, 64, 12, 10), "puck");
+      aq::RemeshOptions o;
+      o.mode = mode;
+      o.target_vertices = 800;
+      if (on) o.creases.angle = 35.0 * M_PI / 180.0;
+      p.remesh(o);
+      const aq::Statistics& s = p.statistics();
+      EXPECT_EQ(s.output.components, 1);
+      EXPECT_EQ(s.output.euler_characteristic, 2);
+      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+      rms[on] = s.error.rms;
+      if (on) {
+        EXPECT_EQ(s.input.creases, 2);
+        EXPECT_GE(s.quality.creases_kept, 0.75);  // measured: 0.95 anisotropic, 0.81 uniform
+      }
+    }
+    EXPECT_LT(rms[1], 0.8 * rms[0]);
   }
 }
 

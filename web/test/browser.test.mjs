@@ -408,6 +408,41 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     if (cli) sameOutput(stats, nativeStats(path.join(tmp, model), 2000));
   });
 
+  test('a crease angle of 35° keeps the cube’s edges and corners, as the native CLI does', async () => {
+    const file = path.join(repo, 'models', 'cube.obj');
+    let before = await counts();
+    await setInputFile(file);
+    let stats = await waitForResult(before);
+    assert.equal(stats.input.creases.count, 0, 'creases are off by default');
+    assert.equal(stats.quality.creases_kept, undefined);
+    const box = page.locator('#gui .lil-controller', { hasText: 'crease angle' }).locator('input');
+    await box.fill('35');
+    await box.press('Enter');
+    await box.blur();
+    assert.equal(await aq(() => window.__aq.params.creaseAngle), 35);
+    before = await counts();
+    await clickRemesh();
+    stats = await waitForResult(before);
+    assert.equal(stats.input.creases.count, 12, '12 creases');
+    assert.equal(stats.input.creases.corners, 8, '8 corners');
+    assert.ok(stats.quality.creases_kept >= 0.95, `creases kept ${stats.quality.creases_kept}`);
+    assert.match(await page.textContent('#stats tr[data-stat="input.creases"]'), /12 curves, 8 corners/);
+    assert.match(await page.textContent('#stats tr[data-stat="quality.creases_kept"]'), /\d+\.\d %/);
+    const px = await canvasPixels(['creases']);
+    assert.ok(px.drawn > 0, 'the creases layer is drawn');
+    const file2 = await shot('creases');
+    console.log(`# cube with creases: ${stats.output.vertices} vertices, creases kept ${(100 * stats.quality.creases_kept).toFixed(1)} %, RMS ${stats.error.rms.toExponential(2)}; screenshot ${file2}`);
+    if (cli) sameOutput(stats, nativeStats(file, 2000, ['--crease-angle', '35']));
+    // Off again for the tests after this one.
+    await box.fill('0');
+    await box.press('Enter');
+    await box.blur();
+    before = await counts();
+    await clickRemesh();
+    stats = await waitForResult(before);
+    assert.equal(stats.input.creases.count, 0);
+  });
+
   test('the target-vertices slider retargets the result', async () => {
     const file = dropModel();
     let before = await counts();

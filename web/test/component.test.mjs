@@ -226,7 +226,7 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
   test('attributes are mirrored as properties (kebab-case ↔ camelCase)', async () => {
     const r = await page.evaluate(() => {
       const el = document.createElement('aniso-quad'); // never connected: no worker
-      const defaults = { targetVertices: el.targetVertices, spacing: el.spacing, mode: el.mode, alphaN: el.alphaN, alphaV: el.alphaV, src: el.src, quadsOnly: el.quadsOnly };
+      const defaults = { targetVertices: el.targetVertices, spacing: el.spacing, mode: el.mode, alphaN: el.alphaN, alphaV: el.alphaV, src: el.src, quadsOnly: el.quadsOnly, creaseAngle: el.creaseAngle };
       // quads-only is a boolean attribute: present (any value but "false") = on.
       const flags = [];
       for (const value of ['', 'quads-only', 'true', 'false']) {
@@ -242,15 +242,17 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       el.setAttribute('alpha-v', '0.25');
       el.setAttribute('spacing', '0.01');
       el.setAttribute('mode', 'uniform');
+      el.setAttribute('crease-angle', '35');
       el.setAttribute('src', 'models/sphere.obj');
       el.setAttribute('layers', 'result,edges');
       el.setAttribute('show', 'lines,quads');
-      const fromAttrs = { targetVertices: el.targetVertices, alphaN: el.alphaN, alphaV: el.alphaV, spacing: el.spacing, mode: el.mode, src: el.src, layers: el.layers, show: el.show };
+      const fromAttrs = { targetVertices: el.targetVertices, alphaN: el.alphaN, alphaV: el.alphaV, spacing: el.spacing, mode: el.mode, creaseAngle: el.creaseAngle, src: el.src, layers: el.layers, show: el.show };
       el.targetVertices = 777;
       el.alphaN = 0.9;
       el.alphaV = 0.1;
       el.spacing = 0.02;
       el.mode = 'anisotropic';
+      el.creaseAngle = 20;
       el.src = 'models/torus.obj';
       el.layers = 'input';
       el.show = 'field';
@@ -260,14 +262,14 @@ describe('the <aniso-quad> demo page with two elements', { skip: skipDemo, timeo
       const garbage = el.targetVertices;
       return { defaults, flags, fromAttrs, attrs, garbage, observed: el.constructor.observedAttributes, workers: window.__workers.length };
     });
-    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.5, alphaV: 0.5, src: '', quadsOnly: false });
+    assert.deepEqual(r.defaults, { targetVertices: 2000, spacing: 0, mode: 'anisotropic', alphaN: 0.5, alphaV: 0.5, src: '', quadsOnly: false, creaseAngle: 0 });
     assert.deepEqual(r.flags, [true, true, true, false, '', false]);
-    assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', src: 'models/sphere.obj', layers: 'result,edges', show: 'lines,quads' });
+    assert.deepEqual(r.fromAttrs, { targetVertices: 1234, alphaN: 0.5, alphaV: 0.25, spacing: 0.01, mode: 'uniform', creaseAngle: 35, src: 'models/sphere.obj', layers: 'result,edges', show: 'lines,quads' });
     assert.deepEqual(r.attrs, {
-      'target-vertices': '777', 'alpha-n': '0.9', 'alpha-v': '0.1', spacing: '0.02', mode: 'anisotropic', src: 'models/torus.obj', layers: 'input', show: 'field',
+      'target-vertices': '777', 'alpha-n': '0.9', 'alpha-v': '0.1', spacing: '0.02', mode: 'anisotropic', 'crease-angle': '20', src: 'models/torus.obj', layers: 'input', show: 'field',
     });
     assert.equal(r.garbage, 2000, 'an unparsable number falls back to the default');
-    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'quads-only', 'layers', 'show']) assert.ok(r.observed.includes(a), a);
+    for (const a of ['src', 'target-vertices', 'spacing', 'mode', 'alpha-n', 'alpha-v', 'quads-only', 'crease-angle', 'layers', 'show']) assert.ok(r.observed.includes(a), a);
     assert.equal(r.workers, 2, 'a disconnected element starts no worker');
   });
 

@@ -283,6 +283,8 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
   // The shift of every crease vertex off a corner that puts its curve on a level.
   std::vector<Shift> shift(nv);
   std::vector<char> source(nv, 0);
+  std::vector<int> chain_of(nv, -1);   // per source vertex: its chain
+  std::vector<double> chain_length;    // per snapped chain
   for (const Chain& c : creaseChains(topo, crease_edge, out, corner)) {
     if (c.halfedges.empty()) continue;
     // Charts along the chain: x_{v0} = chart[i](x_{v_i}).
@@ -338,37 +340,69 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
       const double value = chart[i].apply(param->coords[v])[across];
       shift[v] = {component, sign * (level - value)};
       source[v] = static_cast<char>(sign > 0 ? 1 : 2);
+      chain_of[v] = static_cast<int>(chain_length.size());
     }
+    chain_length.push_back(chainLength(mesh, topo, c));
   }
 
   // The shift fades linearly to zero at `radius` from the creases (nearest
   // source, Dijkstra over the edges), carried through the charts: the lines
   // beside a crease move with it and the coordinate across it stays monotone.
-  std::vector<double> dist(nv, radius);
-  std::vector<Shift> carried(nv);
+  // Where the regions of two chains meet and would move one coordinate by
+  // different amounts (two parallel creases closer than the spacing cannot
+  // both lie on levels; the lines between them would fold), the shorter
+  // chain is not snapped, and the shifts are spread again.
+  constexpr double kConflict = 0.15;  // periods
+  std::vector<double> dist;
+  std::vector<Shift> carried;
+  std::vector<int> label;  // chain whose shift reaches the vertex
   using Item = std::pair<double, int>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int v = 0; v < nv; ++v)
-    if (source[v]) {
-      dist[v] = 0;
-      carried[v] = {shift[v].component, shift[v].amount};
-      queue.push({0.0, v});
+  for (int round = 0; round < 8; ++round) {
+    dist.assign(nv, radius);
+    carried.assign(nv, Shift());
+    label.assign(nv, -1);
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (int v = 0; v < nv; ++v)
+      if (source[v]) {
+        dist[v] = 0;
+        carried[v] = shift[v];
+        label[v] = chain_of[v];
+        queue.push({0.0, v});
+      }
+    while (!queue.empty()) {
+      const auto [d, u] = queue.top();
+      queue.pop();
+      if (d > dist[u]) continue;
+      for (int g : topo.outgoing(u)) {
+        const int w = topo.to(g);
+        if (source[w]) continue;
+        const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
+        if (dw >= dist[w]) continue;
+        dist[w] = dw;
+        // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
+        const auto [component, sign] =
+            rotatedComponent(param->transform[g].r, carried[u].component);
+        carried[w] = {component, sign * carried[u].amount};
+        label[w] = label[u];
+        queue.push({dw, w});
+      }
     }
-  while (!queue.empty()) {
-    const auto [d, u] = queue.top();
-    queue.pop();
-    if (d > dist[u]) continue;
-    for (int g : topo.outgoing(u)) {
-      const int w = topo.to(g);
-      if (source[w]) continue;
-      const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
-      if (dw >= dist[w]) continue;
-      dist[w] = dw;
-      // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
-      const auto [component, sign] = rotatedComponent(param->transform[g].r, carried[u].component);
-      carried[w] = {component, sign * carried[u].amount};
-      queue.push({dw, w});
+    std::vector<char> drop(chain_length.size(), 0);
+    bool any = false;
+    for (int h = 0; h < topo.numHalfedges(); ++h) {
+      const int u = topo.from(h), w = topo.to(h);
+      if (label[u] < 0 || label[w] < 0 || label[u] == label[w]) continue;
+      const auto [component, sign] = rotatedComponent(param->transform[h].r, carried[u].component);
+      if (component != carried[w].component) continue;  // different coordinates: they add up
+      if (std::abs(sign * carried[u].amount - carried[w].amount) <= kConflict) continue;
+      const int shorter =
+          chain_length[label[u]] < chain_length[label[w]] ? label[u] : label[w];
+      any = any || !drop[shorter];
+      drop[shorter] = 1;
     }
+    if (!any) break;
+    for (int v = 0; v < nv; ++v)
+      if (source[v] && drop[chain_of[v]]) source[v] = 0;
   }
   int moved = 0;
   for (int v = 0; v < nv; ++v) {

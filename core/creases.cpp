@@ -357,6 +357,31 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
   std::vector<Shift> carried;
   std::vector<int> label;  // chain whose shift reaches the vertex
   using Item = std::pair<double, int>;
+  // Within a spacing of a corner the curves meet anyway (and the field is
+  // singular there, so the charts do not tell the coordinates apart): no
+  // conflict is read there.
+  std::vector<double> corner_dist(nv, radius);
+  {
+    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+    for (int v = 0; v < nv; ++v)
+      if (corner[v] && out[v].size() >= 2) {
+        corner_dist[v] = 0;
+        queue.push({0.0, v});
+      }
+    while (!queue.empty()) {
+      const auto [d, u] = queue.top();
+      queue.pop();
+      if (d > corner_dist[u]) continue;
+      for (int g : topo.outgoing(u)) {
+        const int w = topo.to(g);
+        const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
+        if (dw < corner_dist[w]) {
+          corner_dist[w] = dw;
+          queue.push({dw, w});
+        }
+      }
+    }
+  }
   for (int round = 0; round < 8; ++round) {
     dist.assign(nv, radius);
     carried.assign(nv, Shift());
@@ -392,6 +417,7 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
     for (int h = 0; h < topo.numHalfedges(); ++h) {
       const int u = topo.from(h), w = topo.to(h);
       if (label[u] < 0 || label[w] < 0 || label[u] == label[w]) continue;
+      if (corner_dist[u] < radius || corner_dist[w] < radius) continue;
       const auto [component, sign] = rotatedComponent(param->transform[h].r, carried[u].component);
       if (component != carried[w].component) continue;  // different coordinates: they add up
       if (std::abs(sign * carried[u].amount - carried[w].amount) <= kConflict) continue;

@@ -140,6 +140,26 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
   }
 }
 
+// The same on a coarse cube at a small budget: every crease stage (field
+// constraints, snapping, corner joins, crease lines) on a run small enough
+// for the sanitizer build (the two tests above are left to the native one).
+TEST(Creases, SmallCubeThroughEveryStage) {
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    aq::Pipeline p;
+    p.loadSoup(aq::shapes::cube(6), "cube");
+    aq::RemeshOptions o;
+    o.mode = mode;
+    o.target_vertices = 150;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    const aq::Statistics& s = p.statistics();
+    EXPECT_EQ(s.input.creases, 12);
+    EXPECT_EQ(s.output.euler_characteristic, 2);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_GE(s.quality.creases_kept, 0.8);
+  }
+}
+
 // A capped cylinder (a puck): its two circular rims are kept, and the
 // result is closer to it than without creases, in both modes.
 TEST(Creases, PipelineKeepsThePucksRims) {

@@ -686,6 +686,24 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
     }
 
   joinCreasesAtCorners(mesh, topo, crease_edge, corner_angle, graph);
+  // The nodes on crease lines lie a hair beside the crease (the level is
+  // set kLevelOffset above it): onto it exactly, so output vertices on a
+  // crease lie on the input's crease curve.
+  for (LineNode& node : graph->nodes) {
+    if (node.kind != NodeKind::Crossing || node.face < 0) continue;
+    if (!graph->lines[node.lines[0]].crease && !graph->lines[node.lines[1]].crease) continue;
+    for (int k = 0; k < 3; ++k) {
+      const int h = 3 * node.face + k;
+      if (!crease_edge[topo.edge(h)]) continue;
+      const Vec3& a = mesh.positions[topo.from(h)];
+      const Vec3 d = mesh.positions[topo.to(h)] - a;
+      const double len2 = d.squaredNorm();
+      if (!(len2 > 0)) continue;
+      const double t = std::clamp((node.position - a).dot(d) / len2, 0.0, 1.0);
+      const Vec3 q = a + t * d;
+      if ((q - node.position).norm() <= 1e-4 * std::sqrt(len2)) node.position = q;
+    }
+  }
   return static_cast<double>(covered) / total;
 }
 

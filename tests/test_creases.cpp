@@ -131,6 +131,20 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
           corners += at == 3;
         }
         EXPECT_EQ(corners, 8);
+        // Output vertices on the cube's edges lie on them (to rounding), none a hair beside.
+        int beside = 0, on = 0;
+        for (const aq::Vec3& q : p.result().positions) {
+          int exact = 0, near = 0;
+          for (int k = 0; k < 3; ++k) {
+            const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
+            exact += d < 1e-12;
+            near += d < 1e-5;
+          }
+          on += exact >= 2;
+          beside += near >= 2 && exact < 2;
+        }
+        EXPECT_GT(on, 8);
+        EXPECT_EQ(beside, 0);
       } else {
         EXPECT_EQ(s.input.creases, 0);
         EXPECT_LT(s.quality.creases_kept, 0);

@@ -11,8 +11,9 @@
 #include <unordered_set>
 
 #include "edge_collapse.h"
-#include "quad_pairing.h"
 #include "errors.h"
+#include "quad_pairing.h"
+#include "union_find.h"
 
 namespace aq {
 
@@ -88,7 +89,7 @@ namespace {
 std::vector<int> badlyJoinedFaces(const PolygonMesh& mesh, const std::vector<int>& faces) {
   std::vector<int> out;
   std::unordered_map<long long, std::vector<std::pair<int, int>>> edges;  // (face, ±1)
-  std::unordered_map<int, std::vector<std::pair<int, int>>> corners;     // vertex → (prev, next)
+  std::unordered_map<int, std::vector<std::pair<int, int>>> corners;      // vertex → (prev, next)
   std::unordered_map<int, std::vector<int>> vertex_faces;
   for (int f : faces) {
     const int n = mesh.faceSize(f);
@@ -267,8 +268,8 @@ struct ArrangementPoint {
 
 // A piece of a triangle between its chords.
 struct Piece {
-  std::vector<int> ring;  // arrangement points, counter-clockwise
-  int cycle = -1;         // the cycle on its left along its chords; -1: no chord
+  std::vector<int> ring;                   // arrangement points, counter-clockwise
+  int cycle = -1;                          // the cycle on its left along its chords; -1: no chord
   std::vector<std::pair<int, int>> sides;  // (mesh edge, gap along it) of its side pieces
   std::vector<int> border_cycles;          // the cycles of the boundary lines it lies along
 };
@@ -293,9 +294,9 @@ int borderCycle(const LineGraph& g, const CellComplex& cells, const CellDefects&
   if (e >= static_cast<int>(index.border_edge_point.size())) return -1;
   const int start = index.border_edge_point[e];
   if (start < 0) return -1;
-  const int l = static_cast<int>(
-      std::upper_bound(index.point_start.begin(), index.point_start.end(), start) -
-      index.point_start.begin() - 1);
+  const int l =
+      static_cast<int>(std::upper_bound(index.point_start.begin(), index.point_start.end(), start) -
+                       index.point_start.begin() - 1);
   const DenseLine& line = g.lines[l];
   const int np = static_cast<int>(line.points.size());
   const int p = (start - index.point_start[l] + gap) % np;
@@ -334,8 +335,8 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   }
   struct Segment {
     int a, b;
-    int chord;     // -1: a piece of the triangle's side
-    int side, gap; // for side pieces: side k (halfedge 3t + k) and the gap index along it
+    int chord;      // -1: a piece of the triangle's side
+    int side, gap;  // for side pieces: side k (halfedge 3t + k) and the gap index along it
   };
   std::vector<Segment> segments;
   std::array<std::vector<std::pair<double, int>>, 3> on_side;
@@ -355,7 +356,8 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
       ap.line = line_id;
       ap.point = i;
       ends[s] = addPoint(ap);
-      if (static_cast<int>(on_side_of.size()) < static_cast<int>(pts.size())) on_side_of.resize(pts.size(), -1);
+      if (static_cast<int>(on_side_of.size()) < static_cast<int>(pts.size()))
+        on_side_of.resize(pts.size(), -1);
       if (lp.edge >= 0) {
         const int h = halfedgeOn(topo, t, lp.edge);
         if (h < 0) {
@@ -624,7 +626,8 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
       ++region_faces[r];
       const int k = static_cast<int>(piece.ring.size());
       for (int i = 0; i < k; ++i) {
-        const long long x = arr.points[piece.ring[i]].key, y = arr.points[piece.ring[(i + 1) % k]].key;
+        const long long x = arr.points[piece.ring[i]].key,
+                        y = arr.points[piece.ring[(i + 1) % k]].key;
         pc.vertices.insert(x);
         pc.edges.insert({std::min(x, y), std::max(x, y)});
       }
@@ -653,7 +656,7 @@ namespace {
 // `base` on), and the points it leaves on the borders with kept faces.
 struct Patch {
   bool ok = false;
-  std::vector<Vec3> positions;           // new vertices, numbered from the build's base
+  std::vector<Vec3> positions;          // new vertices, numbered from the build's base
   std::vector<std::vector<int>> faces;  // output vertex ids: quads where two triangles pair up
   // Per border edge {u, v} (u < v) of a kept face: the new vertices from u to v.
   std::map<std::pair<int, int>, std::vector<int>> insertions;
@@ -665,8 +668,14 @@ class PatchBuilder {
  public:
   PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                const CellDefects& index, const Extraction& ex, double target_edge)
-      : g_(g), mesh_(mesh), topo_(topo), index_(index), ex_(ex), cells_(ex.cells),
-        target_edge_(target_edge), existing_positions_(ex.mesh.positions) {}
+      : g_(g),
+        mesh_(mesh),
+        topo_(topo),
+        index_(index),
+        ex_(ex),
+        cells_(ex.cells),
+        target_edge_(target_edge),
+        existing_positions_(ex.mesh.positions) {}
   PatchBuilder(const PatchBuilder&) = delete;
   // The cells of the cycles in `set`, cut from the triangles under them
   // (with the cycles that bound the same regions: patch.cycles).
@@ -694,8 +703,8 @@ class PatchBuilder {
       // stays as a vertex of the kept polygon next to it.
       while (lo <= hi && patch_mesh.collapse(chain[lo], chain[0], true, -1.0)) ++lo;
       while (hi >= lo && patch_mesh.collapse(chain[hi], chain[k - 1], true, -1.0)) --hi;
-      leftovers.push_back({std::vector<int>(chain.begin() + lo, chain.begin() + hi + 1),
-                           {chain[0], chain[k - 1]}});
+      leftovers.push_back(
+          {std::vector<int>(chain.begin() + lo, chain.begin() + hi + 1), {chain[0], chain[k - 1]}});
     }
     // Coarsened to the output's edge length; corners and border points stay.
     std::vector<char> pinned(points_.size(), 0);
@@ -763,7 +772,8 @@ class PatchBuilder {
     if (p.node >= 0 && cells_.node_vertex[p.node] >= 0) return cells_.node_vertex[p.node];
     if (p.w_vertex >= 0) {
       const auto& corners = index_.vertex_corners;
-      auto corner = std::lower_bound(corners.begin(), corners.end(), std::pair<int, int>{p.w_vertex, -1});
+      auto corner =
+          std::lower_bound(corners.begin(), corners.end(), std::pair<int, int>{p.w_vertex, -1});
       if (corner != corners.end() && corner->first == p.w_vertex)
         return cells_.node_vertex[corner->second];
     }
@@ -790,7 +800,8 @@ class PatchBuilder {
     auto arrangement = [&](int t) -> const Arrangement& {
       auto found = cut.find(t);
       if (found != cut.end()) return found->second;
-      Arrangement& arr = cut[t] = cutTriangle(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t));
+      Arrangement& arr = cut[t] =
+          cutTriangle(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t));
       ok = ok && arr.ok;
       auto& sides = side_piece[t];
       for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
@@ -971,6 +982,40 @@ std::vector<int> withInsertions(const PolygonMesh& m, int f,
 
 }  // namespace
 
+namespace {
+
+// Per dense cycle: whether the cell of the extraction `cells` that holds it
+// holds a bad dense cell. The dense cells on the two sides of a dense arc
+// that no live arc of the extraction covers (its line was removed, or its
+// piece pruned) lie in one cell; the elimination may join a bad cell with
+// its neighbours (EliminationOptions::max_bad_area), and the joined cell's
+// cycle need not run along the bad one.
+std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
+                                 const CellComplex& cells) {
+  const int nd = static_cast<int>(defects.bad.size());
+  detail::UnionFind groups(nd);
+  const int nl = static_cast<int>(g.lines.size());
+  for (int l = 0; l < nl && l + 1 < static_cast<int>(defects.line_start.size()); ++l)
+    for (int i = defects.line_start[l]; i < defects.line_start[l + 1]; ++i) {
+      const int a = defects.arc_at[i];
+      if (a < 0) continue;
+      const int x = defects.half_arc_cycle[2 * a], y = defects.half_arc_cycle[2 * a + 1];
+      if (x < 0 || y < 0 || x >= nd || y >= nd) continue;
+      const int at =
+          cells.line_start.empty() ? -1 : cells.line_start[l] + i - defects.line_start[l];
+      const int cover =
+          at >= 0 && at < static_cast<int>(cells.arc_cover.size()) ? cells.arc_cover[at] : -1;
+      if (cover < 0 || !cells.arcs[cover].alive) groups.unite(x, y);
+    }
+  std::vector<char> group_bad(nd, 0), bad(nd, 0);
+  for (int c = 0; c < nd; ++c)
+    if (defects.bad[c]) group_bad[groups.find(c)] = 1;
+  for (int c = 0; c < nd; ++c) bad[c] = group_bad[groups.find(c)];
+  return bad;
+}
+
+}  // namespace
+
 CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                              const CellDefects& defects, Extraction* ex,
                              const CellRepairOptions& options) {
@@ -996,6 +1041,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
   std::vector<int> face_cycle(out.numFaces(), -1);
   for (int c = 0; c < cells.numCycles(); ++c)
     if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  const std::vector<char> dense_bad = badDenseGroups(g, defects, cells);
   std::vector<char> bad(out.numFaces(), 0);
   for (int c : failed) {
     for (int f : badlyJoinedFaces(out, part_faces[c])) bad[f] = 1;
@@ -1005,7 +1051,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       for (int i = cells.cycle_start[cy]; i < cells.cycle_start[cy + 1] && !bad[f]; ++i) {
         const int h = cells.cycle_arcs[i];
         const int dense = defects.denseCycle(g, cells.arcs[h / 2], h % 2 == 0);
-        bad[f] = dense >= 0 && dense < static_cast<int>(defects.bad.size()) && defects.bad[dense];
+        bad[f] = dense >= 0 && dense < static_cast<int>(dense_bad.size()) && dense_bad[dense];
       }
     }
   }
@@ -1105,9 +1151,10 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     repaired.push_back(1);
     ++report.repaired_faces;
     for (size_t k = 1; k + 1 < face.size(); ++k)
-      report.repaired_area += 0.5 * (result.positions[face[k]] - result.positions[face[0]])
-                                        .cross(result.positions[face[k + 1]] - result.positions[face[0]])
-                                        .norm();
+      report.repaired_area +=
+          0.5 * (result.positions[face[k]] - result.positions[face[0]])
+                    .cross(result.positions[face[k + 1]] - result.positions[face[0]])
+                    .norm();
   }
   ex->mesh = std::move(result);
   ex->vertex_node = std::move(result_node);

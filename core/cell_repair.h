@@ -14,8 +14,9 @@
 // whose Euler characteristic is not a disk's (a handle inside), is bad, as
 // is a face that repeats a vertex or joins another in a non-manifold way.
 // The elimination keeps every other cell a disk (elimination.h's cell
-// guard) and never merges a bad one, so later extractions find their bad
-// faces through the dense cells their cycles run along.
+// guard) and joins a bad one with its neighbours only up to a bounded area,
+// so later extractions find their bad faces through the dense cells they
+// hold (the dense cells joined across the arcs the extraction lacks).
 //
 // Replacing them (repairCells, per extraction): the triangles under a bad
 // face (those its lines cross, and the uncut ones inside, by a flood fill)
@@ -105,7 +106,7 @@ struct CellRepairReport {
 /// working mesh's) get vertex_node -1. Throws InvalidInputError when ex
 /// holds no cells.
 CellRepairReport repairCells(const LineGraph& graph, const TriangleMesh& mesh,
-                             const Topology& topology, const CellDefects& defects,
-                             Extraction* ex, const CellRepairOptions& options = {});
+                             const Topology& topology, const CellDefects& defects, Extraction* ex,
+                             const CellRepairOptions& options = {});
 
 }  // namespace aq

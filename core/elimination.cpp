@@ -217,6 +217,7 @@ class LiveGraph {
     if (adjacent_[a].size() < adjacent_[b].size()) std::swap(a, b);
     cell_parent_[b] = a;
     cell_bad_[a] = cell_bad_[a] || cell_bad_[b];
+    cell_area_[a] += cell_area_[b];
     adjacent_[a].erase(b);
     for (const auto& [c, n] : adjacent_[b]) {
       if (c == a) continue;
@@ -273,6 +274,20 @@ class LiveGraph {
       ++adjacent_[x][y];
       ++adjacent_[y][x];
     }
+    // Each cell's area (vector area of its cycle through the nodes), for
+    // the bound on joining bad cells.
+    cell_area_.assign(nc, 0.0);
+    for (int c = 0; c < nc; ++c) {
+      Vec3 twice = Vec3::Zero();
+      for (int k = cells.cycle_start[c]; k < cells.cycle_start[c + 1]; ++k) {
+        const CellArc& arc = cells.arcs[cells.cycle_arcs[k] / 2];
+        const bool forward = cells.cycle_arcs[k] % 2 == 0;
+        const Vec3& p = g_.nodes[forward ? arc.from : arc.to].position;
+        const Vec3& q = g_.nodes[forward ? arc.to : arc.from].position;
+        twice += p.cross(q);
+      }
+      cell_area_[c] = 0.5 * twice.norm();
+    }
     cell_bad_.assign(nc, 0);
     if (options_.bad_cells)
       for (int c = 0; c < nc && c < static_cast<int>(options_.bad_cells->size()); ++c)
@@ -325,6 +340,13 @@ class LiveGraph {
     removed.insert(removed.end(), dangling.begin(), dangling.end());
     // Join in order on a scratch union of the current cells.
     std::unordered_map<int, int> scratch;
+    // Area and badness of the scratch groups (by root).
+    std::unordered_map<int, std::pair<double, char>> scratch_cell;
+    auto cellOf = [&](int r) {
+      auto it = scratch_cell.find(r);
+      return it != scratch_cell.end() ? it->second
+                                      : std::pair<double, char>{cell_area_[r], cell_bad_[r]};
+    };
     auto root = [&](int c) {
       c = findCell(c);
       for (auto it = scratch.find(c); it != scratch.end(); it = scratch.find(c)) c = it->second;
@@ -354,10 +376,17 @@ class LiveGraph {
         // The rest of an edge whose first arc joined these cells already.
       } else if (a == b) {
         ok = false;
-      } else if (cell_bad_[a] || cell_bad_[b]) {
-        ok = false;
       } else {
-        scratch[std::max(a, b)] = std::min(a, b);
+        const auto [area_a, bad_a] = cellOf(a);
+        const auto [area_b, bad_b] = cellOf(b);
+        // A bad cell (to be repaired) may grow to about an output cell:
+        // the lines beside a hole smaller than the spacing need not stay.
+        if ((bad_a || bad_b) && !(area_a + area_b <= options_.max_bad_area)) {
+          ok = false;
+        } else {
+          scratch[std::max(a, b)] = std::min(a, b);
+          scratch_cell[std::min(a, b)] = {area_a + area_b, static_cast<char>(bad_a || bad_b)};
+        }
       }
       touched.push_back(x);
       touched.push_back(y);
@@ -563,6 +592,7 @@ class LiveGraph {
   std::vector<char> is_vertex_;
   mutable std::vector<int> cell_parent_;
   std::vector<char> cell_bad_;
+  std::vector<double> cell_area_;
   std::vector<std::unordered_map<int, int>> adjacent_;  // per cell (root): arcs to each neighbour
   std::vector<int> prune_;
 };

@@ -32,9 +32,11 @@
 // make a cell that is not a disk: the cells of the kept lines are unions of
 // the dense cells, tracked by union-find as lines go, and a removal may only
 // join two different cells across each of its arcs (a cell that met itself
-// across a line would become an annulus or gain a handle), never a bad one
-// (cell_repair.h: they stay as they are, to be repaired). Every prefix of
-// the order then extracts into disks, and its vertex counts are exact.
+// across a line would become an annulus or gain a handle). A bad cell
+// (cell_repair.h: one to be repaired) joins only while the joined cell stays
+// within max_bad_area; it is repaired as one. Every other cell of every
+// prefix of the order then extracts into a disk, and the vertex counts of
+// the lines' own mesh are exact.
 //
 // The greedy order does not depend on the target: the sequence runs until no
 // line can be removed, and the result for any vertex budget is a prefix of it
@@ -65,6 +67,10 @@ struct EliminationOptions {
   // guard above. Default none (no guard; estimated vertex counts).
   const CellComplex* cells = nullptr;
   const std::vector<char>* bad_cells = nullptr;
+  // A bad cell may join its neighbours while the joined cell's area stays
+  // at most this (normalized units²; the repair replaces the whole joined
+  // cell); 0: a bad cell never joins (default).
+  double max_bad_area = 0.0;
 };
 
 struct EliminationSequence {
@@ -73,7 +79,7 @@ struct EliminationSequence {
   // Output vertices after each prefix (size order.size() + 1): exact with
   // the cell guard, else estimated.
   std::vector<int> vertex_count;
-  int blocked = 0;   // removals refused by the guards (counted once per refusal)
+  int blocked = 0;  // removals refused by the guards (counted once per refusal)
 
   /// Keep mask (per line) after removing the first `prefix` lines of `order`.
   std::vector<char> keepMask(int prefix, int num_lines) const;

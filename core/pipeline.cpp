@@ -378,6 +378,16 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
 // low targets (the bound is relative to the bucket, ≥ 2048 vertices).
 constexpr double kMaxAnisotropicGap = 6.0;
 
+// A cell that holds a hole or handle smaller than the spacing (to be
+// repaired) may join its neighbours up to this many cells of a uniform mesh
+// of the bucket's size. Before, it never joined, and the dense lines beside
+// every such hole stayed to the end: the genus-23 tray kept 2474 vertices
+// for a target of 2000 (1228 for 1000) with 29 % of its area repaired.
+// Measured on the tray at 1000 / 2000 / 4000 for 1, 4, 8 and 16 cells: 4
+// reaches every target (1022, 2020, 4022) with the lowest RMS (0.00141 →
+// 0.00095 at 1000, 0.00104 → 0.00062 at 2000) and 5 % of its area repaired.
+constexpr double kMaxBadCellArea = 4.0;
+
 void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   // The elimination needs room to choose: dense lines with several times the
@@ -420,6 +430,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
   eo.cells = &dense_extraction_.cells;
   eo.bad_cells = &cell_defects_.bad;
+  eo.max_bad_area = kMaxBadCellArea * area / bucket;
   progress("elimination", 0.0);
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
@@ -443,13 +454,11 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
     return c;
   };
   auto tryPrefix = [&](int prefix) { return extract(sequence.keepMask(prefix, nl)); };
-  // 1. The longest prefix that stays at or above the target (the sequence's
-  //    counts are close estimates of the extracted ones).
-  // The sequence's counts are exact (the cell guard): the nearer of the two
-  // prefixes around the target, unless the repairs moved it. With
-  // --quads-only they count the quad-dominant mesh: V + E + F is about 4V
-  // (less where polygons are larger), and the first extraction's ratio
-  // corrects the estimate once.
+  // 1. The prefix whose count is nearest the target. The sequence's counts
+  //    are exact for the lines' own mesh (the cell guard), but the repairs
+  //    add the vertices of their patches and --quads-only those of its
+  //    midpoints: the ratio of the sequence's count to the candidate's
+  //    corrects the count the prefix is looked up for (twice at most).
   auto prefixFor = [&](int count) {
     int p = 0;
     while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
@@ -460,16 +469,16 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   };
   int prefix = prefixFor(target);
   Candidate best = tryPrefix(prefix);
-  if (options_.quads_only && best.valid && best.vertices > 0) {
-    const int corrected = prefixFor(static_cast<int>(std::lround(
-        static_cast<double>(target) * best.extraction.mesh.numVertices() / best.vertices)));
-    if (corrected != prefix) {
-      Candidate c = tryPrefix(corrected);
-      if (betterCandidate(c, best, target)) {
-        best = std::move(c);
-        prefix = corrected;
-      }
-    }
+  for (int correction = 0; correction < 2 && best.valid && best.vertices > 0 &&
+                           std::abs(best.vertices - target) > 0.025 * target && affordable();
+       ++correction) {
+    const int corrected = prefixFor(static_cast<int>(
+        std::lround(static_cast<double>(target) * sequence.vertex_count[prefix] / best.vertices)));
+    if (corrected == prefix) break;
+    Candidate c = tryPrefix(corrected);
+    if (!betterCandidate(c, best, target)) break;
+    best = std::move(c);
+    prefix = corrected;
   }
   int best_prefix = prefix;
   // 2. Whole lines are long (hundreds of nodes on a CAD part), so one

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "cell_repair.h"
+#include "elimination.h"
 #include "errors.h"
 #include "extract.h"
 #include "pgp_test_util.h"
@@ -91,6 +92,88 @@ TEST(CellRepair, AHoleSmallerThanTheSpacingIsRepairedWhereItIs) {
     hole_corners += std::abs(std::abs(p.x() - 0.5) - 0.02) < 1e-9 &&
                     std::abs(std::abs(p.y() - 0.5) - 0.02) < 1e-9;
   EXPECT_EQ(hole_corners, 4);
+}
+
+TEST(CellRepair, ABadCellJoinedWithItsNeighboursIsRepairedAsOne) {
+  // The hole of the test above, lines at 0.08 that miss it. A bad cell that
+  // never joins pins the lines beside the hole to the end of the
+  // elimination; one that may grow to max_bad_area lets them go, and the
+  // joined cell is repaired as one.
+  const TriangleMesh m = squareWithHole(50, 0.02);
+  const Topology topo(m);
+  const CrossField field = test::analyticField(
+      m, topo, [](const Vec3&, const Vec3&) { return Vec3(std::cos(0.5), std::sin(0.5), 0); });
+  const test::QuadRun run = test::runQuad(m, field, 0.08);
+  ExtractOptions record;
+  record.record_cells = true;
+  const Extraction dense = extractMesh(run.graph, {}, record);
+  const CellDefects defects = findCellDefects(run.graph, m, topo, dense);
+  ASSERT_GE(defects.count, 1);
+  EliminationOptions eo;
+  eo.cells = &dense.cells;
+  eo.bad_cells = &defects.bad;
+  eo.max_aspect = 1e9;  // only the cell guard decides
+  const EliminationSequence pinned = eliminateLines(run.graph, eo);
+  constexpr double kMaxBadArea = 0.25 * 0.25;
+  eo.max_bad_area = kMaxBadArea;
+  const EliminationSequence joined = eliminateLines(run.graph, eo);
+  EXPECT_GT(joined.order.size(), pinned.order.size());
+  EXPECT_LT(joined.vertex_count.back(), pinned.vertex_count.back());
+  // Every prefix of the longer order extracts and repairs into the input's
+  // topology, and the repaired region stays local.
+  const int nl = static_cast<int>(run.graph.lines.size());
+  const int last = static_cast<int>(joined.order.size());
+  int checked = 0, joined_bad_prefixes = 0;
+  const int pinned_last = static_cast<int>(pinned.order.size());
+  std::vector<int> prefixes;
+  for (int p = 0; p < pinned_last; p += std::max(1, pinned_last / 8)) prefixes.push_back(p);
+  for (int p = pinned_last; p <= last; ++p) prefixes.push_back(p);
+  for (int p : prefixes) {
+    Extraction e = extractMesh(run.graph, joined.keepMask(p, nl), record);
+    const PolygonMeshCheck before = checkPolygonMesh(e.mesh);
+    CellRepairOptions ro;
+    ro.target_edge = 0.1;
+    ro.max_growth = 0;  // the joined cell itself, found as bad, is the repair
+    const CellRepairReport report = repairCells(run.graph, m, topo, defects, &e, ro);
+    const PolygonMeshCheck after = checkPolygonMesh(e.mesh);
+    SCOPED_TRACE("prefix " + std::to_string(p) + " of " + std::to_string(last));
+    EXPECT_EQ(report.failed_components, 0);
+    EXPECT_TRUE(after.valid());
+    EXPECT_EQ(after.euler_characteristic, 0);
+    EXPECT_EQ(after.boundary_loops, 2);
+    EXPECT_EQ(after.components, 1);
+    EXPECT_LT(report.repaired_area, 0.15);
+    joined_bad_prefixes += p > pinned_last && before.euler_characteristic != 0;
+    ++checked;
+  }
+  EXPECT_GE(checked, 8);
+  EXPECT_GE(joined_bad_prefixes, 1) << "no prefix past " << pinned_last << " joins the hole's cell";
+
+  // Every line around the bad cell removed (a cross of joined cells, far
+  // past the bound): still found and repaired in place.
+  std::vector<char> keep(nl, 1);
+  int enclosed = 0;
+  for (int c = 0; c < dense.cells.numCycles(); ++c) {
+    if (!defects.bad[c] || dense.cells.cycle_face[c] < 0) continue;
+    for (int k = dense.cells.cycle_start[c]; k < dense.cells.cycle_start[c + 1]; ++k) {
+      const int line = dense.cells.arcs[dense.cells.cycle_arcs[k] / 2].line;
+      if (run.graph.lines[line].family >= 0) keep[line] = 0;
+    }
+    ++enclosed;
+    break;
+  }
+  ASSERT_EQ(enclosed, 1);
+  Extraction e = extractMesh(run.graph, keep, record);
+  CellRepairOptions ro;
+  ro.target_edge = 0.1;
+  ro.max_growth = 0;
+  const CellRepairReport report = repairCells(run.graph, m, topo, defects, &e, ro);
+  const PolygonMeshCheck after = checkPolygonMesh(e.mesh);
+  EXPECT_EQ(report.failed_components, 0);
+  EXPECT_GE(report.repaired_cells, 1);
+  EXPECT_TRUE(after.valid());
+  EXPECT_EQ(after.euler_characteristic, 0);
+  EXPECT_EQ(after.boundary_loops, 2);
 }
 
 TEST(CellRepair, APartNoLineCrossesIsReportedNotGuessed) {

@@ -407,6 +407,28 @@ TEST(Hostile, FarBeyondMagnitudesCleanOrClearError) {
 
 // ---- topology at scale ---------------------------------------------------
 
+TEST(Hostile, HolesSmallerThanTheSpacingLeaveTheBudgetFree) {
+  // A plate of 120 x 120 x 1 voxels with a 4 x 4 grid of one-voxel holes
+  // (genus 16), far smaller than the output's spacing, which the dense lines
+  // miss: each lies in a cell to be repaired. Such a cell joins its
+  // neighbours up to a bounded area, so the lines beside the holes need not
+  // stay to the end of the elimination: at 500 vertices they kept 835
+  // before (the sequence could not go lower), now 529.
+  std::set<std::array<int, 3>> voxels;
+  for (int i = 0; i < 120; ++i)
+    for (int j = 0; j < 120; ++j)
+      if (!(i % 30 == 15 && j % 30 == 15)) voxels.insert({i, j, 0});
+  const TriangleMesh plate = voxelSurface(voxels, 1);
+  for (int target : {500, 1000}) {
+    const Outcome o = runPipeline(plate, RemeshMode::Anisotropic, target, false);
+    ASSERT_TRUE(o.ok);
+    EXPECT_EQ(o.stats.input.euler_characteristic, 2 - 2 * 16);
+    EXPECT_NEAR(o.vertices, target, (target == 500 ? 0.1 : 0.05) * target);
+    EXPECT_GE(o.stats.output.quads, 0.85 * o.stats.output.faces);
+    EXPECT_LT(o.stats.output.repaired_area_fraction, 0.25);
+  }
+}
+
 TEST(Hostile, HundredHoles) {
   // A thick plate (21 x 21 x 1 voxels) with a 10 x 10 grid of square holes: genus 100.
   std::set<std::array<int, 3>> voxels;
@@ -439,7 +461,8 @@ TEST(Hostile, PartTooSmallForTheLinesIsKeptAsTrianglesAlone) {
   // The tiny sphere as a few triangles of its own (coarsened towards the
   // spacing: the 162 vertices of its input would spend a third of the
   // budget on a part smaller than a cell), the big one quads near the budget.
-  EXPECT_NE(s.output.note.find("remeshed from their own triangles"), std::string::npos) << s.output.note;
+  EXPECT_NE(s.output.note.find("remeshed from their own triangles"), std::string::npos)
+      << s.output.note;
   EXPECT_NEAR(s.output.vertices, 500, 25) << s.output.note;
   const auto& repaired = p.repairedFaces();
   const int tiny_faces = static_cast<int>(std::count(repaired.begin(), repaired.end(), 1));

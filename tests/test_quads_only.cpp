@@ -102,15 +102,11 @@ TEST(QuadsOnly, MeshWithBoundary) {
 
 namespace {
 
-// Models that miss a bound at 2000 vertices (BENCHMARKS.md): printed as
-// SHORT and asserted only when strict. The tray and the truck miss the
-// budget in the quad-dominant result already; the x-end idler and the skull
-// are 10-12 % above the quad-dominant RMS.
-bool shortOnBudget(const std::string& file) {
-  return file == "trimesh_tray_bottom.obj" || file == "truck.obj";
-}
+// Models that miss the RMS bound at 2000 vertices (BENCHMARKS.md): printed
+// as SHORT and asserted only when strict. The x-end idler, the skull and
+// the truck are 9-17 % above the quad-dominant RMS.
 bool shortOnRms(const std::string& file) {
-  return file == "prusa_x_end_idler.obj" || file == "skull_lowres.obj";
+  return file == "prusa_x_end_idler.obj" || file == "skull_lowres.obj" || file == "truck.obj";
 }
 
 // One model at 2000 vertices with --quads-only: pure quads and the input's
@@ -131,14 +127,11 @@ void checkModel(const std::string& file, bool strict) {
   options.quads_only = false;
   p.remesh(options);
   const aq::Statistics dominant = p.statistics();
-  const bool budget_short = shortOnBudget(file), rms_short = shortOnRms(file);
+  const bool rms_short = shortOnRms(file);
   std::printf("%s: quads-only %d vertices RMS %.5f, quad-dominant %d vertices RMS %.5f (%.2f)%s\n",
               what.c_str(), pure.output.vertices, pure.error.rms, dominant.output.vertices,
-              dominant.error.rms, pure.error.rms / dominant.error.rms,
-              budget_short || rms_short ? "  SHORT" : "");
-  if (strict || !budget_short) {
-    EXPECT_NEAR(pure.output.vertices, target, 0.05 * target) << what << ": " << pure.output.note;
-  }
+              dominant.error.rms, pure.error.rms / dominant.error.rms, rms_short ? "  SHORT" : "");
+  EXPECT_NEAR(pure.output.vertices, target, 0.05 * target) << what << ": " << pure.output.note;
   if (strict || !rms_short) {
     EXPECT_LE(pure.error.rms, 1.10 * dominant.error.rms) << what;
   }

@@ -27,15 +27,13 @@ struct ShortRow {
   int target;
 };
 constexpr ShortRow kShortRows[] = {
-    // 60 thin non-manifold panels, most smaller than a cell: 7-9 % over the
-    // budget at 1000 and 2000, 83-84 % quads in uniform mode.
+    // 60 thin non-manifold panels and 150 boundary loops, most smaller than
+    // a cell: at 1000 the lines cannot go below 1160 vertices and 10 parts
+    // keep their own (coarsened) triangles (1736); 84-85 % quads in uniform
+    // mode at 1000 and 2000.
     {"truck", aq::RemeshMode::Anisotropic, 1000},
-    {"truck", aq::RemeshMode::Anisotropic, 2000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
-    // Genus 23 at a low budget: the lines around the holes cannot all go.
-    {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 1000},
-    {"trimesh_tray_bottom", aq::RemeshMode::Anisotropic, 2000},
     {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 1000},  // 54 % of the area repaired
     {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 2000},  // 35 %
 };
@@ -46,7 +44,6 @@ bool shortRow(const std::string& file, aq::RemeshMode mode, int target) {
     if (stem == r.model && mode == r.mode && target == r.target) return true;
   return false;
 }
-
 
 using Param = std::tuple<const char*, aq::RemeshMode>;
 
@@ -89,11 +86,11 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
       EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
     }
     singularities[i] = s.singularities;
-    std::printf("%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
-                "(%.3f of the area), RMS %.5f%s\n",
-                what.c_str(), s.output.vertices, 100 * quads, s.singularities,
-                s.output.repaired_cells, s.output.repaired_area_fraction, s.error.rms,
-                known_short ? "  SHORT (kShortRows)" : "");
+    std::printf(
+        "%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
+        "(%.3f of the area), RMS %.5f%s\n",
+        what.c_str(), s.output.vertices, 100 * quads, s.singularities, s.output.repaired_cells,
+        s.output.repaired_area_fraction, s.error.rms, known_short ? "  SHORT (kShortRows)" : "");
   }
   // A field at the output's scale: fewer singularities for fewer vertices.
   if (aq::test::strictAcceptance()) {
@@ -101,8 +98,8 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    SharedModels, RealMesh,
-    ::testing::Combine(::testing::ValuesIn(aq::test::sharedModelFiles()),
-                       ::testing::Values(aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform)),
-    paramName);
+INSTANTIATE_TEST_SUITE_P(SharedModels, RealMesh,
+                         ::testing::Combine(::testing::ValuesIn(aq::test::sharedModelFiles()),
+                                            ::testing::Values(aq::RemeshMode::Anisotropic,
+                                                              aq::RemeshMode::Uniform)),
+                         paramName);

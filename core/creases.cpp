@@ -21,14 +21,18 @@ struct Chain {
   bool closed = false;
 };
 
-// Outgoing crease halfedges per vertex (both halfedges of an interior edge
-// are listed, each at its origin).
-std::vector<std::vector<int>> creaseOutgoing(const Topology& topo,
-                                             const std::vector<char>& crease_edge) {
-  std::vector<std::vector<int>> out(topo.numVertices());
+// The network's outgoing crease halfedges per vertex (in increasing order).
+void setCreaseOutgoing(const Topology& topo, CreaseNetwork* network) {
+  const int nv = topo.numVertices();
+  std::vector<int>& start = network->outgoing_start;
+  start.assign(nv + 1, 0);
   for (int h = 0; h < topo.numHalfedges(); ++h)
-    if (crease_edge[topo.edge(h)]) out[topo.from(h)].push_back(h);
-  return out;
+    if (network->edge[topo.edge(h)]) ++start[topo.from(h) + 1];
+  for (int v = 0; v < nv; ++v) start[v + 1] += start[v];
+  std::vector<int> at(start.begin(), start.end() - 1);
+  network->outgoing_halfedges.resize(start[nv]);
+  for (int h = 0; h < topo.numHalfedges(); ++h)
+    if (network->edge[topo.edge(h)]) network->outgoing_halfedges[at[topo.from(h)]++] = h;
 }
 
 double turnAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
@@ -38,12 +42,14 @@ double turnAngle(const Vec3& a, const Vec3& b, const Vec3& c) {
   return std::acos(std::clamp(u.dot(w) / (nu * nw), -1.0, 1.0));
 }
 
-std::vector<char> cornersOf(const TriangleMesh& mesh, const Topology& topo,
-                            const std::vector<std::vector<int>>& out, double corner_angle) {
-  std::vector<char> corner(topo.numVertices(), 0);
+// The network's corners, from its outgoing halfedges.
+void setCorners(const TriangleMesh& mesh, const Topology& topo, double corner_angle,
+                CreaseNetwork* network) {
+  std::vector<char>& corner = network->corner;
+  corner.assign(topo.numVertices(), 0);
   for (int v = 0; v < topo.numVertices(); ++v) {
-    const auto& o = out[v];
-    if (o.empty()) continue;
+    const CreaseNetwork::Halfedges o = network->outgoing(v);
+    if (o.size() == 0) continue;
     if (o.size() != 2) {
       corner[v] = 1;
       continue;
@@ -52,14 +58,13 @@ std::vector<char> cornersOf(const TriangleMesh& mesh, const Topology& topo,
     corner[v] =
         turnAngle(mesh.positions[topo.to(o[0])], p, mesh.positions[topo.to(o[1])]) > corner_angle;
   }
-  return corner;
 }
 
 // Every crease edge in exactly one chain; chains start and end at corners,
 // or are loops through none.
-std::vector<Chain> creaseChains(const Topology& topo, const std::vector<char>& crease_edge,
-                                const std::vector<std::vector<int>>& out,
-                                const std::vector<char>& corner) {
+std::vector<Chain> creaseChains(const Topology& topo, const CreaseNetwork& network) {
+  const std::vector<char>& crease_edge = network.edge;
+  const std::vector<char>& corner = network.corner;
   std::vector<char> visited(topo.numEdges(), 0);
   std::vector<Chain> chains;
   auto walk = [&](int v0, int h0) {
@@ -77,7 +82,7 @@ std::vector<Chain> creaseChains(const Topology& topo, const std::vector<char>& c
       c.vertices.push_back(w);
       if (corner[w]) break;
       int next = -1;
-      for (int g : out[w])
+      for (int g : network.outgoing(w))
         if (!visited[topo.edge(g)]) {
           next = g;
           break;
@@ -89,7 +94,7 @@ std::vector<Chain> creaseChains(const Topology& topo, const std::vector<char>& c
   };
   for (int v = 0; v < topo.numVertices(); ++v)
     if (corner[v])
-      for (int h : out[v])
+      for (int h : network.outgoing(v))
         if (!visited[topo.edge(h)]) walk(v, h);
   for (int h = 0; h < topo.numHalfedges(); ++h)
     if (crease_edge[topo.edge(h)] && !visited[topo.edge(h)]) walk(topo.from(h), h);
@@ -103,7 +108,29 @@ double chainLength(const TriangleMesh& mesh, const Topology& topo, const Chain& 
   return len;
 }
 
+// A network passed to a stage must be the topology's.
+void checkNetwork(const Topology& topo, const CreaseNetwork& network) {
+  if (static_cast<int>(network.edge.size()) != topo.numEdges() ||
+      static_cast<int>(network.corner.size()) != topo.numVertices() ||
+      static_cast<int>(network.outgoing_start.size()) != topo.numVertices() + 1 ||
+      static_cast<int>(network.outgoing_halfedges.size()) != network.outgoing_start.back())
+    throw InvalidInputError("creases: crease network does not belong to the mesh");
+}
+
 }  // namespace
+
+CreaseNetwork creaseNetwork(const TriangleMesh& mesh, const Topology& topo,
+                            std::vector<char> crease_edge, double corner_angle) {
+  if (topo.numVertices() != mesh.numVertices() || topo.numFaces() != mesh.numFaces())
+    throw InvalidInputError("creases: topology does not belong to the mesh");
+  if (static_cast<int>(crease_edge.size()) != topo.numEdges())
+    throw InvalidInputError("creases: crease edges do not belong to the mesh");
+  CreaseNetwork network;
+  network.edge = std::move(crease_edge);
+  setCreaseOutgoing(topo, &network);
+  setCorners(mesh, topo, corner_angle, &network);
+  return network;
+}
 
 Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
                       const CreaseOptions& options) {
@@ -177,15 +204,14 @@ Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
         result.edge[e] = 0;
   }
 
-  const auto out = creaseOutgoing(topo, result.edge);
-  const std::vector<char> corner = cornersOf(mesh, topo, out, options.corner_angle);
+  const CreaseNetwork network = creaseNetwork(mesh, topo, result.edge, options.corner_angle);
   for (int v = 0; v < topo.numVertices(); ++v) {
-    if (out[v].size() == 1)
+    if (network.outgoing(v).size() == 1)
       result.dart_ends.push_back(v);
-    else if (corner[v])
+    else if (network.corner[v])
       result.corners.push_back(v);
   }
-  for (Chain& c : creaseChains(topo, result.edge, out, corner)) {
+  for (Chain& c : creaseChains(topo, network)) {
     CreaseCurve curve;
     curve.length = chainLength(mesh, topo, c);
     curve.closed = c.closed;
@@ -217,26 +243,27 @@ std::vector<char> creaseEdgesOf(const Topology& refined, const std::vector<int>&
 }
 
 std::vector<Vec3> creaseTangents(const TriangleMesh& mesh, const Topology& topo,
-                                 const std::vector<char>& crease_edge, double corner_angle) {
-  const auto out = creaseOutgoing(topo, crease_edge);
-  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+                                 const CreaseNetwork& network) {
+  checkNetwork(topo, network);
   std::vector<Vec3> tangent(topo.numVertices(), Vec3::Zero());
   for (int v = 0; v < topo.numVertices(); ++v) {
-    if (out[v].size() != 2 || corner[v]) continue;
+    const CreaseNetwork::Halfedges o = network.outgoing(v);
+    if (o.size() != 2 || network.corner[v]) continue;
     const Vec3& p = mesh.positions[v];
-    const Vec3 a = (p - mesh.positions[topo.to(out[v][0])]).normalized();
-    const Vec3 b = (mesh.positions[topo.to(out[v][1])] - p).normalized();
+    const Vec3 a = (p - mesh.positions[topo.to(o[0])]).normalized();
+    const Vec3 b = (mesh.positions[topo.to(o[1])] - p).normalized();
     const Vec3 t = a + b;
     if (t.norm() > 0) tangent[v] = t.normalized();
   }
   return tangent;
 }
 
-std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topo,
-                                const std::vector<char>& crease_edge, double corner_angle) {
-  const auto out = creaseOutgoing(topo, crease_edge);
-  std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
-  for (int v = 0; v < topo.numVertices(); ++v) corner[v] = corner[v] && out[v].size() >= 2;
+std::vector<char> creaseCorners(const CreaseNetwork& network) {
+  if (network.outgoing_start.size() != network.corner.size() + 1)
+    throw InvalidInputError("creases: inconsistent crease network");
+  std::vector<char> corner = network.corner;
+  for (size_t v = 0; v < corner.size(); ++v)
+    corner[v] = corner[v] && network.outgoing(static_cast<int>(v)).size() >= 2;
   return corner;
 }
 
@@ -263,68 +290,114 @@ struct Shift {
   double amount = 0;
 };
 
-}  // namespace
-
 // How far above its level a crease is set (periods): lines along creases lie
 // this close to them (about 1e-6 of an edge), never through their vertices.
 constexpr double kLevelOffset = 1e-6;
 
-int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
-                        const std::vector<char>& crease_edge, double radius,
-                        Parameterization* param, double corner_angle) {
+// Multi-source Dijkstra over the mesh edges, bounded by `radius`: per vertex
+// the distance to the nearest source (`source` nonzero), `radius` where that
+// is `radius` or more. visit(u, w, g) is called when w would be reached
+// nearer than before from u, through halfedge g (from u to w); it returns
+// false to refuse (w keeps its distance), true to accept.
+template <class Visit>
+std::vector<double> boundedDijkstra(const TriangleMesh& mesh, const Topology& topo,
+                                    const std::vector<char>& source, double radius, Visit&& visit) {
   const int nv = topo.numVertices();
-  if (static_cast<int>(crease_edge.size()) != topo.numEdges() ||
-      static_cast<int>(param->coords.size()) != nv ||
-      static_cast<int>(field.directions.size()) != nv)
-    throw InvalidInputError("creases: parameterization does not belong to the mesh");
-  if (!(radius > 0)) throw InvalidInputError("creases: snapping radius must be positive");
-  const auto out = creaseOutgoing(topo, crease_edge);
-  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
-  // The shift of every crease vertex off a corner that puts its curve on a level.
-  std::vector<Shift> shift(nv);
-  std::vector<char> source(nv, 0);
-  std::vector<int> chain_of(nv, -1);   // per source vertex: its chain
-  std::vector<double> chain_length;    // per snapped chain
-  for (const Chain& c : creaseChains(topo, crease_edge, out, corner)) {
+  std::vector<double> dist(nv, radius);
+  using Item = std::pair<double, int>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
+  for (int v = 0; v < nv; ++v)
+    if (source[v]) {
+      dist[v] = 0;
+      queue.push({0.0, v});
+    }
+  while (!queue.empty()) {
+    const auto [d, u] = queue.top();
+    queue.pop();
+    if (d > dist[u]) continue;
+    for (int g : topo.outgoing(u)) {
+      const int w = topo.to(g);
+      const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
+      if (!(dw < dist[w]) || !visit(u, w, g)) continue;
+      dist[w] = dw;
+      queue.push({dw, w});
+    }
+  }
+  return dist;
+}
+
+// Charts along a chain: x_{v0} = chart[i](x_{v_i}).
+std::vector<FrameTransform> chainCharts(const Parameterization& param, const Chain& c) {
+  const int n = static_cast<int>(c.vertices.size());
+  std::vector<FrameTransform> chart(n);
+  for (int i = 0; i + 1 < n; ++i) chart[i + 1] = chart[i].compose(param.transform[c.halfedges[i]]);
+  return chart;
+}
+
+// The component (of the chain's first chart) that runs across the crease.
+int acrossComponent(const TriangleMesh& mesh, const CrossField& field,
+                    const Parameterization& param, const CreaseNetwork& network, const Chain& c,
+                    const std::vector<FrameTransform>& chart) {
+  const int n = static_cast<int>(c.vertices.size());
+  // The component that changes less along it (the field runs along the
+  // crease, so the other one counts periods).
+  Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
+  for (int i = 0; i < n; ++i) {
+    const Vec2 x = chart[i].apply(param.coords[c.vertices[i]]);
+    lo = lo.cwiseMin(x);
+    hi = hi.cwiseMax(x);
+  }
+  int across = hi[1] - lo[1] <= hi[0] - lo[0] ? 1 : 0;
+  // Where the field holds the tangent (off corners) it decides: the
+  // coordinate whose gradient is not the tangent is the one across.
+  for (int i = 0; i < n; ++i) {
+    const int v = c.vertices[i];
+    if (network.corner[v] || i + 1 >= n) continue;
+    const Vec3 t = mesh.positions[c.vertices[i + 1]] - mesh.positions[v];
+    const Vec3& d = field.directions[v];
+    const int own = std::abs(t.dot(d)) >= std::abs(t.dot(field.normals[v].cross(d))) ? 1 : 0;
+    for (int k = 0; k < 2; ++k)
+      if (rotatedComponent(chart[i].r, k).first == own) across = k;
+    break;
+  }
+  return across;
+}
+
+// The snapping's sources: the crease vertices off corners, with the shift
+// that puts their curve on a level.
+struct SnapSources {
+  std::vector<Shift> shift;          // per vertex
+  std::vector<char> source;          // per vertex: 0, or 1 (2) where the shift's sign is + (−)
+  std::vector<int> chain_of;         // per source vertex: its chain
+  std::vector<double> chain_length;  // per snapped chain
+};
+
+SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
+                        const CreaseNetwork& network, double radius,
+                        const Parameterization& param) {
+  const int nv = topo.numVertices();
+  SnapSources s;
+  s.shift.resize(nv);
+  s.source.assign(nv, 0);
+  s.chain_of.assign(nv, -1);
+  for (const Chain& c : creaseChains(topo, network)) {
     if (c.halfedges.empty()) continue;
-    // Charts along the chain: x_{v0} = chart[i](x_{v_i}).
-    const int n = static_cast<int>(c.vertices.size());
-    std::vector<FrameTransform> chart(n);
-    for (int i = 0; i + 1 < n; ++i)
-      chart[i + 1] = chart[i].compose(param->transform[c.halfedges[i]]);
-    // The component across the crease: the one that changes less along it
-    // (the field runs along the crease, so the other one counts periods).
-    Vec2 lo(1e300, 1e300), hi(-1e300, -1e300);
-    for (int i = 0; i < n; ++i) {
-      const Vec2 x = chart[i].apply(param->coords[c.vertices[i]]);
-      lo = lo.cwiseMin(x);
-      hi = hi.cwiseMax(x);
-    }
-    int across = hi[1] - lo[1] <= hi[0] - lo[0] ? 1 : 0;
-    // Where the field holds the tangent (off corners) it decides: the
-    // coordinate whose gradient is not the tangent is the one across.
-    for (int i = 0; i < n; ++i) {
-      const int v = c.vertices[i];
-      if (corner[v] || i + 1 >= n) continue;
-      const Vec3 t = mesh.positions[c.vertices[i + 1]] - mesh.positions[v];
-      const Vec3& d = field.directions[v];
-      const int own = std::abs(t.dot(d)) >= std::abs(t.dot(field.normals[v].cross(d))) ? 1 : 0;
-      for (int k = 0; k < 2; ++k)
-        if (rotatedComponent(chart[i].r, k).first == own) across = k;
-      break;
-    }
     // A chain shorter than the spacing carries no line of its own.
-    if (chainLength(mesh, topo, c) < radius) continue;
+    const double length = chainLength(mesh, topo, c);
+    if (length < radius) continue;
+    const int n = static_cast<int>(c.vertices.size());
+    const std::vector<FrameTransform> chart = chainCharts(param, c);
+    const int across = acrossComponent(mesh, field, param, network, c, chart);
     if (c.closed) {
       // Around a loop the level must come back to itself.
-      const FrameTransform around = chart[n - 1].compose(param->transform[c.halfedges.back()]);
+      const FrameTransform around = chart[n - 1].compose(param.transform[c.halfedges.back()]);
       if (around.r != 0 || around.k[across] != 0) continue;
     }
     double mean = 0;
     int count = 0;
     for (int i = 0; i < n; ++i) {
-      if (corner[c.vertices[i]]) continue;
-      mean += chart[i].apply(param->coords[c.vertices[i]])[across];
+      if (network.corner[c.vertices[i]]) continue;
+      mean += chart[i].apply(param.coords[c.vertices[i]])[across];
       ++count;
     }
     if (count == 0) continue;
@@ -334,121 +407,146 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
       // Corners are not sources: snapping both coordinates there would make
       // two lines touch at a vertex without crossing; they follow their
       // neighbours below.
-      if (corner[v]) continue;
+      if (network.corner[v]) continue;
       // x_{v0}[across] = sign · x_v[component] + k.
       const auto [component, sign] = rotatedComponent(chart[i].r, across);
-      const double value = chart[i].apply(param->coords[v])[across];
-      shift[v] = {component, sign * (level - value)};
-      source[v] = static_cast<char>(sign > 0 ? 1 : 2);
-      chain_of[v] = static_cast<int>(chain_length.size());
+      const double value = chart[i].apply(param.coords[v])[across];
+      s.shift[v] = {component, sign * (level - value)};
+      s.source[v] = static_cast<char>(sign > 0 ? 1 : 2);
+      s.chain_of[v] = static_cast<int>(s.chain_length.size());
     }
-    chain_length.push_back(chainLength(mesh, topo, c));
+    s.chain_length.push_back(length);
   }
+  return s;
+}
 
-  // The shift fades linearly to zero at `radius` from the creases (nearest
-  // source, Dijkstra over the edges), carried through the charts: the lines
-  // beside a crease move with it and the coordinate across it stays monotone.
-  // Where the regions of two chains meet and would move one coordinate by
-  // different amounts (two parallel creases closer than the spacing cannot
-  // both lie on levels; the lines between them would fold), the shorter
-  // chain is not snapped, and the shifts are spread again.
+// The sources' shifts spread over the vertices within `radius`.
+struct SpreadShifts {
+  std::vector<double> dist;    // per vertex: to the nearest source (radius: none within it)
+  std::vector<Shift> carried;  // per vertex: that source's shift, in the vertex's chart
+  std::vector<int> label;      // per vertex: the chain whose shift reaches it (-1: none)
+};
+
+// Each source's shift carried through the charts to the vertices nearer to
+// it than to any other source (Dijkstra over the edges).
+SpreadShifts spreadShifts(const TriangleMesh& mesh, const Topology& topo, double radius,
+                          const Parameterization& param, const SnapSources& s) {
+  const int nv = topo.numVertices();
+  SpreadShifts spread;
+  spread.carried.assign(nv, Shift());
+  spread.label.assign(nv, -1);
+  for (int v = 0; v < nv; ++v)
+    if (s.source[v]) {
+      spread.carried[v] = s.shift[v];
+      spread.label[v] = s.chain_of[v];
+    }
+  spread.dist = boundedDijkstra(mesh, topo, s.source, radius, [&](int u, int w, int g) {
+    if (s.source[w]) return false;
+    // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
+    const auto [component, sign] =
+        rotatedComponent(param.transform[g].r, spread.carried[u].component);
+    spread.carried[w] = {component, sign * spread.carried[u].amount};
+    spread.label[w] = spread.label[u];
+    return true;
+  });
+  return spread;
+}
+
+// Where the regions of two chains meet and would move one coordinate by
+// different amounts: per chain, whether it is the shorter of such a pair.
+// No conflict is read within `radius` of a corner (corner_dist).
+std::vector<char> conflictingChains(const Topology& topo, double radius,
+                                    const Parameterization& param, const SnapSources& s,
+                                    const SpreadShifts& spread,
+                                    const std::vector<double>& corner_dist) {
   constexpr double kConflict = 0.15;  // periods
-  std::vector<double> dist;
-  std::vector<Shift> carried;
-  std::vector<int> label;  // chain whose shift reaches the vertex
-  using Item = std::pair<double, int>;
+  const std::vector<int>& label = spread.label;
+  const std::vector<Shift>& carried = spread.carried;
+  std::vector<char> drop(s.chain_length.size(), 0);
+  for (int h = 0; h < topo.numHalfedges(); ++h) {
+    const int u = topo.from(h), w = topo.to(h);
+    if (label[u] < 0 || label[w] < 0 || label[u] == label[w]) continue;
+    if (corner_dist[u] < radius || corner_dist[w] < radius) continue;
+    const auto [component, sign] = rotatedComponent(param.transform[h].r, carried[u].component);
+    if (component != carried[w].component) continue;  // different coordinates: they add up
+    if (std::abs(sign * carried[u].amount - carried[w].amount) <= kConflict) continue;
+    const int shorter = s.chain_length[label[u]] < s.chain_length[label[w]] ? label[u] : label[w];
+    drop[shorter] = 1;
+  }
+  return drop;
+}
+
+// The shift fades linearly to zero at `radius` from the creases (nearest
+// source, Dijkstra over the edges), carried through the charts: the lines
+// beside a crease move with it and the coordinate across it stays monotone.
+// Where the regions of two chains meet and would move one coordinate by
+// different amounts (two parallel creases closer than the spacing cannot
+// both lie on levels; the lines between them would fold), the shorter
+// chain is not snapped (its vertices stop being sources), and the shifts are
+// spread again.
+SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& topo,
+                                    const CreaseNetwork& network, double radius,
+                                    const Parameterization& param, SnapSources* s) {
+  const int nv = topo.numVertices();
   // Within a spacing of a corner the curves meet anyway (and the field is
   // singular there, so the charts do not tell the coordinates apart): no
   // conflict is read there.
-  std::vector<double> corner_dist(nv, radius);
-  {
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (int v = 0; v < nv; ++v)
-      if (corner[v] && out[v].size() >= 2) {
-        corner_dist[v] = 0;
-        queue.push({0.0, v});
-      }
-    while (!queue.empty()) {
-      const auto [d, u] = queue.top();
-      queue.pop();
-      if (d > corner_dist[u]) continue;
-      for (int g : topo.outgoing(u)) {
-        const int w = topo.to(g);
-        const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
-        if (dw < corner_dist[w]) {
-          corner_dist[w] = dw;
-          queue.push({dw, w});
-        }
-      }
-    }
-  }
+  std::vector<char> at_corner(nv, 0);
+  for (int v = 0; v < nv; ++v) at_corner[v] = network.corner[v] && network.outgoing(v).size() >= 2;
+  const std::vector<double> corner_dist =
+      boundedDijkstra(mesh, topo, at_corner, radius, [](int, int, int) { return true; });
+  SpreadShifts spread;
   for (int round = 0; round < 8; ++round) {
-    dist.assign(nv, radius);
-    carried.assign(nv, Shift());
-    label.assign(nv, -1);
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-    for (int v = 0; v < nv; ++v)
-      if (source[v]) {
-        dist[v] = 0;
-        carried[v] = shift[v];
-        label[v] = chain_of[v];
-        queue.push({0.0, v});
-      }
-    while (!queue.empty()) {
-      const auto [d, u] = queue.top();
-      queue.pop();
-      if (d > dist[u]) continue;
-      for (int g : topo.outgoing(u)) {
-        const int w = topo.to(g);
-        if (source[w]) continue;
-        const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
-        if (dw >= dist[w]) continue;
-        dist[w] = dw;
-        // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
-        const auto [component, sign] =
-            rotatedComponent(param->transform[g].r, carried[u].component);
-        carried[w] = {component, sign * carried[u].amount};
-        label[w] = label[u];
-        queue.push({dw, w});
-      }
-    }
-    std::vector<char> drop(chain_length.size(), 0);
+    spread = spreadShifts(mesh, topo, radius, param, *s);
+    const std::vector<char> drop = conflictingChains(topo, radius, param, *s, spread, corner_dist);
     bool any = false;
-    for (int h = 0; h < topo.numHalfedges(); ++h) {
-      const int u = topo.from(h), w = topo.to(h);
-      if (label[u] < 0 || label[w] < 0 || label[u] == label[w]) continue;
-      if (corner_dist[u] < radius || corner_dist[w] < radius) continue;
-      const auto [component, sign] = rotatedComponent(param->transform[h].r, carried[u].component);
-      if (component != carried[w].component) continue;  // different coordinates: they add up
-      if (std::abs(sign * carried[u].amount - carried[w].amount) <= kConflict) continue;
-      const int shorter =
-          chain_length[label[u]] < chain_length[label[w]] ? label[u] : label[w];
-      any = any || !drop[shorter];
-      drop[shorter] = 1;
-    }
+    for (char d : drop) any = any || d;
     if (!any) break;
     for (int v = 0; v < nv; ++v)
-      if (source[v] && drop[chain_of[v]]) source[v] = 0;
+      if (s->source[v] && drop[s->chain_of[v]]) s->source[v] = 0;
   }
+  return spread;
+}
+
+// Moves the vertices by their spread shifts (faded with the distance off the
+// sources); returns the number moved.
+int applyShifts(double radius, const SnapSources& s, const SpreadShifts& spread,
+                Parameterization* param) {
+  const int nv = static_cast<int>(s.source.size());
   int moved = 0;
   for (int v = 0; v < nv; ++v) {
-    if (!(dist[v] < radius) || carried[v].amount == 0) continue;
-    const double fade = source[v] ? 1.0 : 1.0 - dist[v] / radius;
-    if (source[v])
-      param->coords[v][carried[v].component] += carried[v].amount;
+    const Shift& c = spread.carried[v];
+    if (!(spread.dist[v] < radius) || c.amount == 0) continue;
+    if (s.source[v])
+      param->coords[v][c.component] += c.amount;
     else
-      param->coords[v][carried[v].component] += fade * carried[v].amount;
+      param->coords[v][c.component] += (1.0 - spread.dist[v] / radius) * c.amount;
     ++moved;
   }
   // A hair above the level, in the curve's chart: the level then runs beside
   // the crease (kLevelOffset periods off, on the same side all along),
   // crossing no vertex exactly, so no chord degenerates to a point.
   for (int v = 0; v < nv; ++v)
-    if (source[v])
-      param->coords[v][shift[v].component] =
-          std::round(param->coords[v][shift[v].component]) +
-          (source[v] == 1 ? kLevelOffset : -kLevelOffset);
+    if (s.source[v]) {
+      double& x = param->coords[v][s.shift[v].component];
+      x = std::round(x) + (s.source[v] == 1 ? kLevelOffset : -kLevelOffset);
+    }
   return moved;
+}
+
+}  // namespace
+
+int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
+                        const CreaseNetwork& network, double radius, Parameterization* param) {
+  const int nv = topo.numVertices();
+  checkNetwork(topo, network);
+  if (static_cast<int>(param->coords.size()) != nv ||
+      static_cast<int>(field.directions.size()) != nv)
+    throw InvalidInputError("creases: parameterization does not belong to the mesh");
+  if (!(radius > 0)) throw InvalidInputError("creases: snapping radius must be positive");
+  SnapSources sources = snapSources(mesh, topo, field, network, radius, *param);
+  const SpreadShifts spread = spreadWithoutConflicts(mesh, topo, network, radius, *param, &sources);
+  return applyShifts(radius, sources, spread, param);
 }
 
 namespace {
@@ -527,11 +625,9 @@ int extractionDefects(const LineGraph& graph) {
 // the first one that adds a defect is dropped (binary search), until the
 // rest add none.
 void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
-                          const std::vector<char>& crease_edge, double corner_angle,
-                          LineGraph* graph) {
+                          const CreaseNetwork& network, LineGraph* graph) {
   const int nv = topo.numVertices();
-  const auto out = creaseOutgoing(topo, crease_edge);
-  const std::vector<char> corner = cornersOf(mesh, topo, out, corner_angle);
+  const std::vector<char>& corner = network.corner;
   std::vector<NodeDirection> ends;  // crease line ends (SingularEnd)
   for (int l = 0; l < static_cast<int>(graph->lines.size()); ++l) {
     const DenseLine& line = graph->lines[l];
@@ -544,15 +640,16 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
   std::vector<char> taken(ends.size(), 0);
   std::vector<CornerJoin> joins;
   for (int v = 0; v < nv; ++v) {
-    if (!corner[v] || out[v].size() < 2) continue;
+    const CreaseNetwork::Halfedges out = network.outgoing(v);
+    if (!corner[v] || out.size() < 2) continue;
     const Vec3& p = mesh.positions[v];
     double reach = 0;
-    for (int h : out[v]) reach = std::max(reach, (mesh.positions[topo.to(h)] - p).norm());
+    for (int h : out) reach = std::max(reach, (mesh.positions[topo.to(h)] - p).norm());
     // Per crease leaving v, the crease line end within 1.5 edges that comes
     // in along it (its next node lies in the crease's direction).
     CornerJoin join;
     join.vertex = v;
-    for (int h : out[v]) {
+    for (int h : out) {
       const Vec3 along = (mesh.positions[topo.to(h)] - p).normalized();
       int best_end = -1;
       double best_cos = 0.8;
@@ -640,19 +737,20 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
 
 }  // namespace
 
-double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
-                       const std::vector<char>& crease_edge, LineGraph* graph,
-                       double corner_angle) {
+void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const CreaseNetwork& network,
+                     LineGraph* graph) {
+  checkNetwork(topo, network);
+  const std::vector<char>& crease_edge = network.edge;
   const int nv = topo.numVertices();
   std::vector<char> on_crease(nv, 0);
-  int total = 0;
+  bool any = false;
   for (int e = 0; e < topo.numEdges(); ++e)
     if (crease_edge[e]) {
       const int h = topo.edgeHalfedge(e);
       on_crease[topo.from(h)] = on_crease[topo.to(h)] = 1;
-      ++total;
+      any = true;
     }
-  if (total == 0) return 1.0;
+  if (!any) return;
   // Which crease vertex a line point sits on (exactly: the tracing places a
   // level through a vertex at the vertex).
   auto vertexAt = [&](const LinePoint& p) {
@@ -663,7 +761,6 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
       if (on_crease[v] && (mesh.positions[v] - p.position).norm() <= near) return v;
     return -1;
   };
-  std::vector<int> line_of_vertex(nv, -1);
   for (int l = 0; l < static_cast<int>(graph->lines.size()); ++l) {
     DenseLine& line = graph->lines[l];
     if (line.family < 0) continue;
@@ -675,17 +772,9 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
     if (visited.size() < 2) continue;
     line.removable = false;
     line.crease = true;
-    for (int v : visited) line_of_vertex[v] = l;
   }
-  int covered = 0;
-  for (int e = 0; e < topo.numEdges(); ++e)
-    if (crease_edge[e]) {
-      const int h = topo.edgeHalfedge(e);
-      const int a = line_of_vertex[topo.from(h)], b = line_of_vertex[topo.to(h)];
-      covered += a >= 0 && a == b;
-    }
 
-  joinCreasesAtCorners(mesh, topo, crease_edge, corner_angle, graph);
+  joinCreasesAtCorners(mesh, topo, network, graph);
   // The nodes on crease lines lie a hair beside the crease (the level is
   // set kLevelOffset above it): onto it exactly, so output vertices on a
   // crease lie on the input's crease curve.
@@ -704,7 +793,6 @@ double markCreaseLines(const TriangleMesh& mesh, const Topology& topo,
       if ((q - node.position).norm() <= 1e-4 * std::sqrt(len2)) node.position = q;
     }
   }
-  return static_cast<double>(covered) / total;
 }
 
 }  // namespace aq

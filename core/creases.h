@@ -14,9 +14,11 @@
 //   crease corners are vertices of the output.
 // The stages run on refinements of the input (the working mesh, the
 // parameterization's levels); creaseEdgesOf maps the creases to them through
-// the map from refined faces to input faces.
+// the map from refined faces to input faces, and creaseNetwork computes, once
+// per mesh, what the stages on it read (outgoing crease halfedges, corners).
 #pragma once
 
+#include <cstddef>
 #include <vector>
 
 #include "lines.h"
@@ -53,9 +55,11 @@ struct CreaseCurve {
 struct Creases {
   std::vector<char> edge;  // per edge of the topology: on a crease curve
   std::vector<CreaseCurve> curves;
-  std::vector<int> corners;    // vertices where ≥ 3 creases meet or a crease turns sharply
-  std::vector<int> dart_ends;  // vertices where a crease ends in a smooth surface
-  double length = 0;           // total, mesh units
+  std::vector<int> corners;  // vertices where ≥ 3 creases meet or a crease turns sharply
+  // Vertices where a crease ends in a smooth surface (one crease edge).
+  // Informational: the later stages read the CreaseNetwork instead.
+  std::vector<int> dart_ends;
+  double length = 0;  // total, mesh units
   bool empty() const { return curves.empty(); }
 };
 
@@ -72,40 +76,72 @@ Creases detectCreases(const TriangleMesh& mesh, const Topology& topology,
 std::vector<char> creaseEdgesOf(const Topology& refined, const std::vector<int>& input_face,
                                 const Topology& input, const Creases& creases);
 
-/// Per vertex of a mesh with crease edges `crease_edge`: the unit tangent of
+/// The crease edges of a mesh and what every crease stage reads off them,
+/// computed once per mesh (creaseNetwork) and passed to the stages below.
+struct CreaseNetwork {
+  std::vector<char> edge;  // per edge of the topology: a crease edge
+  // Per vertex: a crease curve ends here (its chains break): ≥ 3 crease edges,
+  // 2 meeting at a turn above corner_angle, or 1 (a dart end, which counts
+  // here; creaseCorners leaves dart ends out).
+  std::vector<char> corner;
+  // The outgoing crease halfedges of every vertex in increasing order (both
+  // halfedges of an interior edge, each at its origin), packed: v's are
+  // outgoing_halfedges[outgoing_start[v]] up to, not including,
+  // outgoing_halfedges[outgoing_start[v + 1]]. Read them with outgoing(v).
+  // (Packed: on the finest level the network lives through the tracing.)
+  std::vector<int> outgoing_start;  // per vertex, and one past the last
+  std::vector<int> outgoing_halfedges;
+
+  /// A vertex's outgoing crease halfedges (a view into outgoing_halfedges).
+  struct Halfedges {
+    const int* first;
+    const int* last;
+    const int* begin() const { return first; }
+    const int* end() const { return last; }
+    std::size_t size() const { return static_cast<std::size_t>(last - first); }
+    int operator[](std::size_t i) const { return first[i]; }
+  };
+  Halfedges outgoing(int v) const {
+    const int* h = outgoing_halfedges.data();
+    return {h + outgoing_start[v], h + outgoing_start[v + 1]};
+  }
+};
+
+/// The crease network of a mesh with crease edges `crease_edge` (per edge of
+/// the topology). Throws InvalidInputError when the topology does not belong
+/// to the mesh or crease_edge to the topology.
+CreaseNetwork creaseNetwork(const TriangleMesh& mesh, const Topology& topology,
+                            std::vector<char> crease_edge,
+                            double corner_angle = CreaseOptions().corner_angle);
+
+/// Per vertex of a mesh with crease network `network`: the unit tangent of
 /// the crease through it (zero where the vertex is on no crease, is a corner
 /// or a dart end: there the field is free).
 std::vector<Vec3> creaseTangents(const TriangleMesh& mesh, const Topology& topology,
-                                 const std::vector<char>& crease_edge,
-                                 double corner_angle = CreaseOptions().corner_angle);
+                                 const CreaseNetwork& network);
 
 /// Per vertex: a crease corner (≥ 3 crease edges, or 2 meeting at a turn
-/// above corner_angle; dart ends are not corners).
-std::vector<char> creaseCorners(const TriangleMesh& mesh, const Topology& topology,
-                                const std::vector<char>& crease_edge,
-                                double corner_angle = CreaseOptions().corner_angle);
+/// above the corner_angle the network was computed with; dart ends are not
+/// corners).
+std::vector<char> creaseCorners(const CreaseNetwork& network);
 
 /// Makes every crease an iso-line of the parameterization: along each crease
-/// curve of the mesh (crease_edge, split at corners) at least `radius` long,
-/// the coordinate that runs across it (the field's branch that is not the
-/// crease tangent) is set, at every
-/// vertex of the curve, to the integer nearest to its mean along the curve,
-/// in the curve's first chart; the vertices within `radius` of a crease (the
-/// line spacing) move with it, by a shift that fades to zero at `radius`, so
-/// the coordinate stays monotone across the crease. Vertices keep their
-/// charts and the transforms stay exact. Returns the number of vertices moved.
-int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topology,
-                        const CrossField& field, const std::vector<char>& crease_edge,
-                        double radius,
-                        Parameterization* param,
-                        double corner_angle = CreaseOptions().corner_angle);
+/// curve of the mesh (the network's edges, split at its corners) at least
+/// `radius` long, the coordinate that runs across it (the field's branch that
+/// is not the crease tangent) is set, at every vertex of the curve, to the
+/// integer nearest to its mean along the curve, in the curve's first chart;
+/// the vertices within `radius` of a crease (the line spacing) move with it,
+/// by a shift that fades to zero at `radius`, so the coordinate stays
+/// monotone across the crease. Vertices keep their charts and the transforms
+/// stay exact. Returns the number of vertices moved.
+int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topology, const CrossField& field,
+                        const CreaseNetwork& network, double radius, Parameterization* param);
 
 /// After tracing a snapped parameterization: the lines that run along a
 /// crease (through two or more crease vertices) become non-removable crease
 /// lines, and the crease corners they pass through become Corner nodes on
-/// them. Returns the share of crease edges covered by crease lines.
-double markCreaseLines(const TriangleMesh& mesh, const Topology& topology,
-                       const std::vector<char>& crease_edge, LineGraph* graph,
-                       double corner_angle = CreaseOptions().corner_angle);
+/// them.
+void markCreaseLines(const TriangleMesh& mesh, const Topology& topology,
+                     const CreaseNetwork& network, LineGraph* graph);
 
 }  // namespace aq

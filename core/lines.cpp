@@ -809,14 +809,17 @@ DenseLines DenseLineBuilder::build(double spacing) {
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),
                                 *out.topology, m);
   out.frequency_multiplier = m;
+  // The creases on this level, computed once for the crease stages below
+  // (after the solve, which reads only the edges; empty: no creases).
+  CreaseNetwork creases;
   if (!crease_edge.empty()) {
-    snapCreasesToLevels(work.mesh, *out.topology, work.field, crease_edge, spacing, &out.param);
+    creases = creaseNetwork(work.mesh, *out.topology, std::move(crease_edge));
+    snapCreasesToLevels(work.mesh, *out.topology, work.field, creases, spacing, &out.param);
   }
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();
   out.graph = traceLines(work.mesh, *out.topology, out.param, options_.lines);
-  if (!crease_edge.empty())
-    out.crease_coverage = markCreaseLines(work.mesh, *out.topology, crease_edge, &out.graph);
+  if (!creases.edge.empty()) markCreaseLines(work.mesh, *out.topology, creases, &out.graph);
   out.tracing_ms = ms(t1);
   return out;
 }

@@ -182,7 +182,6 @@ struct DenseLines {
   // with DenseLineBuilder's face_origin, the input face that does.
   std::vector<int> input_face;
   int frequency_multiplier = 1;  // m of multiplyFrequency
-  double crease_coverage = 1.0;  // share of crease edges on crease lines (1 without creases)
   double parameterization_ms = 0, tracing_ms = 0;
 };
 

@@ -191,14 +191,27 @@ void Pipeline::remesh(const RemeshOptions& options, bool with_metrics) {
   stats_.peak_memory_mb = peakMemoryMb();
 }
 
-std::vector<PolylineGroup> Pipeline::creasePolylines() const {
-  PolylineGroup group{"creases", {}};
-  for (const CreaseCurve& c : creases_.curves) {
+namespace {
+
+// The crease curves as polylines of the mesh's positions (closed ones end
+// where they start): written out (creasePolylines) and measured (measure).
+std::vector<std::vector<Vec3>> curvePolylines(const Creases& creases, const TriangleMesh& mesh) {
+  std::vector<std::vector<Vec3>> curves;
+  for (const CreaseCurve& c : creases.curves) {
     std::vector<Vec3> poly;
-    for (int v : c.vertices) poly.push_back(denormalize(normalized_.positions[v]));
+    for (int v : c.vertices) poly.push_back(mesh.positions[v]);
     if (c.closed && !poly.empty()) poly.push_back(poly.front());
-    group.polylines.push_back(std::move(poly));
+    curves.push_back(std::move(poly));
   }
+  return curves;
+}
+
+}  // namespace
+
+std::vector<PolylineGroup> Pipeline::creasePolylines() const {
+  PolylineGroup group{"creases", curvePolylines(creases_, normalized_)};
+  for (std::vector<Vec3>& poly : group.polylines)
+    for (Vec3& p : poly) p = denormalize(p);
   return {group};
 }
 
@@ -654,15 +667,9 @@ void Pipeline::measure() {
   fillStatistics(quality_, stats_);
   stats_.quality.creases_kept = -1;
   if (!creases_.empty()) {
-    std::vector<std::vector<Vec3>> curves;
-    for (const CreaseCurve& c : creases_.curves) {
-      std::vector<Vec3> poly;
-      for (int v : c.vertices) poly.push_back(normalized_.positions[v]);
-      if (c.closed && !poly.empty()) poly.push_back(poly.front());
-      curves.push_back(std::move(poly));
-    }
     stats_.quality.creases_kept =
-        curveCoverage(curves, normalizedResult(), kCreaseTolerance, kCreaseTolerance / 2)
+        curveCoverage(curvePolylines(creases_, normalized_), normalizedResult(), kCreaseTolerance,
+                      kCreaseTolerance / 2)
             .fraction();
   }
   stats_.timings_ms["metrics"] = elapsedMs(start);
@@ -791,8 +798,9 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   if (!creases_.empty()) {
     crease_tangents = creaseTangents(
         working_.mesh, *working_topology_,
-        creaseEdgesOf(*working_topology_, working_.face_origin, *topology_, creases_),
-        options.creases.corner_angle);
+        creaseNetwork(working_.mesh, *working_topology_,
+                      creaseEdgesOf(*working_topology_, working_.face_origin, *topology_, creases_),
+                      options.creases.corner_angle));
     fo.fixed_directions = &crease_tangents;
   }
   field_ = computeCrossField(working_.mesh, *working_topology_, working_curvature, fo);

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
+#include <string>
 
 #include "creases.h"
 #include "errors.h"
@@ -76,7 +78,8 @@ TEST(Creases, MapOntoARefinement) {
     }
   EXPECT_NEAR(length, 12.0, 1e-9);  // the same 12 edges, split
   // Tangents: along the cube's edges, zero at the 8 corners.
-  const std::vector<aq::Vec3> t = aq::creaseTangents(w.mesh, wt, edges);
+  const std::vector<aq::Vec3> t =
+      aq::creaseTangents(w.mesh, wt, aq::creaseNetwork(w.mesh, wt, edges));
   int free_corners = 0;
   for (int v = 0; v < wt.numVertices(); ++v) {
     const aq::Vec3& p = w.mesh.positions[v];
@@ -99,106 +102,104 @@ TEST(Creases, RejectsBadOptions) {
   EXPECT_THROW(aq::detectCreases(m, topo, o), aq::InvalidInputError);
 }
 
+// Remeshes `shape` at `target_vertices` in both modes, with creases (35°) on
+// and, where max_rms_ratio > 0, first off. Every run gives a valid polygon
+// mesh with the Euler characteristic of a sphere and is checked further by
+// check(pipeline, creases on); with creases the rms error is below
+// max_rms_ratio times the one without.
+void remeshWithCreases(const aq::TriangleMesh& shape, const char* name, int target_vertices,
+                       double max_rms_ratio,
+                       const std::function<void(const aq::Pipeline&, bool)>& check) {
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    double rms[2] = {0, 0};
+    for (int on = max_rms_ratio > 0 ? 0 : 1; on < 2; ++on) {
+      SCOPED_TRACE(std::string(name) +
+                   (mode == aq::RemeshMode::Anisotropic ? " anisotropic" : " uniform") +
+                   (on ? ", creases on" : ", creases off"));
+      aq::Pipeline p;
+      p.loadSoup(shape, name);
+      aq::RemeshOptions o;
+      o.mode = mode;
+      o.target_vertices = target_vertices;
+      if (on) o.creases.angle = 35.0 * M_PI / 180.0;
+      p.remesh(o);
+      const aq::Statistics& s = p.statistics();
+      EXPECT_EQ(s.output.euler_characteristic, 2);
+      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+      rms[on] = s.error.rms;
+      check(p, on != 0);
+    }
+    if (max_rms_ratio > 0) {
+      EXPECT_LT(rms[1], max_rms_ratio * rms[0]);
+    }
+  }
+}
+
 // The pipeline with creases on: the cube's edges are kept as output edges
 // (crease points within 0.2 % of the diagonal of one), its corners are
 // vertices, the output has the cube's topology, and it is closer to the cube
 // than without creases, in both modes.
 TEST(Creases, PipelineKeepsTheCubesEdges) {
-  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
-    double rms[2] = {0, 0};
-    for (int on = 0; on < 2; ++on) {
-      aq::Pipeline p;
-      p.loadSoup(aq::shapes::cube(12), "cube");
-      aq::RemeshOptions o;
-      o.mode = mode;
-      o.target_vertices = 600;
-      if (on) o.creases.angle = 35.0 * M_PI / 180.0;
-      p.remesh(o);
-      const aq::Statistics& s = p.statistics();
-      EXPECT_EQ(s.output.components, 1);
-      EXPECT_EQ(s.output.euler_characteristic, 2);
-      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
-      rms[on] = s.error.rms;
-      if (on) {
-        EXPECT_EQ(s.input.creases, 12);
-        EXPECT_EQ(s.input.crease_corners, 8);
-        EXPECT_GE(s.quality.creases_kept, 0.9);
-        // Every corner of the cube is an output vertex.
-        int corners = 0;
-        for (const aq::Vec3& q : p.result().positions) {
-          int at = 0;
-          for (int k = 0; k < 3; ++k) at += std::abs(q[k]) < 1e-9 || std::abs(q[k] - 1) < 1e-9;
-          corners += at == 3;
-        }
-        EXPECT_EQ(corners, 8);
-        // Output vertices on the cube's edges lie on them (to rounding), none a hair beside.
-        int beside = 0, on = 0;
-        for (const aq::Vec3& q : p.result().positions) {
-          int exact = 0, near = 0;
-          for (int k = 0; k < 3; ++k) {
-            const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
-            exact += d < 1e-12;
-            near += d < 1e-5;
-          }
-          on += exact >= 2;
-          beside += near >= 2 && exact < 2;
-        }
-        EXPECT_GT(on, 8);
-        EXPECT_EQ(beside, 0);
-      } else {
-        EXPECT_EQ(s.input.creases, 0);
-        EXPECT_LT(s.quality.creases_kept, 0);
-      }
+  remeshWithCreases(aq::shapes::cube(12), "cube", 600, 0.5, [](const aq::Pipeline& p, bool on) {
+    const aq::Statistics& s = p.statistics();
+    EXPECT_EQ(s.output.components, 1);
+    if (!on) {
+      EXPECT_EQ(s.input.creases, 0);
+      EXPECT_LT(s.quality.creases_kept, 0);
+      return;
     }
-    EXPECT_LT(rms[1], 0.5 * rms[0]);
-  }
+    EXPECT_EQ(s.input.creases, 12);
+    EXPECT_EQ(s.input.crease_corners, 8);
+    EXPECT_GE(s.quality.creases_kept, 0.9);
+    // Every corner of the cube is an output vertex.
+    int corners = 0;
+    for (const aq::Vec3& q : p.result().positions) {
+      int at = 0;
+      for (int k = 0; k < 3; ++k) at += std::abs(q[k]) < 1e-9 || std::abs(q[k] - 1) < 1e-9;
+      corners += at == 3;
+    }
+    EXPECT_EQ(corners, 8);
+    // Output vertices on the cube's edges lie on them (to rounding), none a hair beside.
+    int beside = 0, on_edge = 0;
+    for (const aq::Vec3& q : p.result().positions) {
+      int exact = 0, near = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
+        exact += d < 1e-12;
+        near += d < 1e-5;
+      }
+      on_edge += exact >= 2;
+      beside += near >= 2 && exact < 2;
+    }
+    EXPECT_GT(on_edge, 8);
+    EXPECT_EQ(beside, 0);
+  });
 }
 
 // The same on a coarse cube at a small budget: every crease stage (field
 // constraints, snapping, corner joins, crease lines) on a run small enough
-// for the sanitizer build (the two tests above are left to the native one).
+// for the sanitizer build (the two tests around it are left to the native
+// one); creases on only.
 TEST(Creases, SmallCubeThroughEveryStage) {
-  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
-    aq::Pipeline p;
-    p.loadSoup(aq::shapes::cube(6), "cube");
-    aq::RemeshOptions o;
-    o.mode = mode;
-    o.target_vertices = 150;
-    o.creases.angle = 35.0 * M_PI / 180.0;
-    p.remesh(o);
+  remeshWithCreases(aq::shapes::cube(6), "cube", 150, 0, [](const aq::Pipeline& p, bool) {
     const aq::Statistics& s = p.statistics();
     EXPECT_EQ(s.input.creases, 12);
-    EXPECT_EQ(s.output.euler_characteristic, 2);
-    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
     EXPECT_GE(s.quality.creases_kept, 0.8);
-  }
+  });
 }
 
 // A capped cylinder (a puck): its two circular rims are kept, and the
 // result is closer to it than without creases, in both modes.
 TEST(Creases, PipelineKeepsThePucksRims) {
-  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
-    double rms[2] = {0, 0};
-    for (int on = 0; on < 2; ++on) {
-      aq::Pipeline p;
-      p.loadSoup(aq::shapes::cappedCylinder(0.5, 0.6, 64, 12, 10), "puck");
-      aq::RemeshOptions o;
-      o.mode = mode;
-      o.target_vertices = 800;
-      if (on) o.creases.angle = 35.0 * M_PI / 180.0;
-      p.remesh(o);
-      const aq::Statistics& s = p.statistics();
-      EXPECT_EQ(s.output.components, 1);
-      EXPECT_EQ(s.output.euler_characteristic, 2);
-      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
-      rms[on] = s.error.rms;
-      if (on) {
-        EXPECT_EQ(s.input.creases, 2);
-        EXPECT_GE(s.quality.creases_kept, 0.75);  // measured: 0.95 anisotropic, 0.81 uniform
-      }
-    }
-    EXPECT_LT(rms[1], 0.8 * rms[0]);
-  }
+  remeshWithCreases(aq::shapes::cappedCylinder(0.5, 0.6, 64, 12, 10), "puck", 800, 0.8,
+                    [](const aq::Pipeline& p, bool on) {
+                      const aq::Statistics& s = p.statistics();
+                      EXPECT_EQ(s.output.components, 1);
+                      if (!on) return;
+                      EXPECT_EQ(s.input.creases, 2);
+                      // measured: 0.95 anisotropic, 0.81 uniform
+                      EXPECT_GE(s.quality.creases_kept, 0.75);
+                    });
 }
 
 }  // namespace

@@ -192,6 +192,9 @@ int main(int argc, char** argv) {
   }
   ProgressPrinter printer(args.quiet);
   try {
+    for (const std::string* out :
+         {&args.output, &args.lines, &args.field, &args.creases, &args.stats})
+      if (!out->empty()) aq::checkWritable(*out);
     aq::Pipeline pipeline([&printer](const std::string& s, double f) { return printer(s, f); });
     pipeline.loadFile(args.input, args.options.limits, args.options.clean);
     pipeline.remesh(args.options);

@@ -16,7 +16,8 @@ std::string lowerExtension(const std::string& name) {
   const size_t slash = name.find_last_of("/\\");
   if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
   std::string ext = name.substr(dot + 1);
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -141,12 +142,22 @@ std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format) {
   }
 }
 
+void checkWritable(const std::string& path) {
+  // The temporary file writeFileAtomic writes first, created and removed.
+  const std::string temp = path + ".partial";
+  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+  if (!out) throw IOError(path + ": cannot write file: " + std::strerror(errno));
+  out.close();
+  std::remove(temp.c_str());
+}
+
 void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
   const std::string temp = path + ".partial";
   {
     std::ofstream out(temp, std::ios::binary | std::ios::trunc);
     if (!out) throw IOError(path + ": cannot write file: " + std::strerror(errno));
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
     out.close();
     if (!out) {
       std::remove(temp.c_str());

@@ -36,12 +36,12 @@ using ResourceResolver = std::function<bool(const std::string& uri, std::vector<
 /// (sizes, counts, nesting, shared nodes) is checked against these before the
 /// work or allocation it would cause, so a hostile file gets a clear error.
 struct LoadLimits {
-  size_t max_bytes = size_t(2) << 30;    // refuse inputs (and all external buffers) over 2 GiB
-  size_t max_triangles = 50'000'000;     // refuse more triangles than this
+  size_t max_bytes = size_t(2) << 30;  // refuse inputs (and all external buffers) over 2 GiB
+  size_t max_triangles = 50'000'000;   // refuse more triangles than this
 #ifdef __EMSCRIPTEN__
-  size_t max_memory_mb = 3072;           // of the 4 GB wasm heap (the estimate is native, larger)
+  size_t max_memory_mb = 3072;  // of the 4 GB wasm heap (the estimate is native, larger)
 #else
-  size_t max_memory_mb = 8192;           // refuse work estimated to need more memory (MB)
+  size_t max_memory_mb = 8192;  // refuse work estimated to need more memory (MB)
 #endif
   // glTF JSON nesting: deeper documents are refused before any recursive
   // parser (tinygltf's extras, nlohmann's copies) sees them. Real files nest < 10.
@@ -114,5 +114,9 @@ std::vector<uint8_t> writeObjPolylines(const std::vector<PolylineGroup>& groups)
 /// Writes bytes to path atomically (temporary file then rename): a failure
 /// never leaves a partial file behind.
 void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes);
+/// Throws IOError (naming the path) when writeFileAtomic could not write
+/// `path` (a missing folder, no permission): checked before any work, so
+/// that a typo in an output path costs no remesh. Leaves no file behind.
+void checkWritable(const std::string& path);
 
 }  // namespace aq

@@ -471,7 +471,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   //    are exact for the lines' own mesh (the cell guard), but the repairs
   //    add the vertices of their patches and --quads-only those of its
   //    midpoints: the ratio of the sequence's count to the candidate's
-  //    corrects the count the prefix is looked up for (twice at most).
+  //    corrects the count the prefix is looked up for (twice at most; halfway
+  //    where the corrected prefix is worse).
   auto prefixFor = [&](int count) {
     int p = 0;
     while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
@@ -485,11 +486,18 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   for (int correction = 0; correction < 2 && best.valid && best.vertices > 0 &&
                            std::abs(best.vertices - target) > 0.025 * target && affordable();
        ++correction) {
-    const int corrected = prefixFor(static_cast<int>(
+    int corrected = prefixFor(static_cast<int>(
         std::lround(static_cast<double>(target) * sequence.vertex_count[prefix] / best.vertices)));
     if (corrected == prefix) break;
     Candidate c = tryPrefix(corrected);
-    if (!betterCandidate(c, best, target)) break;
+    if (!betterCandidate(c, best, target)) {
+      // Too far (a part no longer closes, or the repairs grow): halfway.
+      const int half = (prefix + corrected) / 2;
+      if (half == prefix || half == corrected) break;
+      c = tryPrefix(half);
+      if (!betterCandidate(c, best, target)) break;
+      corrected = half;
+    }
     best = std::move(c);
     prefix = corrected;
   }

@@ -1,11 +1,11 @@
 // The anisoquad command: exit codes, messages, outputs, statistics schema.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
-#include <sys/wait.h>
 
 #include "io.h"
 #include "shapes.h"
@@ -23,19 +23,23 @@ struct RunResult {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("aq_cli_" + std::to_string(::getpid()) + "_" +
-                                        ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = fs::temp_directory_path() /
+           ("aq_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
 
   std::string file(const std::string& name) const { return (dir_ / name).string(); }
-  void write(const std::string& name, const std::string& text) const { std::ofstream(file(name)) << text; }
+  void write(const std::string& name, const std::string& text) const {
+    std::ofstream(file(name)) << text;
+  }
 
   RunResult run(const std::string& args) const {
     const std::string err = file("stderr.txt");
-    const std::string command = std::string(AQ_CLI_PATH) + " " + args + " >" + file("stdout.txt") + " 2>" + err;
+    const std::string command =
+        std::string(AQ_CLI_PATH) + " " + args + " >" + file("stdout.txt") + " 2>" + err;
     const int status = std::system(command.c_str());
     std::ifstream in(err);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
@@ -50,22 +54,22 @@ class Cli : public ::testing::Test {
 TEST_F(Cli, ConvertsAndWritesStatistics) {
   const aq::PolygonMesh sphere = aq::toPolygonMesh(aq::shapes::icosphere(3));
   aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(sphere));
-  const RunResult r = run(file("sphere.obj") + " -o " + file("out.obj") + " --stats " + file("s.json") +
-                          " --target-vertices 300");
+  const RunResult r = run(file("sphere.obj") + " -o " + file("out.obj") + " --stats " +
+                          file("s.json") + " --target-vertices 300");
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_TRUE(fs::exists(file("out.obj")));
   std::ifstream in(file("s.json"));
   const nlohmann::json s = nlohmann::json::parse(in);
-  for (const char* key : {"input", "dense", "eliminated_lines", "singularities", "output", "error", "timings_ms",
-                          "peak_memory_mb"})
+  for (const char* key : {"input", "dense", "eliminated_lines", "singularities", "output", "error",
+                          "timings_ms", "peak_memory_mb"})
     EXPECT_TRUE(s.contains(key)) << key;
   for (const char* key : {"vertices", "faces", "components", "boundary_loops", "repairs"})
     EXPECT_TRUE(s["input"].contains(key)) << key;
-  for (const char* key : {"vertices", "faces", "quads", "triangles", "other_polygons", "boundary_edges",
-                          "nonmanifold_edges"})
+  for (const char* key : {"vertices", "faces", "quads", "triangles", "other_polygons",
+                          "boundary_edges", "nonmanifold_edges"})
     EXPECT_TRUE(s["output"].contains(key)) << key;
-  for (const char* key : {"load", "clean", "curvature", "cross_field", "parameterization", "tracing",
-                          "elimination", "extraction", "metrics", "total"})
+  for (const char* key : {"load", "clean", "curvature", "cross_field", "parameterization",
+                          "tracing", "elimination", "extraction", "metrics", "total"})
     EXPECT_TRUE(s["timings_ms"].contains(key)) << key;
   EXPECT_EQ(s["input"]["vertices"], sphere.numVertices());
   EXPECT_EQ(s["input"]["components"], 1);
@@ -73,7 +77,8 @@ TEST_F(Cli, ConvertsAndWritesStatistics) {
 }
 
 TEST_F(Cli, WritesGltfAndGlb) {
-  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
+  aq::writeFileAtomic(file("sphere.obj"),
+                      aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
   for (const char* ext : {"glb", "gltf"}) {
     const std::string out = file(std::string("out.") + ext);
     ASSERT_EQ(run(file("sphere.obj") + " --quiet -o " + out).code, 0);
@@ -96,7 +101,10 @@ TEST_F(Cli, BadUsageExitsTwo) {
 
 TEST_F(Cli, BadInputExitsOneWithOneLineAndNoOutput) {
   write("empty.obj", "");
-  write("garbage.obj", std::string("\x7f" "ELF\x02\x01\x01", 7) + std::string(100, '\0'));
+  write("garbage.obj", std::string("\x7f"
+                                   "ELF\x02\x01\x01",
+                                   7) +
+                           std::string(100, '\0'));
   write("range.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 5\n");
   write("nan.obj", "v 0 0 nan\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   write("lines.obj", "v 0 0 0\nv 1 0 0\nl 1 2\n");
@@ -107,8 +115,9 @@ TEST_F(Cli, BadInputExitsOneWithOneLineAndNoOutput) {
         R"("accessors":[{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}],)"
         R"("meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}]})");
   write("notes.txt", "hello");
-  for (const char* name : {"empty.obj", "garbage.obj", "range.obj", "nan.obj", "lines.obj", "truncated.glb",
-                           "missing_bin.gltf", "does_not_exist.obj", "notes.txt"}) {
+  for (const char* name :
+       {"empty.obj", "garbage.obj", "range.obj", "nan.obj", "lines.obj", "truncated.glb",
+        "missing_bin.gltf", "does_not_exist.obj", "notes.txt"}) {
     const std::string out = file(std::string(name) + ".out.obj");
     const RunResult r = run(file(name) + " --quiet -o " + out + " --stats " + out + ".json");
     EXPECT_EQ(r.code, 1) << name << ": " << r.err;
@@ -174,14 +183,25 @@ TEST_F(Cli, DeepNodeChainIsRemeshed) {
 }
 
 TEST_F(Cli, UnwritableOutputIsAnError) {
-  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(1))));
-  const RunResult r = run(file("sphere.obj") + " --quiet -o " + file("no/such/dir/out.obj"));
+  aq::writeFileAtomic(file("sphere.obj"),
+                      aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(1))));
+  const RunResult r = run(file("sphere.obj") + " -o " + file("no/such/dir/out.obj"));
   EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.err.find("out.obj"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("out.obj: cannot write file"), std::string::npos) << r.err;
+  // Refused before any work: no stage ran (the progress is on stderr).
+  EXPECT_EQ(r.err.find("load"), std::string::npos) << r.err;
+  // Every output is checked, and nothing is left behind.
+  const RunResult stats = run(file("sphere.obj") + " --quiet -o " + file("out.obj") + " --stats " +
+                              file("no/such/dir/stats.json"));
+  EXPECT_EQ(stats.code, 1);
+  EXPECT_NE(stats.err.find("stats.json: cannot write file"), std::string::npos) << stats.err;
+  EXPECT_FALSE(std::ifstream(file("out.obj")).good());
+  EXPECT_FALSE(std::ifstream(file("out.obj.partial")).good());
 }
 
 TEST_F(Cli, ProgressGoesToStderrAndQuietSilencesIt) {
-  aq::writeFileAtomic(file("sphere.obj"), aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
+  aq::writeFileAtomic(file("sphere.obj"),
+                      aq::writeObj(aq::toPolygonMesh(aq::shapes::icosphere(2))));
   const RunResult loud = run(file("sphere.obj") + " -o " + file("o.obj"));
   EXPECT_NE(loud.err.find("load"), std::string::npos) << loud.err;
   EXPECT_NE(loud.err.find("clean"), std::string::npos) << loud.err;

@@ -1066,8 +1066,22 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     bool any = false;
     for (int f : part_faces[c]) any |= (set[f] = bad[f]) != 0;
     bool done = false;
-    for (int ring = 0; ring <= options.max_growth && any && !done; ++ring) {
-      if (ring > 0) growByRing(out, part_faces[c], &set);
+    // A failed trial grows the set where it failed (the kept faces it joins
+    // badly, or that touch its badly joined patch faces), a few times; only
+    // where it cannot tell, by a ring around every patch. A ring of large
+    // anisotropic faces is a large area: the genus-23 tray at 900 vertices
+    // once repaired 290 faces (35 % of its area) for one non-manifold edge.
+    constexpr int kTargetedGrowths = 4;
+    int rings = 0, targeted = 0;
+    bool grow_ring = false;
+    for (int attempt = 0;
+         any && !done && rings <= options.max_growth && targeted <= kTargetedGrowths; ++attempt) {
+      if (grow_ring) {
+        growByRing(out, part_faces[c], &set);
+        ++rings;
+        if (rings > options.max_growth) break;
+      }
+      grow_ring = true;
       std::vector<char> cycles(cells.numCycles(), 0);
       std::vector<int> faces;
       for (int f : part_faces[c])
@@ -1102,10 +1116,29 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       }
       if (!partValid(trial, trial_faces, want[c])) {
         // Kept faces the patch joins badly (a pair of faces closed on
-        // themselves beside it, a fan that meets it at a vertex) are part of
-        // the defect: the next ring takes them in.
-        for (int t : badlyJoinedFaces(trial, trial_faces))
-          if (t < static_cast<int>(kept_source.size())) set[kept_source[t]] = 1;
+        // themselves beside it, a fan that meets it at a vertex), and those
+        // that touch its badly joined faces, are part of the defect.
+        const int kept = static_cast<int>(kept_source.size());
+        std::unordered_set<int> at_defect;  // vertices of badly joined patch faces
+        bool named = false;
+        for (int t : badlyJoinedFaces(trial, trial_faces)) {
+          if (t < kept) {
+            named = named || !set[kept_source[t]];
+            set[kept_source[t]] = 1;
+          } else {
+            for (int i = 0; i < trial.faceSize(t); ++i) at_defect.insert(trial.face(t)[i]);
+          }
+        }
+        for (int t = 0; t < kept && !at_defect.empty(); ++t)
+          for (int i = 0; i < trial.faceSize(t); ++i)
+            if (at_defect.count(trial.face(t)[i]) && !set[kept_source[t]]) {
+              set[kept_source[t]] = 1;
+              named = true;
+            }
+        if (named) {
+          grow_ring = false;
+          ++targeted;
+        }
         continue;
       }
       done = true;

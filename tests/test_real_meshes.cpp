@@ -34,8 +34,6 @@ constexpr ShortRow kShortRows[] = {
     {"truck", aq::RemeshMode::Anisotropic, 1000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
-    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 1000},  // 54 % of the area repaired
-    {"trimesh_tray_bottom", aq::RemeshMode::Uniform, 2000},  // 35 %
 };
 
 bool shortRow(const std::string& file, aq::RemeshMode mode, int target) {
@@ -103,3 +101,24 @@ INSTANTIATE_TEST_SUITE_P(SharedModels, RealMesh,
                                             ::testing::Values(aq::RemeshMode::Anisotropic,
                                                               aq::RemeshMode::Uniform)),
                          paramName);
+
+// A failed patch grows where it failed. The genus-23 tray between the
+// sequence's buckets once repaired half its area: one non-manifold edge
+// beside a joined hole cell grew a ring around every patch (290 faces at
+// 900 vertices, 245 at 700); now 45 and 53.
+TEST(RealMeshRepair, TheTraysRepairsStayLocalBetweenTheBudgets) {
+  AQ_REQUIRE_SHARED_MODEL(path, "trimesh_tray_bottom.obj");
+  aq::Pipeline pipeline;
+  pipeline.loadFile(path);
+  for (int target : {700, 900}) {
+    aq::RemeshOptions options;
+    options.target_vertices = target;
+    pipeline.remesh(options);
+    const aq::Statistics& s = pipeline.statistics();
+    const std::string what = "tray @" + std::to_string(target);
+    aq::test::expectSameTopologyAsInput(pipeline, what);
+    EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
+    EXPECT_GE(s.output.quads, 0.85 * s.output.faces) << what;
+    EXPECT_LT(s.output.vertices, 1.1 * target) << what << ": " << s.output.note;
+  }
+}

@@ -1,5 +1,7 @@
 // Wavefront OBJ reader and writers.
+#include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -67,6 +69,34 @@ bool parseCornerIndex(const std::string& token, long* index) {
   return *stop == '\0' || *stop == '/';
 }
 
+// The file's text. A UTF-8 byte-order mark is skipped (it would hide the
+// first line's keyword). UTF-16 with its mark, as some Windows exporters
+// write it, is read as its ASCII subset: other characters occur only in
+// names and comments, and become '?'.
+std::string objText(const std::vector<uint8_t>& bytes, const std::string& name) {
+  const bool utf16be = bytes.size() >= 2 && bytes[0] == 0xFE && bytes[1] == 0xFF;
+  const bool utf16le = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xFE;
+  if (utf16be || utf16le) {
+    if (bytes.size() % 2 != 0)
+      throw InvalidInputError(name + ": UTF-16 text with an odd number of bytes");
+    std::string text;
+    text.reserve(bytes.size() / 2);
+    for (size_t i = 2; i + 1 < bytes.size(); i += 2) {
+      const unsigned unit = utf16be ? (unsigned(bytes[i]) << 8 | bytes[i + 1])
+                                    : (unsigned(bytes[i + 1]) << 8 | bytes[i]);
+      if (unit == 0) throw InvalidInputError(name + ": binary data, not an OBJ text file");
+      text.push_back(unit < 0x80 ? static_cast<char>(unit) : '?');
+    }
+    return text;
+  }
+  const size_t start =
+      bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF ? 3 : 0;
+  const size_t probe = std::min<size_t>(bytes.size(), start + (1 << 16));
+  for (size_t i = start; i < probe; ++i)
+    if (bytes[i] == 0) throw InvalidInputError(name + ": binary data, not an OBJ text file");
+  return std::string(bytes.begin() + static_cast<std::ptrdiff_t>(start), bytes.end());
+}
+
 }  // namespace
 
 TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name, LoadInfo* info,
@@ -75,11 +105,7 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
   if (bytes.size() > limits.max_bytes)
     throw ResourceLimitError(name + ": file is larger than the limit of " +
                              std::to_string(limits.max_bytes >> 20) + " MiB");
-  const size_t probe = std::min<size_t>(bytes.size(), 1 << 16);
-  for (size_t i = 0; i < probe; ++i)
-    if (bytes[i] == 0) throw InvalidInputError(name + ": binary data, not an OBJ text file");
-
-  std::string text(bytes.begin(), bytes.end());  // NUL-terminated copy for strtod
+  const std::string text = objText(bytes, name);  // NUL-terminated copy for strtod
   TriangleMesh mesh;
   LoadInfo local_info;
   std::vector<int> corners;

@@ -100,6 +100,32 @@ TEST(ObjReader, ErrorsNameTheFileAndProblem) {
   EXPECT_NE(errorOf(garbage).find("binary data"), std::string::npos);
 }
 
+TEST(ObjReader, ByteOrderMarksAndUtf16AreRead) {
+  const std::string text = "# caf\u00e9\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+  auto same = [](const aq::TriangleMesh& m, const std::string& what) {
+    ASSERT_EQ(m.numVertices(), 3) << what;
+    ASSERT_EQ(m.numFaces(), 1) << what;
+    EXPECT_EQ(m.triangles[0], (std::array<int, 3>{0, 1, 2})) << what;
+    EXPECT_DOUBLE_EQ(m.positions[1].x(), 1.0) << what;
+  };
+  // UTF-8 with its mark: the mark once hid the first vertex's keyword.
+  same(parse("\xEF\xBB\xBF" + text.substr(text.find('v'))), "UTF-8 with a byte-order mark");
+  // UTF-16 in both byte orders, with the mark ("é" is one code unit).
+  for (const bool big : {true, false}) {
+    std::vector<uint8_t> bytes =
+        big ? std::vector<uint8_t>{0xFE, 0xFF} : std::vector<uint8_t>{0xFF, 0xFE};
+    for (size_t i = 0; i < text.size(); ++i) {
+      unsigned unit = static_cast<unsigned char>(text[i]);
+      if (unit == 0xC3) unit = 0xC0 | (static_cast<unsigned char>(text[++i]) & 0x3F);  // é
+      bytes.push_back(static_cast<uint8_t>(big ? unit >> 8 : unit & 0xFF));
+      bytes.push_back(static_cast<uint8_t>(big ? unit & 0xFF : unit >> 8));
+    }
+    same(aq::readObj(bytes, "utf16.obj"), big ? "UTF-16BE" : "UTF-16LE");
+    bytes.pop_back();
+    EXPECT_THROW(aq::readObj(bytes, "odd.obj"), aq::InvalidInputError);
+  }
+}
+
 TEST(ObjReader, TriangleLimitIsEnforced) {
   aq::LoadLimits limits;
   limits.max_triangles = 1;

@@ -1074,12 +1074,11 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     constexpr int kTargetedGrowths = 4;
     int rings = 0, targeted = 0;
     bool grow_ring = false;
-    for (int attempt = 0;
-         any && !done && rings <= options.max_growth && targeted <= kTargetedGrowths; ++attempt) {
+    while (any && !done && targeted <= kTargetedGrowths) {
       if (grow_ring) {
+        if (rings == options.max_growth) break;
         growByRing(out, part_faces[c], &set);
         ++rings;
-        if (rings > options.max_growth) break;
       }
       grow_ring = true;
       std::vector<char> cycles(cells.numCycles(), 0);

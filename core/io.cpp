@@ -142,20 +142,28 @@ std::vector<uint8_t> writeMesh(const PolygonMesh& mesh, MeshFormat format) {
   }
 }
 
-void checkWritable(const std::string& path) {
-  // The temporary file writeFileAtomic writes first, created and removed.
-  const std::string temp = path + ".partial";
-  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+namespace {
+
+// The temporary file writeFileAtomic writes before it renames it to `path`.
+std::string partialPath(const std::string& path) { return path + ".partial"; }
+
+std::ofstream openPartial(const std::string& path) {
+  std::ofstream out(partialPath(path), std::ios::binary | std::ios::trunc);
   if (!out) throw IOError(path + ": cannot write file: " + std::strerror(errno));
-  out.close();
-  std::remove(temp.c_str());
+  return out;
+}
+
+}  // namespace
+
+void checkWritable(const std::string& path) {
+  openPartial(path).close();
+  std::remove(partialPath(path).c_str());
 }
 
 void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes) {
-  const std::string temp = path + ".partial";
+  const std::string temp = partialPath(path);
   {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out) throw IOError(path + ": cannot write file: " + std::strerror(errno));
+    std::ofstream out = openPartial(path);
     out.write(reinterpret_cast<const char*>(bytes.data()),
               static_cast<std::streamsize>(bytes.size()));
     out.close();

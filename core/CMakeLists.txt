@@ -36,7 +36,13 @@ if(NOT EMSCRIPTEN)
   target_link_libraries(aq_core PUBLIC Threads::Threads)
 endif()
 # tinygltf's implementation is third-party code: no warnings from it.
-set_source_files_properties(tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS "-w")
+set_source_files_properties(tinygltf_impl.cpp PROPERTIES COMPILE_OPTIONS "-w" SKIP_PRECOMPILE_HEADERS ON)
+# Eigen is parsed once per build instead of once per file: about 2 s of every file's compile
+# time, and the builds are most of ./test. (Emscripten 3.1.6 builds without: untested there.)
+if(NOT EMSCRIPTEN)
+  target_precompile_headers(aq_core PRIVATE <Eigen/Dense> <Eigen/Sparse> <vector> <string>
+    <algorithm> <functional> <cmath>)
+endif()
 # tinygltf configuration must be identical in every translation unit that includes it.
 target_compile_definitions(aq_core PUBLIC TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE
   TINYGLTF_NO_EXTERNAL_IMAGE TINYGLTF_USE_CPP14)

@@ -36,6 +36,9 @@ add_executable(aq_tests
 )
 target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)
+# GoogleTest and Eigen are parsed once, not in each of the suites (see core/CMakeLists.txt).
+target_precompile_headers(aq_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <vector> <string>
+  <algorithm> <cmath>)
 target_compile_definitions(aq_tests PRIVATE
   AQ_SHARED_MODELS="${AQ_SHARED_MODELS}"
   AQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -75,8 +75,11 @@ TEST(EdgeCollapse, PinnedBorderStaysAndInteriorCoarsens) {
   EXPECT_EQ(c.boundary_loops, 1);
   EXPECT_EQ(c.boundary_edges, border);  // every border vertex kept, so every border edge
   EXPECT_LT(c.referenced_vertices, grid.numVertices() / 2);
-  for (int v = 0; v < grid.numVertices(); ++v)
-    if (pinned[v]) EXPECT_EQ(m.resolve(v), v);
+  for (int v = 0; v < grid.numVertices(); ++v) {
+    if (pinned[v]) {
+      EXPECT_EQ(m.resolve(v), v);
+    }
+  }
 }
 
 TEST(EdgeCollapse, RefusesWhatWouldBreakTheSurface) {
@@ -87,7 +90,9 @@ TEST(EdgeCollapse, RefusesWhatWouldBreakTheSurface) {
   CollapsibleMesh t(tetra.positions, tetra.triangles);
   for (int u = 0; u < 4; ++u)
     for (int v = 0; v < 4; ++v)
-      if (u != v) EXPECT_FALSE(t.collapse(u, v)) << u << " into " << v;
+      if (u != v) {
+        EXPECT_FALSE(t.collapse(u, v)) << u << " into " << v;
+      }
   // A flat square of four triangles around a centre: the centre may go into
   // a corner, but a corner may not leave the border (border_only) inwards.
   std::vector<Vec3> p = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 0}};

@@ -316,6 +316,19 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   const Vec3 n = (mesh.positions[corner[1]] - p0).cross(mesh.positions[corner[2]] - p0);
   const Vec3 w = n.cross(u).normalized();
   auto planar = [&](const Vec3& p) { return Vec2((p - p0).dot(u), (p - p0).dot(w)); };
+  if (chords.empty()) {  // most triangles: one piece, the triangle itself
+    Piece piece;
+    for (int k = 0; k < 3; ++k) {
+      arr.points.push_back({vertexKey(corner[k]), planar(mesh.positions[corner[k]]), corner[k]});
+      piece.ring.push_back(k);
+      const int e = topo.edge(3 * t + k);
+      piece.sides.push_back({e, 0});
+      const int c = borderCycle(g, cells, index_of, e, 0);
+      if (c >= 0) piece.border_cycles.push_back(c);
+    }
+    arr.pieces.push_back(std::move(piece));
+    return arr;
+  }
   std::vector<ArrangementPoint>& pts = arr.points;
   std::unordered_map<long long, int> index;
   auto addPoint = [&](const ArrangementPoint& ap) {
@@ -525,25 +538,94 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& xy) 
   return tris;
 }
 
-struct PairHash {
-  size_t operator()(const std::pair<long long, long long>& p) const {
-    // Unsigned: the keys use all 64 bits, and a signed product would overflow.
-    const unsigned long long a = static_cast<unsigned long long>(p.first);
-    const unsigned long long b = static_cast<unsigned long long>(p.second);
-    return std::hash<unsigned long long>()(a * 1000003ULL ^ b);
-  }
-};
-
-// The points and edges of a set of pieces (shared ones counted once), for its
-// Euler characteristic.
-struct PieceComplex {
-  std::unordered_set<long long> vertices;
-  std::unordered_set<std::pair<long long, long long>, PairHash> edges;
-};
-
 }  // namespace
 
 // ---- finding the bad cells --------------------------------------------------------
+
+namespace {
+
+// Every triangle of the failed parts cut into pieces; pieces that share a gap of a mesh edge
+// lie in one cell region. A region is bad when it holds more than one cycle, an inconsistent
+// cut, or is not a disk (V − E + F ≠ 1); its cycles are marked. Flat arrays sorted by region
+// rather than hash sets per region: this runs over every triangle of a failed part, up to
+// 150k of them on each try of the uniform spacing search.
+void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                    const CellComplex& cells, const std::vector<char>& failed, CellDefects* d) {
+  std::vector<Arrangement> arrangements;
+  std::vector<int> piece_start{0};
+  for (int t = 0; t < topo.numFaces(); ++t) {
+    if (!failed[topo.faceComponent()[t]]) continue;
+    arrangements.push_back(cutTriangle(g, mesh, topo, cells, *d, t, chordsIn(g, cells, *d, t)));
+    piece_start.push_back(piece_start.back() + static_cast<int>(arrangements.back().pieces.size()));
+  }
+  const int pieces = piece_start.back();
+  std::vector<std::pair<long long, int>> gap_pieces;  // ((edge, gap), piece)
+  for (size_t a = 0; a < arrangements.size(); ++a)
+    for (size_t p = 0; p < arrangements[a].pieces.size(); ++p)
+      for (const auto& [edge, gap] : arrangements[a].pieces[p].sides)
+        gap_pieces.push_back({(static_cast<long long>(edge) << 24) | gap,
+                              piece_start[a] + static_cast<int>(p)});
+  std::sort(gap_pieces.begin(), gap_pieces.end());
+  UnionFind regions(pieces);
+  for (size_t i = 1; i < gap_pieces.size(); ++i)
+    if (gap_pieces[i].first == gap_pieces[i - 1].first)
+      regions.unite(gap_pieces[i].second, gap_pieces[i - 1].second);
+  // Pieces ordered by region (counting sort), each with its arrangement.
+  std::vector<int> region_of(pieces), piece_arrangement(pieces), by_region(pieces);
+  std::vector<int> region_start(pieces + 1, 0);
+  for (size_t a = 0; a < arrangements.size(); ++a)
+    for (int id = piece_start[a]; id < piece_start[a + 1]; ++id) {
+      piece_arrangement[id] = static_cast<int>(a);
+      region_of[id] = regions.find(id);
+      ++region_start[region_of[id] + 1];
+    }
+  for (int r = 0; r < pieces; ++r) region_start[r + 1] += region_start[r];
+  {
+    std::vector<int> fill(region_start.begin(), region_start.end() - 1);
+    for (int id = 0; id < pieces; ++id) by_region[fill[region_of[id]]++] = id;
+  }
+  std::vector<int> region_cycles;
+  std::vector<long long> vertices;
+  std::vector<std::pair<long long, long long>> edges;
+  for (int r = 0; r < pieces; ++r) {
+    if (region_start[r] == region_start[r + 1]) continue;
+    region_cycles.clear();
+    vertices.clear();
+    edges.clear();
+    for (int k = region_start[r]; k < region_start[r + 1]; ++k) {
+      const int id = by_region[k];
+      const Arrangement& arr = arrangements[piece_arrangement[id]];
+      const Piece& piece = arr.pieces[id - piece_start[piece_arrangement[id]]];
+      if (piece.cycle >= 0) region_cycles.push_back(piece.cycle);
+      for (int c : piece.border_cycles) region_cycles.push_back(c);
+      if (!arr.ok) region_cycles.push_back(-1);  // an inconsistent cut: mark it bad
+      const int n = static_cast<int>(piece.ring.size());
+      for (int i = 0; i < n; ++i) {
+        const long long x = arr.points[piece.ring[i]].key,
+                        y = arr.points[piece.ring[(i + 1) % n]].key;
+        vertices.push_back(x);
+        edges.push_back({std::min(x, y), std::max(x, y)});
+      }
+    }
+    std::sort(region_cycles.begin(), region_cycles.end());
+    region_cycles.erase(std::unique(region_cycles.begin(), region_cycles.end()),
+                        region_cycles.end());
+    std::sort(vertices.begin(), vertices.end());
+    std::sort(edges.begin(), edges.end());
+    const long distinct_vertices =
+        std::unique(vertices.begin(), vertices.end()) - vertices.begin();
+    const long distinct_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
+    const long euler = distinct_vertices - distinct_edges + (region_start[r + 1] - region_start[r]);
+    const bool bad = region_cycles.size() > 1 || euler != 1 ||
+                     (!region_cycles.empty() && region_cycles[0] < 0);
+    if (!bad) continue;
+    for (int c : region_cycles)
+      if (c >= 0) d->bad[c] = 1;
+  }
+}
+
+}  // namespace
+
 
 int CellDefects::denseCycle(const LineGraph& graph, const CellArc& arc, bool forward) const {
   const DenseLine& line = graph.lines[arc.line];
@@ -591,59 +673,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
       for (int f : badlyJoinedFaces(dense.mesh, part_faces[c]))
         if (face_cycle[f] >= 0) d.bad[face_cycle[f]] = 1;
 
-  // Every triangle of the failed parts cut into pieces; pieces that share a
-  // gap of a mesh edge lie in one cell region.
-  std::vector<Arrangement> arrangements;
-  std::vector<int> piece_start{0};
-  for (int t = 0; t < topo.numFaces(); ++t) {
-    if (!failed[topo.faceComponent()[t]]) continue;
-    arrangements.push_back(cutTriangle(g, mesh, topo, cells, d, t, chordsIn(g, cells, d, t)));
-    piece_start.push_back(piece_start.back() + static_cast<int>(arrangements.back().pieces.size()));
-  }
-  UnionFind regions(piece_start.back());
-  std::unordered_map<long long, int> gap_piece;  // (edge, gap) → first piece seen there
-  for (size_t a = 0; a < arrangements.size(); ++a)
-    for (size_t p = 0; p < arrangements[a].pieces.size(); ++p)
-      for (const auto& [edge, gap] : arrangements[a].pieces[p].sides) {
-        const long long key = (static_cast<long long>(edge) << 24) | gap;
-        const int id = piece_start[a] + static_cast<int>(p);
-        auto found = gap_piece.emplace(key, id);
-        if (!found.second) regions.unite(id, found.first->second);
-      }
-  // Per region: its cycles, and V − E + F of its pieces.
-  std::unordered_map<int, std::vector<int>> region_cycles;
-  std::unordered_map<int, PieceComplex> complexes;
-  std::unordered_map<int, int> region_faces;
-  for (size_t a = 0; a < arrangements.size(); ++a) {
-    const Arrangement& arr = arrangements[a];
-    for (size_t p = 0; p < arr.pieces.size(); ++p) {
-      const Piece& piece = arr.pieces[p];
-      const int r = regions.find(piece_start[a] + static_cast<int>(p));
-      if (piece.cycle >= 0) region_cycles[r].push_back(piece.cycle);
-      for (int c : piece.border_cycles) region_cycles[r].push_back(c);
-      if (!arr.ok) region_cycles[r].push_back(-1);  // an inconsistent cut: mark it bad
-      PieceComplex& pc = complexes[r];
-      ++region_faces[r];
-      const int k = static_cast<int>(piece.ring.size());
-      for (int i = 0; i < k; ++i) {
-        const long long x = arr.points[piece.ring[i]].key,
-                        y = arr.points[piece.ring[(i + 1) % k]].key;
-        pc.vertices.insert(x);
-        pc.edges.insert({std::min(x, y), std::max(x, y)});
-      }
-    }
-  }
-  for (auto& [r, list] : region_cycles) {
-    std::sort(list.begin(), list.end());
-    list.erase(std::unique(list.begin(), list.end()), list.end());
-    const PieceComplex& pc = complexes[r];
-    const long euler = static_cast<long>(pc.vertices.size()) - static_cast<long>(pc.edges.size()) +
-                       region_faces[r];
-    const bool bad = list.size() > 1 || euler != 1 || (!list.empty() && list[0] < 0);
-    if (!bad) continue;
-    for (int c : list)
-      if (c >= 0) d.bad[c] = 1;
-  }
+  markBadRegions(g, mesh, topo, cells, failed, &d);
   d.count = static_cast<int>(std::count(d.bad.begin(), d.bad.end(), 1));
   return d;
 }

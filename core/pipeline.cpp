@@ -300,6 +300,23 @@ void Pipeline::installGraph(DenseLines&& dense) {
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
 }
 
+Pipeline::InstalledGraph Pipeline::takeGraph() {
+  return {std::move(graph_),           graph_mesh_,
+          graph_topology_,             std::move(graph_input_face_),
+          std::move(dense_extraction_), std::move(cell_defects_)};
+}
+
+void Pipeline::restoreGraph(InstalledGraph&& installed) {
+  graph_ = std::move(installed.graph);
+  graph_mesh_ = installed.mesh;
+  graph_topology_ = installed.topology;
+  graph_input_face_ = std::move(installed.input_face);
+  dense_extraction_ = std::move(installed.dense_extraction);
+  cell_defects_ = std::move(installed.defects);
+  stats_.dense.lines = graph_.numInteriorLines();
+  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+}
+
 namespace {
 
 // Whether candidate a answers the vertex target better than b: the input's
@@ -330,8 +347,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   repair_edge_ = spacing0;
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   Candidate best;
-  LineGraph best_graph;
-  DenseLines best_dense;
+  InstalledGraph best_graph;
   double best_spacing = spacing0;
   bool have_best = false;
   double spacing = spacing0;
@@ -343,20 +359,18 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     ms_trace += dense.tracing_ms;
     progress("tracing", static_cast<double>(it + 1) / max_tries);
     const auto t = Clock::now();
-    // The candidate reads the graph's members: install this one.
-    const TriangleMesh* mesh = dense.mesh;
-    const Topology* topology = dense.topology;
-    std::vector<int> input_face = dense.input_face;
+    // The candidate reads the graph's members: install this one. Its repairs and the parts
+    // left as their own triangles take this try's spacing: with the first one the truck's
+    // five such parts kept ~1000 vertices whatever the lines' spacing, and no try came
+    // within 20 % of 2000.
     installGraph(std::move(dense));
+    repair_edge_ = spacing;
     Candidate c = repairCandidate(dense_extraction_, {});
     ms_extract += elapsedMs(t);
     const int v = c.vertices;
     if (!have_best || betterCandidate(c, best, target)) {
       best = std::move(c);
-      best_graph = graph_;
-      best_dense.mesh = mesh;
-      best_dense.topology = topology;
-      best_dense.input_face = std::move(input_face);
+      best_graph = takeGraph();  // the next try installs its own
       best_spacing = spacing;
       have_best = true;
     }
@@ -364,8 +378,10 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
     // Vertices ∝ spacing⁻²: secant step in log space, damped.
     const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
+    const double previous = spacing;
     spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
     spacing = std::clamp(spacing, 0.5 * spacing0, 2.0 * spacing0);
+    if (spacing == previous) break;  // at the search's bound: the next try would repeat this one
   }
   startInputTree();  // the metrics need it
   stats_.timings_ms.erase("elimination");
@@ -375,8 +391,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
   stats_.timings_ms["extraction"] = ms_extract;
-  best_dense.graph = std::move(best_graph);
-  installGraph(std::move(best_dense));
+  restoreGraph(std::move(best_graph));
+  repair_edge_ = best_spacing;
   stats_.dense.spacing = best_spacing;
   setResult(std::move(best), options.spacing > 0 ? 0 : target);
 }

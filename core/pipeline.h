@@ -183,6 +183,18 @@ class Pipeline {
   Candidate repairCandidate(Extraction extraction, std::vector<char> keep) const;
   /// graph_ and what it was traced on; its dense cells' defects.
   void installGraph(DenseLines&& dense);
+  /// The installed graph with what installGraph derived from it, to keep aside and put back
+  /// (the uniform spacing search keeps its best try without deriving it again).
+  struct InstalledGraph {
+    LineGraph graph;
+    const TriangleMesh* mesh = nullptr;
+    const Topology* topology = nullptr;
+    std::vector<int> input_face;
+    Extraction dense_extraction;
+    CellDefects defects;
+  };
+  InstalledGraph takeGraph();
+  void restoreGraph(InstalledGraph&& installed);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
   /// The best candidate of the sequence for the target (prefix search and

@@ -405,6 +405,46 @@ TEST(Hostile, FarBeyondMagnitudesCleanOrClearError) {
     EXPECT_THROW(clean(translated(unit, Vec3::Zero(), scale)), InvalidInputError) << scale;
 }
 
+// Every triangle split at a point 2 % of its height from one side: the same surface as long
+// needles and fans (CAD exports tessellate flat faces so). The result must be valid, on
+// target and mostly quads whatever the tessellation, and its error near the clean input's.
+// Not yet as near as it should be (BENCHMARKS.md, session 9): anisotropic, the slivers give
+// the parameterization singular faces the clean torus has none of (line ends, so
+// repairs), and the RMS is 1.9 times the clean one (the Hausdorff distance 1.5 times); the
+// bounds below guard against worse, the goal is the clean result.
+TriangleMesh slivered(const TriangleMesh& mesh) {
+  TriangleMesh out;
+  out.positions = mesh.positions;
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const auto& tri = mesh.triangles[t];
+    const double u = 0.2 + 0.6 * static_cast<double>((t * 7919) % 101) / 100.0, w = 0.02;
+    const Vec3 on_side = (1 - u) * mesh.positions[tri[0]] + u * mesh.positions[tri[1]];
+    out.positions.push_back((1 - w) * on_side + w * mesh.positions[tri[2]]);
+    const int n = out.numVertices() - 1;
+    out.triangles.push_back({tri[0], tri[1], n});
+    out.triangles.push_back({tri[1], tri[2], n});
+    out.triangles.push_back({tri[2], tri[0], n});
+  }
+  return out;
+}
+
+TEST(Hostile, SliversRemeshLikeTheirSurface) {
+  const TriangleMesh clean_torus = shapes::torus(1.0, 0.4, 64, 24);
+  const std::vector<Outcome> reference = runBoth(clean_torus, 800);
+  const std::vector<Outcome> sliver = runBoth(slivered(clean_torus), 800);
+  for (int m = 0; m < 2; ++m) {
+    SCOPED_TRACE(m == 0 ? "anisotropic" : "uniform");
+    ASSERT_TRUE(sliver[m].ok && reference[m].ok);
+    EXPECT_NEAR(sliver[m].vertices, 800, 40);
+    EXPECT_GE(sliver[m].stats.output.quads, 0.85 * sliver[m].stats.output.faces);
+    std::printf("  rms %.6f (clean %.6f), hausdorff %.5f (clean %.5f)\n",
+                sliver[m].stats.error.rms, reference[m].stats.error.rms,
+                sliver[m].stats.error.hausdorff, reference[m].stats.error.hausdorff);
+    EXPECT_LT(sliver[m].stats.error.rms, 2.5 * reference[m].stats.error.rms);
+    EXPECT_LT(sliver[m].stats.error.hausdorff, 2.0 * reference[m].stats.error.hausdorff);
+  }
+}
+
 // ---- topology at scale ---------------------------------------------------
 
 TEST(Hostile, HolesSmallerThanTheSpacingLeaveTheBudgetFree) {

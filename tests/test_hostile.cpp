@@ -408,10 +408,11 @@ TEST(Hostile, FarBeyondMagnitudesCleanOrClearError) {
 // Every triangle split at a point 2 % of its height from one side: the same surface as long
 // needles and fans (CAD exports tessellate flat faces so). The result must be valid, on
 // target and mostly quads whatever the tessellation, and its error near the clean input's.
-// Not yet as near as it should be (BENCHMARKS.md, session 9): anisotropic, the slivers give
-// the parameterization singular faces the clean torus has none of (line ends, so
-// repairs), and the RMS is 1.9 times the clean one (the Hausdorff distance 1.5 times); the
-// bounds below guard against worse, the goal is the clean result.
+// Not yet as near as it should be (BENCHMARKS.md, session 9): anisotropic, the curl
+// correction leaves the parameterization singular faces on the slivered torus that the clean
+// one has none of (line ends, so repairs), and the RMS is 1.9 times the clean one (the
+// Hausdorff distance 1.5 times); the bounds below guard against worse, the goal is the
+// clean result.
 TriangleMesh slivered(const TriangleMesh& mesh) {
   TriangleMesh out;
   out.positions = mesh.positions;

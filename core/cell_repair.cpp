@@ -306,10 +306,45 @@ int borderCycle(const LineGraph& g, const CellComplex& cells, const CellDefects&
   return a >= 0 ? cells.half_arc_cycle[2 * a] : -1;
 }
 
+// A side piece or a chord of one triangle's arrangement.
+struct CutSegment {
+  int a, b;
+  int chord;      // -1: a piece of the triangle's side
+  int side, gap;  // for side pieces: side k (halfedge 3t + k) and the gap index along it
+};
+
+// What cutting one triangle needs besides its result, kept between triangles so that cutting
+// every triangle of a part allocates nothing per triangle (it runs over up to 150k of them).
+struct CutScratch {
+  std::vector<CutSegment> segments;
+  std::array<std::vector<std::pair<double, int>>, 3> on_side;
+  std::vector<int> on_side_of;
+  std::vector<std::vector<int>> out;
+  std::vector<int> slot;
+  std::vector<char> used;
+  std::vector<std::pair<int, int>> ranked;
+};
+
+void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                     const CellComplex& cells, const CellDefects& index_of, int t,
+                     const std::vector<Chord>& chords, CutScratch& scratch, Arrangement& arr);
+
 Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                         const CellComplex& cells, const CellDefects& index_of, int t,
                         const std::vector<Chord>& chords) {
+  CutScratch scratch;
   Arrangement arr;
+  cutTriangleInto(g, mesh, topo, cells, index_of, t, chords, scratch, arr);
+  return arr;
+}
+
+// The arrangement of triangle t cut by its chords, into arr (cleared first).
+void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                     const CellComplex& cells, const CellDefects& index_of, int t,
+                     const std::vector<Chord>& chords, CutScratch& scratch, Arrangement& arr) {
+  arr.points.clear();
+  arr.pieces.clear();
+  arr.ok = true;
   const auto& corner = mesh.triangles[t];
   const Vec3 p0 = mesh.positions[corner[0]];
   const Vec3 u = (mesh.positions[corner[1]] - p0).normalized();
@@ -327,17 +362,15 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
       if (c >= 0) piece.border_cycles.push_back(c);
     }
     arr.pieces.push_back(std::move(piece));
-    return arr;
+    return;
   }
   std::vector<ArrangementPoint>& pts = arr.points;
-  std::unordered_map<long long, int> index;
+  // A triangle holds a few dozen points at most: a linear search beats hashing.
   auto addPoint = [&](const ArrangementPoint& ap) {
-    auto found = index.find(ap.key);
-    if (found != index.end()) return found->second;
-    const int id = static_cast<int>(pts.size());
-    index[ap.key] = id;
+    for (int i = 0; i < static_cast<int>(pts.size()); ++i)
+      if (pts[i].key == ap.key) return i;
     pts.push_back(ap);
-    return id;
+    return static_cast<int>(pts.size()) - 1;
   };
   for (int k = 0; k < 3; ++k) {
     ArrangementPoint c;
@@ -346,14 +379,13 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
     c.w_vertex = corner[k];
     addPoint(c);
   }
-  struct Segment {
-    int a, b;
-    int chord;      // -1: a piece of the triangle's side
-    int side, gap;  // for side pieces: side k (halfedge 3t + k) and the gap index along it
-  };
-  std::vector<Segment> segments;
-  std::array<std::vector<std::pair<double, int>>, 3> on_side;
-  std::vector<int> on_side_of(3, -1);  // per point: the side it lies on (corners: -1)
+  using Segment = CutSegment;
+  std::vector<Segment>& segments = scratch.segments;
+  segments.clear();
+  auto& on_side = scratch.on_side;
+  for (auto& side : on_side) side.clear();
+  std::vector<int>& on_side_of = scratch.on_side_of;  // per point: its side (corners: -1)
+  on_side_of.assign(3, -1);
   for (int ci = 0; ci < static_cast<int>(chords.size()); ++ci) {
     const Chord& ch = chords[ci];
     const int line_id = cells.arcs[ch.arc].line;
@@ -375,7 +407,7 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
         const int h = halfedgeOn(topo, t, lp.edge);
         if (h < 0) {
           arr.ok = false;
-          return arr;
+          return;
         }
         const int k = h % 3;
         on_side_of[ends[s]] = k;
@@ -407,7 +439,9 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   // Half-edges 2s (a → b) and 2s + 1, counter-clockwise around each point;
   // faces traced with the face on the left (as the extraction traces cells).
   const int np = static_cast<int>(pts.size());
-  std::vector<std::vector<int>> out(np);
+  std::vector<std::vector<int>>& out = scratch.out;
+  if (static_cast<int>(out.size()) < np) out.resize(np);
+  for (int v = 0; v < np; ++v) out[v].clear();
   for (int s = 0; s < static_cast<int>(segments.size()); ++s) {
     out[segments[s].a].push_back(2 * s);
     out[segments[s].b].push_back(2 * s + 1);
@@ -418,7 +452,8 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   // nearly coincide): at a point on a side, along the side, into the
   // triangle, back along the side; at a node inside, the order of its lines
   // (LineNode::around); a corner has just its two sides.
-  std::vector<int> slot(2 * segments.size(), -1);
+  std::vector<int>& slot = scratch.slot;
+  slot.assign(2 * segments.size(), -1);
   auto aroundRank = [&](int v, int h) -> int {
     const Segment& sg = segments[h / 2];
     if (sg.chord < 0) return h % 2 == 0 ? 0 : 2;
@@ -439,7 +474,8 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
   };
   for (int v = 0; v < np; ++v) {
     auto& list = out[v];
-    std::vector<std::pair<int, int>> ranked;
+    std::vector<std::pair<int, int>>& ranked = scratch.ranked;
+    ranked.clear();
     bool known = true;
     for (int h : list) {
       const int r = aroundRank(v, h);
@@ -459,7 +495,8 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
       slot[list[k]] = k;
     }
   }
-  std::vector<char> used(2 * segments.size(), 0);
+  std::vector<char>& used = scratch.used;
+  used.assign(2 * segments.size(), 0);
   for (int start = 0; start < static_cast<int>(used.size()); ++start) {
     if (used[start]) continue;
     Piece piece;
@@ -494,7 +531,6 @@ Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topo
     if (cycle != -2 && cycle < 0) arr.ok = false;
     arr.pieces.push_back(std::move(piece));
   }
-  return arr;
 }
 
 // Ear clipping of a simple counter-clockwise polygon (indices into xy).
@@ -551,34 +587,40 @@ namespace {
 // 150k of them on each try of the uniform spacing search.
 void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                     const CellComplex& cells, const std::vector<char>& failed, CellDefects* d) {
-  std::vector<Arrangement> arrangements;
-  std::vector<int> piece_start{0};
+  // Per piece: its cycle (-1: none; -2: its triangle's cut was inconsistent), its ring's point
+  // keys and its border cycles (flat, from *_start[piece]); per side gap: ((edge, gap), piece).
+  std::vector<int> piece_cycle, ring_start{0}, border_start{0}, border_cycles;
+  std::vector<long long> ring_keys;
+  std::vector<std::pair<long long, int>> gap_pieces;
+  CutScratch scratch;
+  Arrangement arr;
+  std::vector<Chord> chords;
   for (int t = 0; t < topo.numFaces(); ++t) {
     if (!failed[topo.faceComponent()[t]]) continue;
-    arrangements.push_back(cutTriangle(g, mesh, topo, cells, *d, t, chordsIn(g, cells, *d, t)));
-    piece_start.push_back(piece_start.back() + static_cast<int>(arrangements.back().pieces.size()));
+    chords = chordsIn(g, cells, *d, t);
+    cutTriangleInto(g, mesh, topo, cells, *d, t, chords, scratch, arr);
+    for (const Piece& piece : arr.pieces) {
+      const int id = static_cast<int>(piece_cycle.size());
+      piece_cycle.push_back(arr.ok ? piece.cycle : -2);
+      if (!arr.ok && piece.cycle >= 0) border_cycles.push_back(piece.cycle);
+      for (int p : piece.ring) ring_keys.push_back(arr.points[p].key);
+      ring_start.push_back(static_cast<int>(ring_keys.size()));
+      border_cycles.insert(border_cycles.end(), piece.border_cycles.begin(),
+                           piece.border_cycles.end());
+      border_start.push_back(static_cast<int>(border_cycles.size()));
+      for (const auto& [edge, gap] : piece.sides)
+        gap_pieces.push_back({(static_cast<long long>(edge) << 24) | gap, id});
+    }
   }
-  const int pieces = piece_start.back();
-  std::vector<std::pair<long long, int>> gap_pieces;  // ((edge, gap), piece)
-  for (size_t a = 0; a < arrangements.size(); ++a)
-    for (size_t p = 0; p < arrangements[a].pieces.size(); ++p)
-      for (const auto& [edge, gap] : arrangements[a].pieces[p].sides)
-        gap_pieces.push_back({(static_cast<long long>(edge) << 24) | gap,
-                              piece_start[a] + static_cast<int>(p)});
+  const int pieces = static_cast<int>(piece_cycle.size());
   std::sort(gap_pieces.begin(), gap_pieces.end());
   UnionFind regions(pieces);
   for (size_t i = 1; i < gap_pieces.size(); ++i)
     if (gap_pieces[i].first == gap_pieces[i - 1].first)
       regions.unite(gap_pieces[i].second, gap_pieces[i - 1].second);
-  // Pieces ordered by region (counting sort), each with its arrangement.
-  std::vector<int> region_of(pieces), piece_arrangement(pieces), by_region(pieces);
-  std::vector<int> region_start(pieces + 1, 0);
-  for (size_t a = 0; a < arrangements.size(); ++a)
-    for (int id = piece_start[a]; id < piece_start[a + 1]; ++id) {
-      piece_arrangement[id] = static_cast<int>(a);
-      region_of[id] = regions.find(id);
-      ++region_start[region_of[id] + 1];
-    }
+  // Pieces ordered by region (counting sort).
+  std::vector<int> region_of(pieces), by_region(pieces), region_start(pieces + 1, 0);
+  for (int id = 0; id < pieces; ++id) ++region_start[(region_of[id] = regions.find(id)) + 1];
   for (int r = 0; r < pieces; ++r) region_start[r + 1] += region_start[r];
   {
     std::vector<int> fill(region_start.begin(), region_start.end() - 1);
@@ -594,15 +636,13 @@ void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology
     edges.clear();
     for (int k = region_start[r]; k < region_start[r + 1]; ++k) {
       const int id = by_region[k];
-      const Arrangement& arr = arrangements[piece_arrangement[id]];
-      const Piece& piece = arr.pieces[id - piece_start[piece_arrangement[id]]];
-      if (piece.cycle >= 0) region_cycles.push_back(piece.cycle);
-      for (int c : piece.border_cycles) region_cycles.push_back(c);
-      if (!arr.ok) region_cycles.push_back(-1);  // an inconsistent cut: mark it bad
-      const int n = static_cast<int>(piece.ring.size());
+      if (piece_cycle[id] >= 0) region_cycles.push_back(piece_cycle[id]);
+      if (piece_cycle[id] == -2) region_cycles.push_back(-1);  // an inconsistent cut: bad
+      region_cycles.insert(region_cycles.end(), border_cycles.begin() + border_start[id],
+                           border_cycles.begin() + border_start[id + 1]);
+      const int first = ring_start[id], n = ring_start[id + 1] - first;
       for (int i = 0; i < n; ++i) {
-        const long long x = arr.points[piece.ring[i]].key,
-                        y = arr.points[piece.ring[(i + 1) % n]].key;
+        const long long x = ring_keys[first + i], y = ring_keys[first + (i + 1) % n];
         vertices.push_back(x);
         edges.push_back({std::min(x, y), std::max(x, y)});
       }

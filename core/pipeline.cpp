@@ -447,11 +447,14 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   progress("tracing", 1.0);
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
-  installGraph(std::move(dense));
   stats_.dense.spacing = spacing;
 
-  startInputTree();  // on a second thread during the elimination
+  startInputTree();  // on a second thread during the bad-cell search and the elimination
+  // The elimination's cell guard needs the dense cells and which are bad: that search counts
+  // in its time (0.3 s on the boot at 2000).
   const auto start = Clock::now();
+  progress("elimination", 0.0);
+  installGraph(std::move(dense));
   EliminationOptions eo;
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
@@ -460,7 +463,6 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   eo.cells = &dense_extraction_.cells;
   eo.bad_cells = &cell_defects_.bad;
   eo.max_bad_area = kMaxBadCellArea * area / bucket;
-  progress("elimination", 0.0);
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
   stats_.timings_ms["elimination"] = elapsedMs(start);

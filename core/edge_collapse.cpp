@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <queue>
-#include <unordered_set>
 
 namespace aq {
 
@@ -42,46 +41,65 @@ std::vector<int> CollapsibleMesh::around(int v) const {
   return out;
 }
 
-int CollapsibleMesh::edgeTriangles(int u, int v) const {
+int CollapsibleMesh::edgeTriangles(const std::vector<int>& ring, int u) const {
   int count = 0;
-  for (int t : around(u))
+  for (int t : ring)
     for (int k = 0; k < 3; ++k)
-      if (resolve(tris_[t][k]) == v) {
+      if (resolve(tris_[t][k]) == u) {
         ++count;
         break;
       }
   return count;
 }
 
-bool CollapsibleMesh::onBorder(int v) const {
-  for (int t : around(v))
+// A border edge at v: a neighbour that only one of v's triangles holds. The ring is walked
+// once (each triangle's distinct corners, sorted), not once per neighbour.
+bool CollapsibleMesh::onBorder(int v, const std::vector<int>& ring) const {
+  std::vector<int> held;
+  for (int t : ring) {
+    std::array<int, 3> r{resolve(tris_[t][0]), resolve(tris_[t][1]), resolve(tris_[t][2])};
     for (int k = 0; k < 3; ++k) {
-      const int q = resolve(tris_[t][k]);
-      if (q != v && edgeTriangles(v, q) == 1) return true;
+      bool seen = r[k] == v;
+      for (int j = 0; j < k && !seen; ++j) seen = r[j] == r[k];
+      if (!seen) held.push_back(r[k]);
     }
+  }
+  std::sort(held.begin(), held.end());
+  for (size_t i = 0; i < held.size();) {
+    size_t j = i;
+    while (j < held.size() && held[j] == held[i]) ++j;
+    if (j - i == 1) return true;
+    i = j;
+  }
   return false;
+}
+
+std::vector<int> CollapsibleMesh::cornersOf(const std::vector<int>& ring) const {
+  std::vector<int> out;
+  for (int t : ring)
+    for (int k = 0; k < 3; ++k) out.push_back(resolve(tris_[t][k]));
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine) {
   u = resolve(u), v = resolve(v);
   if (u == v) return true;
-  const int shared = edgeTriangles(u, v);
-  if (shared == 0 || (border_only && shared != 1)) return false;
-  if (shared != 1 && onBorder(u)) return false;  // a border vertex moves only along the border
-  // Link condition: the common neighbours are the edge's opposite corners.
   const std::vector<int> ring_u = around(u);
-  std::unordered_set<int> nu, nv;
-  for (int t : ring_u)
-    for (int k = 0; k < 3; ++k) nu.insert(resolve(tris_[t][k]));
-  for (int t : around(v))
-    for (int k = 0; k < 3; ++k) nv.insert(resolve(tris_[t][k]));
+  const int shared = edgeTriangles(ring_u, v);
+  if (shared == 0 || (border_only && shared != 1)) return false;
+  // A border vertex moves only along the border.
+  if (shared != 1 && onBorder(u, ring_u)) return false;
+  // Link condition: the common neighbours are the edge's opposite corners.
+  const std::vector<int> ring_v = around(v);
+  const std::vector<int> nu = cornersOf(ring_u), nv = cornersOf(ring_v);
   int common = 0;
   for (int x : nu)
-    if (x != u && x != v && nv.count(x)) ++common;
+    if (x != u && x != v && std::binary_search(nv.begin(), nv.end(), x)) ++common;
   if (common != shared) return false;
   // No triangle would repeat one around v (a tetrahedron would fold into two
   // triangles over the same three corners).
-  const std::vector<int> ring_v = around(v);
   for (int t : ring_u) {
     std::array<int, 3> r;
     bool has_v = false;

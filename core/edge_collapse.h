@@ -38,8 +38,11 @@ class CollapsibleMesh {
 
  private:
   std::vector<int> around(int v) const;
-  int edgeTriangles(int u, int v) const;
-  bool onBorder(int v) const;
+  /// Of v's triangles `ring` (around(v)): how many hold u; whether an edge at v has one.
+  int edgeTriangles(const std::vector<int>& ring, int u) const;
+  bool onBorder(int v, const std::vector<int>& ring) const;
+  /// The distinct corners of the triangles `ring`, sorted.
+  std::vector<int> cornersOf(const std::vector<int>& ring) const;
 
   std::vector<Vec3> positions_;
   std::vector<std::array<int, 3>> tris_;

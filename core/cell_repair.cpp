@@ -325,19 +325,6 @@ struct CutScratch {
   std::vector<std::pair<int, int>> ranked;
 };
 
-void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
-                     const CellComplex& cells, const CellDefects& index_of, int t,
-                     const std::vector<Chord>& chords, CutScratch& scratch, Arrangement& arr);
-
-Arrangement cutTriangle(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
-                        const CellComplex& cells, const CellDefects& index_of, int t,
-                        const std::vector<Chord>& chords) {
-  CutScratch scratch;
-  Arrangement arr;
-  cutTriangleInto(g, mesh, topo, cells, index_of, t, chords, scratch, arr);
-  return arr;
-}
-
 // The arrangement of triangle t cut by its chords, into arr (cleared first).
 void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                      const CellComplex& cells, const CellDefects& index_of, int t,
@@ -870,8 +857,9 @@ class PatchBuilder {
     auto arrangement = [&](int t) -> const Arrangement& {
       auto found = cut.find(t);
       if (found != cut.end()) return found->second;
-      Arrangement& arr = cut[t] =
-          cutTriangle(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t));
+      Arrangement& arr = cut[t];
+      cutTriangleInto(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t),
+                      scratch_, arr);
       ok = ok && arr.ok;
       auto& sides = side_piece[t];
       for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
@@ -1019,6 +1007,7 @@ class PatchBuilder {
   std::vector<Point> points_;
   std::unordered_map<long long, int> point_index_;
   std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_
+  CutScratch scratch_;                    // cutting buffers, reused for every triangle
 };
 
 // Adds the faces of the part that share a vertex with the set.

@@ -288,16 +288,14 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
 }
 
 void Pipeline::installGraph(DenseLines&& dense) {
-  graph_ = std::move(dense.graph);
-  graph_mesh_ = dense.mesh;
-  graph_topology_ = dense.topology;
-  graph_input_face_ = std::move(dense.input_face);
+  InstalledGraph installed{std::move(dense.graph), dense.mesh, dense.topology,
+                           std::move(dense.input_face), {}, {}};
   ExtractOptions eo;
   eo.record_cells = true;
-  dense_extraction_ = extractMesh(graph_, {}, eo);
-  cell_defects_ = findCellDefects(graph_, *graph_mesh_, *graph_topology_, dense_extraction_);
-  stats_.dense.lines = graph_.numInteriorLines();
-  stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
+  installed.dense_extraction = extractMesh(installed.graph, {}, eo);
+  installed.defects = findCellDefects(installed.graph, *installed.mesh, *installed.topology,
+                                      installed.dense_extraction);
+  restoreGraph(std::move(installed));
 }
 
 Pipeline::InstalledGraph Pipeline::takeGraph() {
@@ -344,7 +342,6 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // smoothly with the target.
   auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
   computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0));
-  repair_edge_ = spacing0;
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   Candidate best;
   InstalledGraph best_graph;

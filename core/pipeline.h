@@ -184,7 +184,8 @@ class Pipeline {
   /// graph_ and what it was traced on; its dense cells' defects.
   void installGraph(DenseLines&& dense);
   /// The installed graph with what installGraph derived from it, to keep aside and put back
-  /// (the uniform spacing search keeps its best try without deriving it again).
+  /// (the uniform spacing search keeps its best try without deriving it again);
+  /// installGraph derives one and puts it in with restoreGraph.
   struct InstalledGraph {
     LineGraph graph;
     const TriangleMesh* mesh = nullptr;

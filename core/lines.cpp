@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <utility>
 
 #include "creases.h"
@@ -85,6 +86,8 @@ struct Proto {
   std::array<int, 2> line{-1, -1}, index{-1, -1};
 };
 
+
+
 }  // namespace
 
 double DenseLine::length() const {
@@ -111,6 +114,44 @@ NodeDirection LineGraph::step(const NodeDirection& d) const {
   out.index = j;
   out.dir = -d.dir;
   return out;
+}
+
+std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
+                                  double corner_angle) {
+  const int len = static_cast<int>(loop.size());
+  std::vector<char> corner(len, 0);
+  if (len < 3) return corner;
+  std::vector<double> side(len);  // length of loop[q] -> loop[q + 1]
+  double perimeter = 0;
+  for (int q = 0; q < len; ++q) perimeter += side[q] = (loop[(q + 1) % len] - loop[q]).norm();
+  // A square hole keeps its four corners (a tolerance for the perimeter's rounding).
+  window = std::min(window, perimeter / 4) * (1 - 1e-9);
+  std::vector<std::pair<double, int>> candidates;  // (-turn, q)
+  for (int q = 0; q < len; ++q) {
+    const Vec3 u = loop[q] - loop[(q + len - 1) % len], w = loop[(q + 1) % len] - loop[q];
+    const double turn = std::atan2(u.cross(w).norm(), u.dot(w));
+    if (turn > corner_angle) candidates.push_back({-turn, q});
+  }
+  std::sort(candidates.begin(), candidates.end());
+  // Arc length of every point along the loop; the kept corners by it.
+  std::vector<double> arc(len, 0);
+  for (int q = 1; q < len; ++q) arc[q] = arc[q - 1] + side[q - 1];
+  std::set<double> kept;
+  auto farFromKept = [&](double at) {
+    if (kept.empty()) return true;
+    auto next = kept.lower_bound(at);
+    // The nearest kept corners ahead and behind, around the loop.
+    const double ahead = next != kept.end() ? *next - at : *kept.begin() + perimeter - at;
+    const double behind = next != kept.begin() ? at - *std::prev(next) : at + perimeter - *kept.rbegin();
+    return ahead >= window && behind >= window;
+  };
+  for (const auto& candidate : candidates) {
+    const int q = candidate.second;
+    if (!farFromKept(arc[q])) continue;
+    kept.insert(arc[q]);
+    corner[q] = 1;
+  }
+  return corner;
 }
 
 LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Parameterization& param,
@@ -596,19 +637,16 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
       if (hs.size() > 1 && topo.to(hs[0]) != topo.from(hs[1])) std::reverse(hs.begin(), hs.end());
       // Corner vertices: sharp turns, plus enough to give the loop 3 nodes.
       const int len = static_cast<int>(hs.size());
-      std::vector<char> corner(len, 0);
       int hits_total = 0;
+      std::vector<Vec3> points(len);
       for (int q = 0; q < len; ++q) {
         const int e = topo.edge(hs[q]);
         for (int x = edge_begin[e]; x < edge_begin[e + 1]; ++x)
           hits_total += cross[x].end_node[1] >= 0;
-        const Vec3 a = mesh.positions[topo.from(hs[(q + len - 1) % len])];
-        const Vec3 b = mesh.positions[topo.from(hs[q])];
-        const Vec3 c = mesh.positions[topo.to(hs[q])];
-        const Vec3 u = b - a, w = c - b;
-        const double cosang = u.dot(w) / std::max(u.norm() * w.norm(), 1e-300);
-        corner[q] = cosang < std::cos(options.corner_angle);
+        points[q] = mesh.positions[topo.from(hs[q])];
       }
+      std::vector<char> corner =
+          boundaryCorners(points, options.corner_window * param.spacing, options.corner_angle);
       int total = hits_total;
       for (char c : corner) total += c;
       if (total < 3 && len >= 3)

@@ -114,5 +114,67 @@ TEST(Lines, SphereLinesEndAtSingularities) {
   EXPECT_EQ(check.bad_direction, 0);
 }
 
+
+// ---- boundary corners at the lines' scale ----------------------------------
+
+std::vector<int> cornerIndices(const std::vector<char>& corner) {
+  std::vector<int> out;
+  for (int q = 0; q < static_cast<int>(corner.size()); ++q)
+    if (corner[q]) out.push_back(q);
+  return out;
+}
+
+// A w × h rectangle, its sides split into `steps` points each, its corners cut
+// by a chamfer of `chamfer` (two 45° turns each) when > 0.
+std::vector<Vec3> rectangleLoop(double w, double h, int steps, double chamfer) {
+  const Vec3 corners[4] = {{0, 0, 0}, {w, 0, 0}, {w, h, 0}, {0, h, 0}};
+  std::vector<Vec3> loop;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 a = corners[k], b = corners[(k + 1) % 4];
+    const Vec3 d = (b - a).normalized();
+    const Vec3 from = a + chamfer * d, to = b - chamfer * d;
+    for (int i = 0; i < steps; ++i) loop.push_back(from + (to - from) * (double(i) / steps));
+    if (chamfer == 0) continue;
+    loop.push_back(to);  // the chamfer runs from `to` to the next side's start
+  }
+  return loop;
+}
+
+TEST(BoundaryCorners, SquareKeepsItsFourCorners) {
+  const std::vector<Vec3> loop = rectangleLoop(1, 1, 5, 0);
+  EXPECT_EQ(cornerIndices(boundaryCorners(loop, 0.1, 0.61)), (std::vector<int>{0, 5, 10, 15}));
+  // A square smaller than the window still keeps all four.
+  const std::vector<Vec3> small = rectangleLoop(0.04, 0.04, 1, 0);
+  EXPECT_EQ(cornerIndices(boundaryCorners(small, 0.05, 0.61)).size(), 4u);
+}
+
+TEST(BoundaryCorners, ChamferFinerThanTheWindowIsOneCorner) {
+  const std::vector<Vec3> loop = rectangleLoop(2, 1, 10, 0.01);  // 8 turns of 45°
+  EXPECT_EQ(cornerIndices(boundaryCorners(loop, 0.0, 0.61)).size(), 8u);
+  const std::vector<int> corners = cornerIndices(boundaryCorners(loop, 0.1, 0.61));
+  ASSERT_EQ(corners.size(), 4u);
+  // One at each corner of the rectangle: within the chamfer.
+  const Vec3 rect[4] = {{0, 0, 0}, {2, 0, 0}, {2, 1, 0}, {0, 1, 0}};
+  for (const Vec3& c : rect) {
+    double nearest = 1e9;
+    for (int q : corners) nearest = std::min(nearest, (loop[q] - c).norm());
+    EXPECT_LT(nearest, 0.011);
+  }
+}
+
+TEST(BoundaryCorners, SmallPolygonalHoleKeepsAFewCornersAndACircleNone) {
+  // A hexagonal hole a tenth of the window across: 6 turns of 60°, at most 4 kept.
+  std::vector<Vec3> hexagon, circle;
+  for (int k = 0; k < 6; ++k)
+    hexagon.push_back(Vec3(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0) * 0.01);
+  for (int k = 0; k < 64; ++k) circle.push_back(Vec3(std::cos(k * M_PI / 32), std::sin(k * M_PI / 32), 0));
+  EXPECT_EQ(cornerIndices(boundaryCorners(hexagon, 0.0, 0.61)).size(), 6u);
+  const size_t kept = cornerIndices(boundaryCorners(hexagon, 0.1, 0.61)).size();
+  EXPECT_GE(kept, 1u);
+  EXPECT_LE(kept, 4u);
+  EXPECT_TRUE(cornerIndices(boundaryCorners(circle, 0.1, 0.61)).empty());
+  EXPECT_TRUE(cornerIndices(boundaryCorners(circle, 0.0, 0.61)).empty());
+}
+
 }  // namespace
 }  // namespace aq

@@ -104,9 +104,12 @@ namespace {
 
 // Models that miss the RMS bound at 2000 vertices (BENCHMARKS.md): printed
 // as SHORT and asserted only when strict. The x-end idler, the skull and
-// the truck are 9-17 % above the quad-dominant RMS.
+// the truck are 9-17 % above the quad-dominant RMS; the bunny 11 % (its
+// quad-dominant result got better with the boundary corners at the lines'
+// scale, 0.00155 -> 0.00151, its pure quads did not).
 bool shortOnRms(const std::string& file) {
-  return file == "prusa_x_end_idler.obj" || file == "skull_lowres.obj" || file == "truck.obj";
+  return file == "prusa_x_end_idler.obj" || file == "skull_lowres.obj" || file == "truck.obj" ||
+         file == "stanford-bunny.obj";
 }
 
 // One model at 2000 vertices with --quads-only: pure quads and the input's

@@ -320,16 +320,18 @@ namespace {
 // Whether candidate a answers the vertex target better than b: the input's
 // topology first, then the count within 5 % of the target (the truck at
 // 4000 in uniform mode took a try 19 % over it for one part fewer left as
-// its own triangles), then fewer parts left as input triangles (the worst
-// of the output), then the count, then fewer repaired cells.
+// its own triangles), the nearer count where neither is, then fewer parts
+// left as input triangles (the worst of the output), then the count, then
+// fewer repaired cells.
 template <typename C>
 bool betterCandidate(const C& a, const C& b, int target) {
   if (a.valid != b.valid) return a.valid;
   const bool near_a = std::abs(a.vertices - target) <= 0.05 * target;
   const bool near_b = std::abs(b.vertices - target) <= 0.05 * target;
   if (near_a != near_b) return near_a;
-  if (a.replaced != b.replaced) return a.replaced < b.replaced;
   const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
+  if (!near_a && da != db) return da < db;  // both far: the nearer
+  if (a.replaced != b.replaced) return a.replaced < b.replaced;
   if (da != db) return da < db;
   return a.repaired_cells < b.repaired_cells;
 }

@@ -532,10 +532,25 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto refine = [&](Candidate c, int at) {
     int budget = 24;
     for (const bool remove : {true, false}) {
+      const int start_distance = std::abs(c.vertices - target);
+      int tries = 0;
+      // The sequence's own counts bound what its next lines can change.
+      const int reach = remove ? sequence.vertex_count[at] -
+                                     sequence.vertex_count[std::min(at + budget, last)]
+                               : sequence.vertex_count[std::max(at - budget, 0)] -
+                                     sequence.vertex_count[at];
+      if (reach < start_distance - static_cast<int>(0.05 * target)) continue;
       for (int j = remove ? at : at - 1;
            j >= 0 && j < last && budget > 0 && c.valid && affordable(); j += remove ? 1 : -1) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
             std::abs(c.vertices - target) <= 0.01 * target)
+          break;
+        // Hopeless at the rate so far (the truck at 1000: 2-3 vertices a line, 350 over):
+        // the rest of the budget would not bring it within 5 %.
+        const int needed = std::abs(c.vertices - target) - static_cast<int>(0.05 * target);
+        if (tries >= 4 && needed > 0 &&
+            static_cast<long long>(start_distance - std::abs(c.vertices - target)) * budget <
+                static_cast<long long>(needed) * tries)
           break;
         const int line = sequence.order[j];
         if ((c.keep[line] != 0) != remove) continue;
@@ -543,6 +558,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
         keep[line] = remove ? 0 : 1;
         Candidate t = extract(std::move(keep));
         --budget;
+        ++tries;
         if (t.valid && t.replaced <= c.replaced &&
             std::abs(t.vertices - target) < std::abs(c.vertices - target))
           c = std::move(t);

@@ -28,9 +28,10 @@ struct ShortRow {
 };
 constexpr ShortRow kShortRows[] = {
     // 60 thin non-manifold panels and 150 boundary loops, most smaller than
-    // a cell: at 1000 the lines cannot go below 1160 vertices and 10 parts
-    // keep their own (coarsened) triangles (1736); 84-85 % quads in uniform
-    // mode at 1000 and 2000.
+    // a cell (3 vertices each are 450 of the budget): at 1000 the result has
+    // 1377 vertices anisotropically, 917 of them on the boundary, and 9 parts
+    // keep their own (coarsened) triangles; 79-82 % quads in uniform mode at
+    // 1000 and 2000.
     {"truck", aq::RemeshMode::Anisotropic, 1000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
@@ -121,4 +122,22 @@ TEST(RealMeshRepair, TheTraysRepairsStayLocalBetweenTheBudgets) {
     EXPECT_GE(s.output.quads, 0.85 * s.output.faces) << what;
     EXPECT_LT(s.output.vertices, 1.1 * target) << what << ": " << s.output.note;
   }
+}
+
+// Boundary corners at the lines' scale: the truck's 150 small holes and
+// chamfered panel outlines kept every vertex that turned by 35°, 1148 of
+// its 1736 vertices at 1000; now at most one corner per half spacing along
+// a loop (RMS 0.0104 -> 0.0091).
+TEST(RealMeshBoundary, SmallHolesDoNotKeepEveryCorner) {
+  AQ_REQUIRE_SHARED_MODEL(path, "truck.obj");
+  aq::Pipeline pipeline;
+  pipeline.loadFile(path);
+  aq::RemeshOptions options;
+  options.target_vertices = 1000;
+  pipeline.remesh(options);
+  const aq::Statistics& s = pipeline.statistics();
+  aq::test::expectSameTopologyAsInput(pipeline, "truck @1000");
+  EXPECT_EQ(s.output.boundary_loops, 150);
+  EXPECT_LT(s.output.boundary_edges, 1000);
+  EXPECT_LT(s.output.vertices, 1500) << s.output.note;
 }

@@ -86,8 +86,6 @@ struct Proto {
   std::array<int, 2> line{-1, -1}, index{-1, -1};
 };
 
-
-
 }  // namespace
 
 double DenseLine::length() const {
@@ -142,7 +140,8 @@ std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
     auto next = kept.lower_bound(at);
     // The nearest kept corners ahead and behind, around the loop.
     const double ahead = next != kept.end() ? *next - at : *kept.begin() + perimeter - at;
-    const double behind = next != kept.begin() ? at - *std::prev(next) : at + perimeter - *kept.rbegin();
+    const double behind =
+        next != kept.begin() ? at - *std::prev(next) : at + perimeter - *kept.rbegin();
     return ahead >= window && behind >= window;
   };
   for (const auto& candidate : candidates) {

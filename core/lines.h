@@ -139,7 +139,8 @@ struct LineOptions {
 /// `window` along the loop (a quarter of the perimeter on a short loop), the
 /// sharpest first. A chamfer, or a hole, finer than the lines keeps a corner
 /// or four, not every vertex of its tessellation (the truck's 150 small holes
-/// kept 1148 output vertices at 1000, now 903). Window 0: every such point.
+/// kept 1148 of its 1736 output vertices at 1000, now 917 of 1377). Window 0:
+/// every such point.
 std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
                                   double corner_angle);
 

@@ -167,7 +167,8 @@ TEST(BoundaryCorners, SmallPolygonalHoleKeepsAFewCornersAndACircleNone) {
   std::vector<Vec3> hexagon, circle;
   for (int k = 0; k < 6; ++k)
     hexagon.push_back(Vec3(std::cos(k * M_PI / 3), std::sin(k * M_PI / 3), 0) * 0.01);
-  for (int k = 0; k < 64; ++k) circle.push_back(Vec3(std::cos(k * M_PI / 32), std::sin(k * M_PI / 32), 0));
+  for (int k = 0; k < 64; ++k)
+    circle.push_back(Vec3(std::cos(k * M_PI / 32), std::sin(k * M_PI / 32), 0));
   EXPECT_EQ(cornerIndices(boundaryCorners(hexagon, 0.0, 0.61)).size(), 6u);
   const size_t kept = cornerIndices(boundaryCorners(hexagon, 0.1, 0.61)).size();
   EXPECT_GE(kept, 1u);

@@ -119,9 +119,10 @@ std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
   const int len = static_cast<int>(loop.size());
   std::vector<char> corner(len, 0);
   if (len < 3) return corner;
-  std::vector<double> side(len);  // length of loop[q] -> loop[q + 1]
-  double perimeter = 0;
-  for (int q = 0; q < len; ++q) perimeter += side[q] = (loop[(q + 1) % len] - loop[q]).norm();
+  // Arc length of every point along the loop.
+  std::vector<double> arc(len, 0);
+  for (int q = 1; q < len; ++q) arc[q] = arc[q - 1] + (loop[q] - loop[q - 1]).norm();
+  const double perimeter = arc[len - 1] + (loop[0] - loop[len - 1]).norm();
   // A square hole keeps its four corners (a tolerance for the perimeter's rounding).
   window = std::min(window, perimeter / 4) * (1 - 1e-9);
   std::vector<std::pair<double, int>> candidates;  // (-turn, q)
@@ -131,10 +132,7 @@ std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
     if (turn > corner_angle) candidates.push_back({-turn, q});
   }
   std::sort(candidates.begin(), candidates.end());
-  // Arc length of every point along the loop; the kept corners by it.
-  std::vector<double> arc(len, 0);
-  for (int q = 1; q < len; ++q) arc[q] = arc[q - 1] + side[q - 1];
-  std::set<double> kept;
+  std::set<double> kept;  // the kept corners' arc lengths
   auto farFromKept = [&](double at) {
     if (kept.empty()) return true;
     auto next = kept.lower_bound(at);

@@ -317,6 +317,10 @@ void Pipeline::restoreGraph(InstalledGraph&& installed) {
 
 namespace {
 
+// A result within this share of the vertex target has reached it
+// (output.target_reached, the issue's ±5 %).
+constexpr double kTargetTolerance = 0.05;
+
 // Whether candidate a answers the vertex target better than b: the input's
 // topology first, then the count within 5 % of the target (the truck at
 // 4000 in uniform mode took a try 19 % over it for one part fewer left as
@@ -326,10 +330,9 @@ namespace {
 template <typename C>
 bool betterCandidate(const C& a, const C& b, int target) {
   if (a.valid != b.valid) return a.valid;
-  const bool near_a = std::abs(a.vertices - target) <= 0.05 * target;
-  const bool near_b = std::abs(b.vertices - target) <= 0.05 * target;
-  if (near_a != near_b) return near_a;
   const int da = std::abs(a.vertices - target), db = std::abs(b.vertices - target);
+  const bool near_a = da <= kTargetTolerance * target, near_b = db <= kTargetTolerance * target;
+  if (near_a != near_b) return near_a;
   if (!near_a && da != db) return da < db;  // both far: the nearer
   if (a.replaced != b.replaced) return a.replaced < b.replaced;
   if (da != db) return da < db;
@@ -531,15 +534,15 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   //    closer. The scan is bounded.
   auto refine = [&](Candidate c, int at) {
     int budget = 24;
+    const int tolerance = static_cast<int>(kTargetTolerance * target);
     for (const bool remove : {true, false}) {
       const int start_distance = std::abs(c.vertices - target);
       int tries = 0;
       // The sequence's own counts bound what its next lines can change.
-      const int reach = remove ? sequence.vertex_count[at] -
-                                     sequence.vertex_count[std::min(at + budget, last)]
-                               : sequence.vertex_count[std::max(at - budget, 0)] -
-                                     sequence.vertex_count[at];
-      if (reach < start_distance - static_cast<int>(0.05 * target)) continue;
+      const int reach =
+          remove ? sequence.vertex_count[at] - sequence.vertex_count[std::min(at + budget, last)]
+                 : sequence.vertex_count[std::max(at - budget, 0)] - sequence.vertex_count[at];
+      if (reach < start_distance - tolerance) continue;
       for (int j = remove ? at : at - 1;
            j >= 0 && j < last && budget > 0 && c.valid && affordable(); j += remove ? 1 : -1) {
         if ((remove ? c.vertices <= target : c.vertices >= target) ||
@@ -547,7 +550,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
           break;
         // Hopeless at the rate so far (the truck at 1000: 2-3 vertices a line, 350 over):
         // the rest of the budget would not bring it within 5 %.
-        const int needed = std::abs(c.vertices - target) - static_cast<int>(0.05 * target);
+        const int needed = std::abs(c.vertices - target) - tolerance;
         if (tries >= 4 && needed > 0 &&
             static_cast<long long>(start_distance - std::abs(c.vertices - target)) * budget <
                 static_cast<long long>(needed) * tries)
@@ -634,7 +637,7 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.repaired_area_fraction = total_area > 0 ? repaired_area / total_area : 0.0;
   stats_.output.target_vertices = target;
   const int v = result_.numVertices();
-  stats_.output.target_reached = target <= 0 || std::abs(v - target) <= 0.05 * target;
+  stats_.output.target_reached = target <= 0 || std::abs(v - target) <= kTargetTolerance * target;
   stats_.output.note.clear();
   if (!best.valid) {
     stats_.output.note =

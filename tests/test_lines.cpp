@@ -114,7 +114,6 @@ TEST(Lines, SphereLinesEndAtSingularities) {
   EXPECT_EQ(check.bad_direction, 0);
 }
 
-
 // ---- boundary corners at the lines' scale ----------------------------------
 
 std::vector<int> cornerIndices(const std::vector<char>& corner) {

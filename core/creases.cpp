@@ -684,7 +684,9 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
     }
     for (int k : join.ends) taken[k] = 0;
     int best = -1;
-    double best_d = 2.0 * reach;
+    // Within a line spacing: on a refined working mesh a few edges are far
+    // less than the distance between the crease lines' levels.
+    double best_d = std::max(2.0 * reach, graph->spacing);
     for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
       const LineNode& node = graph->nodes[n];
       if (node.kind != NodeKind::Crossing) continue;

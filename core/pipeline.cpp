@@ -433,9 +433,19 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
   const int bucket = denseBucket(target);
-  double spacing =
-      options.spacing > 0 ? options.spacing : std::sqrt(area / (kDenseFactor * bucket));
-  computeField(options, spacing, options.field_scale * std::sqrt(area / bucket));
+  const double automatic_spacing = std::sqrt(area / (kDenseFactor * bucket));
+  double spacing = options.spacing > 0 ? options.spacing : automatic_spacing;
+  // The field between the dense lines' scale and the output's (their
+  // geometric mean): the elimination chooses among the dense lines by how
+  // they follow the curvature, so they must follow it finer than the output
+  // spacing, and the finer the field the more singularities. Against ℓ = the
+  // output spacing, over the 21 shared models at 1000-4000 vertices: RMS
+  // 0.95x, Hausdorff 0.94x, 8 % more irregular vertices; ℓ = the dense
+  // spacing: 0.94x, 0.95x, 17 % (BENCHMARKS.md, session 11). The uniform
+  // mode keeps ℓ = its spacing: ℓ / 2 was 1.03x worse there.
+  const double output_spacing = std::sqrt(area / bucket);
+  computeField(options, spacing,
+               options.field_scale * std::sqrt(automatic_spacing * output_spacing));
   repair_edge_ = std::sqrt(area / target);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;

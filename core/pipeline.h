@@ -44,9 +44,11 @@ struct RemeshOptions {
   // many triangles (the parameterization then runs at m·s and multiplies its
   // frequency). Never coarser than the input.
   int working_max_faces = 120000;  // default 120k
-  // The cross field's scale ℓ (CrossFieldOptions::scale) in output spacings
-  // (the spacing of a uniform mesh of the target's size; anisotropic: of the
-  // bucket's). Curvature noise below it creates no singularity.
+  // The cross field's scale ℓ (CrossFieldOptions::scale) in line spacings:
+  // uniform, the spacing of a uniform mesh of the target's size; anisotropic,
+  // the geometric mean of the bucket's and the dense lines' automatic
+  // spacing (the bucket's / dense_factor^¼).
+  // Curvature noise below it creates no singularity.
   double field_scale = 1.0;  // default 1
   // Every face of the result split into quads (quad_split.h), new points on
   // the input surface; target_vertices counts the split mesh (V + E + F of

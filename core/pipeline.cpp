@@ -433,6 +433,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   const double kDenseFactor = std::max(options.dense_factor, 1.0);
   const double area = normalizedArea();
   const int bucket = denseBucket(target);
+  const double output_spacing = std::sqrt(area / bucket);  // of a uniform mesh of the bucket's size
   const double automatic_spacing = std::sqrt(area / (kDenseFactor * bucket));
   double spacing = options.spacing > 0 ? options.spacing : automatic_spacing;
   // The field between the dense lines' scale and the output's (their
@@ -440,10 +441,9 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // they follow the curvature, so they must follow it finer than the output
   // spacing, and the finer the field the more singularities. Against ℓ = the
   // output spacing, over the 21 shared models at 1000-4000 vertices: RMS
-  // 0.95x, Hausdorff 0.94x, 8 % more irregular vertices; ℓ = the dense
-  // spacing: 0.94x, 0.95x, 17 % (BENCHMARKS.md, session 11). The uniform
+  // 0.958x, Hausdorff 0.945x, 8 % more irregular vertices; ℓ = the dense
+  // spacing: 0.941x, 0.953x, 17 % (BENCHMARKS.md, session 11). The uniform
   // mode keeps ℓ = its spacing: ℓ / 2 was 1.03x worse there.
-  const double output_spacing = std::sqrt(area / bucket);
   computeField(options, spacing,
                options.field_scale * std::sqrt(automatic_spacing * output_spacing));
   repair_edge_ = std::sqrt(area / target);
@@ -476,7 +476,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
   eo.max_aspect = options.max_aspect;
-  eo.max_gap = kMaxAnisotropicGap * std::sqrt(area / bucket);
+  eo.max_gap = kMaxAnisotropicGap * output_spacing;
   eo.cells = &dense_extraction_.cells;
   eo.bad_cells = &cell_defects_.bad;
   eo.max_bad_area = kMaxBadCellArea * area / bucket;

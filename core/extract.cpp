@@ -5,9 +5,9 @@
 
 #include "cell_repair.h"
 #include "edge_collapse.h"
+#include "errors.h"
 #include "quad_pairing.h"
 #include "quad_split.h"
-#include "errors.h"
 
 namespace aq {
 
@@ -275,7 +275,8 @@ std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
     for (int i = 0; i < out.faceSize(f) && face_comp[f] < 0; ++i) {
       const int node = ex.vertex_node[out.face(f)[i]];
       const int tri = node >= 0 ? graph.nodes[node].face : -1;
-      const int input_tri = tri >= 0 && tri < static_cast<int>(input_face.size()) ? input_face[tri] : -1;
+      const int input_tri =
+          tri >= 0 && tri < static_cast<int>(input_face.size()) ? input_face[tri] : -1;
       if (input_tri >= 0 && input_tri < topo.numFaces()) face_comp[f] = comp[input_tri];
     }
   }
@@ -342,17 +343,32 @@ PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& tr
   // A split mesh of triangles has about 6 times their vertices (V + E + F),
   // of paired quads about 4 times: coarsened by about √6 more first.
   coarse.coarsen(1.47 * coarsen_edge, {});
-  part = paired(coarse.triangles());
-  QuadSplitOptions split;
-  split.surface = &own;
-  return splitIntoQuads(part, split);
+  QuadSplitOptions split_options;
+  split_options.surface = &own;
+  PolygonMesh split = splitIntoQuads(paired(coarse.triangles()), split_options);
+  // A part whose topology stops the coarsening (a wheel rim's dozen holes
+  // keep three vertices each) would hold twice its vertices once split: the
+  // split is kept only where it stays near the part's share of the budget
+  // (a quad mesh of edge e has about area / e² vertices) or below the
+  // unsplit mesh. The truck's four rims held 85-94 vertices each at 1000
+  // and 2000, for a share of 2-4.
+  double area = 0;
+  for (const auto& t : own.triangles)
+    area += 0.5 * (own.positions[t[1]] - own.positions[t[0]])
+                      .cross(own.positions[t[2]] - own.positions[t[0]])
+                      .norm();
+  const double share = area / (coarsen_edge * coarsen_edge);
+  if (split.numVertices() > 1.5 * std::max(share, static_cast<double>(kFewCells)) &&
+      split.numVertices() > part.numVertices())
+    return part;
+  return split;
 }
 
 }  // namespace
 
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& graph,
-                            const std::vector<int>& input_face, Extraction* ex,
-                            double coarsen_edge, PartReplacements* cache) {
+                            const std::vector<int>& input_face, Extraction* ex, double coarsen_edge,
+                            PartReplacements* cache) {
   const int nc = topo.numComponents();
   if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
@@ -406,7 +422,8 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
     }
     const PolygonMesh& part = cache->parts[c];
     const int offset = res.mesh.numVertices();
-    res.mesh.positions.insert(res.mesh.positions.end(), part.positions.begin(), part.positions.end());
+    res.mesh.positions.insert(res.mesh.positions.end(), part.positions.begin(),
+                              part.positions.end());
     res.vertex_node.resize(res.mesh.positions.size(), -1);
     for (int f = 0; f < part.numFaces(); ++f) {
       std::vector<int> face(part.face(f), part.face(f) + part.faceSize(f));

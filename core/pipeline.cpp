@@ -273,6 +273,10 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
                                          &c.extraction, ro.target_edge, &replacements_);
   c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
+  // Odd cells side by side (a pentagon with a T-vertex beside a triangle at
+  // a hole) cut into quads together: over the 126 rows of the real meshes,
+  // 2 % fewer triangles, the same vertices.
+  joinOddPolygons(&c.extraction.mesh, &c.extraction.repaired);
   cutPolygonsIntoQuads(&c.extraction.mesh, &c.extraction.repaired);
   // The triangles the repair's pairing left (a few per patch) join in pairs
   // across their patch: measured over the 126 rows of the real meshes, the
@@ -288,8 +292,8 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
 }
 
 void Pipeline::installGraph(DenseLines&& dense) {
-  InstalledGraph installed{std::move(dense.graph), dense.mesh, dense.topology,
-                           std::move(dense.input_face), {}, {}};
+  InstalledGraph installed{std::move(dense.graph),      dense.mesh, dense.topology,
+                           std::move(dense.input_face), {},         {}};
   ExtractOptions eo;
   eo.record_cells = true;
   installed.dense_extraction = extractMesh(installed.graph, {}, eo);
@@ -299,9 +303,12 @@ void Pipeline::installGraph(DenseLines&& dense) {
 }
 
 Pipeline::InstalledGraph Pipeline::takeGraph() {
-  return {std::move(graph_),           graph_mesh_,
-          graph_topology_,             std::move(graph_input_face_),
-          std::move(dense_extraction_), std::move(cell_defects_)};
+  return {std::move(graph_),
+          graph_mesh_,
+          graph_topology_,
+          std::move(graph_input_face_),
+          std::move(dense_extraction_),
+          std::move(cell_defects_)};
 }
 
 void Pipeline::restoreGraph(InstalledGraph&& installed) {
@@ -339,6 +346,37 @@ bool betterCandidate(const C& a, const C& b, int target) {
   return a.repaired_cells < b.repaired_cells;
 }
 
+// The uniform search's spacings, relative to the one of the target's area.
+// The upper bound leaves room for a fixed part of most of the target: the
+// truck at 1000 (60 parts, 150 boundary loops) holds about 1040 vertices
+// whatever the spacing, and at 4x has 1228 (1563 at the old bound of 2x).
+constexpr double kMinUniformSpacing = 0.5, kMaxUniformSpacing = 4.0;
+
+// The uniform search's next spacing after a try at `spacing` gave `vertices`
+// (and the one before at `previous_spacing`, 0 if none). A mesh of spacing s
+// has about a + b / s² vertices: b / s² in the lines' cells and a fixed part
+// that no spacing coarsens (the loops of small holes, the parts that no line
+// set closes and the repairs, which keep their corners). The secant in 1 / s²
+// through the last two tries finds both; with one try, or a secant that does
+// not fall as s grows, a = 0. Steps of at most 2x either way.
+double nextUniformSpacing(double spacing, int vertices, double previous_spacing,
+                          int previous_vertices, int target) {
+  if (vertices <= 0) return 0.5 * spacing;
+  double next = spacing * std::sqrt(static_cast<double>(vertices) / target);
+  if (previous_spacing > 0 && previous_vertices > 0 && previous_spacing != spacing) {
+    const double x1 = 1 / (spacing * spacing), x0 = 1 / (previous_spacing * previous_spacing);
+    const double slope = (vertices - previous_vertices) / (x1 - x0);
+    if (slope > 0) {
+      const double x = x1 + (target - vertices) / slope;
+      next = x > 0 ? 1 / std::sqrt(x) : 2 * spacing;
+    }
+  }
+  // A try that lands on the target's count exactly but is not accepted (not
+  // valid): move a little.
+  if (std::abs(next / spacing - 1) < 1e-3) next = 0.99 * spacing;
+  return std::clamp(next, 0.5 * spacing, 2.0 * spacing);
+}
+
 }  // namespace
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
@@ -358,6 +396,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   double best_spacing = spacing0;
   bool have_best = false;
   double spacing = spacing0;
+  double previous_spacing = 0;
+  int previous_vertices = 0;
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
     progress("parameterization", static_cast<double>(it) / max_tries);
@@ -383,11 +423,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     }
     progress("extraction", static_cast<double>(it + 1) / max_tries);
     if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
-    // Vertices ∝ spacing⁻²: secant step in log space, damped.
-    const double ratio = v > 0 ? std::sqrt(static_cast<double>(v) / target) : 0.5;
     const double previous = spacing;
-    spacing *= std::clamp(ratio, 0.5, 2.0) * (v > 0 && ratio > 0.999 && ratio < 1.001 ? 0.99 : 1.0);
-    spacing = std::clamp(spacing, 0.5 * spacing0, 2.0 * spacing0);
+    spacing = nextUniformSpacing(spacing, v, previous_spacing, previous_vertices, target);
+    previous_spacing = previous;
+    previous_vertices = v;
+    spacing = std::clamp(spacing, kMinUniformSpacing * spacing0, kMaxUniformSpacing * spacing0);
     if (spacing == previous) break;  // at the search's bound: the next try would repeat this one
   }
   startInputTree();  // the metrics need it
@@ -776,10 +816,6 @@ void Pipeline::startStarIndex() {
 
 namespace {
 
-// The frequency multiplier m (1…4) of the working mesh for a spacing: the
-// smallest whose refinement (edges at most m·s/2) stays within max_faces.
-// Longest-edge bisection leaves about 5.9 triangles per (edge bound)² of
-// area (measured on the real models); faces already small count once.
 bool sameFieldOptions(const CrossFieldOptions& a, const CrossFieldOptions& b) {
   return a.scale == b.scale && a.normal_smoothing == b.normal_smoothing &&
          a.max_normal_deviation == b.max_normal_deviation &&
@@ -794,6 +830,10 @@ bool sameCreaseOptions(const CreaseOptions& a, const CreaseOptions& b) {
          a.min_contrast == b.min_contrast && a.corner_angle == b.corner_angle;
 }
 
+// The frequency multiplier m (1…4) of the working mesh for a spacing: the
+// smallest whose refinement (edges at most m·s/2) stays within max_faces.
+// Longest-edge bisection leaves about 5.9 triangles per (edge bound)² of
+// area (measured on the real models); faces already small count once.
 int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
   std::vector<double> areas(mesh.numFaces());
   for (int f = 0; f < mesh.numFaces(); ++f) {

@@ -6,9 +6,9 @@
 
 namespace aq {
 
-std::vector<std::vector<int>> pairTrianglesIntoQuads(const std::vector<Vec3>& positions,
-                                                     const std::vector<std::array<int, 3>>& triangles,
-                                                     const QuadPairingOptions& options) {
+std::vector<std::vector<int>> pairTrianglesIntoQuads(
+    const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& triangles,
+    const QuadPairingOptions& options) {
   const int nt = static_cast<int>(triangles.size());
   // Per undirected edge, the triangles on it (with the corner opposite it).
   std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edges;
@@ -21,9 +21,7 @@ std::vector<std::vector<int>> pairTrianglesIntoQuads(const std::vector<Vec3>& po
     const auto& tr = triangles[t];
     return Vec3((positions[tr[1]] - positions[tr[0]]).cross(positions[tr[2]] - positions[tr[0]]));
   };
-  auto angle = [](const Vec3& u, const Vec3& v) {
-    return std::atan2(u.cross(v).norm(), u.dot(v));
-  };
+  auto angle = [](const Vec3& u, const Vec3& v) { return std::atan2(u.cross(v).norm(), u.dot(v)); };
   struct Candidate {
     double score;
     int t1, t2;
@@ -124,7 +122,8 @@ std::vector<std::vector<int>> centreFan(PolygonMesh* mesh, const std::vector<int
     double cost = 0;
     for (int k = 0; k < n / 2; ++k) {
       const int i = (offset + 2 * k + 1) % n;
-      cost += std::abs(3.141592653589793 - cornerAngle(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]));
+      cost +=
+          std::abs(3.141592653589793 - cornerAngle(pts[(i + n - 1) % n], pts[i], pts[(i + 1) % n]));
     }
     if (cost < best_cost) best_cost = cost, best_offset = offset;
   }
@@ -136,26 +135,137 @@ std::vector<std::vector<int>> centreFan(PolygonMesh* mesh, const std::vector<int
     const int i = best_offset + k;
     faces.push_back({ring[i % n], ring[(i + 1) % n], ring[(i + 2) % n], c});
   }
-  if (n % 2 == 1) faces.push_back({ring[(best_offset + k) % n], ring[(best_offset + k + 1) % n], c});
+  if (n % 2 == 1)
+    faces.push_back({ring[(best_offset + k) % n], ring[(best_offset + k + 1) % n], c});
   return faces;
+}
+
+}  // namespace
+
+namespace {
+
+// Joins whose union has more corners are not tried (their cuts are long).
+constexpr int kMaxJoinedCorners = 12;
+
+long long edgeKey(int a, int b) {
+  return (static_cast<long long>(std::min(a, b)) << 32) | std::max(a, b);
+}
+
+// The mesh's edges, sorted, and the diagonals the cuts have added.
+struct EdgeSet {
+  std::vector<long long> edges, added;
+  explicit EdgeSet(const PolygonMesh& mesh) {
+    for (int f = 0; f < mesh.numFaces(); ++f)
+      for (int i = 0; i < mesh.faceSize(f); ++i)
+        edges.push_back(edgeKey(mesh.face(f)[i], mesh.face(f)[(i + 1) % mesh.faceSize(f)]));
+    std::sort(edges.begin(), edges.end());
+  }
+  bool taken(int a, int b) const {
+    const long long k = edgeKey(a, b);
+    return std::binary_search(edges.begin(), edges.end(), k) ||
+           std::binary_search(added.begin(), added.end(), k);
+  }
+  void add(int a, int b) {
+    added.insert(std::upper_bound(added.begin(), added.end(), edgeKey(a, b)), edgeKey(a, b));
+  }
+};
+
+// Whether q (4 points, in order) is a good quad in the plane of `normal`:
+// convex, turning the polygon's way, corners within the bounds, its two
+// halves folded by at most max_fold. `deviation`: its largest |corner − 90°|.
+bool goodQuad(const Vec3 (&q)[4], const Vec3& normal, const PolygonCutOptions& options,
+              double* deviation) {
+  double worst = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3& prev = q[(k + 3) % 4];
+    const Vec3& next = q[(k + 1) % 4];
+    const double c = cornerAngle(prev, q[k], next);
+    if (!(c > options.min_corner && c < options.max_corner &&
+          (q[k] - prev).cross(next - q[k]).dot(normal) > 0))
+      return false;
+    worst = std::max(worst, std::abs(c - 1.5707963267948966));
+  }
+  const Vec3 n1 = (q[1] - q[0]).cross(q[3] - q[0]), n2 = (q[3] - q[2]).cross(q[1] - q[2]);
+  if (!(n1.norm() > 0 && n2.norm() > 0) ||
+      std::atan2(n1.cross(n2).norm(), n1.dot(n2)) > options.max_fold)
+    return false;
+  *deviation = worst;
+  return true;
+}
+
+// Cuts quads off `ring` along diagonals between its corners, the best-shaped
+// first, while it has more than four corners and a good cut exists (the
+// rest must stay convex where the cut meets it). Returns the quads; `ring`
+// keeps the rest. `worst`: the largest |corner − 90°| of the quads cut.
+std::vector<std::vector<int>> cutQuadsOff(const std::vector<Vec3>& positions,
+                                          std::vector<int>* ring, EdgeSet* edges,
+                                          const PolygonCutOptions& options, double* worst) {
+  std::vector<std::vector<int>> quads;
+  while (ring->size() > 4) {
+    const std::vector<int>& r = *ring;
+    const int n = static_cast<int>(r.size());
+    std::vector<Vec3> pts;
+    for (int v : r) pts.push_back(positions[v]);
+    const Vec3 normal = polygonNormal(pts);
+    int best = -1;
+    double best_score = 1e300;
+    for (int i = 0; i < n; ++i) {
+      // The quad r[i], r[i+1], r[i+2], r[i+3], cut along r[i]–r[i+3].
+      const int a = r[i], d = r[(i + 3) % n];
+      if (a == d || edges->taken(a, d)) continue;
+      const Vec3 q[4] = {pts[i], pts[(i + 1) % n], pts[(i + 2) % n], pts[(i + 3) % n]};
+      double deviation = 0;
+      if (!goodQuad(q, normal, options, &deviation)) continue;
+      const Vec3& before = pts[(i + n - 1) % n];
+      const Vec3& after = pts[(i + 4) % n];
+      const bool rest_ok =
+          (pts[i] - before).cross(pts[(i + 3) % n] - pts[i]).dot(normal) > 0 &&
+          (pts[(i + 3) % n] - pts[i]).cross(after - pts[(i + 3) % n]).dot(normal) > 0;
+      if (rest_ok && deviation < best_score) {
+        best_score = deviation;
+        best = i;
+      }
+    }
+    if (best < 0) break;
+    std::vector<int> quad, rest;
+    for (int k = 0; k < 4; ++k) quad.push_back(r[(best + k) % n]);
+    for (int k = 3; k < n + 1; ++k) rest.push_back(r[(best + k) % n]);
+    edges->add(quad.front(), quad.back());
+    *worst = std::max(*worst, best_score);
+    quads.push_back(std::move(quad));
+    *ring = std::move(rest);
+  }
+  return quads;
+}
+
+// `ring` cut entirely into good quads, or empty (the edge set then unchanged).
+std::vector<std::vector<int>> cutAllIntoQuads(const std::vector<Vec3>& positions,
+                                              std::vector<int> ring, EdgeSet* edges,
+                                              const PolygonCutOptions& options, double* worst) {
+  if (ring.size() % 2 != 0) return {};
+  const std::vector<long long> added_before = edges->added;
+  *worst = 0;
+  std::vector<std::vector<int>> quads = cutQuadsOff(positions, &ring, edges, options, worst);
+  std::vector<Vec3> pts;
+  for (int v : ring) pts.push_back(positions[v]);
+  double deviation = 0;
+  if (ring.size() == 4) {
+    const Vec3 q[4] = {pts[0], pts[1], pts[2], pts[3]};
+    if (goodQuad(q, polygonNormal(pts), options, &deviation)) {
+      *worst = std::max(*worst, deviation);
+      quads.push_back(std::move(ring));
+      return quads;
+    }
+  }
+  edges->added = added_before;
+  return {};
 }
 
 }  // namespace
 
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
                          const PolygonCutOptions& options) {
-  auto key = [](int a, int b) {
-    return (static_cast<long long>(std::min(a, b)) << 32) | std::max(a, b);
-  };
-  std::vector<long long> edges;
-  for (int f = 0; f < mesh->numFaces(); ++f)
-    for (int i = 0; i < mesh->faceSize(f); ++i)
-      edges.push_back(key(mesh->face(f)[i], mesh->face(f)[(i + 1) % mesh->faceSize(f)]));
-  std::sort(edges.begin(), edges.end());
-  auto isEdge = [&](int a, int b) { return std::binary_search(edges.begin(), edges.end(), key(a, b)); };
-  std::vector<long long> added;  // diagonals used so far (kept sorted)
-  auto used = [&](int a, int b) { return std::binary_search(added.begin(), added.end(), key(a, b)); };
-
+  EdgeSet edges(*mesh);
   PolygonMesh out;
   out.positions = mesh->positions;
   std::vector<char> out_flags;
@@ -163,57 +273,12 @@ int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
   for (int f = 0; f < mesh->numFaces(); ++f) {
     std::vector<int> ring(mesh->face(f), mesh->face(f) + mesh->faceSize(f));
     const char flag = flags && !flags->empty() ? (*flags)[f] : 0;
-    bool was_cut = false;
-    while (ring.size() > 4) {
-      const int n = static_cast<int>(ring.size());
-      std::vector<Vec3> pts;
-      for (int v : ring) pts.push_back(mesh->positions[v]);
-      const Vec3 normal = polygonNormal(pts);
-      int best = -1;
-      double best_score = 1e300;
-      for (int i = 0; i < n; ++i) {
-        // The quad ring[i], ring[i+1], ring[i+2], ring[i+3], cut along ring[i]–ring[i+3].
-        const int a = ring[i], d = ring[(i + 3) % n];
-        if (a == d || isEdge(a, d) || used(a, d)) continue;
-        const Vec3 q[4] = {pts[i], pts[(i + 1) % n], pts[(i + 2) % n], pts[(i + 3) % n]};
-        double worst = 0;
-        bool ok = true;
-        for (int k = 0; k < 4 && ok; ++k) {
-          const Vec3& prev = q[(k + 3) % 4];
-          const Vec3& next = q[(k + 1) % 4];
-          const double c = cornerAngle(prev, q[k], next);
-          // Convex, turning the polygon's way.
-          ok = c > options.min_corner && c < options.max_corner &&
-               (q[k] - prev).cross(next - q[k]).dot(normal) > 0;
-          worst = std::max(worst, std::abs(c - 1.5707963267948966));
-        }
-        if (!ok) continue;
-        const Vec3 n1 = (q[1] - q[0]).cross(q[3] - q[0]), n2 = (q[3] - q[2]).cross(q[1] - q[2]);
-        if (!(n1.norm() > 0 && n2.norm() > 0) ||
-            std::atan2(n1.cross(n2).norm(), n1.dot(n2)) > options.max_fold)
-          continue;
-        // The rest must stay convex where the cut meets it.
-        const Vec3& before = pts[(i + n - 1) % n];
-        const Vec3& after = pts[(i + 4) % n];
-        const bool rest_ok =
-            (pts[i] - before).cross(pts[(i + 3) % n] - pts[i]).dot(normal) > 0 &&
-            (pts[(i + 3) % n] - pts[i]).cross(after - pts[(i + 3) % n]).dot(normal) > 0;
-        if (!rest_ok) continue;
-        if (worst < best_score) {
-          best_score = worst;
-          best = i;
-        }
-      }
-      if (best < 0) break;
-      std::vector<int> quad, rest;
-      for (int k = 0; k < 4; ++k) quad.push_back(ring[(best + k) % n]);
-      for (int k = 3; k < n + 1; ++k) rest.push_back(ring[(best + k) % n]);
+    double worst = 0;
+    const std::vector<std::vector<int>> quads =
+        cutQuadsOff(mesh->positions, &ring, &edges, options, &worst);
+    for (const auto& quad : quads) {
       out.addFace(quad);
       out_flags.push_back(flag);
-      added.push_back(key(quad.front(), quad.back()));
-      std::sort(added.begin(), added.end());
-      ring = std::move(rest);
-      was_cut = true;
     }
     std::vector<std::vector<int>> fan = centreFan(&out, ring, options);
     if (fan.empty()) fan.push_back(ring);
@@ -221,11 +286,95 @@ int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
       out.addFace(face);
       out_flags.push_back(flag);
     }
-    cut += was_cut || fan.size() > 1;
+    cut += !quads.empty() || fan.size() > 1;
   }
   *mesh = std::move(out);
   if (flags) *flags = std::move(out_flags);
   return cut;
+}
+
+int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags, const PolygonCutOptions& options) {
+  const int nf = mesh->numFaces();
+  auto flagOf = [&](int f) { return flags && !flags->empty() ? (*flags)[f] : 0; };
+  // Directed edges of the odd faces: (from, to) -> face.
+  std::map<std::pair<int, int>, int> odd_edge;
+  for (int f = 0; f < nf; ++f) {
+    const int n = mesh->faceSize(f);
+    if (n % 2 == 0) continue;
+    for (int i = 0; i < n; ++i) odd_edge[{mesh->face(f)[i], mesh->face(f)[(i + 1) % n]}] = f;
+  }
+  // f's corners from b around to a (f runs a→b), then g's strictly between a and b.
+  auto joined = [&](int f, int g, int a, int b) {
+    std::vector<int> ring;
+    auto from = [&](int face, int start) {
+      const int n = mesh->faceSize(face);
+      int at = 0;
+      while (mesh->face(face)[at] != start) ++at;
+      std::vector<int> out;
+      for (int k = 0; k < n; ++k) out.push_back(mesh->face(face)[(at + k) % n]);
+      return out;
+    };
+    ring = from(f, b);                   // b … a
+    std::vector<int> rest = from(g, a);  // a … b
+    ring.insert(ring.end(), rest.begin() + 1, rest.end() - 1);
+    std::vector<int> sorted = ring;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ring.clear();
+    return ring;
+  };
+  EdgeSet edges(*mesh);
+  struct Join {
+    double worst;
+    int f, g, a, b;
+  };
+  std::vector<Join> joins;
+  for (const auto& [edge, f] : odd_edge) {
+    const auto it = odd_edge.find({edge.second, edge.first});
+    if (it == odd_edge.end() || it->second <= f || flagOf(f) != flagOf(it->second)) continue;
+    const int g = it->second;
+    if (mesh->faceSize(f) + mesh->faceSize(g) - 2 > kMaxJoinedCorners) continue;
+    const std::vector<int> ring = joined(f, g, edge.first, edge.second);
+    if (ring.empty()) continue;
+    double worst = 0;
+    if (!cutAllIntoQuads(mesh->positions, ring, &edges, options, &worst).empty())
+      joins.push_back({worst, f, g, edge.first, edge.second});
+    edges.added.clear();  // a trial: nothing is cut yet
+  }
+  std::sort(joins.begin(), joins.end(),
+            [](const Join& x, const Join& y) { return x.worst < y.worst; });
+  std::vector<char> used(nf, 0);
+  std::vector<std::vector<std::vector<int>>> replacement(nf);
+  int count = 0;
+  for (const Join& j : joins) {
+    if (used[j.f] || used[j.g]) continue;
+    double worst = 0;
+    // Again with the diagonals the joins before it added.
+    auto quads =
+        cutAllIntoQuads(mesh->positions, joined(j.f, j.g, j.a, j.b), &edges, options, &worst);
+    if (quads.empty()) continue;
+    used[j.f] = used[j.g] = 1;
+    replacement[j.f] = std::move(quads);
+    ++count;
+  }
+  if (count == 0) return 0;
+  PolygonMesh out;
+  out.positions = mesh->positions;
+  std::vector<char> out_flags;
+  for (int f = 0; f < nf; ++f) {
+    if (used[f] && replacement[f].empty()) continue;  // joined into its partner's quads
+    if (used[f]) {
+      for (const auto& quad : replacement[f]) {
+        out.addFace(quad);
+        out_flags.push_back(flagOf(f));
+      }
+      continue;
+    }
+    out.addFace(std::vector<int>(mesh->face(f), mesh->face(f) + mesh->faceSize(f)));
+    out_flags.push_back(flagOf(f));
+  }
+  *mesh = std::move(out);
+  if (flags && !flags->empty()) *flags = std::move(out_flags);
+  return count;
 }
 
 }  // namespace aq

@@ -13,22 +13,22 @@
 namespace aq {
 
 struct QuadPairingOptions {
-  double max_fold = 1.0;         // largest angle between the two triangles' normals (radians); default ~57°
-  double max_corner = 2.8;       // largest corner angle of the quad (radians; near π it is a triangle); default ~160°
-  double min_corner = 0.25;      // smallest corner angle (radians); default ~14°
+  double max_fold = 1.0;    // largest angle between the triangles' normals (radians); default ~57°
+  double max_corner = 2.8;  // largest corner angle (radians; near π a triangle); default ~160°
+  double min_corner = 0.25;  // smallest corner angle (radians); default ~14°
 };
 
 /// Faces (quads and the triangles left) over the same vertices, oriented
 /// like the triangles. Only edges with a triangle on each side are removed,
 /// so the border of the patch stays as it is.
-std::vector<std::vector<int>> pairTrianglesIntoQuads(const std::vector<Vec3>& positions,
-                                                     const std::vector<std::array<int, 3>>& triangles,
-                                                     const QuadPairingOptions& options = {});
+std::vector<std::vector<int>> pairTrianglesIntoQuads(
+    const std::vector<Vec3>& positions, const std::vector<std::array<int, 3>>& triangles,
+    const QuadPairingOptions& options = {});
 
 struct PolygonCutOptions {
   double min_corner = 0.5;  // smallest corner angle of a quad cut off (radians); default ~29°
   double max_corner = 2.5;  // largest (radians); default ~143°
-  double max_fold = 0.7;    // largest angle between the cut quad's two halves' normals; default 40°
+  double max_fold = 0.7;    // largest angle between the cut quad's halves' normals; default 40°
 };
 
 /// Cuts every face with more than four corners into quads (and one triangle
@@ -40,5 +40,14 @@ struct PolygonCutOptions {
 /// Returns the number of faces cut.
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
                          const PolygonCutOptions& options = {});
+
+/// Joins pairs of faces with an odd number of corners across a shared edge
+/// where their union cuts entirely into good quads (the cut's bounds in
+/// `options`), and replaces each such pair by those quads: a pentagon and a
+/// triangle beside it (a line ending next to a hole) become two quads instead
+/// of a quad and two triangles. Best-shaped joins first; faces with other
+/// flags never join; no vertex is added. Returns the number of pairs joined.
+int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
+                    const PolygonCutOptions& options = {});
 
 }  // namespace aq

@@ -65,7 +65,7 @@ TEST(PolygonCut, ANineGonWithStraightSidesBecomesQuadsAroundItsCentre) {
   const PolygonMeshCheck check = checkPolygonMesh(m);
   EXPECT_TRUE(check.valid());
   EXPECT_EQ(check.euler_characteristic, 1);
-  EXPECT_EQ(check.boundary_edges, 9);  // the polygon's sides, unchanged
+  EXPECT_EQ(check.boundary_edges, 9);       // the polygon's sides, unchanged
   for (int f = 0; f < m.numFaces(); ++f) {  // all facing +z, like the polygon
     const int* v = m.face(f);
     Vec3 n = Vec3::Zero();  // the area vector (a quad's middle corner may be straight)
@@ -80,14 +80,69 @@ TEST(PolygonCut, ANineGonWithStraightSidesBecomesQuadsAroundItsCentre) {
 TEST(PolygonCut, ACentreOutsideThePolygonIsNeverUsed) {
   PolygonMesh m;
   // A thin "C": the centroid lies outside.
-  m.positions = {{0, 0, 0}, {3, 0, 0}, {3, 0.2, 0}, {0.2, 0.2, 0}, {0.2, 2.8, 0},
-                 {3, 2.8, 0}, {3, 3, 0}, {0, 3, 0}};
+  m.positions = {{0, 0, 0},     {3, 0, 0},   {3, 0.2, 0}, {0.2, 0.2, 0},
+                 {0.2, 2.8, 0}, {3, 2.8, 0}, {3, 3, 0},   {0, 3, 0}};
   m.addFace({0, 1, 2, 3, 4, 5, 6, 7});
   cutPolygonsIntoQuads(&m);
   const PolygonMeshCheck check = checkPolygonMesh(m);
   EXPECT_TRUE(check.valid());
   EXPECT_EQ(check.euler_characteristic, 1);
   EXPECT_EQ(m.numVertices(), 8);  // no centre added
+}
+
+// A pentagon with a T-vertex (a line that ended at its neighbour) beside a
+// triangle: joined across their edge they are a hexagon that cuts into two
+// squares, where on its own the pentagon is a quad and a triangle.
+PolygonMesh pentagonBesideTriangle() {
+  PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {2, 1, 0}, {1, 1, 0}, {0, 1, 0}};
+  m.addFace({0, 1, 2, 4, 5});  // the pentagon, its corner 1 straight
+  m.addFace({2, 3, 4});        // the triangle on its diagonal side
+  return m;
+}
+
+Vec3 areaVector(const PolygonMesh& m, int f) {
+  Vec3 n = Vec3::Zero();
+  for (int i = 0; i < m.faceSize(f); ++i)
+    n += m.positions[m.face(f)[i]].cross(m.positions[m.face(f)[(i + 1) % m.faceSize(f)]]);
+  return 0.5 * n;
+}
+
+TEST(OddPolygonJoin, APentagonAndATriangleBecomeTwoSquares) {
+  PolygonMesh m = pentagonBesideTriangle();
+  std::vector<char> flags = {1, 1};
+  EXPECT_EQ(joinOddPolygons(&m, &flags), 1);
+  ASSERT_EQ(m.numFaces(), 2);
+  EXPECT_EQ(m.numVertices(), 6);  // no vertex added
+  EXPECT_EQ(flags, std::vector<char>(2, 1));
+  for (int f = 0; f < m.numFaces(); ++f) {
+    ASSERT_EQ(m.faceSize(f), 4);
+    EXPECT_NEAR(areaVector(m, f).z(), 1.0, 1e-12) << f;  // unit squares, facing +z
+  }
+  const PolygonMeshCheck check = checkPolygonMesh(m);
+  EXPECT_TRUE(check.valid());
+  EXPECT_EQ(check.euler_characteristic, 1);
+  EXPECT_EQ(check.boundary_edges, 6);
+}
+
+TEST(OddPolygonJoin, FacesWithOtherFlagsOrBadQuadsStay) {
+  PolygonMesh m = pentagonBesideTriangle();
+  std::vector<char> flags = {0, 1};  // a line cell beside a repaired patch
+  EXPECT_EQ(joinOddPolygons(&m, &flags), 0);
+  EXPECT_EQ(m.numFaces(), 2);
+  // Two triangles whose union is a sliver (a corner near 180°).
+  PolygonMesh sliver;
+  sliver.positions = {{0, 0, 0}, {1, 0, 0}, {0.5, 0.02, 0}, {0.5, -1, 0}};
+  sliver.addFace({0, 1, 2});
+  sliver.addFace({1, 0, 3});
+  EXPECT_EQ(joinOddPolygons(&sliver), 0);
+  EXPECT_EQ(sliver.numFaces(), 2);
+  // An even face never joins: a quad beside the triangle.
+  PolygonMesh even;
+  even.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 1.8, 0}};
+  even.addFace({0, 1, 2, 3});
+  even.addFace({3, 2, 4});
+  EXPECT_EQ(joinOddPolygons(&even), 0);
 }
 
 TEST(QuadPairing, KeepsOrientation) {

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
 #include <string>
 #include <tuple>
 
@@ -28,10 +29,11 @@ struct ShortRow {
 };
 constexpr ShortRow kShortRows[] = {
     // 60 thin non-manifold panels and 150 boundary loops, most smaller than
-    // a cell (3 vertices each are 450 of the budget): at 1000 the result has
-    // 1377 vertices anisotropically, 917 of them on the boundary, and 9 parts
-    // keep their own (coarsened) triangles; 79-82 % quads in uniform mode at
-    // 1000 and 2000.
+    // a cell (3 vertices each are 450 of the budget): about 1040 vertices
+    // (the small holes' corners, the repairs around the four wheel rims'
+    // dozen holes each, the parts no line set closes) stay whatever the
+    // spacing. At 1000: 1217 vertices anisotropically, 1228 uniformly (at 4x
+    // the target's spacing); 83 % quads uniformly at 2000.
     {"truck", aq::RemeshMode::Anisotropic, 1000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
@@ -142,4 +144,31 @@ TEST(RealMeshBoundary, SmallHolesDoNotKeepEveryCorner) {
   EXPECT_EQ(s.output.boundary_loops, 150);
   EXPECT_LT(s.output.boundary_edges, 1000);
   EXPECT_LT(s.output.vertices, 1500) << s.output.note;
+}
+
+// A mesh from elsewhere with 57 parts (Debian's assimp-testmodels): 35 of
+// them no line set closes, and they come back as their own triangles
+// coarsened to the spacing. Such parts are a vertex count the spacing no
+// longer changes, and where their topology stops the coarsening (holes keep
+// three vertices each) splitting them into quads doubled it. At 2000 the
+// result had 2417 vertices (anisotropic; the rims split) and 2759 (uniform:
+// its spacing search assumed vertices ∝ spacing⁻² and stopped at its bound);
+// now the split is kept only near the part's share of the budget, and the
+// search fits the fixed count (a + b / s²).
+TEST(MeshesFromElsewhere, AMultiPartFileMeetsTheBudget) {
+  const std::string path = "/usr/share/assimp/models/OBJ/regr01.obj";
+  if (!std::ifstream(path)) GTEST_SKIP() << "assimp-testmodels not installed: skipping";
+  aq::Pipeline pipeline;
+  pipeline.loadFile(path);
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    aq::RemeshOptions options;
+    options.mode = mode;
+    options.target_vertices = 2000;
+    pipeline.remesh(options);
+    const aq::Statistics& s = pipeline.statistics();
+    const std::string what = "regr01.obj @2000 " + s.mode;
+    aq::test::expectSameTopologyAsInput(pipeline, what);
+    EXPECT_NEAR(s.output.vertices, 2000, 0.05 * 2000) << what << ": " << s.output.note;
+    EXPECT_GE(s.output.quads, 0.85 * s.output.faces) << what;
+  }
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <queue>
 #include <unordered_map>
 
@@ -779,21 +780,39 @@ void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const Creas
   joinCreasesAtCorners(mesh, topo, network, graph);
   // The nodes on crease lines lie a hair beside the crease (the level is
   // set kLevelOffset above it): onto it exactly, so output vertices on a
-  // crease lie on the input's crease curve.
+  // crease lie on the input's crease curve. So do the crossings of other
+  // lines that lie as close (a short piece of a line beside a crease, which
+  // passes no crease vertex and is no crease line). The crease edge may be
+  // one of the node's face or, where the level passes a crease vertex, one
+  // at a corner of it (the face touches the crease at that vertex only).
+  // Where the coordinate across a crease changes slowly, a hair of a period
+  // is more than 1e-4 of a working edge: the bound is also a thousandth of
+  // the line spacing (the cube at 550-800 vertices, uniform, kept 1-5
+  // vertices 2e-6 to 2e-5 beside its edges).
+  const double tolerance = 1e-3 * graph->spacing;
   for (LineNode& node : graph->nodes) {
     if (node.kind != NodeKind::Crossing || node.face < 0) continue;
-    if (!graph->lines[node.lines[0]].crease && !graph->lines[node.lines[1]].crease) continue;
-    for (int k = 0; k < 3; ++k) {
-      const int h = 3 * node.face + k;
-      if (!crease_edge[topo.edge(h)]) continue;
+    double best = std::numeric_limits<double>::infinity();
+    Vec3 onto = node.position;
+    auto consider = [&](int h) {
+      if (!crease_edge[topo.edge(h)]) return;
       const Vec3& a = mesh.positions[topo.from(h)];
       const Vec3 d = mesh.positions[topo.to(h)] - a;
       const double len2 = d.squaredNorm();
-      if (!(len2 > 0)) continue;
+      if (!(len2 > 0)) return;
       const double t = std::clamp((node.position - a).dot(d) / len2, 0.0, 1.0);
       const Vec3 q = a + t * d;
-      if ((q - node.position).norm() <= 1e-4 * std::sqrt(len2)) node.position = q;
-    }
+      const double dist = (q - node.position).norm();
+      if (dist <= std::max(1e-4 * std::sqrt(len2), tolerance) && dist < best) best = dist, onto = q;
+    };
+    for (int k = 0; k < 3; ++k) consider(3 * node.face + k);
+    if (!(best < std::numeric_limits<double>::infinity()))
+      for (int k = 0; k < 3; ++k) {
+        const int v = topo.from(3 * node.face + k);
+        if (on_crease[v])
+          for (int h : topo.outgoing(v)) consider(h);
+      }
+    node.position = onto;
   }
 }
 

@@ -765,6 +765,35 @@ DenseLineBuilder::DenseLineBuilder(const TriangleMesh& mesh, const Topology& top
       field_(field),
       options_(options) {}
 
+void DenseLineBuilder::addLevelZero() {
+  if (!levels_.empty()) return;
+  levels_.push_back(refineForSpacing(mesh_, topology_, field_, 1e300));  // level 0: matched field
+  level_topology_.push_back(topology_);
+}
+
+double DenseLineBuilder::lineDensity() {
+  const PgpOptions& po = options_.pgp;
+  if (!po.curl_correction || mesh_.numVertices() == 0) return 1.0;
+  addLevelZero();
+  if (curl_cache_.empty()) curl_cache_.emplace_back();
+  std::vector<double>& scales = curl_cache_[0];
+  if (scales.empty()) scales = computeCurlScales(mesh_, topology_, levels_[0].field, po);
+  std::vector<double> vertex_area(mesh_.numVertices(), 0.0);
+  for (const auto& t : mesh_.triangles) {
+    const double a = (mesh_.positions[t[1]] - mesh_.positions[t[0]])
+                         .cross(mesh_.positions[t[2]] - mesh_.positions[t[0]])
+                         .norm() /
+                     6;
+    for (int v : t) vertex_area[v] += a;
+  }
+  double area = 0, weighted = 0;
+  for (int v = 0; v < mesh_.numVertices(); ++v) {
+    area += vertex_area[v];
+    weighted += vertex_area[v] * std::exp(scales[2 * v] + scales[2 * v + 1]);
+  }
+  return area > 0 && std::isfinite(weighted) ? weighted / area : 1.0;
+}
+
 DenseLines DenseLineBuilder::build(double spacing) {
   using Clock = std::chrono::steady_clock;
   auto ms = [](Clock::time_point t) {
@@ -773,10 +802,7 @@ DenseLines DenseLineBuilder::build(double spacing) {
   if (!(spacing > 0) || !std::isfinite(spacing))
     throw InvalidInputError("dense lines: spacing must be positive");
   const auto t0 = Clock::now();
-  if (levels_.empty()) {
-    levels_.push_back(refineForSpacing(mesh_, topology_, field_, 1e300));  // level 0: matched field
-    level_topology_.push_back(topology_);
-  }
+  addLevelZero();
   // Levels needed: mean edge length halves per level.
   const double len0 = meanEdgeLength(mesh_, topology_);
   auto multiplier = [&](int level) {

@@ -208,8 +208,15 @@ class DenseLineBuilder {
                    const DenseLinesOptions& options = {},
                    const std::vector<int>* face_origin = nullptr);
   DenseLines build(double spacing);
+  /// How many more vertices than area / s² the lines of spacing s give: the
+  /// curl correction scales each family's density by e^{s₁} and e^{s₂}, and
+  /// this is the area-weighted mean of e^{s₁ + s₂} (1 without it). Solved
+  /// once (the scales do not depend on the spacing) and reused by build().
+  double lineDensity();
 
  private:
+  void addLevelZero();
+
   const std::vector<int>* face_origin_;
   const TriangleMesh& mesh_;
   const Topology& topology_;

@@ -351,6 +351,9 @@ bool betterCandidate(const C& a, const C& b, int target) {
 // truck at 1000 (60 parts, 150 boundary loops) holds about 1040 vertices
 // whatever the spacing, and at 4x has 1228 (1563 at the old bound of 2x).
 constexpr double kMinUniformSpacing = 0.5, kMaxUniformSpacing = 4.0;
+// The uniform search stops within this share of the target (the budget's
+// tolerance is 5 %): every further try costs a parameterization.
+constexpr double kUniformSearchTolerance = 0.04;
 
 // The uniform search's next spacing after a try at `spacing` gave `vertices`
 // (and the one before at `previous_spacing`, 0 if none). A mesh of spacing s
@@ -395,7 +398,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   InstalledGraph best_graph;
   double best_spacing = spacing0;
   bool have_best = false;
-  double spacing = spacing0;
+  // The curl correction makes the lines denser in places: the search starts
+  // where its mean density predicts the target (the first try's count over
+  // the target was 1.04-1.40 on the real meshes at 2000, and the density
+  // predicts it within 1 % on most of them; holes and repairs add more).
+  double spacing = options.spacing > 0 ? spacing0 : spacing0 * std::sqrt(builder_->lineDensity());
   double previous_spacing = 0;
   int previous_vertices = 0;
   const int max_tries = options.spacing > 0 ? 1 : 8;
@@ -422,7 +429,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       have_best = true;
     }
     progress("extraction", static_cast<double>(it + 1) / max_tries);
-    if (best.valid && std::abs(best.vertices - target) <= 0.03 * target) break;
+    if (best.valid && std::abs(best.vertices - target) <= kUniformSearchTolerance * target) break;
     const double previous = spacing;
     spacing = nextUniformSpacing(spacing, v, previous_spacing, previous_vertices, target);
     previous_spacing = previous;

@@ -176,6 +176,34 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
   });
 }
 
+// Output vertices on a crease lie on it at other budgets too: where the
+// coordinate across a crease changes slowly, the nodes of the line along it
+// lay 2-5e-6 beside the cube's edges (1-5 of them at 550, 650, 700 and 800
+// vertices, uniform), beyond the old snapping bound of 1e-4 of an edge.
+TEST(Creases, CubeVerticesOnItsEdgesLieOnThemAtEveryBudget) {
+  for (const int target : {550, 700, 800}) {
+    aq::Pipeline p;
+    p.loadSoup(aq::shapes::cube(12), "cube");
+    aq::RemeshOptions o;
+    o.mode = aq::RemeshMode::Uniform;
+    o.target_vertices = target;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    int beside = 0;
+    for (const aq::Vec3& q : p.result().positions) {
+      int exact = 0, near = 0;
+      for (int k = 0; k < 3; ++k) {
+        const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
+        exact += d < 1e-12;
+        near += d < 1e-4;
+      }
+      beside += near >= 2 && exact < 2;
+    }
+    EXPECT_EQ(beside, 0) << target;
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid()) << target;
+  }
+}
+
 // The same on a coarse cube at a small budget: every crease stage (field
 // constraints, snapping, corner joins, crease lines) on a run small enough
 // for the sanitizer build (the two tests around it are left to the native

@@ -352,12 +352,7 @@ PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& tr
   // (a quad mesh of edge e has about area / e² vertices) or below the
   // unsplit mesh. The truck's four rims held 85-94 vertices each at 1000
   // and 2000, for a share of 2-4.
-  double area = 0;
-  for (const auto& t : own.triangles)
-    area += 0.5 * (own.positions[t[1]] - own.positions[t[0]])
-                      .cross(own.positions[t[2]] - own.positions[t[0]])
-                      .norm();
-  const double share = area / (coarsen_edge * coarsen_edge);
+  const double share = surfaceArea(own) / (coarsen_edge * coarsen_edge);
   if (split.numVertices() > 1.5 * std::max(share, static_cast<double>(kFewCells)) &&
       split.numVertices() > part.numVertices())
     return part;

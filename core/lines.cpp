@@ -779,12 +779,9 @@ double DenseLineBuilder::lineDensity() {
   std::vector<double>& scales = curl_cache_[0];
   if (scales.empty()) scales = computeCurlScales(mesh_, topology_, levels_[0].field, po);
   std::vector<double> vertex_area(mesh_.numVertices(), 0.0);
-  for (const auto& t : mesh_.triangles) {
-    const double a = (mesh_.positions[t[1]] - mesh_.positions[t[0]])
-                         .cross(mesh_.positions[t[2]] - mesh_.positions[t[0]])
-                         .norm() /
-                     6;
-    for (int v : t) vertex_area[v] += a;
+  for (int f = 0; f < mesh_.numFaces(); ++f) {
+    const double a = triangleArea(mesh_, f) / 3;
+    for (int v : mesh_.triangles[f]) vertex_area[v] += a;
   }
   double area = 0, weighted = 0;
   for (int v = 0; v < mesh_.numVertices(); ++v) {

@@ -43,4 +43,16 @@ PolygonMesh toPolygonMesh(const TriangleMesh& mesh) {
   return out;
 }
 
+double triangleArea(const TriangleMesh& mesh, int f) {
+  const auto& t = mesh.triangles[f];
+  const Vec3& a = mesh.positions[t[0]];
+  return 0.5 * (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a).norm();
+}
+
+double surfaceArea(const TriangleMesh& mesh) {
+  double area = 0;
+  for (int f = 0; f < mesh.numFaces(); ++f) area += triangleArea(mesh, f);
+  return area;
+}
+
 }  // namespace aq

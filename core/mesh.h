@@ -47,6 +47,11 @@ struct BoundingBox {
 
 BoundingBox boundingBox(const std::vector<Vec3>& points);
 
+/// Area of triangle f.
+double triangleArea(const TriangleMesh& mesh, int f);
+/// Sum of the triangles' areas.
+double surfaceArea(const TriangleMesh& mesh);
+
 /// Fan-triangulates every polygon (used for viewers and error metrics).
 TriangleMesh triangulate(const PolygonMesh& mesh);
 

@@ -84,9 +84,7 @@ SideSums measureSide(const TriangleMesh& from, const AabbTree& to, const Distanc
   std::vector<double> cumulative(nt);
   double total = 0;
   for (int f = 0; f < nt; ++f) {
-    const auto& t = from.triangles[f];
-    const Vec3& a = from.positions[t[0]];
-    total += 0.5 * (from.positions[t[1]] - a).cross(from.positions[t[2]] - a).norm();
+    total += triangleArea(from, f);
     cumulative[f] = total;
   }
   int hint = -1;

@@ -242,14 +242,7 @@ int denseBucket(int target_vertices) {
   return bucket;
 }
 
-double Pipeline::normalizedArea() const {
-  double area = 0;
-  for (const auto& t : normalized_.triangles)
-    area += 0.5 * (normalized_.positions[t[1]] - normalized_.positions[t[0]])
-                      .cross(normalized_.positions[t[2]] - normalized_.positions[t[0]])
-                      .norm();
-  return area;
-}
+double Pipeline::normalizedArea() const { return surfaceArea(normalized_); }
 
 Pipeline::Candidate Pipeline::extractCandidate(std::vector<char> keep) const {
   ExtractOptions eo;
@@ -683,10 +676,7 @@ void Pipeline::setResult(Candidate&& best, int target) {
     int t = 0;
     for (int f = 0; f < result_.numFaces(); ++f)
       for (int k = 0; k + 2 < result_.faceSize(f); ++k, ++t) {
-        const auto& tr = tris.triangles[t];
-        const double a = 0.5 * (tris.positions[tr[1]] - tris.positions[tr[0]])
-                                   .cross(tris.positions[tr[2]] - tris.positions[tr[0]])
-                                   .norm();
+        const double a = triangleArea(tris, t);
         total_area += a;
         if (repaired_faces_[f]) repaired_area += a;
       }
@@ -843,12 +833,7 @@ bool sameCreaseOptions(const CreaseOptions& a, const CreaseOptions& b) {
 // area (measured on the real models); faces already small count once.
 int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
   std::vector<double> areas(mesh.numFaces());
-  for (int f = 0; f < mesh.numFaces(); ++f) {
-    const auto& t = mesh.triangles[f];
-    areas[f] = 0.5 * (mesh.positions[t[1]] - mesh.positions[t[0]])
-                         .cross(mesh.positions[t[2]] - mesh.positions[t[0]])
-                         .norm();
-  }
+  for (int f = 0; f < mesh.numFaces(); ++f) areas[f] = triangleArea(mesh, f);
   constexpr double kFacesPerSquare = 5.9;
   for (int m = 1; m < 4; ++m) {
     const double h = m * spacing / 2;

@@ -140,10 +140,6 @@ std::vector<std::vector<int>> centreFan(PolygonMesh* mesh, const std::vector<int
   return faces;
 }
 
-}  // namespace
-
-namespace {
-
 // Joins whose union has more corners are not tried (their cuts are long).
 constexpr int kMaxJoinedCorners = 12;
 

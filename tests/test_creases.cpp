@@ -135,6 +135,27 @@ void remeshWithCreases(const aq::TriangleMesh& shape, const char* name, int targ
   }
 }
 
+// Vertices of a remeshed unit cube on its edges: `on` lie on an edge to
+// rounding (two coordinates 0 or 1 within 1e-12), `beside` within `near`
+// of one but not on it.
+struct CubeEdgeVertices {
+  int on = 0, beside = 0;
+};
+CubeEdgeVertices cubeEdgeVertices(const std::vector<aq::Vec3>& positions, double near) {
+  CubeEdgeVertices out;
+  for (const aq::Vec3& q : positions) {
+    int exact = 0, close = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
+      exact += d < 1e-12;
+      close += d < near;
+    }
+    out.on += exact >= 2;
+    out.beside += close >= 2 && exact < 2;
+  }
+  return out;
+}
+
 // The pipeline with creases on: the cube's edges are kept as output edges
 // (crease points within 0.2 % of the diagonal of one), its corners are
 // vertices, the output has the cube's topology, and it is closer to the cube
@@ -160,19 +181,9 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
     }
     EXPECT_EQ(corners, 8);
     // Output vertices on the cube's edges lie on them (to rounding), none a hair beside.
-    int beside = 0, on_edge = 0;
-    for (const aq::Vec3& q : p.result().positions) {
-      int exact = 0, near = 0;
-      for (int k = 0; k < 3; ++k) {
-        const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
-        exact += d < 1e-12;
-        near += d < 1e-5;
-      }
-      on_edge += exact >= 2;
-      beside += near >= 2 && exact < 2;
-    }
-    EXPECT_GT(on_edge, 8);
-    EXPECT_EQ(beside, 0);
+    const CubeEdgeVertices edge = cubeEdgeVertices(p.result().positions, 1e-5);
+    EXPECT_GT(edge.on, 8);
+    EXPECT_EQ(edge.beside, 0);
   });
 }
 
@@ -189,17 +200,7 @@ TEST(Creases, CubeVerticesOnItsEdgesLieOnThemAtEveryBudget) {
     o.target_vertices = target;
     o.creases.angle = 35.0 * M_PI / 180.0;
     p.remesh(o);
-    int beside = 0;
-    for (const aq::Vec3& q : p.result().positions) {
-      int exact = 0, near = 0;
-      for (int k = 0; k < 3; ++k) {
-        const double d = std::min(std::abs(q[k]), std::abs(q[k] - 1));
-        exact += d < 1e-12;
-        near += d < 1e-4;
-      }
-      beside += near >= 2 && exact < 2;
-    }
-    EXPECT_EQ(beside, 0) << target;
+    EXPECT_EQ(cubeEdgeVertices(p.result().positions, 1e-4).beside, 0) << target;
     EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid()) << target;
   }
 }

@@ -303,20 +303,7 @@ std::vector<int> faceComponents(const Topology& topo, const LineGraph& graph,
 // about as many as at the edge length itself).
 PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& triangles,
                             double coarsen_edge) {
-  std::vector<int> local(mesh.numVertices(), -1);
-  TriangleMesh own;
-  for (int t : triangles) {
-    std::array<int, 3> tri;
-    for (int k = 0; k < 3; ++k) {
-      int& l = local[mesh.triangles[t][k]];
-      if (l < 0) {
-        l = own.numVertices();
-        own.positions.push_back(mesh.positions[mesh.triangles[t][k]]);
-      }
-      tri[k] = l;
-    }
-    own.triangles.push_back(tri);
-  }
+  const TriangleMesh own = subMesh(mesh, triangles);
   auto paired = [&](const std::vector<std::array<int, 3>>& tris) {
     PolygonMesh part;
     std::vector<int> used(own.numVertices(), -1);

@@ -544,11 +544,12 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   auto tryPrefix = [&](int prefix) { return extract(sequence.keepMask(prefix, nl)); };
   // 1. The prefix whose count is nearest the target. The sequence's counts
   //    are exact for the lines' own mesh (the cell guard), but the repairs
-  //    add the vertices of their patches and --quads-only those of its
-  //    midpoints: the ratio of the sequence's count to the candidate's
-  //    corrects the count the prefix is looked up for (twice at most; halfway
-  //    where the corrected prefix is worse).
-  auto prefixFor = [&](int count) {
+  //    add the vertices of their patches and of the parts left as their own
+  //    triangles (both set by the target's edge, not by the prefix), and
+  //    --quads-only multiplies the count by its midpoints. The first
+  //    correction takes that model from the first try, the second the secant
+  //    through both (halfway where the corrected prefix is worse).
+  auto prefixFor = [&](double count) {
     int p = 0;
     while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
     if (p < last &&
@@ -556,13 +557,25 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
       ++p;
     return p;
   };
+  auto linesCountFor = [&](const Candidate& c, int p, int previous_p, int previous_vertices) {
+    const double lines = sequence.vertex_count[p];
+    if (previous_p >= 0 && sequence.vertex_count[previous_p] != lines) {
+      const double slope =
+          (c.vertices - previous_vertices) / (lines - sequence.vertex_count[previous_p]);
+      if (slope > 0) return lines + (target - c.vertices) / slope;
+    }
+    const double own = c.extraction.mesh.numVertices();
+    const double multiplier = own > 0 ? c.vertices / own : 1.0;
+    return target / multiplier - (own - lines);
+  };
   int prefix = prefixFor(target);
   Candidate best = tryPrefix(prefix);
+  int previous_prefix = -1, previous_vertices = 0;
   for (int correction = 0; correction < 2 && best.valid && best.vertices > 0 &&
                            std::abs(best.vertices - target) > 0.025 * target && affordable();
        ++correction) {
-    int corrected = prefixFor(static_cast<int>(
-        std::lround(static_cast<double>(target) * sequence.vertex_count[prefix] / best.vertices)));
+    int corrected =
+        prefixFor(std::max(linesCountFor(best, prefix, previous_prefix, previous_vertices), 1.0));
     if (corrected == prefix) break;
     Candidate c = tryPrefix(corrected);
     if (!betterCandidate(c, best, target)) {
@@ -573,6 +586,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
       if (!betterCandidate(c, best, target)) break;
       corrected = half;
     }
+    previous_prefix = prefix;
+    previous_vertices = best.vertices;
     best = std::move(c);
     prefix = corrected;
   }

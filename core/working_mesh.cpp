@@ -22,7 +22,8 @@ constexpr double kFlatTolerance = 1e-7;
 // halfedge (-1 on a boundary).
 class MutableMesh {
  public:
-  MutableMesh(const TriangleMesh& mesh, const Topology& topology) : pos(mesh.positions), tri(mesh.triangles) {
+  MutableMesh(const TriangleMesh& mesh, const Topology& topology)
+      : pos(mesh.positions), tri(mesh.triangles) {
     twin.resize(3 * tri.size());
     for (int h = 0; h < static_cast<int>(twin.size()); ++h) twin[h] = topology.twin(h);
     origin.resize(tri.size());
@@ -194,6 +195,33 @@ double longestEdge(const TriangleMesh& m) {
   return std::sqrt(l2);
 }
 
+// The input face holding the centroid of every face a flip made (exact: the
+// faces lie in the plane of the input faces they came from), searched among
+// the faces of its own component: parts of an assembly often touch along
+// coincident walls (a block in a plate's hole), and a face given to the
+// other part's wall would join the parts in every later stage.
+void relocateFlippedFaces(const TriangleMesh& input, const Topology& topology,
+                          const std::vector<char>& relocate, WorkingMesh* out) {
+  const std::vector<int>& component = topology.faceComponent();
+  std::vector<std::vector<int>> moved(topology.numComponents());
+  for (int f = 0; f < out->mesh.numFaces(); ++f)
+    if (relocate[f]) moved[component[out->face_origin[f]]].push_back(f);
+  std::vector<std::vector<int>> faces_of(topology.numComponents());
+  for (int f = 0; f < input.numFaces(); ++f)
+    if (!moved[component[f]].empty()) faces_of[component[f]].push_back(f);
+  for (int c = 0; c < topology.numComponents(); ++c) {
+    if (moved[c].empty()) continue;
+    const std::vector<int>& own = faces_of[c];
+    const AabbTree tree(subMesh(input, own));
+    for (int f : moved[c]) {
+      const auto& t = out->mesh.triangles[f];
+      const Vec3 centroid =
+          (out->mesh.positions[t[0]] + out->mesh.positions[t[1]] + out->mesh.positions[t[2]]) / 3.0;
+      out->face_origin[f] = own[tree.closestPoint(centroid).face];
+    }
+  }
+}
+
 }  // namespace
 
 WorkingMesh refineLongEdges(const TriangleMesh& input, const Topology& topology,
@@ -241,17 +269,7 @@ WorkingMesh refineLongEdges(const TriangleMesh& input, const Topology& topology,
   out.mesh.positions = std::move(m.pos);
   out.mesh.triangles = std::move(m.tri);
   out.face_origin = std::move(m.origin);
-  // The input face holding the centroid of every face a flip made (exact:
-  // the faces lie in the plane of the input faces they came from).
-  if (std::find(m.relocate.begin(), m.relocate.end(), 1) != m.relocate.end()) {
-    const AabbTree tree(input);
-    for (int f = 0; f < out.mesh.numFaces(); ++f) {
-      if (!m.relocate[f]) continue;
-      const auto& t = out.mesh.triangles[f];
-      const Vec3 c = (out.mesh.positions[t[0]] + out.mesh.positions[t[1]] + out.mesh.positions[t[2]]) / 3.0;
-      out.face_origin[f] = tree.closestPoint(c, out.face_origin[f]).face;
-    }
-  }
+  relocateFlippedFaces(input, topology, m.relocate, &out);
   out.longest_edge = longestEdge(out.mesh);
   out.resolved = out.resolved && (options.max_edge <= 0.0 || out.longest_edge <= options.max_edge);
   return out;

@@ -111,45 +111,60 @@ TEST(AnisotropicPipeline, VolumeWeightChangesTheMeshAndScaleDoesNot) {
   EXPECT_GT(ev_share, 0.1 * sum);
 }
 
-TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargeting) {
-  for (const char* model : {"fandisk.obj", "rocker-arm.obj", "spot.obj"}) {
-    AQ_REQUIRE_SHARED_MODEL(path, model);
-    aq::Pipeline p;
-    p.loadFile(path);
-    aq::RemeshOptions options;
-    options.target_vertices = 2000;
-    p.remesh(options);
-    const int dense = p.eliminationSequence().vertex_count.front();
-    int reached = 0, budgets = 0;
-    ASSERT_GT(dense, 4000) << model;
-    for (int target : {300, 500, 800, 1200, 1600, 2000, 3000, dense}) {
-      p.retarget(target);
-      const std::string what = std::string(model) + " @" + std::to_string(target);
-      expectSameTopologyAsInput(p, what);
-      // Whole lines are removed, and on a CAD part one line can hold hundreds
-      // of nodes: a budget is met within 5 % or the statistics say why not.
-      // Far below the bucket (300 of 8000 dense vertices) the lines left are
-      // long and every removal would let a cell wrap around a part of the
-      // model: the count stays above the budget, and says so.
-      const auto& out = p.statistics().output;
-      if (out.target_reached) {
-        EXPECT_NEAR(out.vertices, target, 0.05 * target) << what;
-        EXPECT_TRUE(out.note.empty()) << what;
-      } else {
-        EXPECT_FALSE(out.note.empty()) << what;
-        if (target >= 800)
-          EXPECT_NEAR(out.vertices, target, 0.10 * target) << what << ": " << out.note;
-        else
-          EXPECT_LT(out.vertices, 2 * target) << what << ": " << out.note;
-      }
-      reached += out.target_reached;
-      ++budgets;
-      // Few vertices leave the field's singularities a larger share of the faces.
-      EXPECT_GE(quadFraction(p), target >= 800 ? 0.85 : 0.7) << what;
+namespace {
+
+// Remeshes a model at 2000 and retargets it from 300 to its dense count
+// (the slider's path: no metrics).
+void expectValidForEveryBudgetByRetargeting(const char* model) {
+  AQ_REQUIRE_SHARED_MODEL(path, model);
+  aq::Pipeline p;
+  p.loadFile(path);
+  aq::RemeshOptions options;
+  options.target_vertices = 2000;
+  p.remesh(options);
+  const int dense = p.eliminationSequence().vertex_count.front();
+  int reached = 0, budgets = 0;
+  ASSERT_GT(dense, 4000) << model;
+  for (int target : {300, 500, 800, 1200, 1600, 2000, 3000, dense}) {
+    p.retarget(target, false);
+    const std::string what = std::string(model) + " @" + std::to_string(target);
+    expectSameTopologyAsInput(p, what);
+    // Whole lines are removed, and on a CAD part one line can hold hundreds
+    // of nodes: a budget is met within 5 % or the statistics say why not.
+    // Far below the bucket (300 of 8000 dense vertices) the lines left are
+    // long and every removal would let a cell wrap around a part of the
+    // model: the count stays above the budget, and says so.
+    const auto& out = p.statistics().output;
+    if (out.target_reached) {
+      EXPECT_NEAR(out.vertices, target, 0.05 * target) << what;
+      EXPECT_TRUE(out.note.empty()) << what;
+    } else {
+      EXPECT_FALSE(out.note.empty()) << what;
+      if (target >= 800)
+        EXPECT_NEAR(out.vertices, target, 0.10 * target) << what << ": " << out.note;
+      else
+        EXPECT_LT(out.vertices, 2 * target) << what << ": " << out.note;
     }
-    std::printf("%s: %d of %d budgets within 5 %%\n", model, reached, budgets);
-    EXPECT_GE(reached, budgets - 3) << model;
+    reached += out.target_reached;
+    ++budgets;
+    // Few vertices leave the field's singularities a larger share of the faces.
+    EXPECT_GE(quadFraction(p), target >= 800 ? 0.85 : 0.7) << what;
   }
+  std::printf("%s: %d of %d budgets within 5 %%\n", model, reached, budgets);
+  EXPECT_GE(reached, budgets - 3) << model;
+}
+
+}  // namespace
+
+// One test per model: ctest runs them side by side.
+TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargetingFandisk) {
+  expectValidForEveryBudgetByRetargeting("fandisk.obj");
+}
+TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargetingRockerArm) {
+  expectValidForEveryBudgetByRetargeting("rocker-arm.obj");
+}
+TEST(AnisotropicPipeline, ValidForEveryBudgetByRetargetingSpot) {
+  expectValidForEveryBudgetByRetargeting("spot.obj");
 }
 
 namespace {

@@ -1,6 +1,6 @@
 // --quads-only through the whole pipeline: 100 % quads, the input's
-// topology, the budget counted on the final mesh, in both modes, exact
-// retargeting, and the real models of ../shared/models at 2000.
+// topology, the budget counted on the final mesh, in both modes, and exact
+// retargeting (the real models of ../shared/models: test_real_meshes.cpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -12,24 +12,7 @@
 #include "shapes.h"
 #include "test_util.h"
 
-namespace {
-
-using aq::test::expectSameTopologyAsInput;
-
-// What --quads-only promises of every result: all quads, the input's
-// topology, statistics that describe the final mesh.
-void expectPureQuads(const aq::Pipeline& p, const std::string& what) {
-  const auto& s = p.statistics();
-  expectSameTopologyAsInput(p, what);
-  EXPECT_TRUE(s.output.quads_only) << what;
-  EXPECT_EQ(s.output.quads, s.output.faces)
-      << what << ": triangles " << s.output.triangles << ", other " << s.output.other_polygons;
-  EXPECT_EQ(s.output.faces, p.result().numFaces()) << what;
-  EXPECT_EQ(s.output.vertices, p.result().numVertices()) << what;
-  EXPECT_EQ(s.quality.quad_fraction, 1.0) << what;
-}
-
-}  // namespace
+using aq::test::expectPureQuads;
 
 TEST(QuadsOnly, TorusInBothModes) {
   aq::Pipeline p;
@@ -97,64 +80,3 @@ TEST(QuadsOnly, MeshWithBoundary) {
     EXPECT_LE(v.z(), 3.0 + 1e-9);
   }
 }
-
-// ---- the real models -------------------------------------------------------
-
-namespace {
-
-// Models that miss the RMS bound at 2000 vertices (BENCHMARKS.md): printed
-// as SHORT and asserted only when strict. With the anisotropic field between
-// the dense and the output spacing (session 11) the quad-dominant results
-// have more singularities, so more odd faces to pair by midpoints: the
-// x-end idler is 31 % above the quad-dominant RMS, the truck 69 %, the
-// tray 14 %, the scorpion 13 %, the bunny 12 %, the lily 11 %.
-bool shortOnRms(const std::string& file) {
-  for (const char* name : {"prusa_x_end_idler.obj", "truck.obj", "trimesh_tray_bottom.obj",
-                           "scorpion.obj", "stanford-bunny.obj", "lilium.obj"})
-    if (file == name) return true;
-  return false;
-}
-
-// One model at 2000 vertices with --quads-only: pure quads and the input's
-// topology, the budget within 5 %, and the RMS within 10 % of the
-// quad-dominant result at the same target.
-void checkModel(const std::string& file, bool strict) {
-  AQ_REQUIRE_SHARED_MODEL(path, file);
-  const int target = 2000;
-  aq::Pipeline p;
-  p.loadFile(path);
-  aq::RemeshOptions options;
-  options.target_vertices = target;
-  options.quads_only = true;
-  p.remesh(options);
-  const std::string what = file + " @" + std::to_string(target);
-  expectPureQuads(p, what);
-  const aq::Statistics pure = p.statistics();
-  options.quads_only = false;
-  p.remesh(options);
-  const aq::Statistics dominant = p.statistics();
-  const bool rms_short = shortOnRms(file);
-  std::printf("%s: quads-only %d vertices RMS %.5f, quad-dominant %d vertices RMS %.5f (%.2f)%s\n",
-              what.c_str(), pure.output.vertices, pure.error.rms, dominant.output.vertices,
-              dominant.error.rms, pure.error.rms / dominant.error.rms, rms_short ? "  SHORT" : "");
-  EXPECT_NEAR(pure.output.vertices, target, 0.05 * target) << what << ": " << pure.output.note;
-  if (strict || !rms_short) {
-    EXPECT_LE(pure.error.rms, 1.10 * dominant.error.rms) << what;
-  }
-}
-
-std::string testName(const ::testing::TestParamInfo<const char*>& info) {
-  return aq::test::modelTestName(info.param);
-}
-
-class QuadsOnlyModel : public ::testing::TestWithParam<const char*> {};
-
-}  // namespace
-
-// AQ_STRICT_ACCEPTANCE=1 also asserts the bounds on the short models.
-TEST_P(QuadsOnlyModel, AllQuadsTopologyAndBudget) {
-  checkModel(GetParam(), aq::test::strictAcceptance());
-}
-
-INSTANTIATE_TEST_SUITE_P(SharedModels, QuadsOnlyModel,
-                         ::testing::ValuesIn(aq::test::sharedModelFiles()), testName);

@@ -3,9 +3,9 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <cctype>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,14 +28,27 @@ inline bool strictAcceptance() {
 // The meshes of ../shared/models (its README: sources and licences), for
 // the tests that sweep every one of them.
 inline const std::vector<const char*>& sharedModelFiles() {
-  static const std::vector<const char*> files = {
-      "boot.obj",          "cheburashka.obj",         "fandisk.obj",
-      "fertility.obj",     "kitten.obj",              "lilium.obj",
-      "plane_holes.obj",   "prusa_extruder_cover.obj", "prusa_x_end_idler.obj",
-      "rocker-arm.obj",    "scorpion.obj",            "skull_lowres.obj",
-      "spot.obj",          "stanford-bunny.obj",      "suzanne.obj",
-      "teapot.obj",        "trimesh_featuretype.obj", "trimesh_plate_holes.obj",
-      "trimesh_tray_bottom.obj", "truck.obj",         "voron_xy_joint_right_lower.obj"};
+  static const std::vector<const char*> files = {"boot.obj",
+                                                 "cheburashka.obj",
+                                                 "fandisk.obj",
+                                                 "fertility.obj",
+                                                 "kitten.obj",
+                                                 "lilium.obj",
+                                                 "plane_holes.obj",
+                                                 "prusa_extruder_cover.obj",
+                                                 "prusa_x_end_idler.obj",
+                                                 "rocker-arm.obj",
+                                                 "scorpion.obj",
+                                                 "skull_lowres.obj",
+                                                 "spot.obj",
+                                                 "stanford-bunny.obj",
+                                                 "suzanne.obj",
+                                                 "teapot.obj",
+                                                 "trimesh_featuretype.obj",
+                                                 "trimesh_plate_holes.obj",
+                                                 "trimesh_tray_bottom.obj",
+                                                 "truck.obj",
+                                                 "voron_xy_joint_right_lower.obj"};
   return files;
 }
 
@@ -87,6 +100,19 @@ inline void expectSameTopologyAsInput(const Pipeline& p, const std::string& what
   EXPECT_EQ(c.components, in.components) << what;
   EXPECT_EQ(c.boundary_loops, in.boundary_loops) << what;
   EXPECT_EQ(c.degenerate_faces, 0) << what;
+}
+
+/// What --quads-only promises of every result: all quads, the input's
+/// topology, statistics that describe the final mesh.
+inline void expectPureQuads(const Pipeline& p, const std::string& what) {
+  const auto& s = p.statistics();
+  expectSameTopologyAsInput(p, what);
+  EXPECT_TRUE(s.output.quads_only) << what;
+  EXPECT_EQ(s.output.quads, s.output.faces)
+      << what << ": triangles " << s.output.triangles << ", other " << s.output.other_polygons;
+  EXPECT_EQ(s.output.faces, p.result().numFaces()) << what;
+  EXPECT_EQ(s.output.vertices, p.result().numVertices()) << what;
+  EXPECT_EQ(s.quality.quad_fraction, 1.0) << what;
 }
 
 }  // namespace aq::test

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
 
 #include "aabb_tree.h"
 #include "errors.h"
@@ -12,13 +13,6 @@
 
 namespace aq {
 namespace {
-
-double area(const TriangleMesh& m) {
-  double a = 0;
-  for (const auto& t : m.triangles)
-    a += 0.5 * (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]).norm();
-  return a;
-}
 
 double minAngleDeg(const TriangleMesh& m) {
   double best = 180;
@@ -52,7 +46,19 @@ void expectSameSurface(const TriangleMesh& input, const WorkingMesh& w) {
     ASSERT_LT(w.face_origin[f], input.numFaces());
     EXPECT_GT(faceNormal(w.mesh, f).dot(faceNormal(input, w.face_origin[f])), 0.0) << "face " << f;
   }
-  EXPECT_NEAR(area(w.mesh), area(input), 1e-9 * area(input));
+  EXPECT_NEAR(surfaceArea(w.mesh), surfaceArea(input), 1e-9 * surfaceArea(input));
+  // Each component's faces come from one input component, and no two from the same.
+  const Topology in_topo(input), w_topo(w.mesh);
+  std::vector<std::set<int>> origin_components(w_topo.numComponents());
+  for (int f = 0; f < w.mesh.numFaces(); ++f)
+    origin_components[w_topo.faceComponent()[f]].insert(in_topo.faceComponent()[w.face_origin[f]]);
+  std::set<int> seen;
+  for (const auto& c : origin_components) {
+    EXPECT_EQ(c.size(), 1u) << "a working component's faces come from several input components";
+    if (!c.empty()) {
+      EXPECT_TRUE(seen.insert(*c.begin()).second) << "two working components on one input one";
+    }
+  }
   // Every vertex lies on the input surface, and every face's centroid lies on its origin face
   // (up to the rounding of a point location).
   const AabbTree tree(input);
@@ -62,7 +68,8 @@ void expectSameSurface(const TriangleMesh& input, const WorkingMesh& w) {
     const auto& t = w.mesh.triangles[f];
     const Vec3 c = (w.mesh.positions[t[0]] + w.mesh.positions[t[1]] + w.mesh.positions[t[2]]) / 3.0;
     const auto& o = input.triangles[w.face_origin[f]];
-    const Vec3 q = closestPointOnTriangle(c, input.positions[o[0]], input.positions[o[1]], input.positions[o[2]]);
+    const Vec3 q = closestPointOnTriangle(c, input.positions[o[0]], input.positions[o[1]],
+                                          input.positions[o[2]]);
     EXPECT_LT((q - c).norm(), tolerance) << "face " << f << " outside its origin";
   }
 }
@@ -103,9 +110,26 @@ TEST(WorkingMesh, NeedlesOfAFlatStripBecomeAZigzagNotAFan) {
   expectSameSurface(strip, w);
 }
 
+// Parts of an assembly touch along coincident walls (regr01.obj: a block in
+// a plate's hole). A face that a flip makes is located again on the input,
+// and was once given the other part's coincident face: the two parts then
+// shared faces in every later stage, and at 1000-2000 vertices the plate,
+// the block and a fin all came back as their own triangles.
+TEST(WorkingMesh, FlippedFacesStayOnTheirOwnPartWhereTwoPartsCoincide) {
+  TriangleMesh strips;  // two coplanar 10 × 0.01 strips, one inside the other's span
+  strips.positions = {{0, 0, 0},   {10, 0, 0},  {10, 0.01, 0},  {0, 0.01, 0},
+                      {0.5, 0, 0}, {9.5, 0, 0}, {9.5, 0.01, 0}, {0.5, 0.01, 0}};
+  strips.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 6, 5}, {4, 7, 6}};
+  WorkingMeshOptions o;
+  o.max_edge = 0.05;
+  const WorkingMesh w = refineLongEdges(strips, Topology(strips), o);
+  EXPECT_TRUE(w.resolved);
+  expectSameSurface(strips, w);
+}
+
 TEST(WorkingMesh, CurvedSurfaceKeepsItsShapeAndTopology) {
-  for (const TriangleMesh& m : {shapes::torus(1.0, 0.3, 12, 6), shapes::cylinder(0.5, 2.0, 8, 2),
-                                shapes::icosphere(1)}) {
+  for (const TriangleMesh& m :
+       {shapes::torus(1.0, 0.3, 12, 6), shapes::cylinder(0.5, 2.0, 8, 2), shapes::icosphere(1)}) {
     WorkingMeshOptions o;
     o.max_edge = 0.1;
     const WorkingMesh w = refineLongEdges(m, Topology(m), o);

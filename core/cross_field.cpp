@@ -435,6 +435,61 @@ void averageOverRings(const Topology& topology, const std::vector<double>& area,
   }
 }
 
+// Solves the block-diagonal system (one block per component; vertices of
+// no component get 0) one component at a time: conjugate gradients share
+// their step lengths over all the blocks, so the whole system converged at
+// the pace of its worst-conditioned part (a 57-part assembly took 432
+// iterations, one part takes about 20). A free component (no alignment)
+// takes the smallest eigenvector of its own block.
+Eigen::VectorXcd solvePerComponent(const std::vector<Eigen::Triplet<Complex>>& triplets,
+                                   const Eigen::VectorXcd& rhs, const Eigen::VectorXcd& z0,
+                                   const std::vector<int>& component, const std::vector<char>& free,
+                                   const std::vector<double>& area,
+                                   const CrossFieldOptions& options) {
+  const int nv = static_cast<int>(component.size());
+  const int nc = static_cast<int>(free.size());
+  std::vector<int> local(nv, -1), size(nc, 0);
+  for (int v = 0; v < nv; ++v)
+    if (component[v] >= 0) local[v] = size[component[v]]++;
+  std::vector<std::vector<int>> vertices(nc);
+  for (int c = 0; c < nc; ++c) vertices[c].reserve(size[c]);
+  for (int v = 0; v < nv; ++v)
+    if (component[v] >= 0) vertices[component[v]].push_back(v);
+  std::vector<std::vector<Eigen::Triplet<Complex>>> blocks(nc);
+  for (const auto& t : triplets) {
+    const int c = component[t.row()];
+    if (c >= 0) blocks[c].emplace_back(local[t.row()], local[t.col()], t.value());
+  }
+  Eigen::VectorXcd z = Eigen::VectorXcd::Zero(nv);
+  for (int c = 0; c < nc; ++c) {
+    const int n = size[c];
+    if (n == 0) continue;
+    SparseMatrix block(n, n);
+    block.setFromTriplets(blocks[c].begin(), blocks[c].end());
+    std::vector<Eigen::Triplet<Complex>>().swap(blocks[c]);
+    HermitianSolver solver;
+    if (!solver.compute(std::move(block), options.direct_solver_max_vertices))
+      throw InvalidInputError("cross field: factorization failed (degenerate mesh?)");
+    const std::vector<int>& own = vertices[c];
+    Eigen::VectorXcd x;
+    if (free[c]) {
+      std::vector<double> mass(n);
+      for (int i = 0; i < n; ++i) mass[i] = area[own[i]];
+      x = solver.smallestEigenvector(mass, std::vector<char>(n, 1), options.eigen_iterations,
+                                     options.eigen_refinements);
+    } else {
+      Eigen::VectorXcd b(n), guess(n);
+      for (int i = 0; i < n; ++i) {
+        b[i] = rhs[own[i]];
+        guess[i] = z0[own[i]];
+      }
+      x = solver.solve(b, guess);
+    }
+    for (int i = 0; i < n; ++i) z[own[i]] = x[i];
+  }
+  return z;
+}
+
 }  // namespace
 
 Vec3 transportVector(const Vec3& v, const Vec3& n_from, const Vec3& n_to) {
@@ -654,8 +709,6 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     triplets.emplace_back(v, v, diagonal[v] * (1.0 + kShift) + a + kShift);
     rhs[v] = a * target[v];
   }
-  Eigen::SparseMatrix<Complex> K(nv, nv);
-  K.setFromTriplets(triplets.begin(), triplets.end());
   // Components with no alignment at all: the globally smoothest field, the smallest
   // eigenvector of the connection Laplacian, from the same factorization
   // or multigrid hierarchy (below).
@@ -668,26 +721,13 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     if (component[v] >= 0)
       pull[component[v]] += fixed[v] ? 1.0 : options.alignment_weight * field.alignment[v];
   std::vector<char> free(nc, 0);
-  bool any_free = false;
-  for (int c = 0; c < nc; ++c) any_free |= (free[c] = pull[c] <= kFreeComponent);
+  for (int c = 0; c < nc; ++c) free[c] = pull[c] <= kFreeComponent;
   for (int v = 0; v < nv; ++v)
     if (component[v] < 0 || free[component[v]]) rhs[v] = 0.0;  // exactly: no solve needed
-  HermitianSolver solver;
-  if (!solver.compute(std::move(K), options.direct_solver_max_vertices))
-    throw InvalidInputError("cross field: factorization failed (degenerate mesh?)");
-  // Start the iterative solve from the targets (the answer where alignment dominates).
+  // Start the iterative solves from the targets (the answer where alignment dominates).
   Eigen::VectorXcd z0(nv);
   for (int v = 0; v < nv; ++v) z0[v] = rhs[v] != 0.0 ? target[v] : 0.0;
-  Eigen::VectorXcd z = solver.solve(rhs, z0);
-
-  if (any_free) {
-    std::vector<char> mask(nv, 0);
-    for (int v = 0; v < nv; ++v) mask[v] = component[v] >= 0 && free[component[v]];
-    const Eigen::VectorXcd x =
-        solver.smallestEigenvector(area, mask, options.eigen_iterations, options.eigen_refinements);
-    for (int v = 0; v < nv; ++v)
-      if (component[v] >= 0 && free[component[v]]) z[v] = x[v];
-  }
+  const Eigen::VectorXcd z = solvePerComponent(triplets, rhs, z0, component, free, area, options);
 
   field.directions.resize(nv);
   for (int v = 0; v < nv; ++v) {

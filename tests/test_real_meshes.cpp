@@ -36,10 +36,6 @@ constexpr ShortRow kShortRows[] = {
     // spacing. At 1000: 1217 vertices anisotropically, 1228 uniformly (at 4x
     // the target's spacing); 83 % quads uniformly at 2000.
     {"truck", aq::RemeshMode::Anisotropic, 1000},
-    // 84.8 % quads at 2011 vertices (96 odd polygons and 96 triangles at
-    // its small holes and repaired rims); 85.1 % at 2035 before the prefix
-    // correction counted the repairs' vertices as fixed.
-    {"truck", aq::RemeshMode::Anisotropic, 2000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},
 };

@@ -440,9 +440,10 @@ void averageOverRings(const Topology& topology, const std::vector<double>& area,
 // their step lengths over all the blocks, so the whole system converged at
 // the pace of its worst-conditioned part (a 57-part assembly took 432
 // iterations, one part takes about 20). A free component (no alignment)
-// takes the smallest eigenvector of its own block.
+// takes the smallest eigenvector of its own block; the others start their
+// iterative solve from the targets (the answer where alignment dominates).
 Eigen::VectorXcd solvePerComponent(const std::vector<Eigen::Triplet<Complex>>& triplets,
-                                   const Eigen::VectorXcd& rhs, const Eigen::VectorXcd& z0,
+                                   const Eigen::VectorXcd& rhs, const std::vector<Complex>& target,
                                    const std::vector<int>& component, const std::vector<char>& free,
                                    const std::vector<double>& area,
                                    const CrossFieldOptions& options) {
@@ -481,7 +482,7 @@ Eigen::VectorXcd solvePerComponent(const std::vector<Eigen::Triplet<Complex>>& t
       Eigen::VectorXcd b(n), guess(n);
       for (int i = 0; i < n; ++i) {
         b[i] = rhs[own[i]];
-        guess[i] = z0[own[i]];
+        guess[i] = b[i] != 0.0 ? target[own[i]] : 0.0;
       }
       x = solver.solve(b, guess);
     }
@@ -710,8 +711,7 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
     rhs[v] = a * target[v];
   }
   // Components with no alignment at all: the globally smoothest field, the smallest
-  // eigenvector of the connection Laplacian, from the same factorization
-  // or multigrid hierarchy (below).
+  // eigenvector of their own block of the connection Laplacian (solvePerComponent).
   std::vector<int> component(nv, -1);
   for (int f = 0; f < mesh.numFaces(); ++f)
     for (int c = 0; c < 3; ++c) component[mesh.triangles[f][c]] = topology.faceComponent()[f];
@@ -722,12 +722,8 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
       pull[component[v]] += fixed[v] ? 1.0 : options.alignment_weight * field.alignment[v];
   std::vector<char> free(nc, 0);
   for (int c = 0; c < nc; ++c) free[c] = pull[c] <= kFreeComponent;
-  for (int v = 0; v < nv; ++v)
-    if (component[v] < 0 || free[component[v]]) rhs[v] = 0.0;  // exactly: no solve needed
-  // Start the iterative solves from the targets (the answer where alignment dominates).
-  Eigen::VectorXcd z0(nv);
-  for (int v = 0; v < nv; ++v) z0[v] = rhs[v] != 0.0 ? target[v] : 0.0;
-  const Eigen::VectorXcd z = solvePerComponent(triplets, rhs, z0, component, free, area, options);
+  const Eigen::VectorXcd z =
+      solvePerComponent(triplets, rhs, target, component, free, area, options);
 
   field.directions.resize(nv);
   for (int v = 0; v < nv; ++v) {

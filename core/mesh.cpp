@@ -55,11 +55,9 @@ double surfaceArea(const TriangleMesh& mesh) {
   return area;
 }
 
-TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces,
-                     std::vector<int>* vertex_of) {
+TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces) {
   std::vector<int> local(mesh.numVertices(), -1);
   TriangleMesh out;
-  if (vertex_of) vertex_of->clear();
   for (int f : faces) {
     std::array<int, 3> tri;
     for (int k = 0; k < 3; ++k) {
@@ -67,7 +65,6 @@ TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces,
       if (local[v] < 0) {
         local[v] = out.numVertices();
         out.positions.push_back(mesh.positions[v]);
-        if (vertex_of) vertex_of->push_back(v);
       }
       tri[k] = local[v];
     }

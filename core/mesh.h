@@ -53,9 +53,8 @@ double triangleArea(const TriangleMesh& mesh, int f);
 double surfaceArea(const TriangleMesh& mesh);
 
 /// The given faces of a mesh with only the vertices they use (numbered in
-/// order of first use); `vertex_of` receives each new vertex's old index.
-TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces,
-                     std::vector<int>* vertex_of = nullptr);
+/// order of first use).
+TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces);
 
 /// Fan-triangulates every polygon (used for viewers and error metrics).
 TriangleMesh triangulate(const PolygonMesh& mesh);

@@ -31,6 +31,7 @@
 #include <vector>
 
 #include "errors.h"
+#include "memory.h"
 #include "pipeline.h"
 #include "shapes.h"
 
@@ -273,6 +274,7 @@ std::string markdown(const json& results) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  aq::retainFreedMemory();
   int runs = 5, target = 2000;
   bool generated_inputs = true, huge = false, quick = false, uniform = true;
   std::string models_arg = "all", json_path, md_path, child, generated_list, from_json;

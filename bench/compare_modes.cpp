@@ -19,11 +19,13 @@
 #include <vector>
 
 #include "errors.h"
+#include "memory.h"
 #include "pipeline.h"
 
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  aq::retainFreedMemory();
   std::vector<int> budgets = {500, 1000, 2000, 4000};
   std::vector<std::string> models;
   std::string out_path;
@@ -63,7 +65,8 @@ int main(int argc, char** argv) {
   std::vector<Summary> summaries(weights.size());
 
   std::ostringstream table;
-  table << "| model | target | mode | vertices | faces | quads % | Hausdorff | RMS | RMS aniso/uniform | time ms |\n"
+  table << "| model | target | mode | vertices | faces | quads % | Hausdorff | RMS | RMS "
+           "aniso/uniform | time ms |\n"
         << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& path : models) {
     aq::Pipeline pipeline;
@@ -106,26 +109,33 @@ int main(int argc, char** argv) {
         if (uniform)
           std::snprintf(mode, sizeof mode, "uniform");
         else
-          std::snprintf(mode, sizeof mode, "anisotropic %.2f:%.2f", options.alpha_n, options.alpha_v);
+          std::snprintf(mode, sizeof mode, "anisotropic %.2f:%.2f", options.alpha_n,
+                        options.alpha_v);
         char row[512];
-        std::snprintf(row, sizeof row, "| %s | %d | %s | %d | %d | %.1f | %.5f | %.5f | %s | %.0f |\n", name.c_str(),
+        std::snprintf(row, sizeof row,
+                      "| %s | %d | %s | %d | %d | %.1f | %.5f | %.5f | %s | %.0f |\n", name.c_str(),
                       budget, mode, s.output.vertices, s.output.faces,
-                      s.output.faces ? 100.0 * s.output.quads / s.output.faces : 0.0, s.error.hausdorff, s.error.rms,
-                      uniform || uniform_rms <= 0 ? "" : std::to_string(s.error.rms / uniform_rms).substr(0, 5).c_str(),
+                      s.output.faces ? 100.0 * s.output.quads / s.output.faces : 0.0,
+                      s.error.hausdorff, s.error.rms,
+                      uniform || uniform_rms <= 0
+                          ? ""
+                          : std::to_string(s.error.rms / uniform_rms).substr(0, 5).c_str(),
                       ms);
         table << row;
         std::fputs(row, stderr);
       }
     }
   }
-  table << "\n| αn : αv | rows | geometric mean RMS aniso/uniform | aniso RMS ≥ uniform | aniso Hausdorff > uniform |\n"
+  table << "\n| αn : αv | rows | geometric mean RMS aniso/uniform | aniso RMS ≥ uniform | aniso "
+           "Hausdorff > uniform |\n"
         << "|---|---|---|---|---|\n";
   for (size_t w = 0; w < weights.size(); ++w) {
     const Summary& sum = summaries[w];
     char row[256];
     std::snprintf(row, sizeof row, "| %.2f : %.2f | %d | %.3f | %d | %d |\n", weights[w].first,
-                  weights[w].second, sum.rows, sum.rows ? std::exp(sum.log_ratio_sum / sum.rows) : 0.0,
-                  sum.not_better, sum.hausdorff_worse);
+                  weights[w].second, sum.rows,
+                  sum.rows ? std::exp(sum.log_ratio_sum / sum.rows) : 0.0, sum.not_better,
+                  sum.hausdorff_worse);
     table << row;
   }
   std::fputs(table.str().c_str(), stdout);

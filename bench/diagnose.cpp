@@ -10,18 +10,20 @@
 #include <vector>
 
 #include "clean.h"
+#include "cross_field.h"
+#include "curvature.h"
 #include "errors.h"
+#include "extract.h"
 #include "io.h"
+#include "lines.h"
+#include "memory.h"
 #include "pipeline.h"
 #include "working_mesh.h"
-#include "curvature.h"
-#include "cross_field.h"
-#include "lines.h"
-#include "extract.h"
 
 namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
+  aq::retainFreedMemory();
   std::vector<int> budgets = {2000};
   double scale_factor = 1.0, lambda = 1.0;
   std::string dump;
@@ -58,7 +60,9 @@ int main(int argc, char** argv) {
     const aq::Topology topo(m);
     double area = 0, maxe = 0, sume = 0;
     for (const auto& t : m.triangles) {
-      area += 0.5 * (m.positions[t[1]] - m.positions[t[0]]).cross(m.positions[t[2]] - m.positions[t[0]]).norm();
+      area += 0.5 * (m.positions[t[1]] - m.positions[t[0]])
+                        .cross(m.positions[t[2]] - m.positions[t[0]])
+                        .norm();
       for (int k = 0; k < 3; ++k) {
         const double l = (m.positions[t[(k + 1) % 3]] - m.positions[t[k]]).norm();
         maxe = std::max(maxe, l);
@@ -78,15 +82,18 @@ int main(int argc, char** argv) {
         for (const auto& t : w.mesh.triangles) {
           double mn = 1e9;
           for (int k = 0; k < 3; ++k) {
-            const aq::Vec3 u = w.mesh.positions[t[(k + 1) % 3]] - w.mesh.positions[t[k]], v = w.mesh.positions[t[(k + 2) % 3]] - w.mesh.positions[t[k]];
+            const aq::Vec3 u = w.mesh.positions[t[(k + 1) % 3]] - w.mesh.positions[t[k]],
+                           v = w.mesh.positions[t[(k + 2) % 3]] - w.mesh.positions[t[k]];
             mn = std::min(mn, std::atan2(u.cross(v).norm(), u.dot(v)) * 57.3);
           }
-          bad1 += mn < 1; bad5 += mn < 5;
+          bad1 += mn < 1;
+          bad5 += mn < 5;
         }
         for (const auto& t : m.triangles) {
           double mn = 1e9;
           for (int k = 0; k < 3; ++k) {
-            const aq::Vec3 u = m.positions[t[(k + 1) % 3]] - m.positions[t[k]], v = m.positions[t[(k + 2) % 3]] - m.positions[t[k]];
+            const aq::Vec3 u = m.positions[t[(k + 1) % 3]] - m.positions[t[k]],
+                           v = m.positions[t[(k + 2) % 3]] - m.positions[t[k]];
             mn = std::min(mn, std::atan2(u.cross(v).norm(), u.dot(v)) * 57.3);
           }
           in1 += mn < 1;
@@ -105,28 +112,37 @@ int main(int argc, char** argv) {
           const std::string stem = dump + "/" + fs::path(path).stem().string();
           FILE* f = std::fopen((stem + "-W.obj").c_str(), "w");
           for (const auto& q : w.mesh.positions) std::fprintf(f, "v %g %g %g\n", q[0], q[1], q[2]);
-          for (const auto& t : w.mesh.triangles) std::fprintf(f, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
+          for (const auto& t : w.mesh.triangles)
+            std::fprintf(f, "f %d %d %d\n", t[0] + 1, t[1] + 1, t[2] + 1);
           std::fclose(f);
           f = std::fopen((stem + "-sing.obj").c_str(), "w");
           for (const auto& sg : field.singularities) {
             const auto& t = w.mesh.triangles[sg.face];
-            const aq::Vec3 c = (w.mesh.positions[t[0]] + w.mesh.positions[t[1]] + w.mesh.positions[t[2]]) / 3.0;
-            std::fprintf(f, "v %g %g %g %s\n", c[0], c[1], c[2], sg.index_quarters > 0 ? "1 0 0" : "0 0 1");
+            const aq::Vec3 c =
+                (w.mesh.positions[t[0]] + w.mesh.positions[t[1]] + w.mesh.positions[t[2]]) / 3.0;
+            std::fprintf(f, "v %g %g %g %s\n", c[0], c[1], c[2],
+                         sg.index_quarters > 0 ? "1 0 0" : "0 0 1");
           }
           std::fclose(f);
           // The field's first direction as short segments at a subset of vertices.
           f = std::fopen((stem + "-field.obj").c_str(), "w");
           int nseg = 0;
-          for (int v = 0; v < w.mesh.numVertices(); v += std::max(1, w.mesh.numVertices() / 20000)) {
-            const aq::Vec3 p0 = w.mesh.positions[v], d = 0.3 * s * field.directions[v], e = 0.3 * s * field.normals[v].cross(field.directions[v]);
-            std::fprintf(f, "v %g %g %g\nv %g %g %g\nv %g %g %g\nv %g %g %g\nl %d %d\nl %d %d\n", (p0 - d)[0], (p0 - d)[1], (p0 - d)[2], (p0 + d)[0], (p0 + d)[1], (p0 + d)[2],
-                         (p0 - e)[0], (p0 - e)[1], (p0 - e)[2], (p0 + e)[0], (p0 + e)[1], (p0 + e)[2], 4 * nseg + 1, 4 * nseg + 2, 4 * nseg + 3, 4 * nseg + 4);
+          for (int v = 0; v < w.mesh.numVertices();
+               v += std::max(1, w.mesh.numVertices() / 20000)) {
+            const aq::Vec3 p0 = w.mesh.positions[v], d = 0.3 * s * field.directions[v],
+                           e = 0.3 * s * field.normals[v].cross(field.directions[v]);
+            std::fprintf(f, "v %g %g %g\nv %g %g %g\nv %g %g %g\nv %g %g %g\nl %d %d\nl %d %d\n",
+                         (p0 - d)[0], (p0 - d)[1], (p0 - d)[2], (p0 + d)[0], (p0 + d)[1],
+                         (p0 + d)[2], (p0 - e)[0], (p0 - e)[1], (p0 - e)[2], (p0 + e)[0],
+                         (p0 + e)[1], (p0 + e)[2], 4 * nseg + 1, 4 * nseg + 2, 4 * nseg + 3,
+                         4 * nseg + 4);
             ++nseg;
           }
           std::fclose(f);
         }
         int pos = 0, neg = 0, other = 0;
-        for (const auto& sg : field.singularities) (sg.index_quarters == 1 ? pos : sg.index_quarters == -1 ? neg : other)++;
+        for (const auto& sg : field.singularities)
+          (sg.index_quarters == 1 ? pos : sg.index_quarters == -1 ? neg : other)++;
         t0 = std::chrono::steady_clock::now();
         aq::DenseLineBuilder builder(w.mesh, wt, field);
         aq::DenseLines dense = builder.build(s);
@@ -134,10 +150,14 @@ int main(int argc, char** argv) {
         aq::Extraction ex = aq::extractMesh(dense.graph);
         const aq::PolygonMeshCheck c = aq::checkPolygonMesh(ex.mesh);
         const int bad = aq::replaceFailedComponents(w.mesh, wt, dense.graph, dense.input_face, &ex);
-        std::printf(" | W=%d (%.0f ms) curv %.0f ms sing=%zu (+%d -%d o%d sum%+d) field %.0f ms | dense m=%d lev=%d V=%d chi=%d/%d valid=%d badcomp=%d singfaces=%d (%.0f ms)",
-                    w.mesh.numFaces(), ms_w, ms_c, field.singularities.size(), pos, neg, other, aq::singularityIndexSumQuarters(field) - 4 * p.statistics().input.euler_characteristic, ms_f, dense.frequency_multiplier,
-                    dense.refinement_levels, c.referenced_vertices, c.euler_characteristic,
-                    p.statistics().input.euler_characteristic, c.valid(), bad, dense.param.numSingularFaces(), ms_d);
+        std::printf(
+            " | W=%d (%.0f ms) curv %.0f ms sing=%zu (+%d -%d o%d sum%+d) field %.0f ms | dense "
+            "m=%d lev=%d V=%d chi=%d/%d valid=%d badcomp=%d singfaces=%d (%.0f ms)",
+            w.mesh.numFaces(), ms_w, ms_c, field.singularities.size(), pos, neg, other,
+            aq::singularityIndexSumQuarters(field) - 4 * p.statistics().input.euler_characteristic,
+            ms_f, dense.frequency_multiplier, dense.refinement_levels, c.referenced_vertices,
+            c.euler_characteristic, p.statistics().input.euler_characteristic, c.valid(), bad,
+            dense.param.numSingularFaces(), ms_d);
       }
       std::printf("\n");
     }

@@ -11,6 +11,7 @@
 
 #include "errors.h"
 #include "io.h"
+#include "memory.h"
 #include "pipeline.h"
 
 namespace {
@@ -183,6 +184,7 @@ class ProgressPrinter {
 }  // namespace
 
 int main(int argc, char** argv) {
+  aq::retainFreedMemory();
   Arguments args;
   try {
     args = parseArguments(argc, argv);

@@ -33,8 +33,9 @@ add_executable(aq_tests
   test_creases.cpp
   test_quads_only.cpp
   test_real_meshes.cpp
+  test_main.cpp
 )
-target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest GTest::gtest_main)
+target_link_libraries(aq_tests PRIVATE aq_core GTest::gtest)
 target_compile_options(aq_tests PRIVATE -Wall -Wextra)
 # GoogleTest and Eigen are parsed once, not in each of the suites (see core/CMakeLists.txt).
 target_precompile_headers(aq_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <vector> <string>

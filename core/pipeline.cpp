@@ -700,24 +700,41 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.target_vertices = target;
   const int v = result_.numVertices();
   stats_.output.target_reached = target <= 0 || std::abs(v - target) <= kTargetTolerance * target;
-  stats_.output.note.clear();
+  // The notes say what the user did not get, each for its own reason.
+  std::vector<std::string> notes;
   if (!best.valid) {
-    stats_.output.note =
-        "no line set gave a mesh with the input's topology; input triangles returned";
-    if (options_.quads_only) stats_.output.note += " (not made into quads)";
+    notes.push_back("no line set gave a mesh with the input's topology; input triangles returned" +
+                    std::string(options_.quads_only ? " (not made into quads)" : ""));
   } else if (best.replaced > 0) {
-    stats_.output.note = std::to_string(best.replaced) +
-                         " part(s) that no line set closes remeshed from their own triangles "
-                         "(coarsened to the spacing; quads where larger than a few cells)" +
-                         (options_.quads_only ? " (made into pure quads)" : "");
-  } else if (!stats_.output.target_reached) {
-    const int dense_vertices = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
-    stats_.output.note =
-        !sequence_.vertex_count.empty() && v < target && best.removed == 0
-            ? "target not reachable: the dense lines give only " + std::to_string(v) + " vertices"
-            : "target vertex count not reached within 5% (got " + std::to_string(v) +
-                  (dense_vertices > 0 ? ", dense " + std::to_string(dense_vertices) : "") + ")";
+    notes.push_back(std::to_string(best.replaced) +
+                    " part(s) that no line set closes remeshed from their own triangles "
+                    "(coarsened to the spacing; quads where larger than a few cells)" +
+                    (options_.quads_only ? " (made into pure quads)" : ""));
   }
+  if (best.valid && !stats_.output.target_reached) notes.push_back(targetNote(v, target, best));
+  stats_.output.note.clear();
+  for (const std::string& n : notes)
+    stats_.output.note += (stats_.output.note.empty() ? "" : "; ") + n;
+}
+
+std::string Pipeline::targetNote(int vertices, int target, const Candidate& best) const {
+  const std::string got = std::to_string(vertices);
+  if (vertices < target) {
+    const int dense = sequence_.vertex_count.empty() ? 0 : sequence_.vertex_count.front();
+    if (!sequence_.vertex_count.empty() && best.removed == 0)
+      return "target not reachable: the dense lines give only " + got + " vertices";
+    return "target vertex count not reached within 5% (got " + got +
+           (dense > 0 ? ", dense " + std::to_string(dense) : "") + ")";
+  }
+  // Over the target: every part, hole and handle needs vertices of its own
+  // (a boundary loop at least three), whatever the budget.
+  const Statistics::Input& in = stats_.input;
+  const int genus =
+      std::max(0, (2 * in.components - in.euler_characteristic - in.boundary_loops) / 2);
+  return "target " + std::to_string(target) + " not reached: " + got +
+         " vertices are the fewest found for an input of " + std::to_string(in.components) +
+         " part(s), " + std::to_string(in.boundary_loops) + " boundary loop(s) and genus " +
+         std::to_string(genus);
 }
 
 bool Pipeline::retarget(int target_vertices, bool with_metrics) {

@@ -35,10 +35,10 @@ struct RemeshOptions {
   int target_vertices = 2000;  // output vertex budget
   double spacing = 0.0;        // dense line spacing / diagonal; 0 = automatic
   RemeshMode mode = RemeshMode::Anisotropic;
-  double alpha_n = 0.5;        // weight of the normal-variation term (paper §III; default 0.5)
-  double alpha_v = 0.5;        // weight of the volume term (default 0.5)
-  double max_aspect = 16.0;    // elimination guard: longest face side / shortest
-  double dense_factor = 4.0;   // anisotropic: dense lines have this × the budget's vertices
+  double alpha_n = 0.5;       // weight of the normal-variation term (paper §III; default 0.5)
+  double alpha_v = 0.5;       // weight of the volume term (default 0.5)
+  double max_aspect = 16.0;   // elimination guard: longest face side / shortest
+  double dense_factor = 4.0;  // anisotropic: dense lines have this × the budget's vertices
   // The working mesh (working_mesh.h) resolves the dense spacing s: its edges
   // are at most m·s/2, with m the smallest of 1…4 that keeps it within this
   // many triangles (the parameterization then runs at m·s and multiplies its
@@ -54,7 +54,7 @@ struct RemeshOptions {
   // the input surface; target_vertices counts the split mesh (V + E + F of
   // the quad-dominant one, about 4 × its vertices).
   bool quads_only = false;
-  CleanOptions clean;          // repair tolerances
+  CleanOptions clean;  // repair tolerances
   // Sharp creases kept as lines (creases.h). Off by default in this release
   // (angle 0); --crease-angle 35 turns them on.
   CreaseOptions creases = {0.0};
@@ -173,11 +173,11 @@ class Pipeline {
     std::vector<char> keep;
     Extraction extraction;
     int vertices = 0;
-    int removed = 0;       // lines removed
-    bool valid = false;    // the input's topology
+    int removed = 0;     // lines removed
+    bool valid = false;  // the input's topology
     int repaired_cells = 0;
     double repaired_area = 0;
-    int replaced = 0;      // parts left as input triangles
+    int replaced = 0;           // parts left as input triangles
     long long repair_work = 0;  // what its repair cost (CellRepairReport::work)
   };
   Candidate extractCandidate(std::vector<char> keep) const;
@@ -205,6 +205,9 @@ class Pipeline {
   Candidate chooseExtraction(int target) const;
   /// Installs a candidate as the result (input units, statistics).
   void setResult(Candidate&& best, int target);
+  /// Why the result misses the target (output.note): too few lines, or too many parts, holes
+  /// and handles for the budget.
+  std::string targetNote(int vertices, int target, const Candidate& best) const;
   /// The count the budget applies to: with --quads-only the vertices of
   /// makePureQuads(mesh) (the quad-dominant ones and the midpoints that join
   /// its odd faces), else V.
@@ -232,7 +235,7 @@ class Pipeline {
   Creases creases_;                   // of normalized_, for creases_options_
   CreaseOptions creases_options_;
   bool creases_detected_ = false;
-  PrincipalCurvature curvature_;      // of normalized_ (metrics)
+  PrincipalCurvature curvature_;  // of normalized_ (metrics)
   // The working mesh, its topology, curvature and field, and what they were
   // built for (reused while the spacing and scale stay the same).
   WorkingMesh working_;
@@ -241,18 +244,18 @@ class Pipeline {
   double working_spacing_ = 0, working_field_scale_ = 0;
   RemeshOptions working_options_;
   std::unique_ptr<DenseLineBuilder> builder_;  // over the working mesh; owns refined levels
-  LineGraph graph_;               // dense lines (normalized units)
-  const TriangleMesh* graph_mesh_ = nullptr;  // the mesh graph_ was traced on, and its topology
+  LineGraph graph_;                            // dense lines (normalized units)
+  const TriangleMesh* graph_mesh_ = nullptr;   // the mesh graph_ was traced on, and its topology
   const Topology* graph_topology_ = nullptr;
-  std::vector<int> graph_input_face_;         // per face of *graph_mesh_: the input face
-  CellDefects cell_defects_;                  // of graph_'s dense cells
-  mutable PartReplacements replacements_;      // parts no line set closes, made once per search
-  double repair_edge_ = 0;                    // repaired cells' edge length: the output spacing
-  Extraction dense_extraction_;               // of graph_ with every line (cells recorded)
-  std::vector<char> kept_lines_;  // per line of graph_: kept in result_
-  EliminationSequence sequence_;            // greedy order of the last anisotropic run
-  RemeshOptions options_;               // options of the last remesh()
-  std::optional<AabbTree> input_tree_;  // over normalized_, built once per load
+  std::vector<int> graph_input_face_;      // per face of *graph_mesh_: the input face
+  CellDefects cell_defects_;               // of graph_'s dense cells
+  mutable PartReplacements replacements_;  // parts no line set closes, made once per search
+  double repair_edge_ = 0;                 // repaired cells' edge length: the output spacing
+  Extraction dense_extraction_;            // of graph_ with every line (cells recorded)
+  std::vector<char> kept_lines_;           // per line of graph_: kept in result_
+  EliminationSequence sequence_;           // greedy order of the last anisotropic run
+  RemeshOptions options_;                  // options of the last remesh()
+  std::optional<AabbTree> input_tree_;     // over normalized_, built once per load
   // Natively the tree is built on a second thread (startInputTree) while the
   // lines are eliminated; inputTree() takes it. The task reads normalized_: joined before it
   // changes.

@@ -529,6 +529,16 @@ TEST(Hostile, ThousandSmallSpheres) {
     EXPECT_EQ(o.stats.input.components, 1000);
     EXPECT_EQ(o.stats.input.euler_characteristic, 2000);
     EXPECT_EQ(o.stats.input.faces, 20000);
+    // 1000 closed parts need at least 4000 vertices: the note says why the
+    // budget is missed, beside what else it reports.
+    EXPECT_GE(o.stats.output.vertices, 4000);
+    EXPECT_FALSE(o.stats.output.target_reached);
+    EXPECT_NE(o.stats.output.note.find("target 500 not reached: " +
+                                       std::to_string(o.stats.output.vertices) +
+                                       " vertices are the fewest found for an input of 1000 "
+                                       "part(s), 0 boundary loop(s) and genus 0"),
+              std::string::npos)
+        << o.stats.output.note;
   }
 }
 

@@ -639,12 +639,11 @@ void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology
                         region_cycles.end());
     std::sort(vertices.begin(), vertices.end());
     std::sort(edges.begin(), edges.end());
-    const long distinct_vertices =
-        std::unique(vertices.begin(), vertices.end()) - vertices.begin();
+    const long distinct_vertices = std::unique(vertices.begin(), vertices.end()) - vertices.begin();
     const long distinct_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
     const long euler = distinct_vertices - distinct_edges + (region_start[r + 1] - region_start[r]);
-    const bool bad = region_cycles.size() > 1 || euler != 1 ||
-                     (!region_cycles.empty() && region_cycles[0] < 0);
+    const bool bad =
+        region_cycles.size() > 1 || euler != 1 || (!region_cycles.empty() && region_cycles[0] < 0);
     if (!bad) continue;
     for (int c : region_cycles)
       if (c >= 0) d->bad[c] = 1;
@@ -652,7 +651,6 @@ void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology
 }
 
 }  // namespace
-
 
 int CellDefects::denseCycle(const LineGraph& graph, const CellArc& arc, bool forward) const {
   const DenseLine& line = graph.lines[arc.line];
@@ -721,6 +719,11 @@ struct Patch {
   long long pieces = 0;      // triangles cut from the working mesh for it (its cost)
 };
 
+// A hole whose boundary is shorter than this many output edges (a square
+// hole of side one edge) is smaller than a cell: its corners may be
+// coarsened to the three a loop needs.
+constexpr double kCellPerimeter = 4.0;
+
 class PatchBuilder {
  public:
   PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
@@ -763,13 +766,31 @@ class PatchBuilder {
       leftovers.push_back(
           {std::vector<int>(chain.begin() + lo, chain.begin() + hi + 1), {chain[0], chain[k - 1]}});
     }
-    // Coarsened to the output's edge length; corners and border points stay.
-    std::vector<char> pinned(points_.size(), 0);
-    for (int p = 0; p < static_cast<int>(points_.size()); ++p)
-      pinned[p] = existingVertex(points_[p]) >= 0;
-    for (const auto& entry : leftovers)
-      for (int p : entry.first) pinned[p] = 1;
+    // Coarsened to the output's edge length; border points, the boundary's
+    // sharp corners and the vertices that faces outside the set use stay.
+    // A crossing only the set's own faces use may go: a patch over a whole
+    // part (a wheel rim with a dozen holes) kept every crossing of the lines
+    // inside it, 90 vertices where its coarsened triangles need 50. Then
+    // the corners of holes smaller than a cell go too, down to the three a
+    // loop keeps (its other points went first, so the three are corners): a
+    // square hole that small is a triangle, as a round one already is.
+    const std::vector<char> used_outside = usedOutside(set);
+    std::vector<char> pinned(points_.size(), 0), small_hole_corner(points_.size(), 0);
+    for (int p = 0; p < static_cast<int>(points_.size()); ++p) {
+      const int node = existingNode(points_[p]);
+      if (node < 0) continue;
+      const bool corner = g_.nodes[node].kind == NodeKind::Corner;
+      pinned[p] = used_outside[cells_.node_vertex[node]] || corner;
+      small_hole_corner[p] = corner && !used_outside[cells_.node_vertex[node]] &&
+                             loopPerimeter(g_.nodes[node].lines[0]) < kCellPerimeter * target_edge_;
+    }
     patch_mesh.coarsen(target_edge_, pinned);
+    if (std::find(small_hole_corner.begin(), small_hole_corner.end(), 1) !=
+        small_hole_corner.end()) {
+      for (int p = 0; p < static_cast<int>(points_.size()); ++p)
+        if (small_hole_corner[p]) pinned[p] = 0;
+      patch_mesh.coarsen(target_edge_, pinned);
+    }
     // Output ids: existing vertices, or new ones.
     std::vector<int> id(points_.size(), -1);
     auto outputOf = [&](int p) {
@@ -824,17 +845,45 @@ class PatchBuilder {
     return -1;
   }
 
-  // The extraction's vertex at a point, or -1.
-  int existingVertex(const Point& p) const {
-    if (p.node >= 0 && cells_.node_vertex[p.node] >= 0) return cells_.node_vertex[p.node];
+  // The length of a boundary line (a loop of the mesh's boundary).
+  double loopPerimeter(int line) const {
+    auto found = perimeter_.find(line);
+    if (found != perimeter_.end()) return found->second;
+    const std::vector<LinePoint>& points = g_.lines[line].points;
+    double length = 0;
+    for (size_t i = 0; i < points.size(); ++i)
+      length += (points[(i + 1) % points.size()].position - points[i].position).norm();
+    return perimeter_[line] = length;
+  }
+
+  // Per vertex of the extraction: whether a face outside the cycles of `set` uses it.
+  std::vector<char> usedOutside(const std::vector<char>& set) const {
+    std::vector<char> in_set(ex_.mesh.numFaces(), 0), used(ex_.mesh.numVertices(), 0);
+    for (int c = 0; c < cells_.numCycles(); ++c)
+      if (set[c] && cells_.cycle_face[c] >= 0) in_set[cells_.cycle_face[c]] = 1;
+    for (int f = 0; f < ex_.mesh.numFaces(); ++f)
+      if (!in_set[f])
+        for (int i = 0; i < ex_.mesh.faceSize(f); ++i) used[ex_.mesh.face(f)[i]] = 1;
+    return used;
+  }
+
+  // The node of the extraction's vertex at a point, or -1.
+  int existingNode(const Point& p) const {
+    if (p.node >= 0 && cells_.node_vertex[p.node] >= 0) return p.node;
     if (p.w_vertex >= 0) {
       const auto& corners = index_.vertex_corners;
       auto corner =
           std::lower_bound(corners.begin(), corners.end(), std::pair<int, int>{p.w_vertex, -1});
-      if (corner != corners.end() && corner->first == p.w_vertex)
-        return cells_.node_vertex[corner->second];
+      if (corner != corners.end() && corner->first == p.w_vertex &&
+          cells_.node_vertex[corner->second] >= 0)
+        return corner->second;
     }
     return -1;
+  }
+  // The extraction's vertex at a point, or -1.
+  int existingVertex(const Point& p) const {
+    const int node = existingNode(p);
+    return node >= 0 ? cells_.node_vertex[node] : -1;
   }
 
   int localPoint(long long key, const Vec3& position, int w_vertex, int node) {
@@ -1003,7 +1052,8 @@ class PatchBuilder {
   const Extraction& ex_;
   const CellComplex& cells_;
   double target_edge_ = 0;
-  const std::vector<Vec3>& existing_positions_;  // of the extraction's vertices
+  const std::vector<Vec3>& existing_positions_;        // of the extraction's vertices
+  mutable std::unordered_map<int, double> perimeter_;  // per boundary line, once measured
   std::vector<Point> points_;
   std::unordered_map<long long, int> point_index_;
   std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_

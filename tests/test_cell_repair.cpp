@@ -85,13 +85,19 @@ TEST(CellRepair, AHoleSmallerThanTheSpacingIsRepairedWhereItIs) {
       static_cast<int>(std::count(r.extraction.repaired.begin(), r.extraction.repaired.end(), 0));
   EXPECT_EQ(kept, r.before.faces - r.report.repaired_cells);
   EXPECT_LT(r.report.repaired_cells, r.before.faces / 10);
-  // On the plane, and the hole's corners are the input's (its boundary is kept).
+  // On the plane, and the hole, smaller than a cell (perimeter 0.16 against
+  // edges of 0.1), a triangle on three of its input corners (as a round hole
+  // of that size is): every vertex on it is a corner.
   for (const Vec3& p : r.extraction.mesh.positions) EXPECT_NEAR(p.z(), 0.0, 1e-12);
-  int hole_corners = 0;
-  for (const Vec3& p : r.extraction.mesh.positions)
-    hole_corners += std::abs(std::abs(p.x() - 0.5) - 0.02) < 1e-9 &&
-                    std::abs(std::abs(p.y() - 0.5) - 0.02) < 1e-9;
-  EXPECT_EQ(hole_corners, 4);
+  int hole_corners = 0, hole_vertices = 0;
+  for (const Vec3& p : r.extraction.mesh.positions) {
+    const double dx = std::abs(p.x() - 0.5), dy = std::abs(p.y() - 0.5);
+    hole_vertices += dx < 0.02 + 1e-9 && dy < 0.02 + 1e-9 &&
+                     (std::abs(dx - 0.02) < 1e-9 || std::abs(dy - 0.02) < 1e-9);
+    hole_corners += std::abs(dx - 0.02) < 1e-9 && std::abs(dy - 0.02) < 1e-9;
+  }
+  EXPECT_EQ(hole_corners, 3);
+  EXPECT_EQ(hole_vertices, 3);
 }
 
 TEST(CellRepair, ABadCellJoinedWithItsNeighboursIsRepairedAsOne) {

@@ -100,7 +100,8 @@ function showMessage(text, kind = 'error') {
   el.className = kind;
   el.hidden = false;
   clearTimeout(showMessage.timer);
-  if (kind !== 'error') showMessage.timer = setTimeout(() => (el.hidden = true), 4000);
+  // Errors and warnings stay until clicked or replaced; notes go by themselves.
+  if (kind === 'info') showMessage.timer = setTimeout(() => (el.hidden = true), 4000);
 }
 $('message').addEventListener('click', () => ($('message').hidden = true));
 
@@ -259,7 +260,12 @@ function showResult(msg) {
   state.stats = msg.stats;
   state.results++;
   state.lastError = null;
-  if ($('message').className === 'error') $('message').hidden = true; // an older error no longer applies
+  // An older error or warning no longer applies; a result that misses its
+  // target says so where the user looks, with the reason (output.note).
+  if (['error', 'warning'].includes($('message').className)) $('message').hidden = true;
+  const o = msg.stats.output;
+  if (!o.target_reached)
+    showMessage(`${o.vertices.toLocaleString('en-US')} vertices for a target of ${o.target_vertices.toLocaleString('en-US')}${o.note ? `: ${o.note}` : ''}`, 'warning');
   renderStats(msg.stats, state.summary);
   for (const id of ['export-obj', 'export-glb']) $(id).disabled = false;
 }

@@ -363,6 +363,40 @@ describe('AnisoQuad page in Chromium', { skip, timeout: 600_000 }, () => {
     assert.ok(await page.isVisible('#message'));
   });
 
+  test('a result that misses its target says why in a warning that stays', async () => {
+    // 1200 separate icosahedra: each needs 4 vertices at least, 4800 in all.
+    const t = (1 + Math.sqrt(5)) / 2;
+    const corners = [[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t], [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]];
+    const faces = [[0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4], [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9], [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]];
+    const lines = [];
+    for (let i = 0; i < 1200; i++) {
+      const at = [i % 12, Math.floor(i / 12) % 10, Math.floor(i / 120)].map((c) => 6 * c);
+      for (const p of corners) lines.push(`v ${p[0] + at[0]} ${p[1] + at[1]} ${p[2] + at[2]}`);
+      for (const f of faces) lines.push(`f ${f.map((k) => 12 * i + k + 1).join(' ')}`);
+    }
+    const before = await counts();
+    await dropBytes('spheres.obj', Buffer.from(lines.join('\n') + '\n'));
+    const stats = await waitForResult(before);
+    const o = stats.output;
+    assert.equal(o.target_reached, false);
+    assert.ok(o.vertices >= 4800, `${o.vertices} vertices`);
+    assert.ok(await page.isVisible('#message'));
+    assert.equal(await page.getAttribute('#message', 'class'), 'warning');
+    const message = await page.textContent('#message');
+    assert.ok(message.startsWith(`${o.vertices.toLocaleString('en-US')} vertices for a target of ${o.target_vertices.toLocaleString('en-US')}: `), message);
+    assert.match(message, /the fewest found for an input of 1200 part\(s\), 0 boundary loop\(s\) and genus 0/);
+    await page.waitForTimeout(4500);
+    assert.ok(await page.isVisible('#message'), 'a warning does not go by itself');
+    await shot('target-not-reached');
+    // The model before it again (the next tests use it): a result within the target clears the warning.
+    const mesh = readObj(path.join(repo, 'models', 'ellipsoid.obj'));
+    const again = await counts();
+    await dropBytes('ellipsoid.ply', Buffer.from(asciiPly(mesh)));
+    const back = await waitForResult(again);
+    assert.equal(back.output.target_reached, true);
+    assert.equal(await page.isVisible('#message'), false, 'the warning is cleared by a result within the target');
+  });
+
   test('the pure quads toggle gives 100 % quads in the statistics, also after a retarget', async () => {
     const toggle = page.locator('#gui').getByText('pure quads (100 %)', { exact: true });
     const model = await aq(() => window.__aq.model);

@@ -1,6 +1,7 @@
 #include "extract.h"
 
 #include <algorithm>
+#include <limits>
 #include <numeric>
 
 #include "cell_repair.h"
@@ -321,9 +322,17 @@ PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& tr
     return part;
   };
   // Coarsening stops once every edge reaches its length, so the edges end
-  // about 1.6 times longer on average: it aims at 0.6 of the spacing.
+  // about 1.6 times longer on average: it aims at 0.6 of the spacing. A part
+  // of less than kTinyCells cells' area goes as far as its shape and its
+  // topology let it (a closed one to a few triangles): at 0.6 of the spacing
+  // it kept more vertices than the budget gives it (the truck's bolts and
+  // clips at 1000: 1150 → 1103 vertices).
+  constexpr double kTinyCells = 4;
+  const double share = coarsen_edge > 0 ? surfaceArea(own) / (coarsen_edge * coarsen_edge) : 0.0;
   CollapsibleMesh coarse(own.positions, own.triangles);
-  coarse.coarsen(0.6 * coarsen_edge, {});
+  coarse.coarsen(coarsen_edge > 0 && share < kTinyCells ? std::numeric_limits<double>::infinity()
+                                                        : 0.6 * coarsen_edge,
+                 {});
   PolygonMesh part = paired(coarse.triangles());
   constexpr int kFewCells = 24;  // vertices below which a part stays as it is
   if (!(coarsen_edge > 0) || part.numVertices() < kFewCells) return part;
@@ -339,7 +348,6 @@ PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& tr
   // (a quad mesh of edge e has about area / e² vertices) or below the
   // unsplit mesh. The truck's four rims held 85-94 vertices each at 1000
   // and 2000, for a share of 2-4.
-  const double share = surfaceArea(own) / (coarsen_edge * coarsen_edge);
   if (split.numVertices() > 1.5 * std::max(share, static_cast<double>(kFewCells)) &&
       split.numVertices() > part.numVertices())
     return part;

@@ -166,6 +166,32 @@ TEST(ReplaceFailedComponents, APartSmallerThanTheSpacingKeepsItsTriangles) {
   EXPECT_EQ(tiny_triangles, tiny.numFaces());
 }
 
+// A closed part of less than a few cells' area goes down to a few triangles
+// with its topology: an icosahedron of radius 0.6 spacings (edges of 0.63,
+// area 3.4 cells) kept its 12 vertices when coarsened to 0.6 of the spacing.
+TEST(ReplaceFailedComponents, APartOfAFewCellsIsCoarsenedToAFewTriangles) {
+  const double spacing = 2 * M_PI * 0.3 / 6;
+  TriangleMesh m = shapes::torus(1.0, 0.3, 90, 30);
+  test::append(m, test::translated(shapes::icosphere(0), Vec3(0, 0, 2.0), 0.6 * spacing));
+  const Topology topo(m);
+  ASSERT_EQ(topo.numComponents(), 2);
+  const test::QuadRun run = test::runQuad(m, test::torusField(m, topo), spacing);
+  std::vector<int> input_face(m.numFaces());
+  for (int f = 0; f < m.numFaces(); ++f) input_face[f] = f;
+  Extraction replaced = run.extraction;
+  EXPECT_EQ(replaceFailedComponents(m, topo, run.graph, input_face, &replaced, spacing), 1);
+  const PolygonMeshCheck c = checkPolygonMesh(replaced.mesh);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.components, 2);
+  EXPECT_EQ(c.euler_characteristic, 0 + 2);
+  const int own = replaced.mesh.numVertices() - run.extraction.mesh.numVertices();
+  EXPECT_GE(own, 4);  // a tetrahedron at least
+  EXPECT_LE(own, 8);
+  // The icosahedron's own corners.
+  for (int v = run.extraction.mesh.numVertices(); v < replaced.mesh.numVertices(); ++v)
+    EXPECT_NEAR((replaced.mesh.positions[v] - Vec3(0, 0, 2.0)).norm(), 0.6 * spacing, 1e-9);
+}
+
 // A part that spans many cells but that no line set closes (here: one the
 // lines never reached) comes back as quads, coarsened to about the spacing,
 // with its topology; the cache gives the same replacement without redoing it.

@@ -784,6 +784,8 @@ class PatchBuilder {
       small_hole_corner[p] = corner && !used_outside[cells_.node_vertex[node]] &&
                              loopPerimeter(g_.nodes[node].lines[0]) < kCellPerimeter * target_edge_;
     }
+    for (const auto& entry : leftovers)
+      for (int p : entry.first) pinned[p] = 1;
     patch_mesh.coarsen(target_edge_, pinned);
     if (std::find(small_hole_corner.begin(), small_hole_corner.end(), 1) !=
         small_hole_corner.end()) {

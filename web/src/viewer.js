@@ -345,8 +345,11 @@ export class Viewer {
     const g = new THREE.BufferGeometry();
     g.setAttribute('position', new THREE.BufferAttribute(sing.positions, 3));
     g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
+    // Drawn over the surface (no depth test), so thousands of them (an
+    // assembly of many parts) would hide it: the dots shrink past 200.
+    const size = Math.max(4, Math.min(10, 10 * Math.sqrt(200 / n)));
     const m = new THREE.PointsMaterial({
-      size: 10, sizeAttenuation: false, vertexColors: true, depthTest: false, map: Viewer.dot(), alphaTest: 0.5, transparent: true,
+      size, sizeAttenuation: false, vertexColors: true, depthTest: false, map: Viewer.dot(), alphaTest: 0.5, transparent: true,
     });
     const points = new THREE.Points(g, m);
     points.renderOrder = 10;

@@ -780,8 +780,9 @@ class PatchBuilder {
       const int node = existingNode(points_[p]);
       if (node < 0) continue;
       const bool corner = g_.nodes[node].kind == NodeKind::Corner;
-      pinned[p] = used_outside[cells_.node_vertex[node]] || corner;
-      small_hole_corner[p] = corner && !used_outside[cells_.node_vertex[node]] &&
+      const bool shared = used_outside[cells_.node_vertex[node]];
+      pinned[p] = shared || corner;
+      small_hole_corner[p] = corner && !shared &&
                              loopPerimeter(g_.nodes[node].lines[0]) < kCellPerimeter * target_edge_;
     }
     for (const auto& entry : leftovers)
@@ -848,7 +849,7 @@ class PatchBuilder {
   }
 
   // The length of a boundary line (a loop of the mesh's boundary).
-  double loopPerimeter(int line) const {
+  double loopPerimeter(int line) {
     auto found = perimeter_.find(line);
     if (found != perimeter_.end()) return found->second;
     const std::vector<LinePoint>& points = g_.lines[line].points;
@@ -1054,8 +1055,8 @@ class PatchBuilder {
   const Extraction& ex_;
   const CellComplex& cells_;
   double target_edge_ = 0;
-  const std::vector<Vec3>& existing_positions_;        // of the extraction's vertices
-  mutable std::unordered_map<int, double> perimeter_;  // per boundary line, once measured
+  const std::vector<Vec3>& existing_positions_;  // of the extraction's vertices
+  std::unordered_map<int, double> perimeter_;    // per boundary line, once measured
   std::vector<Point> points_;
   std::unordered_map<long long, int> point_index_;
   std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_

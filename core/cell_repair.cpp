@@ -221,18 +221,26 @@ void indexSegments(const LineGraph& g, const TriangleMesh& mesh, const Topology&
       if ((line.closed || p + 1 < np) && t >= 0 && t < nf) d->face_segments[count[t]++] = {l, p};
     }
   }
-  for (const DenseLine& line : g.lines) {
-    if (line.family >= 0) continue;  // boundary lines only
+  // Nodes at mesh vertices: the boundary's corners, and crease lines joined at
+  // a crease corner (on an edge or in a face around it).
+  for (const DenseLine& line : g.lines)
     for (const LinePoint& p : line.points) {
-      if (p.node < 0 || g.nodes[p.node].kind != NodeKind::Corner || p.face < 0 || p.edge >= 0)
-        continue;
-      for (int k = 0; k < 3; ++k) {
-        const int v = mesh.triangles[p.face][k];
+      if (p.node < 0) continue;
+      if (line.family < 0 && (g.nodes[p.node].kind != NodeKind::Corner || p.edge >= 0)) continue;
+      auto at = [&](int v) {
         if (mesh.positions[v] == p.position) d->vertex_corners.push_back({v, p.node});
+      };
+      if (p.edge >= 0) {
+        const int h = topo.edgeHalfedge(p.edge);
+        at(topo.from(h));
+        at(topo.to(h));
+      } else if (p.face >= 0 && p.face < nf) {
+        for (int v : mesh.triangles[p.face]) at(v);
       }
     }
-  }
   std::sort(d->vertex_corners.begin(), d->vertex_corners.end());
+  d->vertex_corners.erase(std::unique(d->vertex_corners.begin(), d->vertex_corners.end()),
+                          d->vertex_corners.end());
   // The boundary lines' points at the first vertex of each border edge.
   d->border_edge_point.assign(topo.numEdges(), -1);
   for (int l = 0; l < nl; ++l) {
@@ -256,6 +264,49 @@ long long vertexKey(int v) { return (1LL << 60) | v; }
 long long nodeKey(int n) { return (2LL << 60) | n; }
 long long linePointKey(int line, int point) {
   return (3LL << 60) | (static_cast<long long>(line) << 28) | point;
+}
+
+// The key of a line's point in an arrangement: its node's, or its own.
+long long linePointArrangementKey(const LineGraph& g, int line, int point) {
+  const int node = g.lines[line].points[point].node;
+  return node >= 0 ? nodeKey(node) : linePointKey(line, point);
+}
+
+// A line point on a side of t that only the neighbour's chords reach: a line
+// that ends on the shared edge (crease lines joined at a corner node there)
+// or whose arc on t's side is not alive. t's side is split at it too, so
+// that both triangles count the same gaps along the edge: without it the
+// flood across that edge found no piece, and the x-end idler's only part
+// (creases at 35°) came back as its own triangles.
+struct SidePoint {
+  int line = -1, point = -1;
+};
+
+void sideOnlyPoints(const LineGraph& g, const CellComplex& cells, const CellDefects& index,
+                    const Topology& topo, int t, const std::vector<Chord>& chords,
+                    std::vector<SidePoint>* out) {
+  out->clear();
+  for (int k = 0; k < 3; ++k) {
+    const int tw = topo.twin(3 * t + k);
+    if (tw < 0) continue;
+    const int e = topo.edge(3 * t + k);
+    for (const Chord& ch : chordsIn(g, cells, index, Topology::face(tw))) {
+      const int line = cells.arcs[ch.arc].line;
+      for (const int i : {ch.p, ch.q}) {
+        if (g.lines[line].points[i].edge != e) continue;
+        const long long key = linePointArrangementKey(g, line, i);
+        bool seen = false;
+        for (const Chord& mine : chords) {
+          const int my_line = cells.arcs[mine.arc].line;
+          seen = seen || linePointArrangementKey(g, my_line, mine.p) == key ||
+                 linePointArrangementKey(g, my_line, mine.q) == key;
+        }
+        for (const SidePoint& sp : *out)
+          seen = seen || linePointArrangementKey(g, sp.line, sp.point) == key;
+        if (!seen) out->push_back({line, i});
+      }
+    }
+  }
 }
 
 struct ArrangementPoint {
@@ -323,6 +374,7 @@ struct CutScratch {
   std::vector<int> slot;
   std::vector<char> used;
   std::vector<std::pair<int, int>> ranked;
+  std::vector<SidePoint> side_only;
 };
 
 // The arrangement of triangle t cut by its chords, into arr (cleared first).
@@ -332,13 +384,15 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   arr.points.clear();
   arr.pieces.clear();
   arr.ok = true;
+  std::vector<SidePoint>& side_only = scratch.side_only;
+  sideOnlyPoints(g, cells, index_of, topo, t, chords, &side_only);
   const auto& corner = mesh.triangles[t];
   const Vec3 p0 = mesh.positions[corner[0]];
   const Vec3 u = (mesh.positions[corner[1]] - p0).normalized();
   const Vec3 n = (mesh.positions[corner[1]] - p0).cross(mesh.positions[corner[2]] - p0);
   const Vec3 w = n.cross(u).normalized();
   auto planar = [&](const Vec3& p) { return Vec2((p - p0).dot(u), (p - p0).dot(w)); };
-  if (chords.empty()) {  // most triangles: one piece, the triangle itself
+  if (chords.empty() && side_only.empty()) {  // most triangles: one piece, the triangle itself
     Piece piece;
     for (int k = 0; k < 3; ++k) {
       arr.points.push_back({vertexKey(corner[k]), planar(mesh.positions[corner[k]]), corner[k]});
@@ -373,38 +427,47 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   for (auto& side : on_side) side.clear();
   std::vector<int>& on_side_of = scratch.on_side_of;  // per point: its side (corners: -1)
   on_side_of.assign(3, -1);
+  // A line's point, on the side it lies on (if any); -1: its edge is not one of t's.
+  // A point at a corner of t (a crease line joined at a corner vertex) is that
+  // corner, in every triangle around it.
+  auto addLinePoint = [&](int line_id, int i) {
+    const LinePoint& lp = g.lines[line_id].points[i];
+    for (int k = 0; k < 3; ++k)
+      if (lp.position == mesh.positions[corner[k]]) return k;
+    ArrangementPoint ap;
+    ap.key = linePointArrangementKey(g, line_id, i);
+    ap.xy = planar(lp.position);
+    ap.node = lp.node;
+    ap.line = line_id;
+    ap.point = i;
+    const int id = addPoint(ap);
+    if (static_cast<int>(on_side_of.size()) < static_cast<int>(pts.size()))
+      on_side_of.resize(pts.size(), -1);
+    if (lp.edge >= 0) {
+      const int h = halfedgeOn(topo, t, lp.edge);
+      if (h < 0) return -1;
+      const int k = h % 3;
+      on_side_of[id] = k;
+      const Vec3 a = mesh.positions[corner[k]], b = mesh.positions[corner[(k + 1) % 3]];
+      const double tau = (lp.position - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300);
+      on_side[k].push_back({tau, id});
+    }
+    return id;
+  };
   for (int ci = 0; ci < static_cast<int>(chords.size()); ++ci) {
     const Chord& ch = chords[ci];
     const int line_id = cells.arcs[ch.arc].line;
-    const DenseLine& line = g.lines[line_id];
     int ends[2];
     for (int s = 0; s < 2; ++s) {
-      const int i = s == 0 ? ch.p : ch.q;
-      const LinePoint& lp = line.points[i];
-      ArrangementPoint ap;
-      ap.key = lp.node >= 0 ? nodeKey(lp.node) : linePointKey(line_id, i);
-      ap.xy = planar(lp.position);
-      ap.node = lp.node;
-      ap.line = line_id;
-      ap.point = i;
-      ends[s] = addPoint(ap);
-      if (static_cast<int>(on_side_of.size()) < static_cast<int>(pts.size()))
-        on_side_of.resize(pts.size(), -1);
-      if (lp.edge >= 0) {
-        const int h = halfedgeOn(topo, t, lp.edge);
-        if (h < 0) {
-          arr.ok = false;
-          return;
-        }
-        const int k = h % 3;
-        on_side_of[ends[s]] = k;
-        const Vec3 a = mesh.positions[corner[k]], b = mesh.positions[corner[(k + 1) % 3]];
-        const double tau = (lp.position - a).dot(b - a) / std::max((b - a).squaredNorm(), 1e-300);
-        on_side[k].push_back({tau, ends[s]});
+      ends[s] = addLinePoint(line_id, s == 0 ? ch.p : ch.q);
+      if (ends[s] < 0) {
+        arr.ok = false;
+        return;
       }
     }
     if (ends[0] != ends[1]) segments.push_back({ends[0], ends[1], ci, -1, -1});
   }
+  for (const SidePoint& sp : side_only) addLinePoint(sp.line, sp.point);
   for (int k = 0; k < 3; ++k) {
     auto& side = on_side[k];
     std::sort(side.begin(), side.end());
@@ -444,6 +507,7 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   auto aroundRank = [&](int v, int h) -> int {
     const Segment& sg = segments[h / 2];
     if (sg.chord < 0) return h % 2 == 0 ? 0 : 2;
+    if (pts[v].w_vertex >= 0) return -1;  // chords from a corner: by angle
     const ArrangementPoint& ap = pts[v];
     if (pts[v].node < 0 || on_side_of[v] >= 0) return 1;
     // Leaving the node along the chord's line: +1 from its first point, −1 from its second.

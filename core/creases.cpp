@@ -552,6 +552,76 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
 
 namespace {
 
+// How far a crease line end may be re-routed to its corner: points of the line.
+constexpr int kMaxCornerReroute = 8;
+
+// Where the end d of a line can leave for corner vertex v within one face:
+// the first point j from the end (towards its next node, within
+// kMaxCornerReroute points) whose segment on the end's side lies in a face
+// around v. -1: none (the end stays where it is; a straight step from v
+// would cross faces the line does not record, and the cells along it could
+// not be cut from the triangles under them).
+int cornerReroute(const TriangleMesh& mesh, const Topology& topo, const DenseLine& line,
+                  const NodeDirection& d, int v) {
+  const int np = static_cast<int>(line.points.size());
+  const int at = line.node_points[d.index];
+  const int next_node = d.index + d.dir;
+  const int limit = next_node >= 0 && next_node < static_cast<int>(line.node_points.size())
+                        ? line.node_points[next_node]
+                        : (d.dir > 0 ? np - 1 : 0);
+  auto around = [&](int f) {
+    if (f < 0 || f >= mesh.numFaces()) return false;
+    const auto& t = mesh.triangles[f];
+    return t[0] == v || t[1] == v || t[2] == v;
+  };
+  for (int step = 1; step <= kMaxCornerReroute; ++step) {
+    const int j = at + d.dir * step;
+    if (j < 0 || j >= np || (d.dir > 0 ? j > limit : j < limit)) break;
+    // The segment between j and the point before it (towards the end), and j
+    // not on an edge at v (the step would run along that edge).
+    const int edge = line.points[j].edge;
+    const bool at_v = edge >= 0 && (topo.from(topo.edgeHalfedge(edge)) == v ||
+                                    topo.to(topo.edgeHalfedge(edge)) == v);
+    if (!at_v && around(line.points[d.dir > 0 ? j - 1 : j].face)) return j;
+  }
+  return -1;
+}
+
+// An edge of face f at vertex v.
+int edgeAt(const Topology& topo, int f, int v) {
+  for (int k = 0; k < 3; ++k)
+    if (topo.from(3 * f + k) == v) return topo.edge(3 * f + k);
+  return -1;
+}
+
+// The end d of a line moved onto corner v, the points between it and j (the
+// cornerReroute point) dropped: the step from v to j lies in one face.
+void rerouteToCorner(const TriangleMesh& mesh, const Topology& topo, const NodeDirection& d, int j,
+                     int v, int node, DenseLine* line) {
+  const int at = line->node_points[d.index];
+  auto& pts = line->points;
+  LinePoint end = pts[at];
+  end.position = mesh.positions[v];
+  end.node = node;
+  const int face = pts[d.dir > 0 ? j - 1 : j].face;  // the face of the step, around v
+  end.edge = edgeAt(topo, face, v);
+  int first, last;  // the range [first, last) of points replaced by the new end
+  if (d.dir > 0) {
+    end.face = face;
+    first = at;
+    last = j;
+  } else {
+    first = j + 1;
+    last = at + 1;
+  }
+  const int removed = last - first - 1;
+  pts.erase(pts.begin() + first, pts.begin() + last);
+  pts.insert(pts.begin() + first, end);
+  for (int& np : line->node_points)
+    if (np > first) np -= removed;
+  line->node_points[d.index] = first;
+}
+
 // Joins the crease line ends `which` (indices into `ends`) at one
 // Singularity node on corner vertex v: the first end's node becomes it, the
 // others' lines end there too (their own end nodes are left unused, with no
@@ -574,20 +644,19 @@ void joinAtCorner(const TriangleMesh& mesh, const Topology& topo, int v,
   for (int k : which) {
     const NodeDirection& d = ends[k];
     DenseLine& line = graph->lines[d.line];
-    // The end point moves onto the corner; the direction leaves towards the
-    // line's next point.
-    const int at = line.node_points[d.index];
-    const int next = std::clamp(at + d.dir, 0, static_cast<int>(line.points.size()) - 1);
-    const Vec3 towards = line.points[next].position - p;
+    // The end point moves onto the corner (cornerReroute found where it can
+    // leave it); the direction leaves towards the line's next point.
     const int old = line.nodes[d.index];
     if (old != node) {  // left unused: a Singularity node of degree 0
       graph->nodes[old].kind = NodeKind::Singularity;
       graph->nodes[old].around.clear();
       graph->nodes[old].lines = {-1, -1};
     }
-    line.points[at].position = p;
-    line.points[at].node = node;
+    rerouteToCorner(mesh, topo, d, cornerReroute(mesh, topo, line, d, v), v, node, &line);
     line.nodes[d.index] = node;
+    const int at = line.node_points[d.index];
+    const int next = std::clamp(at + d.dir, 0, static_cast<int>(line.points.size()) - 1);
+    const Vec3 towards = line.points[next].position - p;
     around.push_back({std::atan2(towards.dot(w), towards.dot(u)), d});
   }
   std::sort(around.begin(), around.end(),
@@ -661,6 +730,7 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
         const DenseLine& line = graph->lines[d.line];
         const int j = d.index + d.dir;
         if (j < 0 || j >= static_cast<int>(line.nodes.size())) continue;
+        if (cornerReroute(mesh, topo, line, d, v) < 0) continue;
         const Vec3 towards = graph->nodes[line.nodes[j]].position - p;
         if (!(towards.norm() > 0)) continue;
         const double c = towards.normalized().dot(along);

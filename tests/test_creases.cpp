@@ -12,6 +12,7 @@
 #include "metrics.h"
 #include "pipeline.h"
 #include "shapes.h"
+#include "test_util.h"
 #include "topology.h"
 #include "working_mesh.h"
 
@@ -229,6 +230,33 @@ TEST(Creases, PipelineKeepsThePucksRims) {
                       // measured: 0.95 anisotropic, 0.81 uniform
                       EXPECT_GE(s.quality.creases_kept, 0.75);
                     });
+}
+
+// A printer part with a dense crease network (361 curves, 218 corners):
+// the crease lines joined at its corners leave each corner within one face,
+// so the cells along them are cut from the triangles under them and a bad
+// one is repaired where it is. Before, a joined end kept the mesh edge of
+// where it had ended (up to 1.5 edges from the corner) and every repair of
+// the part failed: it came back as its own coarsened triangles (1384
+// vertices for 2000, 100 % of its area repaired).
+TEST(Creases, APrinterPartsCreaseCornersAreRepairedWhereTheyAre) {
+  AQ_REQUIRE_SHARED_MODEL(path, "prusa_x_end_idler.obj");
+  aq::Pipeline p;
+  p.loadFile(path);
+  aq::RemeshOptions o;
+  o.mode = aq::RemeshMode::Uniform;
+  o.target_vertices = 2000;
+  o.creases.angle = 35.0 * M_PI / 180.0;
+  p.remesh(o);
+  const aq::Statistics& s = p.statistics();
+  EXPECT_GT(s.input.creases, 300);
+  EXPECT_EQ(s.output.components, s.input.components);
+  EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
+  EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
+  EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+  EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
+  EXPECT_GE(s.quality.quad_fraction, 0.9);
+  EXPECT_NEAR(s.output.vertices, 2000, 0.1 * 2000) << s.output.note;
 }
 
 }  // namespace

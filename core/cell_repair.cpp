@@ -272,43 +272,6 @@ long long linePointArrangementKey(const LineGraph& g, int line, int point) {
   return node >= 0 ? nodeKey(node) : linePointKey(line, point);
 }
 
-// A line point on a side of t that only the neighbour's chords reach: a line
-// that ends on the shared edge (crease lines joined at a corner node there)
-// or whose arc on t's side is not alive. t's side is split at it too, so
-// that both triangles count the same gaps along the edge: without it the
-// flood across that edge found no piece, and the x-end idler's only part
-// (creases at 35°) came back as its own triangles.
-struct SidePoint {
-  int line = -1, point = -1;
-};
-
-void sideOnlyPoints(const LineGraph& g, const CellComplex& cells, const CellDefects& index,
-                    const Topology& topo, int t, const std::vector<Chord>& chords,
-                    std::vector<SidePoint>* out) {
-  out->clear();
-  for (int k = 0; k < 3; ++k) {
-    const int tw = topo.twin(3 * t + k);
-    if (tw < 0) continue;
-    const int e = topo.edge(3 * t + k);
-    for (const Chord& ch : chordsIn(g, cells, index, Topology::face(tw))) {
-      const int line = cells.arcs[ch.arc].line;
-      for (const int i : {ch.p, ch.q}) {
-        if (g.lines[line].points[i].edge != e) continue;
-        const long long key = linePointArrangementKey(g, line, i);
-        bool seen = false;
-        for (const Chord& mine : chords) {
-          const int my_line = cells.arcs[mine.arc].line;
-          seen = seen || linePointArrangementKey(g, my_line, mine.p) == key ||
-                 linePointArrangementKey(g, my_line, mine.q) == key;
-        }
-        for (const SidePoint& sp : *out)
-          seen = seen || linePointArrangementKey(g, sp.line, sp.point) == key;
-        if (!seen) out->push_back({line, i});
-      }
-    }
-  }
-}
-
 struct ArrangementPoint {
   long long key = 0;
   Vec2 xy = Vec2::Zero();
@@ -374,7 +337,6 @@ struct CutScratch {
   std::vector<int> slot;
   std::vector<char> used;
   std::vector<std::pair<int, int>> ranked;
-  std::vector<SidePoint> side_only;
 };
 
 // The arrangement of triangle t cut by its chords, into arr (cleared first).
@@ -384,15 +346,13 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   arr.points.clear();
   arr.pieces.clear();
   arr.ok = true;
-  std::vector<SidePoint>& side_only = scratch.side_only;
-  sideOnlyPoints(g, cells, index_of, topo, t, chords, &side_only);
   const auto& corner = mesh.triangles[t];
   const Vec3 p0 = mesh.positions[corner[0]];
   const Vec3 u = (mesh.positions[corner[1]] - p0).normalized();
   const Vec3 n = (mesh.positions[corner[1]] - p0).cross(mesh.positions[corner[2]] - p0);
   const Vec3 w = n.cross(u).normalized();
   auto planar = [&](const Vec3& p) { return Vec2((p - p0).dot(u), (p - p0).dot(w)); };
-  if (chords.empty() && side_only.empty()) {  // most triangles: one piece, the triangle itself
+  if (chords.empty()) {  // most triangles: one piece, the triangle itself
     Piece piece;
     for (int k = 0; k < 3; ++k) {
       arr.points.push_back({vertexKey(corner[k]), planar(mesh.positions[corner[k]]), corner[k]});
@@ -467,7 +427,6 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
     }
     if (ends[0] != ends[1]) segments.push_back({ends[0], ends[1], ci, -1, -1});
   }
-  for (const SidePoint& sp : side_only) addLinePoint(sp.line, sp.point);
   for (int k = 0; k < 3; ++k) {
     auto& side = on_side[k];
     std::sort(side.begin(), side.end());

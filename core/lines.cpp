@@ -872,7 +872,8 @@ DenseLines DenseLineBuilder::build(double spacing) {
   CreaseNetwork creases;
   if (!crease_edge.empty()) {
     creases = creaseNetwork(work.mesh, *out.topology, std::move(crease_edge));
-    snapCreasesToLevels(work.mesh, *out.topology, work.field, creases, spacing, &out.param);
+    snapCreasesToLevels(work.mesh, *out.topology, work.field, creases,
+                        spacing * options_.crease_radius_factor, &out.param);
   }
   out.parameterization_ms = ms(t0);
   const auto t1 = Clock::now();

@@ -181,6 +181,11 @@ struct DenseLinesOptions {
   // iso-line, and the lines on them are marked as crease lines. Default none.
   const Creases* creases = nullptr;
   const Topology* crease_topology = nullptr;
+  // Creases are snapped to the levels over this many times the spacing (the
+  // fading shift's reach, and how close two parallel creases may be before
+  // the shorter is left out). Default 1; the anisotropic mode snaps over its
+  // output spacing.
+  double crease_radius_factor = 1.0;
   PgpOptions pgp;  // pgp.spacing is overridden by build()'s argument; pgp.star_index, if
                    // set, must be the input topology's (used on it, not on refined levels)
   LineOptions lines;

@@ -484,8 +484,15 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // 0.958x, Hausdorff 0.945x, 8 % more irregular vertices; ℓ = the dense
   // spacing: 0.941x, 0.953x, 17 % (BENCHMARKS.md, session 11). The uniform
   // mode keeps ℓ = its spacing: ℓ / 2 was 1.03x worse there.
+  // Creases are snapped over the output's spacing, not the dense lines': two
+  // parallel creases closer than an output edge cannot both be output lines,
+  // and every crease line is kept to the end. Over the dense spacing the
+  // crease lines alone held more than the target on the printer parts (the
+  // x-end idler: 1965 vertices at 1000, 3177 at 2000; 10 of 63 rows of the
+  // shared models missed their target with creases at 35°, 3 now).
   computeField(options, spacing,
-               options.field_scale * std::sqrt(automatic_spacing * output_spacing));
+               options.field_scale * std::sqrt(automatic_spacing * output_spacing),
+               output_spacing / automatic_spacing);
   repair_edge_ = std::sqrt(area / target);
   double ms_param = 0, ms_trace = 0;
   DenseLines dense;
@@ -828,8 +835,9 @@ const StarIndex& Pipeline::starIndex() {
                      [this] { return StarIndex(*working_topology_); });
 }
 
-DenseLinesOptions Pipeline::denseOptions() {
+DenseLinesOptions Pipeline::denseOptions(double crease_radius_factor) {
   DenseLinesOptions options;
+  options.crease_radius_factor = crease_radius_factor;
   options.pgp.star_index = &starIndex();
   if (!creases_.empty()) {
     options.creases = &creases_;
@@ -878,7 +886,8 @@ int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
 
 }  // namespace
 
-void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale) {
+void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale,
+                            double crease_radius_factor) {
   if (!topology_) topology_.emplace(normalized_);
   const bool same =
       working_topology_ && working_spacing_ == spacing && working_field_scale_ == field_scale &&
@@ -896,7 +905,8 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   }
   if (same) {
     builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
-                                                  denseOptions(), &working_.face_origin);
+                                                  denseOptions(crease_radius_factor),
+                                                  &working_.face_origin);
     return;
   }
   auto start = Clock::now();
@@ -945,8 +955,9 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   working_spacing_ = spacing;
   working_field_scale_ = field_scale;
   working_options_ = options;
-  builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
-                                                denseOptions(), &working_.face_origin);
+  builder_ =
+      std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                         denseOptions(crease_radius_factor), &working_.face_origin);
 }
 
 const Topology& Pipeline::topology() const {

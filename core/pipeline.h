@@ -155,8 +155,10 @@ class Pipeline {
   void fillOutputStatistics();
   /// The working mesh for dense lines down to `spacing`, its curvature and
   /// cross field at scale `field_scale` (normalized units); the input's
-  /// curvature for the metrics.
-  void computeField(const RemeshOptions& options, double spacing, double field_scale);
+  /// curvature for the metrics. The dense lines snap creases over
+  /// crease_radius_factor × their spacing (DenseLinesOptions).
+  void computeField(const RemeshOptions& options, double spacing, double field_scale,
+                    double crease_radius_factor = 1.0);
   /// Dense lines at the spacing that gives about options.target_vertices
   /// vertices (or at options.spacing), extracted and repaired.
   void remeshUniform(const RemeshOptions& options);
@@ -269,8 +271,8 @@ class Pipeline {
   std::future<StarIndex> star_index_task_;
   const StarIndex& starIndex();
   void startStarIndex();
-  /// The dense lines' options: the defaults with starIndex().
-  DenseLinesOptions denseOptions();
+  /// The dense lines' options: the defaults with starIndex() and the creases.
+  DenseLinesOptions denseOptions(double crease_radius_factor);
   QualityReport quality_;
 };
 

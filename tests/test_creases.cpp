@@ -232,31 +232,39 @@ TEST(Creases, PipelineKeepsThePucksRims) {
                     });
 }
 
-// A printer part with a dense crease network (361 curves, 218 corners):
-// the crease lines joined at its corners leave each corner within one face,
-// so the cells along them are cut from the triangles under them and a bad
-// one is repaired where it is. Before, a joined end kept the mesh edge of
-// where it had ended (up to 1.5 edges from the corner) and every repair of
-// the part failed: it came back as its own coarsened triangles (1384
-// vertices for 2000, 100 % of its area repaired).
-TEST(Creases, APrinterPartsCreaseCornersAreRepairedWhereTheyAre) {
+// A printer part with a dense crease network (361 curves, 218 corners), in
+// both modes:
+// * the crease lines joined at its corners leave each corner within one
+//   face, so the cells along them are cut from the triangles under them and a
+//   bad one is repaired where it is. Before, a joined end kept the mesh edge
+//   of where it had ended (up to 1.5 edges from the corner) and every repair
+//   of the part failed: uniformly at 2000 it came back as its own coarsened
+//   triangles (1384 vertices, 100 % of its area repaired);
+// * anisotropically, creases are snapped over the output's spacing, so the
+//   crease lines (never removed) leave room for the target: over the dense
+//   spacing they held 1965 vertices at 1000.
+TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
   AQ_REQUIRE_SHARED_MODEL(path, "prusa_x_end_idler.obj");
   aq::Pipeline p;
   p.loadFile(path);
-  aq::RemeshOptions o;
-  o.mode = aq::RemeshMode::Uniform;
-  o.target_vertices = 2000;
-  o.creases.angle = 35.0 * M_PI / 180.0;
-  p.remesh(o);
-  const aq::Statistics& s = p.statistics();
-  EXPECT_GT(s.input.creases, 300);
-  EXPECT_EQ(s.output.components, s.input.components);
-  EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
-  EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
-  EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
-  EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
-  EXPECT_GE(s.quality.quad_fraction, 0.9);
-  EXPECT_NEAR(s.output.vertices, 2000, 0.1 * 2000) << s.output.note;
+  for (const auto& [mode, target] : {std::pair{aq::RemeshMode::Uniform, 2000},
+                                     std::pair{aq::RemeshMode::Anisotropic, 1000}}) {
+    SCOPED_TRACE(mode == aq::RemeshMode::Uniform ? "uniform" : "anisotropic");
+    aq::RemeshOptions o;
+    o.mode = mode;
+    o.target_vertices = target;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    const aq::Statistics& s = p.statistics();
+    EXPECT_GT(s.input.creases, 300);
+    EXPECT_EQ(s.output.components, s.input.components);
+    EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
+    EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
+    EXPECT_GE(s.quality.quad_fraction, 0.9);
+    EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << s.output.note;
+  }
 }
 
 }  // namespace

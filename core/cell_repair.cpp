@@ -291,7 +291,8 @@ struct Piece {
 struct Arrangement {
   std::vector<ArrangementPoint> points;
   std::vector<Piece> pieces;
-  bool ok = true;
+  bool ok = true;      // the chords cut the triangle consistently
+  bool whole = false;  // not ok, and pieces holds the whole triangle (wholeTriangle)
 };
 
 // Halfedge of face f on mesh edge e, or -1.
@@ -339,6 +340,36 @@ struct CutScratch {
   std::vector<std::pair<int, int>> ranked;
 };
 
+// A triangle whose chords do not cut it consistently (two lines of the two
+// families that run on top of each other, crossing in every triangle, as
+// beside a crease on the tray at 4000 vertices): one piece, the triangle
+// with the points on its sides, whose chords' cycles all border it. A
+// repair that reaches it covers it whole, rather than failing and leaving
+// the part to its own triangles.
+void wholeTriangle(const LineGraph& g, const Topology& topo, const CellComplex& cells,
+                   const CellDefects& index_of, int t, const std::vector<Chord>& chords,
+                   const std::vector<CutSegment>& segments, Arrangement& arr) {
+  Piece piece;
+  for (const CutSegment& sg : segments) {
+    if (sg.chord >= 0) continue;
+    piece.ring.push_back(sg.a);  // the sides' pieces, in order around the triangle
+    const int e = topo.edge(3 * t + sg.side);
+    piece.sides.push_back({e, sg.gap});
+    const int c = borderCycle(g, cells, index_of, e, sg.gap);
+    if (c >= 0) piece.border_cycles.push_back(c);
+  }
+  for (const Chord& ch : chords)
+    for (int side = 0; side < 2; ++side) {
+      const int c = cells.half_arc_cycle[2 * ch.arc + side];
+      if (c >= 0) piece.border_cycles.push_back(c);
+    }
+  std::sort(piece.border_cycles.begin(), piece.border_cycles.end());
+  piece.border_cycles.erase(std::unique(piece.border_cycles.begin(), piece.border_cycles.end()),
+                            piece.border_cycles.end());
+  arr.pieces.assign(1, std::move(piece));
+  arr.whole = true;
+}
+
 // The arrangement of triangle t cut by its chords, into arr (cleared first).
 void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                      const CellComplex& cells, const CellDefects& index_of, int t,
@@ -346,6 +377,7 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   arr.points.clear();
   arr.pieces.clear();
   arr.ok = true;
+  arr.whole = false;
   const auto& corner = mesh.triangles[t];
   const Vec3 p0 = mesh.positions[corner[0]];
   const Vec3 u = (mesh.positions[corner[1]] - p0).normalized();
@@ -541,6 +573,7 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
     if (cycle != -2 && cycle < 0) arr.ok = false;
     arr.pieces.push_back(std::move(piece));
   }
+  if (!arr.ok) wholeTriangle(g, topo, cells, index_of, t, chords, segments, arr);
 }
 
 // Ear clipping of a simple counter-clockwise polygon (indices into xy).
@@ -935,7 +968,7 @@ class PatchBuilder {
       Arrangement& arr = cut[t];
       cutTriangleInto(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t),
                       scratch_, arr);
-      ok = ok && arr.ok;
+      ok = ok && (arr.ok || arr.whole);
       auto& sides = side_piece[t];
       for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
         for (const auto& [edge, gap] : arr.pieces[p].sides)

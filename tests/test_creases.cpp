@@ -267,4 +267,27 @@ TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
   }
 }
 
+// The genus-23 tray with creases at 4000 vertices, anisotropically: beside
+// a crease two lines of the two families run on top of each other, crossing
+// in every triangle, so those triangles cannot be cut consistently. The
+// repair covers them whole. Before, every repair of the part failed on them
+// and it came back as its own coarsened triangles (1610 vertices, RMS 3.3x
+// the result without creases).
+TEST(Creases, TrianglesThatCannotBeCutAreRepairedWhole) {
+  AQ_REQUIRE_SHARED_MODEL(path, "trimesh_tray_bottom.obj");
+  aq::Pipeline p;
+  p.loadFile(path);
+  aq::RemeshOptions o;
+  o.target_vertices = 4000;
+  o.creases.angle = 35.0 * M_PI / 180.0;
+  p.remesh(o);
+  const aq::Statistics& s = p.statistics();
+  EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
+  EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
+  EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+  EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
+  EXPECT_GE(s.quality.quad_fraction, 0.9);
+  EXPECT_NEAR(s.output.vertices, 4000, 0.05 * 4000) << s.output.note;
+}
+
 }  // namespace

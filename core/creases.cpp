@@ -133,12 +133,89 @@ CreaseNetwork creaseNetwork(const TriangleMesh& mesh, const Topology& topo,
   return network;
 }
 
+namespace {
+
+// The bend across an edge at a scale: the angle between the area-weighted
+// normals of the faces within `radius` of its midpoint on its two sides (a
+// face is on the side whose face's plane, away from the edge, its centroid
+// lies further into).
+class SideNormals {
+ public:
+  SideNormals(const TriangleMesh& mesh, const Topology& topo, const std::vector<Vec3>& normal,
+              const std::vector<char>& has_normal, double radius)
+      : mesh_(mesh),
+        topo_(topo),
+        normal_(normal),
+        has_normal_(has_normal),
+        radius_(radius),
+        stamp_(mesh.numFaces(), -1),
+        centroid_(mesh.numFaces()),
+        area_(mesh.numFaces()) {
+    for (int f = 0; f < mesh.numFaces(); ++f) {
+      const auto& t = mesh.triangles[f];
+      const Vec3 &a = mesh.positions[t[0]], &b = mesh.positions[t[1]], &c = mesh.positions[t[2]];
+      centroid_[f] = (a + b + c) / 3.0;
+      area_[f] = 0.5 * (b - a).cross(c - a).norm();
+    }
+  }
+
+  double bend(int e) {
+    const int h = topo_.edgeHalfedge(e), tw = topo_.twin(h);
+    const int fa = Topology::face(h), fb = Topology::face(tw);
+    const Vec3& p = mesh_.positions[topo_.from(h)];
+    const Vec3 along = (mesh_.positions[topo_.to(h)] - p).normalized();
+    const Vec3 mid = 0.5 * (p + mesh_.positions[topo_.to(h)]);
+    auto into = [&](int f) {  // in f's plane, away from the edge
+      const Vec3 d = centroid_[f] - mid;
+      return (d - d.dot(along) * along).normalized();
+    };
+    const Vec3 da = into(fa), db = into(fb);
+    Vec3 na = Vec3::Zero(), nb = Vec3::Zero();
+    queue_.clear();
+    for (int f : {fa, fb}) {
+      stamp_[f] = e;
+      queue_.push_back(f);
+    }
+    for (size_t i = 0; i < queue_.size(); ++i) {
+      const int f = queue_[i];
+      if (has_normal_[f]) {
+        const Vec3 d = centroid_[f] - mid;
+        const bool side_a = f == fa || (f != fb && d.dot(da) >= d.dot(db));
+        (side_a ? na : nb) += area_[f] * normal_[f];
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int twin = topo_.twin(3 * f + k);
+        if (twin < 0) continue;
+        const int g = Topology::face(twin);
+        if (stamp_[g] == e || (centroid_[g] - mid).norm() > radius_) continue;
+        stamp_[g] = e;
+        queue_.push_back(g);
+      }
+    }
+    if (!(na.norm() > 0 && nb.norm() > 0)) return 0;
+    return std::acos(std::clamp(na.normalized().dot(nb.normalized()), -1.0, 1.0));
+  }
+
+ private:
+  const TriangleMesh& mesh_;
+  const Topology& topo_;
+  const std::vector<Vec3>& normal_;
+  const std::vector<char>& has_normal_;
+  double radius_;
+  std::vector<int> stamp_;  // per face: the last edge whose flood reached it
+  std::vector<Vec3> centroid_;
+  std::vector<double> area_;
+  std::vector<int> queue_;
+};
+
+}  // namespace
+
 Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
                       const CreaseOptions& options) {
   if (topo.numVertices() != mesh.numVertices() || topo.numFaces() != mesh.numFaces())
     throw InvalidInputError("creases: topology does not belong to the mesh");
   if (!(options.angle >= 0) || !(options.min_curve_length >= 0) || !(options.corner_angle >= 0) ||
-      !(options.min_contrast >= 0))
+      !(options.min_contrast >= 0) || !(options.scale >= 0))
     throw InvalidInputError("creases: negative or undefined option");
   Creases result;
   result.edge.assign(topo.numEdges(), 0);
@@ -182,6 +259,11 @@ Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
         if (bend <= options.angle) side = std::max(side, bend);
       }
     result.edge[e] = dihedral[e] >= options.min_contrast * side;
+  }
+  if (options.scale > 0) {
+    SideNormals sides(mesh, topo, normal, has_normal, options.scale);
+    for (int e = 0; e < topo.numEdges(); ++e)
+      if (result.edge[e]) result.edge[e] = sides.bend(e) > options.angle;
   }
 
   // Noise: connected crease networks shorter than min_curve_length go.

@@ -37,11 +37,17 @@ struct CreaseOptions {
   // ear, a groove) bends nearly as much at the edges beside it. Default 4.
   double min_contrast = 4.0;
   // A crease curve shorter than this many times the bounding-box diagonal is
-  // noise (a scan's spike, a sliver's fold) and dropped; default 0.01.
+  // noise (a scan's spike, a sliver's fold) and dropped; default 0.05.
   double min_curve_length = 0.05;
   // A crease vertex where the curve turns by more than this is a corner
   // (radians; default 35°, as boundary corners).
   double corner_angle = 0.6108652381980153;
+  // The sides of a crease are also compared over this radius (mesh units):
+  // the area-weighted normals of the faces within it on either side must
+  // differ by more than `angle` too. A groove, a seam or a chamfer narrower
+  // than the radius, or a scan's ridge of noise, bends there and back within
+  // it. The pipeline sets half its output spacing. Default 0: the two faces only.
+  double scale = 0;
 };
 
 /// A crease curve: a chain of crease edges between corners or dart ends

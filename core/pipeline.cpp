@@ -385,7 +385,8 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // power of √2, so that nearby targets share them and the result changes
   // smoothly with the target.
   auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
-  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0));
+  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0),
+               rounded(spacing0));
   double ms_param = 0, ms_trace = 0, ms_extract = 0;
   Candidate best;
   InstalledGraph best_graph;
@@ -491,7 +492,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // x-end idler: 1965 vertices at 1000, 3177 at 2000; 10 of 63 rows of the
   // shared models missed their target with creases at 35°, 3 now).
   computeField(options, spacing,
-               options.field_scale * std::sqrt(automatic_spacing * output_spacing),
+               options.field_scale * std::sqrt(automatic_spacing * output_spacing), output_spacing,
                output_spacing / automatic_spacing);
   repair_edge_ = std::sqrt(area / target);
   double ms_param = 0, ms_trace = 0;
@@ -863,8 +864,9 @@ bool sameFieldOptions(const CrossFieldOptions& a, const CrossFieldOptions& b) {
 }
 
 bool sameCreaseOptions(const CreaseOptions& a, const CreaseOptions& b) {
+  if (a.angle <= 0 && b.angle <= 0) return true;  // off either way
   return a.angle == b.angle && a.min_curve_length == b.min_curve_length &&
-         a.min_contrast == b.min_contrast && a.corner_angle == b.corner_angle;
+         a.min_contrast == b.min_contrast && a.corner_angle == b.corner_angle && a.scale == b.scale;
 }
 
 // The frequency multiplier m (1…4) of the working mesh for a spacing: the
@@ -887,17 +889,24 @@ int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
 }  // namespace
 
 void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale,
-                            double crease_radius_factor) {
+                            double output_spacing, double crease_radius_factor) {
   if (!topology_) topology_.emplace(normalized_);
+  // Creases are judged at half the output's spacing: a groove, seam or
+  // chamfer narrower than that bends there and back within one output cell.
+  // Over the two faces only, a scan's seams and grooves were creases (the
+  // boot: 190 curves, 1.7-1.9x the RMS without creases at 1000-2000) and so
+  // were a smooth casting's few sharp triangles (the rocker arm: 9, 1.6-2.2x).
+  CreaseOptions crease_options = options.creases;
+  if (crease_options.scale == 0) crease_options.scale = 0.5 * output_spacing;
   const bool same =
       working_topology_ && working_spacing_ == spacing && working_field_scale_ == field_scale &&
       working_options_.working_max_faces == options.working_max_faces &&
       working_options_.curvature.smoothing_iterations == options.curvature.smoothing_iterations &&
       sameFieldOptions(working_options_.field, options.field) &&
-      sameCreaseOptions(working_options_.creases, options.creases);
-  if (!creases_detected_ || !sameCreaseOptions(creases_options_, options.creases)) {
-    creases_ = detectCreases(normalized_, *topology_, options.creases);
-    creases_options_ = options.creases;
+      sameCreaseOptions(working_options_.creases, crease_options);
+  if (!creases_detected_ || !sameCreaseOptions(creases_options_, crease_options)) {
+    creases_ = detectCreases(normalized_, *topology_, crease_options);
+    creases_options_ = crease_options;
     creases_detected_ = true;
     stats_.input.creases = static_cast<int>(creases_.curves.size());
     stats_.input.crease_length = creases_.length;  // normalized: relative to the diagonal
@@ -955,6 +964,7 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   working_spacing_ = spacing;
   working_field_scale_ = field_scale;
   working_options_ = options;
+  working_options_.creases = crease_options;
   builder_ =
       std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
                                          denseOptions(crease_radius_factor), &working_.face_origin);

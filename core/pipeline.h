@@ -155,10 +155,11 @@ class Pipeline {
   void fillOutputStatistics();
   /// The working mesh for dense lines down to `spacing`, its curvature and
   /// cross field at scale `field_scale` (normalized units); the input's
-  /// curvature for the metrics. The dense lines snap creases over
-  /// crease_radius_factor × their spacing (DenseLinesOptions).
+  /// curvature for the metrics. Creases are detected at half output_spacing
+  /// (CreaseOptions::scale, unless options set it) and the dense lines snap
+  /// them over crease_radius_factor × their spacing (DenseLinesOptions).
   void computeField(const RemeshOptions& options, double spacing, double field_scale,
-                    double crease_radius_factor = 1.0);
+                    double output_spacing, double crease_radius_factor = 1.0);
   /// Dense lines at the spacing that gives about options.target_vertices
   /// vertices (or at options.spacing), extracted and repaired.
   void remeshUniform(const RemeshOptions& options);

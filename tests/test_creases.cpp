@@ -62,6 +62,24 @@ TEST(Creases, SmoothShapesHaveNone) {
   }
 }
 
+// A V-groove across a flat square (0.1 wide, 0.05 deep): three creases
+// over the two faces of each edge, none at a scale of 0.25, where the
+// groove bends there and back; the cube's edges stay creases at that scale.
+TEST(Creases, AGrooveNarrowerThanTheScaleIsNoCrease) {
+  aq::TriangleMesh groove = aq::shapes::grid(20);
+  for (aq::Vec3& q : groove.positions)
+    if (std::abs(q.x() - 0.5) < 1e-9) q.z() = -0.05;
+  const aq::Topology topo(groove);
+  aq::CreaseOptions o;
+  EXPECT_EQ(aq::detectCreases(groove, topo, o).curves.size(), 3u);
+  o.scale = 0.25;
+  EXPECT_TRUE(aq::detectCreases(groove, topo, o).empty());
+  const aq::TriangleMesh cube = weldedCube(12);
+  const aq::Creases at_scale = aq::detectCreases(cube, aq::Topology(cube), o);
+  EXPECT_EQ(at_scale.curves.size(), 12u);
+  EXPECT_EQ(at_scale.corners.size(), 8u);
+}
+
 TEST(Creases, MapOntoARefinement) {
   const aq::TriangleMesh m = weldedCube(2);
   const aq::Topology topo(m);
@@ -100,6 +118,9 @@ TEST(Creases, RejectsBadOptions) {
   const aq::Topology topo(m);
   aq::CreaseOptions o;
   o.angle = -1;
+  EXPECT_THROW(aq::detectCreases(m, topo, o), aq::InvalidInputError);
+  o = aq::CreaseOptions();
+  o.scale = -1;
   EXPECT_THROW(aq::detectCreases(m, topo, o), aq::InvalidInputError);
 }
 
@@ -232,8 +253,8 @@ TEST(Creases, PipelineKeepsThePucksRims) {
                     });
 }
 
-// A printer part with a dense crease network (361 curves, 218 corners), in
-// both modes:
+// A printer part with a dense crease network (361 curves over the two faces
+// of each edge, 276-290 at the output's scale), in both modes:
 // * the crease lines joined at its corners leave each corner within one
 //   face, so the cells along them are cut from the triangles under them and a
 //   bad one is repaired where it is. Before, a joined end kept the mesh edge
@@ -256,7 +277,7 @@ TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
     o.creases.angle = 35.0 * M_PI / 180.0;
     p.remesh(o);
     const aq::Statistics& s = p.statistics();
-    EXPECT_GT(s.input.creases, 300);
+    EXPECT_GT(s.input.creases, 250);
     EXPECT_EQ(s.output.components, s.input.components);
     EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
     EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);

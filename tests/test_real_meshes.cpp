@@ -33,8 +33,9 @@ constexpr ShortRow kShortRows[] = {
     // a cell (3 vertices each are 450 of the budget): about 1040 vertices
     // (the small holes' corners, the repairs around the four wheel rims'
     // dozen holes each, the parts no line set closes) stay whatever the
-    // spacing. At 1000: 1217 vertices anisotropically, 1228 uniformly (at 4x
-    // the target's spacing); 83 % quads uniformly at 2000.
+    // spacing. At 1000: 1103 vertices anisotropically; 1040 uniformly, but
+    // 57 % of the area repaired (the wheel rims, the small parts); 81 % quads
+    // uniformly at 2000 (slivers along the panels' boundaries).
     {"truck", aq::RemeshMode::Anisotropic, 1000},
     {"truck", aq::RemeshMode::Uniform, 1000},
     {"truck", aq::RemeshMode::Uniform, 2000},

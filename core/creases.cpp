@@ -210,13 +210,15 @@ class SideNormals {
 
 }  // namespace
 
-Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
-                      const CreaseOptions& options) {
+Creases detectCreases(const TriangleMesh& mesh, const Topology& topo, const CreaseOptions& options,
+                      const std::vector<char>* marked) {
   if (topo.numVertices() != mesh.numVertices() || topo.numFaces() != mesh.numFaces())
     throw InvalidInputError("creases: topology does not belong to the mesh");
   if (!(options.angle >= 0) || !(options.min_curve_length >= 0) || !(options.corner_angle >= 0) ||
       !(options.min_contrast >= 0) || !(options.scale >= 0))
     throw InvalidInputError("creases: negative or undefined option");
+  if (marked && static_cast<int>(marked->size()) != topo.numEdges())
+    throw InvalidInputError("creases: marked edges do not belong to the topology");
   Creases result;
   result.edge.assign(topo.numEdges(), 0);
   if (options.angle <= 0) return result;
@@ -265,6 +267,9 @@ Creases detectCreases(const TriangleMesh& mesh, const Topology& topo,
     for (int e = 0; e < topo.numEdges(); ++e)
       if (result.edge[e]) result.edge[e] = sides.bend(e) > options.angle;
   }
+  if (marked)
+    for (int e = 0; e < topo.numEdges(); ++e)
+      if ((*marked)[e] && topo.twin(topo.edgeHalfedge(e)) >= 0) result.edge[e] = 1;
 
   // Noise: connected crease networks shorter than min_curve_length go.
   {
@@ -966,6 +971,54 @@ void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const Creas
       }
     node.position = onto;
   }
+}
+
+}  // namespace aq
+
+namespace aq {
+
+std::vector<char> edgesAtSegments(const TriangleMesh& mesh, const Topology& topo,
+                                  const std::vector<std::array<Vec3, 2>>& segments,
+                                  double tolerance) {
+  std::vector<char> out(topo.numEdges(), 0);
+  if (segments.empty()) return out;
+  // Vertices by grid cell (cells of `tolerance`, at least a hair of the extent).
+  const BoundingBox box = boundingBox(mesh.positions);
+  const double cell = std::max(tolerance, 1e-12 * std::max(box.diagonal(), 1e-300));
+  auto cellOf = [&](const Vec3& p) {
+    const Vec3 q = (p - box.min) / cell;
+    return std::array<long long, 3>{static_cast<long long>(std::floor(q.x())),
+                                    static_cast<long long>(std::floor(q.y())),
+                                    static_cast<long long>(std::floor(q.z()))};
+  };
+  auto hash = [](const std::array<long long, 3>& c) {
+    return (c[0] * 73856093LL) ^ (c[1] * 19349663LL) ^ (c[2] * 83492791LL);
+  };
+  std::unordered_map<long long, std::vector<int>> grid;
+  for (int v = 0; v < mesh.numVertices(); ++v) grid[hash(cellOf(mesh.positions[v]))].push_back(v);
+  auto near = [&](const Vec3& p, std::vector<int>* found) {
+    found->clear();
+    const auto c = cellOf(p);
+    for (long long dx = -1; dx <= 1; ++dx)
+      for (long long dy = -1; dy <= 1; ++dy)
+        for (long long dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find(hash({c[0] + dx, c[1] + dy, c[2] + dz}));
+          if (it == grid.end()) continue;
+          for (int v : it->second)
+            if ((mesh.positions[v] - p).norm() <= tolerance &&
+                std::find(found->begin(), found->end(), v) == found->end())
+              found->push_back(v);
+        }
+  };
+  std::vector<int> a, b;
+  for (const auto& s : segments) {
+    near(s[0], &a);
+    near(s[1], &b);
+    for (int u : a)
+      for (int h : topo.outgoing(u))
+        if (std::find(b.begin(), b.end(), topo.to(h)) != b.end()) out[topo.edge(h)] = 1;
+  }
+  return out;
 }
 
 }  // namespace aq

@@ -70,10 +70,20 @@ struct Creases {
 };
 
 /// The creases of a clean mesh (manifold, oriented). Edges with a degenerate
-/// face (no normal) are never creases. Throws InvalidInputError when the
-/// topology does not belong to the mesh or an option is negative.
+/// face (no normal) are never creases. `marked` (optional, per edge of the
+/// topology): edges the file marks as sharp, creases whatever their angle
+/// (the networks shorter than min_curve_length still go). Throws
+/// InvalidInputError when the topology does not belong to the mesh, an
+/// option is negative or `marked` has the wrong size.
 Creases detectCreases(const TriangleMesh& mesh, const Topology& topology,
-                      const CreaseOptions& options = {});
+                      const CreaseOptions& options = {}, const std::vector<char>* marked = nullptr);
+
+/// The edges of a clean mesh between the positions of `segments` (the ends
+/// of marked edges in the file, LoadInfo::marked_edges), per edge of the
+/// topology: ends within `tolerance` of a vertex are that vertex.
+std::vector<char> edgesAtSegments(const TriangleMesh& mesh, const Topology& topology,
+                                  const std::vector<std::array<Vec3, 2>>& segments,
+                                  double tolerance);
 
 /// The creases on a refinement of the input: per edge of `refined`, whether
 /// it lies on an input crease edge. input_face[f]: the input face that holds

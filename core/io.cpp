@@ -1,6 +1,7 @@
 #include "io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -176,6 +177,89 @@ void writeFileAtomic(const std::string& path, const std::vector<uint8_t>& bytes)
     std::remove(temp.c_str());
     throw IOError(path + ": cannot write file: " + std::strerror(errno));
   }
+}
+
+}  // namespace aq
+
+namespace aq {
+
+std::vector<std::array<Vec3, 2>> markedEdges(const TriangleMesh& soup,
+                                             const std::vector<int>& position_key,
+                                             const std::vector<Vec3>& normals,
+                                             const std::vector<std::array<int, 3>>& corner_normal,
+                                             const std::vector<int>& groups) {
+  const int nt = soup.numFaces();
+  const bool have_groups = static_cast<int>(groups.size()) == nt;
+  bool have_normals = static_cast<int>(corner_normal.size()) == nt && !normals.empty();
+  const double kSame = std::cos(M_PI / 180.0);  // normals within 1° are one normal
+  auto normalAt = [&](int t, int k) -> const Vec3* {
+    const int i = corner_normal[t][k];
+    return i >= 0 && i < static_cast<int>(normals.size()) ? &normals[i] : nullptr;
+  };
+  if (have_normals) {  // flat shading: (nearly) every corner carries its face's own normal
+    long with = 0, own = 0;
+    for (int t = 0; t < nt; ++t) {
+      const auto& c = soup.triangles[t];
+      const Vec3 n = (soup.positions[c[1]] - soup.positions[c[0]])
+                         .cross(soup.positions[c[2]] - soup.positions[c[0]]);
+      for (int k = 0; k < 3; ++k)
+        if (const Vec3* v = normalAt(t, k)) {
+          ++with;
+          own += n.norm() > 0 && v->norm() > 0 && n.normalized().dot(v->normalized()) > kSame;
+        }
+    }
+    have_normals = with > 0 && own < 0.99 * with;
+  }
+  std::vector<std::array<Vec3, 2>> out;
+  if (!have_groups && !have_normals) return out;
+  // Triangle edges by their end positions' keys, sorted so that the two sides meet.
+  struct Side {
+    long long key;
+    int t, k;  // the edge from corner k to k + 1 of triangle t
+  };
+  std::vector<Side> sides;
+  sides.reserve(3 * static_cast<size_t>(nt));
+  for (int t = 0; t < nt; ++t)
+    for (int k = 0; k < 3; ++k) {
+      const long long a = position_key[soup.triangles[t][k]];
+      const long long b = position_key[soup.triangles[t][(k + 1) % 3]];
+      if (a == b) continue;
+      sides.push_back({std::min(a, b) << 32 | std::max(a, b), t, k});
+    }
+  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) { return x.key < y.key; });
+  auto differ = [&](const Vec3* a, const Vec3* b) {
+    return a && b && a->norm() > 0 && b->norm() > 0 && a->normalized().dot(b->normalized()) < kSame;
+  };
+  std::vector<std::array<Vec3, 2>> by_normals;
+  long two_sided = 0;
+  for (size_t i = 0; i < sides.size();) {
+    size_t j = i;
+    while (j < sides.size() && sides[j].key == sides[i].key) ++j;
+    if (j - i == 2) {
+      ++two_sided;
+      const Side& x = sides[i];
+      const Side& y = sides[i + 1];
+      const std::array<Vec3, 2> ends{soup.positions[soup.triangles[x.t][x.k]],
+                                     soup.positions[soup.triangles[x.t][(x.k + 1) % 3]]};
+      bool split = false;
+      for (int end = 0; end < 2 && have_normals && !split; ++end) {
+        const int kx = (x.k + end) % 3;
+        const int key = position_key[soup.triangles[x.t][kx]];
+        for (int ky = 0; ky < 3; ++ky)
+          if (position_key[soup.triangles[y.t][ky]] == key)
+            split = split || differ(normalAt(x.t, kx), normalAt(y.t, ky));
+      }
+      if (have_groups && groups[x.t] != groups[y.t])
+        out.push_back(ends);
+      else if (split)
+        by_normals.push_back(ends);
+    }
+    i = j;
+  }
+  // Flat shading of a curved surface splits the normals at (nearly) every edge.
+  if (static_cast<double>(by_normals.size()) <= 0.5 * two_sided)
+    out.insert(out.end(), by_normals.begin(), by_normals.end());
+  return out;
 }
 
 }  // namespace aq

@@ -5,6 +5,7 @@
 // IOError whose message names the file and the problem.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -63,7 +64,26 @@ struct LoadInfo {
   int primitives = 0;             // glTF triangle primitives merged
   int skipped_primitives = 0;     // glTF points/lines primitives ignored
   int skipped_faces = 0;          // PLY faces with fewer than 3 corners ignored
+  // Edges the file marks as sharp (OBJ smoothing-group borders, normals split
+  // along an edge in OBJ or glTF), as their two end positions: creases.h
+  // takes them as creases whatever their angle.
+  std::vector<std::array<Vec3, 2>> marked_edges;
 };
+
+/// The edges a file marks as sharp, for the readers. position_key: per soup
+/// vertex, equal for the vertices at one position (OBJ: its v index).
+/// normals and corner_normal (per triangle corner an index into normals, -1:
+/// none; empty: the file has none); groups: per triangle its smoothing group
+/// (empty: none; 0: off). An edge of exactly two triangles is marked where
+/// their groups differ, or where their normals at one of its ends differ by
+/// more than 1°. Flat shading (99 % of the corners carry their face's own
+/// normal) says no more than the geometry, and normals split at more than half
+/// of the edges say nothing: such normals mark nothing.
+std::vector<std::array<Vec3, 2>> markedEdges(const TriangleMesh& soup,
+                                             const std::vector<int>& position_key,
+                                             const std::vector<Vec3>& normals,
+                                             const std::vector<std::array<int, 3>>& corner_normal,
+                                             const std::vector<int>& groups);
 
 /// Parses bytes in the given format into a triangle soup. `name` is used in
 /// error messages. Throws InvalidInputError / IOError.

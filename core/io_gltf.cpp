@@ -17,6 +17,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <unordered_map>
 
 #include "errors.h"
 #include "io.h"
@@ -681,6 +682,10 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
   AccessorReader reader(model, name, max_vertices);
   TriangleMesh mesh;
   LoadInfo local;
+  // Per soup vertex its NORMAL (zero where its primitive has none): normals
+  // split along an edge mark it sharp (markedEdges).
+  std::vector<Vec3> normals;
+  bool any_normal = false;
   // Every node and primitive visited counts: shared nodes multiply instances.
   size_t instances = 0;
   auto countInstance = [&] {
@@ -747,6 +752,24 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
             linear * Eigen::Vector3d(pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]) + offset;
         if (!p.allFinite()) reader.fail("vertex coordinate is not finite");
         mesh.positions.push_back(p);
+      }
+      // Normals only mark sharp edges: an unusable NORMAL accessor is no normal.
+      normals.resize(mesh.positions.size(), Vec3::Zero());
+      auto normal = prim.attributes.find("NORMAL");
+      if (normal != prim.attributes.end()) {
+        std::vector<double> n;
+        try {
+          if (reader.validate(normal->second, 3, "NORMAL") == nv)
+            n = reader.read(normal->second, 3, "NORMAL");
+        } catch (const InvalidInputError&) {
+          n.clear();
+        }
+        const Eigen::Matrix3d to_world = linear.inverse().transpose();
+        for (size_t i = 0; 3 * i + 2 < n.size(); ++i) {
+          const Vec3 v = to_world * Eigen::Vector3d(n[3 * i], n[3 * i + 1], n[3 * i + 2]);
+          if (v.allFinite()) normals[base + i] = v;
+          any_normal = true;
+        }
       }
       const bool mirrored = linear.determinant() < 0;  // keep outward orientation
       auto addTriangle = [&](uint32_t a, uint32_t b, uint32_t c) {
@@ -836,7 +859,22 @@ TriangleMesh readGltf(const std::vector<uint8_t>& bytes, bool binary, const std:
                                         ? ": no triangles (only points or lines primitives)"
                                         : ": no triangles"));
   }
-  if (info) *info = local;
+  if (info) {
+    if (any_normal) {
+      // Vertices at one position share a key (primitives duplicate them where
+      // the normals split).
+      std::vector<int> key(mesh.positions.size());
+      std::unordered_map<std::string, int> at;
+      for (size_t v = 0; v < key.size(); ++v) {
+        const std::string bits(reinterpret_cast<const char*>(mesh.positions[v].data()),
+                               sizeof(double) * 3);
+        key[v] = at.emplace(bits, static_cast<int>(at.size())).first->second;
+      }
+      std::vector<std::array<int, 3>> corner_normal(mesh.triangles.begin(), mesh.triangles.end());
+      local.marked_edges = markedEdges(mesh, key, normals, corner_normal, {});
+    }
+    *info = std::move(local);
+  }
   return mesh;
 }
 

@@ -69,6 +69,18 @@ bool parseCornerIndex(const std::string& token, long* index) {
   return *stop == '\0' || *stop == '/';
 }
 
+// The normal part of a face corner ("7//3", "7/1/-2"): false where it has none.
+bool parseCornerNormal(const std::string& token, long* index) {
+  const size_t first = token.find('/');
+  if (first == std::string::npos) return false;
+  const size_t second = token.find('/', first + 1);
+  if (second == std::string::npos) return false;
+  const char* s = token.c_str() + second + 1;
+  char* stop = nullptr;
+  *index = std::strtol(s, &stop, 10);
+  return stop != s && *stop == '\0' && *index != 0;
+}
+
 // The file's text. A UTF-8 byte-order mark is skipped (it would hide the
 // first line's keyword). UTF-16 with its mark, as some Windows exporters
 // write it, is read as its ASCII subset: other characters occur only in
@@ -108,7 +120,13 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
   const std::string text = objText(bytes, name);  // NUL-terminated copy for strtod
   TriangleMesh mesh;
   LoadInfo local_info;
-  std::vector<int> corners;
+  std::vector<int> corners, corner_normals;
+  // What marks sharp edges (markedEdges): normals per corner, smoothing groups per face.
+  std::vector<Vec3> normals;
+  std::vector<std::array<int, 3>> triangle_normals;
+  std::vector<int> groups;
+  int group = 0;
+  bool any_group = false;
   // A 2 GiB file has up to 2^31 lines: more than an int counts.
   size_t line_number = 0;
   const size_t max_vertices = limits.maxVertices();
@@ -136,8 +154,24 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
         throw ResourceLimitError(name + ": more than " + std::to_string(max_vertices) +
                                  " vertices (the limit)");
       mesh.positions.emplace_back(xyz[0], xyz[1], xyz[2]);
+    } else if (keyword == "vn") {
+      // Only sharp edges read them: a malformed normal is no normal.
+      double xyz[3] = {0, 0, 0};
+      bool ok = true;
+      for (double& c : xyz) ok = ok && cursor.number(&c) && std::isfinite(c);
+      if (normals.size() < max_vertices)
+        normals.emplace_back(ok ? Vec3(xyz[0], xyz[1], xyz[2]) : Vec3::Zero());
+    } else if (keyword == "s") {
+      const std::string value = cursor.token();
+      char* stop = nullptr;
+      const long g = std::strtol(value.c_str(), &stop, 10);
+      group = stop != value.c_str() && *stop == '\0' && g > 0 && g < (1L << 30)
+                  ? static_cast<int>(g)
+                  : 0;
+      any_group = any_group || group != 0;
     } else if (keyword == "f") {
       corners.clear();
+      corner_normals.clear();
       while (!cursor.atEnd()) {
         const std::string token = cursor.token();
         long index = 0;
@@ -157,17 +191,40 @@ TriangleMesh readObj(const std::vector<uint8_t>& bytes, const std::string& name,
           throw ResourceLimitError(name + ": more than " + std::to_string(limits.max_triangles) +
                                    " triangles (the limit)");
         corners.push_back(static_cast<int>(resolved));
+        long normal = 0;
+        const long normal_count = static_cast<long>(normals.size());
+        const long normal_index = !parseCornerNormal(token, &normal) ? -1
+                                  : normal > 0                       ? normal - 1
+                                                                     : normal_count + normal;
+        corner_normals.push_back(
+            normal_index >= 0 && normal_index < normal_count ? static_cast<int>(normal_index) : -1);
       }
       if (corners.size() < 3)
         throw InvalidInputError(where(name, line_number) + "face with fewer than 3 corners");
       if (corners.size() > 3) ++local_info.polygons_triangulated;
-      for (size_t i = 1; i + 1 < corners.size(); ++i)
+      for (size_t i = 1; i + 1 < corners.size(); ++i) {
         mesh.triangles.push_back({corners[0], corners[i], corners[i + 1]});
+        if (!normals.empty()) {
+          triangle_normals.resize(mesh.triangles.size() - 1, {-1, -1, -1});
+          triangle_normals.push_back({corner_normals[0], corner_normals[i], corner_normals[i + 1]});
+        }
+        if (any_group) {
+          groups.resize(mesh.triangles.size() - 1, 0);
+          groups.push_back(group);
+        }
+      }
     }
     // vt, vn, vp, l, p, o, g, s, usemtl, mtllib and unknown keywords carry no surface.
   }
   if (mesh.triangles.empty()) throw InvalidInputError(name + ": no triangles (no 'f' faces found)");
-  if (info) *info = local_info;
+  if (info) {
+    if (!triangle_normals.empty()) triangle_normals.resize(mesh.triangles.size(), {-1, -1, -1});
+    if (!groups.empty()) groups.resize(mesh.triangles.size(), 0);
+    std::vector<int> key(mesh.positions.size());
+    for (size_t i = 0; i < key.size(); ++i) key[i] = static_cast<int>(i);
+    local_info.marked_edges = markedEdges(mesh, key, normals, triangle_normals, groups);
+    *info = std::move(local_info);
+  }
   return mesh;
 }
 

@@ -86,7 +86,7 @@ void Pipeline::load(const std::vector<uint8_t>& bytes, MeshFormat format, const 
   checkMemoryLimit(soup.triangles.size(), 0, limits, name_);
   stats_.timings_ms["load"] = elapsedMs(start);
   progress("load", 1.0);
-  finishLoad(soup, clean_options);
+  finishLoad(soup, clean_options, info.marked_edges);
 }
 
 void Pipeline::loadFile(const std::string& path, const LoadLimits& limits,
@@ -95,11 +95,12 @@ void Pipeline::loadFile(const std::string& path, const LoadLimits& limits,
   stats_ = Statistics();
   const auto start = Clock::now();
   progress("load", 0.0);
-  const TriangleMesh soup = readMeshFile(path, nullptr, limits);
+  LoadInfo info;
+  const TriangleMesh soup = readMeshFile(path, &info, limits);
   checkMemoryLimit(soup.triangles.size(), 0, limits, name_);
   stats_.timings_ms["load"] = elapsedMs(start);
   progress("load", 1.0);
-  finishLoad(soup, clean_options);
+  finishLoad(soup, clean_options, info.marked_edges);
 }
 
 void Pipeline::loadSoup(const TriangleMesh& soup, const std::string& name,
@@ -110,7 +111,8 @@ void Pipeline::loadSoup(const TriangleMesh& soup, const std::string& name,
   finishLoad(soup, clean_options);
 }
 
-void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options) {
+void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options,
+                          const std::vector<std::array<Vec3, 2>>& marked_edges) {
   const auto start = Clock::now();
   progress("clean", 0.0);
   stats_.input.raw_vertices = soup.numVertices();
@@ -139,6 +141,13 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   // clean() leaves no unreferenced vertex: V − E + F of its topology.
   stats_.input.euler_characteristic =
       topology.numVertices() - topology.numEdges() + topology.numFaces();
+  // The file's sharp edges on the cleaned mesh: their ends are where the
+  // welding put them (within its tolerance).
+  marked_edges_ =
+      edgesAtSegments(mesh_, topology, marked_edges,
+                      2 * clean_options.weld_tolerance * boundingBox(mesh_.positions).diagonal());
+  stats_.input.marked_edges =
+      static_cast<int>(std::count(marked_edges_.begin(), marked_edges_.end(), 1));
 
   if (input_tree_task_.valid()) input_tree_task_.wait();  // it reads normalized_
   input_tree_task_ = std::future<AabbTree>();
@@ -905,7 +914,8 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
       sameFieldOptions(working_options_.field, options.field) &&
       sameCreaseOptions(working_options_.creases, crease_options);
   if (!creases_detected_ || !sameCreaseOptions(creases_options_, crease_options)) {
-    creases_ = detectCreases(normalized_, *topology_, crease_options);
+    creases_ = detectCreases(normalized_, *topology_, crease_options,
+                             stats_.input.marked_edges > 0 ? &marked_edges_ : nullptr);
     creases_options_ = crease_options;
     creases_detected_ = true;
     stats_.input.creases = static_cast<int>(creases_.curves.size());

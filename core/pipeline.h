@@ -151,7 +151,8 @@ class Pipeline {
  private:
   void remesh(const RemeshOptions& options, bool with_metrics);
   void progress(const std::string& stage, double fraction);
-  void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options);
+  void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options,
+                  const std::vector<std::array<Vec3, 2>>& marked_edges = {});
   void fillOutputStatistics();
   /// The working mesh for dense lines down to `spacing`, its curvature and
   /// cross field at scale `field_scale` (normalized units); the input's
@@ -237,6 +238,7 @@ class Pipeline {
   std::optional<Topology> topology_;  // of normalized_
   Creases creases_;                   // of normalized_, for creases_options_
   CreaseOptions creases_options_;
+  std::vector<char> marked_edges_;  // per edge of *topology_: marked sharp by the file
   bool creases_detected_ = false;
   PrincipalCurvature curvature_;  // of normalized_ (metrics)
   // The working mesh, its topology, curvature and field, and what they were

@@ -22,6 +22,7 @@ struct Statistics {
     int creases = 0;           // sharp crease curves (creases.h)
     double crease_length = 0;  // their total length, relative to the diagonal
     int crease_corners = 0;    // where three creases meet or one turns sharply
+    int marked_edges = 0;      // edges the file marks as sharp (smoothing groups, split normals)
     RepairReport repairs;
   } input;
   struct Dense {

@@ -15,7 +15,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   aq::LoadLimits limits;
   limits.max_triangles = 200000;
   try {
-    const aq::TriangleMesh soup = aq::readGltf(bytes, binary, binary ? "fuzz.glb" : "fuzz.gltf", {}, nullptr, limits);
+    aq::LoadInfo info;  // with the sharp edges the normals mark (markedEdges)
+    const aq::TriangleMesh soup = aq::readGltf(bytes, binary, binary ? "fuzz.glb" : "fuzz.gltf", {}, &info, limits);
     aq::clean(soup);
   } catch (const aq::Error&) {
   }

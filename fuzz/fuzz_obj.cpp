@@ -13,7 +13,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   aq::LoadLimits limits;
   limits.max_triangles = 200000;
   try {
-    const aq::TriangleMesh soup = aq::readObj(bytes, "fuzz.obj", nullptr, limits);
+    aq::LoadInfo info;  // with the sharp edges the file marks (markedEdges)
+    const aq::TriangleMesh soup = aq::readObj(bytes, "fuzz.obj", &info, limits);
     aq::clean(soup);
   } catch (const aq::Error&) {
   }

@@ -9,6 +9,7 @@
 
 #include "creases.h"
 #include "errors.h"
+#include "io.h"
 #include "metrics.h"
 #include "pipeline.h"
 #include "shapes.h"
@@ -268,8 +269,8 @@ TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
   AQ_REQUIRE_SHARED_MODEL(path, "prusa_x_end_idler.obj");
   aq::Pipeline p;
   p.loadFile(path);
-  for (const auto& [mode, target] : {std::pair{aq::RemeshMode::Uniform, 2000},
-                                     std::pair{aq::RemeshMode::Anisotropic, 1000}}) {
+  for (const auto& [mode, target] :
+       {std::pair{aq::RemeshMode::Uniform, 2000}, std::pair{aq::RemeshMode::Anisotropic, 1000}}) {
     SCOPED_TRACE(mode == aq::RemeshMode::Uniform ? "uniform" : "anisotropic");
     aq::RemeshOptions o;
     o.mode = mode;
@@ -309,6 +310,51 @@ TEST(Creases, TrianglesThatCannotBeCutAreRepairedWhole) {
   EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
   EXPECT_GE(s.quality.quad_fraction, 0.9);
   EXPECT_NEAR(s.output.vertices, 4000, 0.05 * 4000) << s.output.note;
+}
+
+// A strip folded by 20° (below the crease angle) whose halves are in two
+// OBJ smoothing groups: the file marks the fold, and it is a crease whose
+// line the output keeps; without the groups there is none, and creases off
+// leave the marks unused.
+TEST(Creases, TheFileMarksAFoldSharperThanItsAngle) {
+  const int n = 12;
+  auto strip = [&](bool groups) {
+    std::string text;
+    const double a = 20 * M_PI / 180.0;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= 2 * n; ++i) {
+        const double x = double(i - n) / n, y = double(j) / n;
+        const double fx = x <= 0 ? x : x * std::cos(a), fz = x <= 0 ? 0 : x * std::sin(a);
+        text +=
+            "v " + std::to_string(fx) + " " + std::to_string(y) + " " + std::to_string(fz) + "\n";
+      }
+    auto id = [&](int i, int j) { return std::to_string(j * (2 * n + 1) + i + 1); };
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < 2 * n; ++i) {
+        if (groups) text += i < n ? "s 1\n" : "s 2\n";
+        text += "f " + id(i, j) + " " + id(i + 1, j) + " " + id(i + 1, j + 1) + "\n";
+        text += "f " + id(i, j) + " " + id(i + 1, j + 1) + " " + id(i, j + 1) + "\n";
+      }
+    return std::vector<uint8_t>(text.begin(), text.end());
+  };
+  for (const bool groups : {true, false})
+    for (const double angle : {35.0, 0.0}) {
+      SCOPED_TRACE(std::string(groups ? "groups" : "no groups") +
+                   (angle > 0 ? ", creases on" : ", off"));
+      aq::Pipeline p;
+      p.load(strip(groups), aq::MeshFormat::Obj, "fold.obj");
+      EXPECT_EQ(p.statistics().input.marked_edges, groups ? n : 0);
+      aq::RemeshOptions o;
+      o.target_vertices = 400;
+      o.creases.angle = angle * M_PI / 180.0;
+      p.remesh(o);
+      const aq::Statistics& s = p.statistics();
+      EXPECT_EQ(s.input.creases, groups && angle > 0 ? 1 : 0);
+      if (s.input.creases == 1) {
+        EXPECT_GE(s.quality.creases_kept, 0.9);
+      }
+      EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    }
 }
 
 }  // namespace

@@ -274,3 +274,49 @@ TEST(GltfReader, NonIntegerIndexAccessorIsAnError) {
   b.addMesh(json::array({{{"attributes", {{"POSITION", pos}}}, {"indices", idx}}}));
   EXPECT_NE(glbError(b.glb()).find("index accessor must hold unsigned"), std::string::npos) << glbError(b.glb());
 }
+
+// Two primitives meet at a 20° fold, each with its own vertices and normals
+// there (the right half's tilted as a smooth-shaded surface's): the normals
+// split along the fold mark its 3 edges. With the same normal on both sides
+// nothing is marked.
+TEST(GltfReader, NormalsSplitAlongAnEdgeMarkIt) {
+  const int n = 3;
+  const double a = 20 * M_PI / 180.0;
+  for (const bool split : {true, false}) {
+    GltfBuilder b;
+    json primitives = json::array();
+    for (int half = 0; half < 2; ++half) {
+      std::vector<float> pos, nrm;
+      std::vector<uint16_t> idx;
+      for (int j = 0; j <= n; ++j)
+        for (int i = 0; i <= n; ++i) {
+          const double x = half == 0 ? double(i - n) / n : double(i) / n, y = double(j) / n;
+          pos.insert(pos.end(), {float(half ? x * std::cos(a) : x), float(y),
+                                 float(half ? x * std::sin(a) : 0.0)});
+          const double t = half && split ? a + 10 * M_PI / 180.0 : 0.0;
+          nrm.insert(nrm.end(), {float(-std::sin(t)), 0.f, float(std::cos(t))});
+        }
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const uint16_t q0 = j * (n + 1) + i, q1 = q0 + 1, q2 = q0 + n + 2, q3 = q0 + n + 1;
+          idx.insert(idx.end(), {q0, q1, q2, q0, q2, q3});
+        }
+      const int p = b.addAccessor(b.addView(pos), 5126, pos.size() / 3, "VEC3");
+      const int nv = b.addAccessor(b.addView(nrm), 5126, nrm.size() / 3, "VEC3");
+      const int ix = b.addAccessor(b.addView(idx), 5123, idx.size(), "SCALAR");
+      primitives.push_back({{"attributes", {{"POSITION", p}, {"NORMAL", nv}}}, {"indices", ix}});
+    }
+    b.addMesh(primitives);
+    aq::LoadInfo info;
+    aq::readGltf(b.glb(), true, "fold.glb", {}, &info);
+    if (!split) {
+      EXPECT_TRUE(info.marked_edges.empty());
+      continue;
+    }
+    ASSERT_EQ(info.marked_edges.size(), 3u);
+    for (const auto& e : info.marked_edges) {
+      EXPECT_NEAR(e[0].x(), 0.0, 1e-6);
+      EXPECT_NEAR(e[1].x(), 0.0, 1e-6);
+    }
+  }
+}

@@ -211,3 +211,105 @@ TEST(ObjReader, NumbersAreExactlyStrtods) {
           << t << ": " << got << " vs " << expected;
     }
 }
+
+namespace {
+
+// A 2 x 1 strip of n x n quads per half, folded by `degrees` along x = 0,
+// as OBJ text; marks: "groups" (s 1 / s 2 per half), "normals" (one normal
+// per half: the left half's own, the right half's tilted 10° further, as a
+// smooth-shaded surface has), "flat" (every triangle its face's own normal),
+// or none.
+std::string foldedStrip(int n, double degrees, const std::string& marks) {
+  const double a = degrees * M_PI / 180.0;
+  std::string text;
+  char buf[160];
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= 2 * n; ++i) {
+      const double x = double(i - n) / n, y = double(j) / n;
+      if (x <= 0)
+        std::snprintf(buf, sizeof buf, "v %.17g %.17g 0\n", x, y);
+      else
+        std::snprintf(buf, sizeof buf, "v %.17g %.17g %.17g\n", x * std::cos(a), y,
+                      x * std::sin(a));
+      text += buf;
+    }
+  const double tilted = a + (marks == "normals" ? 10 * M_PI / 180.0 : 0.0);
+  std::snprintf(buf, sizeof buf, "vn 0 0 1\nvn %.17g 0 %.17g\n", -std::sin(tilted),
+                std::cos(tilted));
+  text += buf;
+  auto id = [&](int i, int j) { return j * (2 * n + 1) + i + 1; };
+  int flat_normal = 3;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 2 * n; ++i) {
+      const int side = i < n ? 1 : 2;
+      const int q[4] = {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)};
+      for (const auto& t :
+           {std::array<int, 3>{q[0], q[1], q[2]}, std::array<int, 3>{q[0], q[2], q[3]}}) {
+        if (marks == "groups") text += "s " + std::to_string(side) + "\n";
+        int k = marks == "normals" ? side : 0;
+        if (marks == "flat") {
+          text += side == 1 ? "vn 0 0 1\n"
+                            : "vn " + std::to_string(-std::sin(a)) + " 0 " +
+                                  std::to_string(std::cos(a)) + "\n";
+          k = flat_normal++;
+        }
+        text += "f";
+        for (int v : t) text += " " + std::to_string(v) + (k ? "//" + std::to_string(k) : "");
+        text += "\n";
+      }
+    }
+  return text;
+}
+
+std::vector<std::array<aq::Vec3, 2>> markedIn(const std::string& text) {
+  aq::LoadInfo info;
+  aq::readObj(bytesOf(text), "fold.obj", &info);
+  return info.marked_edges;
+}
+
+}  // namespace
+
+// Smoothing-group borders and normals split along an edge mark it sharp: the
+// fold's 4 edges, whatever its angle. Flat shading (every face its own
+// normal) marks nothing, and nothing is marked without groups or normals.
+TEST(ObjReader, SmoothingGroupsAndSplitNormalsMarkSharpEdges) {
+  for (const char* marks : {"groups", "normals"}) {
+    const auto edges = markedIn(foldedStrip(4, 20, marks));
+    ASSERT_EQ(edges.size(), 4u) << marks;
+    for (const auto& e : edges) {
+      EXPECT_NEAR(e[0].x(), 0.0, 1e-12) << marks;
+      EXPECT_NEAR(e[1].x(), 0.0, 1e-12) << marks;
+    }
+  }
+  EXPECT_TRUE(markedIn(foldedStrip(4, 20, "flat")).empty());
+  EXPECT_TRUE(markedIn(foldedStrip(4, 20, "")).empty());
+  // One group, one normal: nothing split.
+  EXPECT_TRUE(markedIn("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0 1\ns 1\n"
+                       "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n")
+                  .empty());
+}
+
+// Flat shading of a curved surface (every triangle its own normal) splits the
+// normals at every edge: that says no more than the geometry, and marks none.
+TEST(ObjReader, FlatShadingMarksNothing) {
+  std::string text;
+  const int n = 12;
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * i / n;
+    text += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+    text += "v " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 1\n";
+  }
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * M_PI * (i + 0.5) / n;
+    text += "vn " + std::to_string(std::cos(a)) + " " + std::to_string(std::sin(a)) + " 0\n";
+  }
+  for (int i = 0; i < n; ++i) {
+    const int a = 2 * i + 1, b = 2 * i + 2, c = 2 * ((i + 1) % n) + 1, d = 2 * ((i + 1) % n) + 2;
+    const std::string k = "//" + std::to_string(i + 1);
+    text += "f " + std::to_string(a) + k + " " + std::to_string(c) + k + " " + std::to_string(d) +
+            k + "\n";
+    text += "f " + std::to_string(a) + k + " " + std::to_string(d) + k + " " + std::to_string(b) +
+            k + "\n";
+  }
+  EXPECT_TRUE(markedIn(text).empty());
+}

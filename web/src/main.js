@@ -213,7 +213,11 @@ function renderStats(stats, summary) {
     row('singularities', fmt(stats.singularities));
     const cr = stats.input.creases;
     if (cr && cr.count > 0)
-      row('creases', `${fmt(cr.count)} curves, ${fmt(cr.corners)} corners <small>(length ${fmt(cr.length, 2)} × diagonal)</small>`, 'input.creases');
+      row(
+        'creases',
+        `${fmt(cr.count)} curves, ${fmt(cr.corners)} corners <small>(length ${fmt(cr.length, 2)} × diagonal${cr.marked_edges > 0 ? `; ${fmt(cr.marked_edges)} edges marked in the file` : ''})</small>`,
+        'input.creases',
+      );
     if (stats.quality) {
       const q = stats.quality;
       section('Quality');

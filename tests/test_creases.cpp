@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <functional>
+#include <random>
 #include <string>
 
 #include "creases.h"
@@ -79,6 +80,21 @@ TEST(Creases, AGrooveNarrowerThanTheScaleIsNoCrease) {
   const aq::Creases at_scale = aq::detectCreases(cube, aq::Topology(cube), o);
   EXPECT_EQ(at_scale.curves.size(), 12u);
   EXPECT_EQ(at_scale.corners.size(), 8u);
+}
+
+// A unit sphere of 20480 triangles with normal noise (σ 0.8 % of its radius,
+// a fifth of an edge): over the two faces of each edge the noise makes
+// creases; at a scale of three edges none (a sphere has none).
+TEST(Creases, ANoisySphereHasNoneAtAScaleAboveItsNoise) {
+  aq::TriangleMesh sphere = aq::shapes::icosphere(5);
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0, 0.008);
+  for (aq::Vec3& q : sphere.positions) q *= 1 + noise(rng);
+  const aq::Topology topo(sphere);
+  aq::CreaseOptions o;
+  EXPECT_GT(aq::detectCreases(sphere, topo, o).curves.size(), 100u);
+  o.scale = 0.1;
+  EXPECT_TRUE(aq::detectCreases(sphere, topo, o).empty());
 }
 
 TEST(Creases, MapOntoARefinement) {

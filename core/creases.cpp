@@ -1010,13 +1010,19 @@ std::vector<char> edgesAtSegments(const TriangleMesh& mesh, const Topology& topo
               found->push_back(v);
         }
   };
+  // Both ways: a boundary vertex has no outgoing halfedge along one of its
+  // boundary edges, so the segment's direction must not matter.
   std::vector<int> a, b;
+  auto mark = [&](const std::vector<int>& from, const std::vector<int>& to) {
+    for (int u : from)
+      for (int h : topo.outgoing(u))
+        if (std::find(to.begin(), to.end(), topo.to(h)) != to.end()) out[topo.edge(h)] = 1;
+  };
   for (const auto& s : segments) {
     near(s[0], &a);
     near(s[1], &b);
-    for (int u : a)
-      for (int h : topo.outgoing(u))
-        if (std::find(b.begin(), b.end(), topo.to(h)) != b.end()) out[topo.edge(h)] = 1;
+    mark(a, b);
+    mark(b, a);
   }
   return out;
 }

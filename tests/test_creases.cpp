@@ -3,6 +3,7 @@
 // their map onto a refinement; and the pipeline keeping a cube's edges.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <functional>
 #include <random>
@@ -95,6 +96,24 @@ TEST(Creases, ANoisySphereHasNoneAtAScaleAboveItsNoise) {
   EXPECT_GT(aq::detectCreases(sphere, topo, o).curves.size(), 100u);
   o.scale = 0.1;
   EXPECT_TRUE(aq::detectCreases(sphere, topo, o).empty());
+}
+
+// The file's marked edges land on the cleaned mesh's edges whichever way a
+// segment runs, on its boundary too (a boundary vertex has no outgoing
+// halfedge along one of its boundary edges), and within the tolerance only.
+TEST(Creases, MarkedSegmentsFindTheirEdgesEitherWay) {
+  const aq::TriangleMesh square = aq::shapes::grid(2);
+  const aq::Topology topo(square);
+  const aq::Vec3 a(0, 0, 0), b(0.5, 0, 0), c(0.5, 0.5, 0), hair(0, 1e-9, 0);
+  for (const auto& segment :
+       {std::array<aq::Vec3, 2>{a, b}, std::array<aq::Vec3, 2>{b, a},
+        std::array<aq::Vec3, 2>{b + hair, c}, std::array<aq::Vec3, 2>{c, b}}) {
+    const std::vector<char> marked = aq::edgesAtSegments(square, topo, {segment}, 1e-6);
+    EXPECT_EQ(std::count(marked.begin(), marked.end(), 1), 1);
+  }
+  const std::vector<char> off =
+      aq::edgesAtSegments(square, topo, {{a, b + aq::Vec3(0, 0.01, 0)}}, 1e-6);
+  EXPECT_EQ(std::count(off.begin(), off.end(), 1), 0);
 }
 
 TEST(Creases, MapOntoARefinement) {

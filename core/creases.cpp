@@ -739,7 +739,15 @@ void joinAtCorner(const TriangleMesh& mesh, const Topology& topo, int v,
       graph->nodes[old].around.clear();
       graph->nodes[old].lines = {-1, -1};
     }
-    rerouteToCorner(mesh, topo, d, cornerReroute(mesh, topo, line, d, v), v, node, &line);
+    // The join was chosen where cornerReroute found a step; a short line whose
+    // other end was re-routed first may have lost it: its end only moves.
+    const int step = cornerReroute(mesh, topo, line, d, v);
+    if (step >= 0) {
+      rerouteToCorner(mesh, topo, d, step, v, node, &line);
+    } else {
+      line.points[line.node_points[d.index]].position = p;
+      line.points[line.node_points[d.index]].node = node;
+    }
     line.nodes[d.index] = node;
     const int at = line.node_points[d.index];
     const int next = std::clamp(at + d.dir, 0, static_cast<int>(line.points.size()) - 1);
@@ -972,10 +980,6 @@ void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const Creas
     node.position = onto;
   }
 }
-
-}  // namespace aq
-
-namespace aq {
 
 std::vector<char> edgesAtSegments(const TriangleMesh& mesh, const Topology& topo,
                                   const std::vector<std::array<Vec3, 2>>& segments,

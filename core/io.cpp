@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "edge_sort.h"
 #include "errors.h"
 
 namespace aq {
@@ -214,19 +215,20 @@ std::vector<std::array<Vec3, 2>> markedEdges(const TriangleMesh& soup,
   if (!have_groups && !have_normals) return out;
   // Triangle edges by their end positions' keys, sorted so that the two sides meet.
   struct Side {
-    long long key;
-    int t, k;  // the edge from corner k to k + 1 of triangle t
+    uint64_t key;  // detail::undirectedKey of the end positions' keys
+    int t, k;      // the edge from corner k to k + 1 of triangle t
   };
   std::vector<Side> sides;
   sides.reserve(3 * static_cast<size_t>(nt));
+  int keys = 0;
   for (int t = 0; t < nt; ++t)
     for (int k = 0; k < 3; ++k) {
-      const long long a = position_key[soup.triangles[t][k]];
-      const long long b = position_key[soup.triangles[t][(k + 1) % 3]];
-      if (a == b) continue;
-      sides.push_back({std::min(a, b) << 32 | std::max(a, b), t, k});
+      const int a = position_key[soup.triangles[t][k]];
+      const int b = position_key[soup.triangles[t][(k + 1) % 3]];
+      keys = std::max({keys, a + 1, b + 1});
+      if (a != b) sides.push_back({detail::undirectedKey(a, b), t, k});
     }
-  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) { return x.key < y.key; });
+  detail::sortByEdgeKey(sides, keys, [](const Side& side) { return side.key; });
   auto differ = [&](const Vec3* a, const Vec3* b) {
     return a && b && a->norm() > 0 && b->norm() > 0 && a->normalized().dot(b->normalized()) < kSame;
   };

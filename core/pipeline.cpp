@@ -141,13 +141,6 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   // clean() leaves no unreferenced vertex: V − E + F of its topology.
   stats_.input.euler_characteristic =
       topology.numVertices() - topology.numEdges() + topology.numFaces();
-  // The file's sharp edges on the cleaned mesh: their ends are where the
-  // welding put them (within its tolerance).
-  marked_edges_ =
-      edgesAtSegments(mesh_, topology, marked_edges,
-                      2 * clean_options.weld_tolerance * boundingBox(mesh_.positions).diagonal());
-  stats_.input.marked_edges =
-      static_cast<int>(std::count(marked_edges_.begin(), marked_edges_.end(), 1));
 
   if (input_tree_task_.valid()) input_tree_task_.wait();  // it reads normalized_
   input_tree_task_ = std::future<AabbTree>();
@@ -155,6 +148,12 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   const BoundingBox box = boundingBox(mesh_.positions);
   center_ = box.center();
   scale_ = box.diagonal();
+  // The file's sharp edges on the cleaned mesh: their ends are where the
+  // welding put them (within its tolerance).
+  marked_edges_ =
+      edgesAtSegments(mesh_, topology, marked_edges, 2 * clean_options.weld_tolerance * scale_);
+  stats_.input.marked_edges =
+      static_cast<int>(std::count(marked_edges_.begin(), marked_edges_.end(), 1));
   normalized_ = mesh_;
   for (Vec3& p : normalized_.positions) p = (p - center_) / scale_;
   result_ = PolygonMesh();
@@ -499,7 +498,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // and every crease line is kept to the end. Over the dense spacing the
   // crease lines alone held more than the target on the printer parts (the
   // x-end idler: 1965 vertices at 1000, 3177 at 2000; 10 of 63 rows of the
-  // shared models missed their target with creases at 35°, 3 now).
+  // shared models missed their target with creases at 35°, 2 now).
   computeField(options, spacing,
                options.field_scale * std::sqrt(automatic_spacing * output_spacing), output_spacing,
                output_spacing / automatic_spacing);

@@ -378,13 +378,18 @@ void averageTangentPlanes(const Topology& topology, const std::vector<double>& a
 // triangle jumps on the way (a coarse or thin part: a tetrahedron's corners,
 // the two sides of a plate thinner than the averaging). Faces whose
 // holonomy changed by more than π/2 get their vertices' true normals back,
-// until none does; if the total still differs, all of them.
-void keepGaussMapDegree(const TriangleMesh& mesh, const std::vector<Vec3>& truth,
-                        std::vector<Vec3>* normals) {
+// until none does. On a closed component the total is 2π times its Euler
+// characteristic whatever the normals, so a total that still moved means a
+// jump spread over several faces: that component gets its true normals. A
+// component with a boundary has no such invariant (the boundary's turning
+// takes up the difference: the extruder cover's total moved by 4 rad on a
+// fine working mesh, and resetting the whole mesh for it undid the
+// averaging there, 190 singularities instead of 130).
+void keepGaussMapDegree(const TriangleMesh& mesh, const Topology& topology,
+                        const std::vector<Vec3>& truth, std::vector<Vec3>* normals) {
   const int nf = mesh.numFaces();
   std::vector<double> true_holonomy(nf);
-  double true_total = 0;
-  for (int f = 0; f < nf; ++f) true_total += true_holonomy[f] = faceHolonomy(mesh, f, truth);
+  for (int f = 0; f < nf; ++f) true_holonomy[f] = faceHolonomy(mesh, f, truth);
   for (int round = 0; round < 8; ++round) {
     bool changed = false;
     for (int f = 0; f < nf; ++f) {
@@ -397,9 +402,17 @@ void keepGaussMapDegree(const TriangleMesh& mesh, const std::vector<Vec3>& truth
     }
     if (!changed) break;
   }
-  double total = 0;
-  for (int f = 0; f < nf; ++f) total += faceHolonomy(mesh, f, *normals);
-  if (std::abs(total - true_total) > kPi) *normals = truth;
+  const int nc = topology.numComponents();
+  const std::vector<int>& component = topology.faceComponent();
+  std::vector<double> moved(nc, 0.0);
+  std::vector<char> closed(nc, 1);
+  for (int f = 0; f < nf; ++f)
+    moved[component[f]] += faceHolonomy(mesh, f, *normals) - true_holonomy[f];
+  for (int e = 0; e < topology.numEdges(); ++e)
+    if (topology.isBoundaryEdge(e)) closed[component[Topology::face(topology.edgeHalfedge(e))]] = 0;
+  for (int f = 0; f < nf; ++f)
+    if (closed[component[f]] && std::abs(moved[component[f]]) > kPi)
+      for (int v : mesh.triangles[f]) (*normals)[v] = truth[v];
 }
 
 // `passes` rounds of area-weighted 1-ring averaging of a 4-direction density
@@ -612,7 +625,7 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   if (options.normal_smoothing > 0.0) {
     averageTangentPlanes(topology, area, passesFor(options.normal_smoothing * scale),
                          std::cos(options.max_normal_deviation), &field.normals);
-    keepGaussMapDegree(mesh, curvature.normals, &field.normals);
+    keepGaussMapDegree(mesh, topology, curvature.normals, &field.normals);
   }
   for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
 

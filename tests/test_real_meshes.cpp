@@ -125,6 +125,13 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
       EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
     }
     singularities[i] = s.singularities;
+    // Issue 15: the printer parts' fields at 2000 vertices hold fewer than 150
+    // singularities (the extruder cover had 190 uniformly while a surface with
+    // a boundary lost its averaged tangent planes on a fine working mesh).
+    const std::string name = file;
+    if (target == 2000 && (name.rfind("prusa_", 0) == 0 || name.rfind("voron_", 0) == 0)) {
+      EXPECT_LT(s.singularities, 150) << what;
+    }
     std::printf(
         "%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
         "(%.3f of the area), RMS %.5f%s\n",

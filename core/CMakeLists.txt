@@ -27,6 +27,7 @@ add_library(aq_core STATIC
   cell_repair.cpp
   edge_collapse.cpp
   quad_pairing.cpp
+  short_edges.cpp
   memory.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -9,6 +9,7 @@
 #include "errors.h"
 #include "quad_pairing.h"
 #include "quad_split.h"
+#include "short_edges.h"
 #include "topology.h"
 
 namespace aq {
@@ -259,6 +260,39 @@ Pipeline::Candidate Pipeline::extractCandidate(std::vector<char> keep) const {
   return repairCandidate(std::move(extraction), std::move(keep));
 }
 
+// A line that ends on a boundary just beside a corner of it, or line ends on
+// either side of a slit narrower than the spacing (the truck's panel gaps),
+// leave sides of a fraction of a cell: pentagons and sliver triangles. Sides
+// shorter than half the output's edge are collapsed where that makes quads
+// (short_edges.h). Over the 126 rows of the real meshes: triangles 4644 →
+// 4213 anisotropically and 4128 → 3182 uniformly, RMS 1.000x / 0.987x, the
+// truck uniformly at 2000 81.7 → 86.8 % quads; a quarter of the edge gave
+// fewer quads, 0.7 of it a worse Hausdorff distance uniformly (BENCHMARKS.md).
+// Vertices on crease lines stay where they are.
+namespace {
+constexpr double kShortSideFactor = 0.5;  // of the output's edge
+}  // namespace
+
+void Pipeline::collapseShortCellSides(Extraction* extraction) const {
+  PolygonMesh& mesh = extraction->mesh;
+  std::vector<char> pinned(mesh.numVertices(), 0);
+  for (int v = 0; v < mesh.numVertices() && v < static_cast<int>(extraction->vertex_node.size());
+       ++v) {
+    const int node = extraction->vertex_node[v];
+    if (node < 0) continue;
+    for (int l : graph_.nodes[node].lines)
+      if (l >= 0 && graph_.lines[l].crease) pinned[v] = 1;
+  }
+  ShortEdgeOptions options;
+  options.max_length = kShortSideFactor * repair_edge_;
+  std::vector<int> vertex_map;
+  if (collapseShortEdges(&mesh, &extraction->repaired, options, pinned, &vertex_map) == 0) return;
+  std::vector<int> vertex_node(mesh.numVertices(), -1);
+  for (size_t v = 0; v < vertex_map.size() && v < extraction->vertex_node.size(); ++v)
+    if (vertex_map[v] >= 0) vertex_node[vertex_map[v]] = extraction->vertex_node[v];
+  extraction->vertex_node = std::move(vertex_node);
+}
+
 Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector<char> keep) const {
   Candidate c;
   c.extraction = std::move(extraction);
@@ -274,6 +308,7 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
     c.replaced = replaceFailedComponents(normalized_, *topology_, graph_, graph_input_face_,
                                          &c.extraction, ro.target_edge, &replacements_);
   c.extraction.repaired.resize(c.extraction.mesh.numFaces(), 0);
+  collapseShortCellSides(&c.extraction);
   // Odd cells side by side (a pentagon with a T-vertex beside a triangle at
   // a hole) cut into quads together: over the 126 rows of the real meshes,
   // 2 % fewer triangles, the same vertices.
@@ -584,21 +619,43 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
     const double multiplier = own > 0 ? c.vertices / own : 1.0;
     return target / multiplier - (own - lines);
   };
+  // Once valid tries lie on both sides of the target, the next prefix is
+  // interpolated between the nearest two (the counts are not linear in the
+  // prefix where whole parts are repaired: a 57-part assembly went 2170 →
+  // 1860 over 23 prefixes, and the secant through the last two left it at
+  // 1865 for 2000).
+  int above_p = -1, above_v = 0, below_p = -1, below_v = 0;
+  auto bracket = [&](int p, const Candidate& c) {
+    if (!c.valid || c.vertices <= 0) return;
+    if (c.vertices >= target && (above_p < 0 || c.vertices < above_v))
+      above_p = p, above_v = c.vertices;
+    if (c.vertices < target && (below_p < 0 || c.vertices > below_v))
+      below_p = p, below_v = c.vertices;
+  };
   int prefix = prefixFor(target);
   Candidate best = tryPrefix(prefix);
+  bracket(prefix, best);
   int previous_prefix = -1, previous_vertices = 0;
-  for (int correction = 0; correction < 2 && best.valid && best.vertices > 0 &&
+  for (int correction = 0; correction < 3 && best.valid && best.vertices > 0 &&
                            std::abs(best.vertices - target) > 0.025 * target && affordable();
        ++correction) {
-    int corrected =
-        prefixFor(std::max(linesCountFor(best, prefix, previous_prefix, previous_vertices), 1.0));
-    if (corrected == prefix) break;
+    int corrected;
+    if (above_p >= 0 && below_p >= 0 && above_v > below_v)
+      corrected =
+          above_p + static_cast<int>(std::lround((below_p - above_p) * double(above_v - target) /
+                                                 double(above_v - below_v)));
+    else
+      corrected =
+          prefixFor(std::max(linesCountFor(best, prefix, previous_prefix, previous_vertices), 1.0));
+    if (corrected == prefix || corrected == above_p || corrected == below_p) break;
     Candidate c = tryPrefix(corrected);
+    bracket(corrected, c);
     if (!betterCandidate(c, best, target)) {
       // Too far (a part no longer closes, or the repairs grow): halfway.
       const int half = (prefix + corrected) / 2;
       if (half == prefix || half == corrected) break;
       c = tryPrefix(half);
+      bracket(half, c);
       if (!betterCandidate(c, best, target)) break;
       corrected = half;
     }

@@ -187,6 +187,9 @@ class Pipeline {
   Candidate extractCandidate(std::vector<char> keep) const;
   /// The same from an extraction made with record_cells.
   Candidate repairCandidate(Extraction extraction, std::vector<char> keep) const;
+  /// Collapses the cell sides much shorter than the output's edge where that
+  /// makes quads (short_edges.h); crease-line vertices stay.
+  void collapseShortCellSides(Extraction* extraction) const;
   /// graph_ and what it was traced on; its dense cells' defects.
   void installGraph(DenseLines&& dense);
   /// The installed graph with what installGraph derived from it, to keep aside and put back

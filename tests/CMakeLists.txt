@@ -27,6 +27,7 @@ add_executable(aq_tests
   test_edge_collapse.cpp
   test_cell_repair.cpp
   test_quad_pairing.cpp
+  test_short_edges.cpp
   test_stl.cpp
   test_ply.cpp
   test_quad_split.cpp

@@ -30,15 +30,12 @@ struct ShortRow {
 };
 constexpr ShortRow kShortRows[] = {
     // 60 thin non-manifold panels and 150 boundary loops, most smaller than
-    // a cell (3 vertices each are 450 of the budget): about 1040 vertices
-    // (the small holes' corners, the repairs around the four wheel rims'
-    // dozen holes each, the parts no line set closes) stay whatever the
-    // spacing. At 1000: 1103 vertices anisotropically; 1040 uniformly, but
-    // 57 % of the area repaired (the wheel rims, the small parts); 81 % quads
-    // uniformly at 2000 (slivers along the panels' boundaries).
+    // a cell (3 vertices each are 450 of the budget): the small holes'
+    // corners, the four wheel rims' dozen holes each and the parts no line
+    // set closes hold about 1000 vertices whatever the spacing. At 1000
+    // anisotropically: 1238 vertices (the uniform mode reaches it with a
+    // spacing four times the target's).
     {"truck", aq::RemeshMode::Anisotropic, 1000},
-    {"truck", aq::RemeshMode::Uniform, 1000},
-    {"truck", aq::RemeshMode::Uniform, 2000},
 };
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the

@@ -265,10 +265,12 @@ Pipeline::Candidate Pipeline::extractCandidate(std::vector<char> keep) const {
 // leave sides of a fraction of a cell: pentagons and sliver triangles. Sides
 // shorter than half the output's edge are collapsed where that makes quads
 // (short_edges.h). Over the 126 rows of the real meshes: triangles 4644 →
-// 4213 anisotropically and 4128 → 3182 uniformly, RMS 1.000x / 0.987x, the
-// truck uniformly at 2000 81.7 → 86.8 % quads; a quarter of the edge gave
-// fewer quads, 0.7 of it a worse Hausdorff distance uniformly (BENCHMARKS.md).
-// Vertices on crease lines stay where they are.
+// 4345 anisotropically and 4128 → 3412 uniformly, RMS 0.995x / 0.982x,
+// Hausdorff 0.990x / 0.990x, the truck uniformly at 2000 81.7 → 87.8 %
+// quads; with creases at 35°, RMS 0.987x and no row under 85 % quads (3
+// before). A quarter of the edge gave fewer quads, 0.7 of it a worse
+// Hausdorff distance uniformly (BENCHMARKS.md). Vertices on crease lines
+// stay where they are.
 namespace {
 constexpr double kShortSideFactor = 0.5;  // of the output's edge
 }  // namespace

@@ -903,9 +903,15 @@ const StarIndex& Pipeline::starIndex() {
                      [this] { return StarIndex(*working_topology_); });
 }
 
-DenseLinesOptions Pipeline::denseOptions(double crease_radius_factor) {
+DenseLinesOptions Pipeline::denseOptions(double output_factor) {
   DenseLinesOptions options;
-  options.crease_radius_factor = crease_radius_factor;
+  options.crease_radius_factor = output_factor;
+  // Two corners closer than half an output edge make a side the short-side
+  // collapse would take anyway; over the dense spacing the truck's 150 small
+  // holes kept 838 border vertices at 1000 anisotropically (1203 in all),
+  // now 798 (1171); over the 63 anisotropic rows RMS 0.998x, Hausdorff
+  // 0.995x (the uniform mode's factor is 1).
+  options.lines.corner_window *= output_factor;
   options.pgp.star_index = &starIndex();
   if (!creases_.empty()) {
     options.creases = &creases_;
@@ -956,7 +962,7 @@ int workingMultiplier(const TriangleMesh& mesh, double spacing, int max_faces) {
 }  // namespace
 
 void Pipeline::computeField(const RemeshOptions& options, double spacing, double field_scale,
-                            double output_spacing, double crease_radius_factor) {
+                            double output_spacing, double output_factor) {
   if (!topology_) topology_.emplace(normalized_);
   // Creases are judged at half the output's spacing: a groove, seam or
   // chamfer narrower than that bends there and back within one output cell.
@@ -981,9 +987,9 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
     stats_.input.crease_corners = static_cast<int>(creases_.corners.size());
   }
   if (same) {
-    builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
-                                                  denseOptions(crease_radius_factor),
-                                                  &working_.face_origin);
+    builder_ =
+        std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                           denseOptions(output_factor), &working_.face_origin);
     return;
   }
   auto start = Clock::now();
@@ -1033,9 +1039,8 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   working_field_scale_ = field_scale;
   working_options_ = options;
   working_options_.creases = crease_options;
-  builder_ =
-      std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
-                                         denseOptions(crease_radius_factor), &working_.face_origin);
+  builder_ = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                                denseOptions(output_factor), &working_.face_origin);
 }
 
 const Topology& Pipeline::topology() const {

@@ -157,10 +157,10 @@ class Pipeline {
   /// The working mesh for dense lines down to `spacing`, its curvature and
   /// cross field at scale `field_scale` (normalized units); the input's
   /// curvature for the metrics. Creases are detected at half output_spacing
-  /// (CreaseOptions::scale, unless options set it) and the dense lines snap
-  /// them over crease_radius_factor × their spacing (DenseLinesOptions).
+  /// (CreaseOptions::scale, unless options set it); `output_factor` is the
+  /// output's spacing over the dense lines' (denseOptions).
   void computeField(const RemeshOptions& options, double spacing, double field_scale,
-                    double output_spacing, double crease_radius_factor = 1.0);
+                    double output_spacing, double output_factor = 1.0);
   /// Dense lines at the spacing that gives about options.target_vertices
   /// vertices (or at options.spacing), extracted and repaired.
   void remeshUniform(const RemeshOptions& options);
@@ -277,8 +277,10 @@ class Pipeline {
   std::future<StarIndex> star_index_task_;
   const StarIndex& starIndex();
   void startStarIndex();
-  /// The dense lines' options: the defaults with starIndex() and the creases.
-  DenseLinesOptions denseOptions(double crease_radius_factor);
+  /// The dense lines' options: the defaults with starIndex() and the creases;
+  /// creases snap, and boundary corners are spaced, over the output's
+  /// spacing (`output_factor` times the dense lines').
+  DenseLinesOptions denseOptions(double output_factor);
   QualityReport quality_;
 };
 

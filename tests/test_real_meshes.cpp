@@ -33,7 +33,7 @@ constexpr ShortRow kShortRows[] = {
     // a cell (3 vertices each are 450 of the budget): the small holes'
     // corners, the four wheel rims' dozen holes each and the parts no line
     // set closes hold about 1000 vertices whatever the spacing. At 1000
-    // anisotropically: 1238 vertices (the uniform mode reaches it with a
+    // anisotropically: 1171 vertices (the uniform mode reaches it with a
     // spacing four times the target's).
     {"truck", aq::RemeshMode::Anisotropic, 1000},
 };

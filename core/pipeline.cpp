@@ -579,7 +579,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   extractForTarget(target);
 }
 
-Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
+Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   const EliminationSequence& sequence = sequence_;
   const int nl = static_cast<int>(graph_.lines.size());
   const int last = static_cast<int>(sequence.order.size());
@@ -634,7 +634,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
     if (c.vertices < target && (below_p < 0 || c.vertices > below_v))
       below_p = p, below_v = c.vertices;
   };
-  int prefix = prefixFor(target);
+  int prefix = start >= 0 ? std::min(start, last) : prefixFor(target);
   Candidate best = tryPrefix(prefix);
   bracket(prefix, best);
   int previous_prefix = -1, previous_vertices = 0;
@@ -733,11 +733,38 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target) const {
   return best;
 }
 
+namespace {
+// Rounds of coarser repairs where the fewest vertices found exceed the
+// budget, and the factor of each. Over the 126 rows only the truck at 1000
+// anisotropically needs them: 1171 -> 984 vertices (RMS 0.0139 -> 0.0149;
+// 2.3 s instead of 1.6), and with --quads-only 1303 -> 1024.
+constexpr int kRepairCoarsenings = 3;
+constexpr double kRepairCoarsening = 1.5;
+}  // namespace
+
 void Pipeline::extractForTarget(int target) {
   const auto start = Clock::now();
   progress("extraction", 0.0);
   repair_edge_ = std::sqrt(normalizedArea() / target);
   Candidate best = chooseExtraction(target);
+  // The repairs' patches and the parts left as their own triangles are
+  // coarsened to the output's edge whatever the prefix. Where they still
+  // hold more than the budget once the search has done what it can (the
+  // truck at 1000: 60 parts, 150 small holes, 1171 vertices with every
+  // removable line gone), they coarsen further, as the uniform mode's
+  // spacing search coarsens them with its spacing.
+  for (int round = 0;
+       round < kRepairCoarsenings && best.valid && best.vertices > (1 + kTargetTolerance) * target;
+       ++round) {
+    const double previous = repair_edge_;
+    repair_edge_ *= kRepairCoarsening;
+    Candidate coarser = chooseExtraction(target, best.removed);
+    if (!betterCandidate(coarser, best, target)) {
+      repair_edge_ = previous;
+      break;
+    }
+    best = std::move(coarser);
+  }
   setResult(std::move(best), target);
   stats_.timings_ms["extraction"] = elapsedMs(start);
   progress("extraction", 1.0);

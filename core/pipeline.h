@@ -209,7 +209,8 @@ class Pipeline {
   void extractForTarget(int target);
   /// The best candidate of the sequence for the target (prefix search and
   /// local refinement); changes no state.
-  Candidate chooseExtraction(int target) const;
+  /// `start`: the prefix to try first (-1: the one whose lines' count is the target).
+  Candidate chooseExtraction(int target, int start = -1) const;
   /// Installs a candidate as the result (input units, statistics).
   void setResult(Candidate&& best, int target);
   /// Why the result misses the target (output.note): too few lines, or too many parts, holes

@@ -5,9 +5,8 @@
 // repaired input's topology and never the input triangles back; at 2000
 // (anisotropic) also with --quads-only (issue 19). The issue's
 // quad share (85 %), budget (5 %) and repaired share (< 25 % of the area)
-// are asserted on every row but the few listed in kShortRows, which do not
-// meet them yet (BENCHMARKS.md); AQ_STRICT_ACCEPTANCE=1 asserts those too.
-// Skipped when the folder is absent.
+// are asserted on every row (the truck's, the last to meet them, since
+// session 16: BENCHMARKS.md). Skipped when the folder is absent.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -19,24 +18,6 @@
 #include "test_util.h"
 
 namespace {
-
-// Rows that do not meet the issue's bounds yet (BENCHMARKS.md, "Real
-// meshes"): printed as SHORT, asserted only when strict. A row that starts
-// to meet them should leave this list.
-struct ShortRow {
-  const char* model;  // file stem
-  aq::RemeshMode mode;
-  int target;
-};
-constexpr ShortRow kShortRows[] = {
-    // 60 thin non-manifold panels and 150 boundary loops, most smaller than
-    // a cell (3 vertices each are 450 of the budget): the small holes'
-    // corners, the four wheel rims' dozen holes each and the parts no line
-    // set closes hold about 1000 vertices whatever the spacing. At 1000
-    // anisotropically: 1171 vertices (the uniform mode reaches it with a
-    // spacing four times the target's).
-    {"truck", aq::RemeshMode::Anisotropic, 1000},
-};
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
@@ -74,13 +55,6 @@ void checkQuadsOnly(aq::Pipeline& pipeline, aq::RemeshOptions options, const std
   }
 }
 
-bool shortRow(const std::string& file, aq::RemeshMode mode, int target) {
-  const std::string stem = file.substr(0, file.find('.'));
-  for (const ShortRow& r : kShortRows)
-    if (stem == r.model && mode == r.mode && target == r.target) return true;
-  return false;
-}
-
 using Param = std::tuple<const char*, aq::RemeshMode>;
 
 class RealMesh : public ::testing::TestWithParam<Param> {};
@@ -114,13 +88,10 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
     aq::test::expectSameTopologyAsInput(pipeline, what);
     EXPECT_EQ(s.output.note.find("input triangles returned"), std::string::npos) << what;
     const double quads = s.output.faces ? double(s.output.quads) / s.output.faces : 0.0;
-    const bool known_short = shortRow(file, mode, target);
-    if (!known_short || aq::test::strictAcceptance()) {
-      EXPECT_GE(quads, 0.85) << what << ": " << s.output.note;
-      EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << what << ": " << s.output.note;
-      // Repairs are local: a small share of the surface.
-      EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
-    }
+    EXPECT_GE(quads, 0.85) << what << ": " << s.output.note;
+    EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << what << ": " << s.output.note;
+    // Repairs are local: a small share of the surface.
+    EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
     singularities[i] = s.singularities;
     // Issue 15: the printer parts' fields at 2000 vertices hold fewer than 150
     // singularities (the extruder cover had 190 uniformly while a surface with
@@ -131,9 +102,9 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
     }
     std::printf(
         "%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
-        "(%.3f of the area), RMS %.5f%s\n",
+        "(%.3f of the area), RMS %.5f\n",
         what.c_str(), s.output.vertices, 100 * quads, s.singularities, s.output.repaired_cells,
-        s.output.repaired_area_fraction, s.error.rms, known_short ? "  SHORT (kShortRows)" : "");
+        s.output.repaired_area_fraction, s.error.rms);
     if (mode == aq::RemeshMode::Anisotropic && target == 2000)
       checkQuadsOnly(pipeline, options, file);
   }

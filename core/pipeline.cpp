@@ -752,10 +752,19 @@ void Pipeline::extractForTarget(int target) {
   // hold more than the budget once the search has done what it can (the
   // truck at 1000: 60 parts, 150 small holes, 1171 vertices with every
   // removable line gone), they coarsen further, as the uniform mode's
-  // spacing search coarsens them with its spacing.
+  // spacing search coarsens them with its spacing. Only while that can
+  // close the gap: the repairs hold at least half the excess, and each round
+  // takes a third of what is left (an engine of 1491 parts at 1000 holds
+  // 6345 vertices in its lines and gave 3 % a round: 3.7 s became 8.9).
+  const int last = static_cast<int>(sequence_.order.size());
   for (int round = 0;
        round < kRepairCoarsenings && best.valid && best.vertices > (1 + kTargetTolerance) * target;
        ++round) {
+    const int excess = best.vertices - target;
+    const int lines = sequence_.vertex_count.empty()
+                          ? 0
+                          : sequence_.vertex_count[std::clamp(best.removed, 0, last)];
+    if (2 * (best.vertices - lines) < excess) break;
     const double previous = repair_edge_;
     repair_edge_ *= kRepairCoarsening;
     Candidate coarser = chooseExtraction(target, best.removed);
@@ -764,6 +773,7 @@ void Pipeline::extractForTarget(int target) {
       break;
     }
     best = std::move(coarser);
+    if (3 * (excess - (best.vertices - target)) < excess) break;
   }
   setResult(std::move(best), target);
   stats_.timings_ms["extraction"] = elapsedMs(start);

@@ -1,7 +1,7 @@
 // Every real mesh of ../shared/models (printer parts, machined blocks, a
 // genus-23 tray, plates with holes, scans with handles and thin limbs, a
 // 50-part truck) gets a real quad mesh (issue 15): at 1000, 2000 and 4000
-// vertices, in both modes (uniform at 2000 only unless strict), the
+// vertices, in both modes, the
 // repaired input's topology and never the input triangles back; at 2000
 // (anisotropic) also with --quads-only (issue 19). The issue's
 // quad share (85 %), budget (5 %) and repaired share (< 25 % of the area)
@@ -73,12 +73,8 @@ TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
   pipeline.loadFile(path);
   int singularities[3] = {0, 0, 0};
   const int kBudgets[3] = {1000, 2000, 4000};
-  // The uniform baseline at 1000 and 4000 only when strict (./test's time
-  // budget; the benchmark sweep and the strict run cover every row).
-  const bool every_budget = mode == aq::RemeshMode::Anisotropic || aq::test::strictAcceptance();
   for (int i = 0; i < 3; ++i) {
     const int target = kBudgets[i];
-    if (!every_budget && target != 2000) continue;
     aq::RemeshOptions options;
     options.mode = mode;
     options.target_vertices = target;

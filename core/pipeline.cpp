@@ -754,8 +754,9 @@ void Pipeline::extractForTarget(int target) {
   // removable line gone), they coarsen further, as the uniform mode's
   // spacing search coarsens them with its spacing. Only while that can
   // close the gap: the repairs hold at least half the excess, and each round
-  // takes a third of what is left (an engine of 90 parts at 1000 holds
-  // 6345 vertices in its lines and gave 3 % a round: 3.7 s became 8.9).
+  // takes a third of what is left (an engine of 90 parts at 1000 has 6345
+  // vertices, 4418 of them in its lines, and gave 3 % a round: 3.7 s became
+  // 8.9).
   const int last = static_cast<int>(sequence_.order.size());
   for (int round = 0;
        round < kRepairCoarsenings && best.valid && best.vertices > (1 + kTargetTolerance) * target;

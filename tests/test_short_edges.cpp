@@ -1,7 +1,10 @@
 // Short cell sides collapsed where that makes quads (short_edges.h).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <random>
+
+#include "quad_pairing.h"
 
 #include "shapes.h"
 #include "short_edges.h"
@@ -201,6 +204,59 @@ TEST(ShortEdges, RandomShortSidesOnACylinderKeepItsTopology) {
   EXPECT_EQ(static_cast<int>(flags.size()), m.numFaces());
   EXPECT_GT(countSize(m, 4), countSize(before, 4));
   EXPECT_EQ(countSize(m, 4), m.numFaces());  // every hexagon and pentagon mended
+}
+
+TEST(ShortEdges, EveryCollapseKeepsTheTopologyOfShapesWithBordersHandlesAndParts) {
+  // Triangle and quad-dominant meshes of closed, open and multi-part shapes
+  // with jittered vertices, every geometric bound off: the collapses must
+  // keep them manifold, oriented and of the same components, Euler
+  // characteristic and boundary loops, and must never add an odd face.
+  TriangleMesh open_box = shapes::cube(5);
+  open_box.triangles.erase(open_box.triangles.begin(), open_box.triangles.begin() + 50);
+  TriangleMesh parts = shapes::torus(2, 0.7, 18, 10);  // a handle beside a ball
+  const TriangleMesh ball = shapes::icosphere(2);
+  const int offset = parts.numVertices();
+  for (const Vec3& p : ball.positions) parts.positions.push_back(p + Vec3(5, 0, 0));
+  for (const auto& t : ball.triangles)
+    parts.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
+  const std::vector<TriangleMesh> shapes_to_try = {shapes::grid(9),
+                                                   shapes::cappedCylinder(1, 2, 16, 6, 3),
+                                                   open_box, shapes::icosphere(3), parts};
+  std::mt19937 rng(11);
+  int collapsed_total = 0;
+  for (size_t i = 0; i < shapes_to_try.size(); ++i) {
+    for (int trial = 0; trial < 3; ++trial) {
+      TriangleMesh mesh = shapes_to_try[i];
+      std::normal_distribution<double> jitter(0.0, 0.01 * (trial + 1));
+      for (Vec3& p : mesh.positions) p += Vec3(jitter(rng), jitter(rng), jitter(rng));
+      // Trial 0 as triangles, with sides up to the shape's size: every collapse
+      // removes two of them, so the guards alone stop the coarsening.
+      PolygonMesh m;
+      m.positions = mesh.positions;
+      if (trial == 0)
+        for (const auto& t : mesh.triangles) m.addFace({t[0], t[1], t[2]});
+      else
+        for (const auto& f : pairTrianglesIntoQuads(mesh.positions, mesh.triangles)) m.addFace(f);
+      const PolygonMesh before = m;
+      const PolygonMeshCheck c0 = checkPolygonMesh(before);
+      ASSERT_TRUE(c0.valid()) << i;
+      const int odd_before = m.numFaces() - countSize(m, 4);
+      std::vector<char> flags(m.numFaces(), 0);
+      ShortEdgeOptions o = upTo(trial == 0 ? 10.0 : 0.3);
+      o.max_deviation = 10.0;  // topology only
+      o.min_cosine = -1.0;
+      o.max_passes = 1000;
+      const int collapsed = collapseShortEdges(&m, &flags, o);
+      collapsed_total += collapsed;
+      if (trial == 0)
+        std::printf("shape %zu: %d of %d vertices collapsed, %d faces left\n", i, collapsed,
+                    before.numVertices(), m.numFaces());
+      expectSameTopology(before, m);
+      EXPECT_LE(m.numFaces() - countSize(m, 4), odd_before) << "shape " << i;
+      EXPECT_EQ(static_cast<int>(flags.size()), m.numFaces());
+    }
+  }
+  EXPECT_GT(collapsed_total, 0);
 }
 
 }  // namespace

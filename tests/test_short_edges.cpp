@@ -5,7 +5,6 @@
 #include <random>
 
 #include "quad_pairing.h"
-
 #include "shapes.h"
 #include "short_edges.h"
 #include "topology.h"
@@ -220,8 +219,8 @@ TEST(ShortEdges, EveryCollapseKeepsTheTopologyOfShapesWithBordersHandlesAndParts
   for (const auto& t : ball.triangles)
     parts.triangles.push_back({t[0] + offset, t[1] + offset, t[2] + offset});
   const std::vector<TriangleMesh> shapes_to_try = {shapes::grid(9),
-                                                   shapes::cappedCylinder(1, 2, 16, 6, 3),
-                                                   open_box, shapes::icosphere(3), parts};
+                                                   shapes::cappedCylinder(1, 2, 16, 6, 3), open_box,
+                                                   shapes::icosphere(3), parts};
   std::mt19937 rng(11);
   int collapsed_total = 0;
   for (size_t i = 0; i < shapes_to_try.size(); ++i) {

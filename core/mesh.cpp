@@ -49,6 +49,12 @@ double triangleArea(const TriangleMesh& mesh, int f) {
   return 0.5 * (mesh.positions[t[1]] - a).cross(mesh.positions[t[2]] - a).norm();
 }
 
+Vec3 polygonNormal(const std::vector<Vec3>& positions, const int* face, int n) {
+  Vec3 normal = Vec3::Zero();
+  for (int i = 0; i < n; ++i) normal += positions[face[i]].cross(positions[face[(i + 1) % n]]);
+  return normal;
+}
+
 double surfaceArea(const TriangleMesh& mesh) {
   double area = 0;
   for (int f = 0; f < mesh.numFaces(); ++f) area += triangleArea(mesh, f);

@@ -51,6 +51,9 @@ BoundingBox boundingBox(const std::vector<Vec3>& points);
 double triangleArea(const TriangleMesh& mesh, int f);
 /// Sum of the triangles' areas.
 double surfaceArea(const TriangleMesh& mesh);
+/// Newell's normal of the polygon with corners positions[face[0..n)]
+/// (Σ p_i × p_i+1; length: twice its area for a planar one).
+Vec3 polygonNormal(const std::vector<Vec3>& positions, const int* face, int n);
 
 /// The given faces of a mesh with only the vertices they use (numbered in
 /// order of first use).

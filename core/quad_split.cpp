@@ -56,17 +56,9 @@ std::vector<int> sideEdges(const PolygonMesh& mesh, int* num_edges) {
   return edge_of_side;
 }
 
-// Newell's normal of a polygon (length: twice its area for a planar one).
+// Newell's normal of face f (mesh.h).
 Vec3 polygonNormal(const PolygonMesh& mesh, int f) {
-  const int* c = mesh.face(f);
-  const int n = mesh.faceSize(f);
-  Vec3 normal = Vec3::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Vec3& a = mesh.positions[c[i]];
-    const Vec3& b = mesh.positions[c[(i + 1) % n]];
-    normal += a.cross(b);
-  }
-  return normal;
+  return aq::polygonNormal(mesh.positions, mesh.face(f), mesh.faceSize(f));
 }
 
 // A new point q onto the surface: its closest point there, unless that lies

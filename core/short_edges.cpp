@@ -15,12 +15,8 @@ namespace {
 using Edge = std::pair<int, int>;
 Edge key(int a, int b) { return {std::min(a, b), std::max(a, b)}; }
 
-// Newell normal of a polygon (length: twice its area when planar).
 Vec3 newellNormal(const std::vector<Vec3>& positions, const std::vector<int>& face) {
-  Vec3 n = Vec3::Zero();
-  const int k = static_cast<int>(face.size());
-  for (int i = 0; i < k; ++i) n += positions[face[i]].cross(positions[face[(i + 1) % k]]);
-  return n;
+  return polygonNormal(positions, face.data(), static_cast<int>(face.size()));
 }
 
 // Largest distance of a polygon's corners from its mean plane.
@@ -209,7 +205,6 @@ bool fanAllows(const PolygonState& s, int moved, int survivor) {
 }
 
 // Whether moving `moved` onto `survivor` keeps every face around it from
-// turning over or degenerating.
 // turning over or degenerating, and the surface where it was within
 // max_deviation of the faces that replace it (a thin lobe's tip, a convex
 // corner of a border, would be cut off).
@@ -301,7 +296,7 @@ int collapseShortEdges(PolygonMesh* mesh, std::vector<char>* flags, const ShortE
     for (const auto& [length, edge] : candidates) {
       const auto [a, b] = edge;
       if (dirty[a] || dirty[b] || (isPinned(a) && isPinned(b))) continue;
-      const std::vector<int> edge_faces = s.edge_faces.at(edge);
+      const std::vector<int>& edge_faces = s.edge_faces.at(edge);  // fixed within a pass
       if (!topologyAllows(s, a, b, edge_faces)) continue;
       // The survivor: the pinned vertex, the one on the border, the sharper corner.
       std::vector<std::pair<int, int>> orders;  // (moved, survivor)

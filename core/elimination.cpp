@@ -81,6 +81,24 @@ class LiveGraph {
     return g_.nodes[g_.lines[line].nodes[index]].position;
   }
 
+  // The neighbours v1, v3 of (line, index) along its line that stay when l
+  // is removed: nodes where that line crosses l itself vanish with it. A
+  // line that winds around a neck crosses each of its other lines once per
+  // turn; its own next turn is no neighbour (the whole neck at once was
+  // priced as one turn's gap: the kitten at 1000 vertices lost its neck).
+  std::pair<int, int> neighboursWithout(int line, int index, int l) const {
+    auto step = [&](int j, const std::vector<int>& link) {
+      for (int guard = 0; j >= 0 && j != index && guard < static_cast<int>(link.size()); ++guard) {
+        const int node = g_.lines[line].nodes[j];
+        if (g_.nodes[node].kind != NodeKind::Crossing || crossing(node, line, j).line != l)
+          return j;
+        j = link[j];
+      }
+      return -1;
+    };
+    return {step(prev_[line][index], prev_[line]), step(next_[line][index], next_[line])};
+  }
+
   // E(L) (elimination.h). Both terms are dimensionless: En is an angle, Ev a
   // volume in units of the dense arc length (unit_), so neither depends on
   // the model's size or on the dense resolution.
@@ -94,7 +112,7 @@ class LiveGraph {
       if (g_.nodes[node].kind != NodeKind::Crossing) return;
       const Occurrence other = crossing(node, l, i);
       if (other.line < 0) return;
-      const int p1 = prev_[other.line][other.index], p3 = next_[other.line][other.index];
+      const auto [p1, p3] = neighboursWithout(other.line, other.index, l);
       if (p1 < 0 || p3 < 0) return;
       const Vec3& v2 = g_.nodes[node].position;
       const Vec3 a = v2 - position(other.line, p1);
@@ -136,7 +154,7 @@ class LiveGraph {
         lost.push_back({other.line, 1});
       else
         ++it->second;
-      const int p1 = prev_[other.line][other.index], p3 = next_[other.line][other.index];
+      const auto [p1, p3] = neighboursWithout(other.line, other.index, l);
       if (p1 < 0 || p3 < 0) return;
       const double across = (position(other.line, p3) - position(other.line, p1)).norm();
       if (options_.max_gap > 0 && across > options_.max_gap) ok = false;

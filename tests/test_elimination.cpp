@@ -1,11 +1,12 @@
 // Greedy line elimination (paper §III) on hand-built line graphs with known answers.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "elimination.h"
 #include "cell_repair.h"
+#include "elimination.h"
 #include "pgp_test_util.h"
 #include "shapes.h"
 
@@ -92,6 +93,62 @@ TEST(Elimination, ErrorMatchesTheTurningAngleOfTheCrossingLines) {
     const std::vector<double> scaled = aq::lineErrors(torusGraph(parallels, meridians, 2.0 * scale, 0.5 * scale));
     for (size_t l = 0; l < d.size(); ++l) EXPECT_NEAR(scaled[l], d[l], 1e-9) << "line " << l;
   }
+}
+
+TEST(Elimination, AHelixIsPricedByTheGapItsRemovalOpens) {
+  // On a torus of 12 rows (v) by 24 meridians, rows 0-5 are one open helix
+  // winding six times around the axis, rows 6-11 closed parallels. Along a
+  // meridian the helix's nodes follow each other, so removing the helix
+  // removes all six at once: the meridian then runs from row 11 to row 6,
+  // and on the tube's circle its turn there is half the arc between them,
+  // 3.5 rows, at every crossing of the helix (the kitten's neck was one such
+  // helix, priced as one row's turn and removed early).
+  const int rows = 12, helix_rows = 6, meridians = 24;
+  const double R = 2.0, r = 0.5, dv = 2 * M_PI / rows;
+  const int parallels = rows - helix_rows;
+  aq::LineGraph g;
+  g.lines.resize(1 + parallels + meridians);
+  g.lines[0].family = 0;
+  for (int p = 0; p < parallels; ++p) {
+    g.lines[1 + p].family = 0;
+    g.lines[1 + p].closed = true;
+  }
+  for (int m = 0; m < meridians; ++m) {
+    g.lines[1 + parallels + m].family = 1;
+    g.lines[1 + parallels + m].closed = true;
+  }
+  auto add = [&](double v, double u, int line, int meridian) {
+    aq::LineNode node;
+    node.position = aq::Vec3((R + r * std::cos(v)) * std::cos(u),
+                             (R + r * std::cos(v)) * std::sin(u), r * std::sin(v));
+    node.lines = {line, 1 + parallels + meridian};
+    g.nodes.push_back(node);
+    g.lines[line].nodes.push_back(static_cast<int>(g.nodes.size()) - 1);
+  };
+  // Per meridian, its nodes in order of v: first the helix's, then the parallels'.
+  std::vector<std::vector<int>> along(meridians);
+  for (int p = 0; p < helix_rows; ++p)
+    for (int m = 0; m < meridians; ++m) {
+      add((p + double(m) / meridians) * dv, 2 * M_PI * m / meridians, 0, m);
+      along[m].push_back(static_cast<int>(g.nodes.size()) - 1);
+    }
+  for (int p = 0; p < parallels; ++p)
+    for (int m = 0; m < meridians; ++m) {
+      add((helix_rows + p) * dv, 2 * M_PI * m / meridians, 1 + p, m);
+      along[m].push_back(static_cast<int>(g.nodes.size()) - 1);
+    }
+  for (int m = 0; m < meridians; ++m) g.lines[1 + parallels + m].nodes = along[m];
+
+  aq::EliminationOptions only_normals;
+  only_normals.alpha_n = 1.0;
+  only_normals.alpha_v = 0.0;
+  const std::vector<double> e = aq::lineErrors(g, only_normals);
+  EXPECT_NEAR(e[0], 1.0 - std::exp(-3.5 * dv), 1e-9);
+  // A parallel between two others: one row's turn.
+  EXPECT_NEAR(e[1 + parallels / 2], 1.0 - std::exp(-dv), 1e-9);
+  // At the default weights too it costs more than any parallel.
+  const std::vector<double> d = aq::lineErrors(g);
+  for (int p = 0; p < parallels; ++p) EXPECT_GT(d[0], d[1 + p]) << "parallel " << p;
 }
 
 TEST(Elimination, TheVolumeTermChangesTheOrder) {

@@ -151,6 +151,40 @@ std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
   return corner;
 }
 
+namespace {
+
+// Marks the point nearest the middle of the longest stretch of `loop`
+// between two marked corners (at least one is marked).
+void addCornerInLongestGap(const std::vector<Vec3>& loop, std::vector<char>* corner) {
+  const int len = static_cast<int>(loop.size());
+  std::vector<double> arc(len + 1, 0);
+  for (int q = 0; q < len; ++q) arc[q + 1] = arc[q] + (loop[(q + 1) % len] - loop[q]).norm();
+  int first = 0;
+  while (first < len && !(*corner)[first]) ++first;
+  if (first == len) return;
+  double best_gap = -1;
+  int best = -1;
+  for (int k = 0, from = first; k < len; ++k) {
+    const int q = (first + k + 1) % len;
+    if (!(*corner)[q]) continue;
+    // The stretch from..q (around the loop): its middle point.
+    const double start = arc[from], end = q > from ? arc[q] : arc[q] + arc[len];
+    if (end - start > best_gap) {
+      double mid = 0.5 * (start + end), nearest = 1e300;
+      int at = -1;
+      for (int j = (from + 1) % len; j != q; j = (j + 1) % len) {
+        const double a = j > from ? arc[j] : arc[j] + arc[len];
+        if (std::abs(a - mid) < nearest) nearest = std::abs(a - mid), at = j;
+      }
+      if (at >= 0) best_gap = end - start, best = at;
+    }
+    from = q;
+  }
+  if (best >= 0) (*corner)[best] = 1;
+}
+
+}  // namespace
+
 LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Parameterization& param,
                      const LineOptions& options) {
   if (static_cast<int>(param.coords.size()) != mesh.numVertices() ||
@@ -621,6 +655,9 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
 
   // ---- boundary loops: lines that are never removed --------------------------
   if (options.boundary_lines) {
+    std::vector<int> loops_of_part(topo.numComponents(), 0);
+    for (const std::vector<int>& loop : topo.boundaryLoops())
+      if (!loop.empty()) ++loops_of_part[topo.faceComponent()[Topology::face(loop[0])]];
     for (const std::vector<int>& loop : topo.boundaryLoops()) {
       if (loop.empty()) continue;
       const int lid = static_cast<int>(graph.lines.size());
@@ -648,6 +685,17 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
       for (char c : corner) total += c;
       if (total < 3 && len >= 3)
         for (int q = 0; q < 3; ++q) corner[(q * len) / 3] = 1;
+      // The only loop of a part (a disk, mostly): every line that crosses it
+      // hits it twice, so its corners decide the parity of its faces. An odd
+      // number of corners takes one more, halfway along its longest side:
+      // where every line across it is removed it is one face, a quad rather
+      // than a triangle (the truck at 1000 vertices had 16 clips and caps as
+      // single triangles).
+      int corners = 0;
+      for (char c : corner) corners += c;
+      if (loops_of_part[topo.faceComponent()[Topology::face(hs[0])]] == 1 && corners % 2 != 0 &&
+          len > corners)
+        addCornerInLongestGap(points, &corner);
       for (int q = 0; q < len; ++q) {
         const int h = hs[q];
         LinePoint vp;

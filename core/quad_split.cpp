@@ -7,6 +7,7 @@
 #include <deque>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -109,49 +110,116 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
   // and no path crosses it.
   auto inside = [&](int f) { return !region || (*region)[f]; };
   for (int f = 0; f < nf; ++f) open[f] = inside(f) && mesh.faceSize(f) % 2;
+  // The face across edge e from f, or -1 (boundary, or outside the region).
+  auto across = [&](int f, int e) {
+    const auto& sides = plan.edge_sides[e];
+    if (sides[1] < 0) return -1;
+    const int g = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+    return g == f || !inside(g) ? -1 : g;
+  };
   std::vector<int> parent_edge(nf, -1), seen(nf, -1);
   std::deque<int> queue;
-  for (int s = 0; s < nf; ++s) {
-    if (!open[s]) continue;
-    // Breadth-first across interior edges to the nearest other open face,
-    // noting the nearest face with a boundary edge on the way.
+  int searches = 0;
+  // Breadth-first across interior edges from s. visit(g, steps) is called for
+  // every face reached and returns true to stop; the search stops anyway
+  // past max_steps faces away.
+  auto search = [&](int s, int max_steps, const auto& visit) {
+    ++searches;
     queue.clear();
     queue.push_back(s);
-    seen[s] = s;
+    seen[s] = searches;
     parent_edge[s] = -1;
-    int found = -1, boundary_face = -1, boundary_edge = -1;
-    while (!queue.empty() && found < 0) {
-      const int f = queue.front();
+    std::deque<int> steps;
+    steps.push_back(0);
+    while (!queue.empty()) {
+      const int f = queue.front(), k = steps.front();
       queue.pop_front();
-      for (int i = 0; i < mesh.faceSize(f) && found < 0; ++i) {
+      steps.pop_front();
+      if (k >= max_steps) continue;
+      for (int i = 0; i < mesh.faceSize(f); ++i) {
         const int e = plan.edge_of_side[mesh.offsets[f] + i];
-        const auto& sides = plan.edge_sides[e];
-        if (sides[1] < 0) {
-          if (boundary_face < 0) boundary_face = f, boundary_edge = e;
-          continue;
-        }
-        const int g = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
-        if (g == f || seen[g] == s || !inside(g)) continue;
-        seen[g] = s;
+        const int g = across(f, e);
+        if (g < 0 || seen[g] == searches) continue;
+        seen[g] = searches;
         parent_edge[g] = e;
-        if (open[g]) found = g;
+        if (visit(g, k + 1)) return;
         queue.push_back(g);
+        steps.push_back(k + 1);
       }
     }
-    auto toggleBackFrom = [&](int f) {
-      while (f != s) {
-        const int e = parent_edge[f];
-        plan.split[e] ^= 1;
-        const auto& sides = plan.edge_sides[e];
-        f = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+  };
+  auto toggleBack = [&](int s, int f) {
+    while (f != s) {
+      const int e = parent_edge[f];
+      plan.split[e] ^= 1;
+      const auto& sides = plan.edge_sides[e];
+      f = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+    }
+  };
+  // Odd faces are paired nearest first over the whole mesh (pairing each in
+  // turn with its nearest open one left later faces with far partners: 2.5-3
+  // midpoints per odd face on the shared models at 1000 vertices). A face
+  // near a boundary may take a midpoint on it instead. The cost is the
+  // midpoints a face adds, doubled: k for a pair k faces apart, 2 (k + 1)
+  // for a boundary edge on a face k away.
+  constexpr int kCandidates = 4, kNearSteps = 12;
+  std::vector<std::tuple<int, int, int, int>> options;  // (cost, a, b or -1, boundary edge)
+  auto boundaryEdgeOf = [&](int f) {
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      const int e = plan.edge_of_side[mesh.offsets[f] + i];
+      if (plan.edge_sides[e][1] < 0) return e;
+    }
+    return -1;
+  };
+  for (int s = 0; s < nf; ++s) {
+    if (!open[s]) continue;
+    int found = 0, boundary = boundaryEdgeOf(s);
+    if (boundary >= 0) options.emplace_back(2, s, -1, boundary);
+    search(s, kNearSteps, [&](int g, int steps) {
+      if (open[g] && g > s) options.emplace_back(steps, s, g, -1);
+      if (boundary < 0 && (boundary = boundaryEdgeOf(g)) >= 0)
+        options.emplace_back(2 * (steps + 1), s, -1, boundary);
+      return open[g] && ++found >= kCandidates && boundary >= 0;
+    });
+  }
+  std::sort(options.begin(), options.end());
+  for (const auto& [cost, a, b, edge] : options) {
+    if (!open[a] || (b >= 0 && !open[b])) continue;
+    open[a] = 0;
+    if (b >= 0) {
+      search(a, cost, [&](int g, int) { return g == b; });
+      open[b] = 0;
+      toggleBack(a, b);
+    } else {
+      const int f = face_of_side[plan.edge_sides[edge][0]];
+      search(a, cost / 2, [&](int g, int) { return g == f; });
+      toggleBack(a, f);
+      plan.split[edge] ^= 1;
+    }
+  }
+  // The rest: the nearest open face at any distance, else the nearest boundary edge.
+  for (int s = 0; s < nf; ++s) {
+    if (!open[s]) continue;
+    int found = -1, boundary_face = -1, boundary_edge = -1;
+    auto noteBoundary = [&](int f) {
+      for (int i = 0; i < mesh.faceSize(f) && boundary_face < 0; ++i) {
+        const int e = plan.edge_of_side[mesh.offsets[f] + i];
+        if (plan.edge_sides[e][1] < 0) boundary_face = f, boundary_edge = e;
       }
     };
+    noteBoundary(s);
+    search(s, nf, [&](int g, int) {
+      if (boundary_face < 0) noteBoundary(g);
+      if (open[g]) found = g;
+      return found >= 0;
+    });
     if (found >= 0) {
       open[s] = open[found] = 0;
-      toggleBackFrom(found);
+      toggleBack(s, found);
     } else if (boundary_face >= 0) {
+      // parent_edge still leads back from boundary_face: it was reached by this search.
       open[s] = 0;
-      toggleBackFrom(boundary_face);
+      toggleBack(s, boundary_face);
       plan.split[boundary_edge] ^= 1;
     }
     // Neither: a closed part with an odd count of odd faces cannot happen on a

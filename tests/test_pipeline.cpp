@@ -314,3 +314,39 @@ TEST(AnisotropicPipeline, KeptAndRemovedLinesArePartitioned) {
   EXPECT_GT(kept, 0u);
   EXPECT_GT(removed, 0u);
 }
+
+TEST(AnisotropicPipeline, APartNoLineReachesIsAQuadNotATriangle) {
+  // A sphere and, beside it, three small triangular plates (sharp corners,
+  // finely triangulated) far smaller than a cell: no line reaches them, so
+  // each is one face, its boundary with a fourth corner halfway along its
+  // longest side: a quad.
+  aq::TriangleMesh mesh = aq::shapes::icosphere(3);
+  for (int plate = 0; plate < 3; ++plate) {
+    aq::TriangleMesh tri = aq::shapes::subdivide(aq::shapes::subdivide([] {
+      aq::TriangleMesh t;
+      t.positions = {{0, 0, 0}, {0.06, 0, 0}, {0.02, 0.05, 0}};
+      t.triangles = {{0, 1, 2}};
+      return t;
+    }()));
+    const int base = mesh.numVertices();
+    for (const aq::Vec3& q : tri.positions)
+      mesh.positions.push_back(q + aq::Vec3(2.0 + plate, 0, 0));
+    for (const auto& t : tri.triangles)
+      mesh.triangles.push_back({t[0] + base, t[1] + base, t[2] + base});
+  }
+  aq::Pipeline p;
+  p.loadSoup(mesh, "sphere and plates");
+  aq::RemeshOptions options;
+  options.target_vertices = 300;
+  p.remesh(options);
+  expectSameTopologyAsInput(p, "sphere and plates");
+  const aq::PolygonMesh& out = p.result();
+  int plate_faces = 0, plate_quads = 0;
+  for (int f = 0; f < out.numFaces(); ++f) {
+    if (out.positions[out.face(f)[0]].x() < 1.5) continue;
+    ++plate_faces;
+    plate_quads += out.faceSize(f) == 4;
+  }
+  EXPECT_EQ(plate_faces, 3);
+  EXPECT_EQ(plate_quads, 3);
+}

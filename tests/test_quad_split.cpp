@@ -275,23 +275,31 @@ TEST(PureQuads, TwoTrianglesSideBySideBecomeOneQuad) {
   EXPECT_GT(faceNormal(q, 0).z(), 0);
 }
 
-TEST(PureQuads, TrianglesAtTheEndsOfAStripAreJoinedAcrossIt) {
-  // A strip: triangle, four quads, triangle. The path between the triangles
-  // crosses the five edges between the cells: five midpoints, each quad of
-  // the strip cut in two along the path, each triangle a quad.
+// A strip: triangle, `quads` quads, triangle; the left triangle flagged.
+aq::PolygonMesh triangleEndedStrip(int quads) {
   aq::PolygonMesh m;
-  for (int i = 0; i <= 4; ++i) {
+  for (int i = 0; i <= quads; ++i) {
     m.positions.emplace_back(i, 0, 0);
     m.positions.emplace_back(i, 1, 0);
   }
-  m.positions.emplace_back(-1, 0.5, 0);  // 10: the left triangle's apex
-  m.positions.emplace_back(5, 0.5, 0);   // 11: the right one's
-  m.addFace({10, 0, 1});
-  for (int i = 0; i < 4; ++i) m.addFace({2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1});
-  m.addFace({8, 11, 9});
+  m.positions.emplace_back(-1, 0.5, 0);         // the left triangle's apex
+  m.positions.emplace_back(quads + 1, 0.5, 0);  // the right one's
+  const int left = 2 * quads + 2, right = left + 1;
+  m.addFace({left, 0, 1});
+  for (int i = 0; i < quads; ++i) m.addFace({2 * i, 2 * i + 2, 2 * i + 3, 2 * i + 1});
+  m.addFace({2 * quads, right, 2 * quads + 1});
+  return m;
+}
+
+TEST(PureQuads, OddFacesTakeTheFewestMidpoints) {
+  // Far apart (four quads between them), each triangle takes a midpoint on
+  // its own boundary side: two points, where the path across the strip
+  // would cut every quad in two with five.
+  const aq::PolygonMesh m = triangleEndedStrip(4);
   std::vector<char> flags = {1, 0, 0, 0, 0, 0};
   const aq::PolygonMesh q = aq::makePureQuads(m, &flags);
-  EXPECT_EQ(q.numVertices(), 12 + 5);
+  EXPECT_EQ(q.numVertices(), 12 + 2);
+  EXPECT_EQ(q.numFaces(), 6);
   expectPureQuadsOf(m, q);
   ASSERT_EQ(flags.size(), static_cast<size_t>(q.numFaces()));
   int flagged = 0;
@@ -326,6 +334,16 @@ TEST(PureQuads, ClosedTriangleMeshes) {
     EXPECT_EQ(aq::checkPolygonMesh(q).boundary_edges, 0);
     // Far fewer points than a split of every face (V + E + F).
     EXPECT_LT(q.numVertices(), m.numVertices() + m.numFaces() / 2 + 1) << level;
+  }
+  // Neighbours are paired first, over the whole mesh: most triangles pair
+  // with one beside them, and few paths are left. Pairing each face in turn
+  // with its nearest open one added 132 points at level 2 and 574 at level
+  // 3 (0.41 and 0.45 per face); now 24 and 225.
+  for (int level : {2, 3}) {
+    const aq::PolygonMesh m = polygonsOf(aq::shapes::icosphere(level));
+    const aq::PolygonMesh q = aq::makePureQuads(m);
+    expectPureQuadsOf(m, q);
+    EXPECT_LT(q.numVertices() - m.numVertices(), m.numFaces() / 5) << level;
   }
 }
 

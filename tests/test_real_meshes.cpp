@@ -21,18 +21,12 @@ namespace {
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
-// strict. With the anisotropic field between the dense and the output
-// spacing (session 11) the quad-dominant results have more singularities, so
-// more odd faces to pair by midpoints: the x-end idler is 31 % above the
-// quad-dominant RMS, the truck 69 %, the tray 14 %, the scorpion 13 %, the
-// bunny 12 %, the lily 11 %, cheburashka 12 % (9 % before the prefix
-// correction of session 13 put it at 2024 vertices instead of 2032).
-bool shortOnQuadsOnlyRms(const std::string& file) {
-  for (const char* name : {"prusa_x_end_idler.obj", "truck.obj", "trimesh_tray_bottom.obj",
-                           "scorpion.obj", "stanford-bunny.obj", "lilium.obj", "cheburashka.obj"})
-    if (file == name) return true;
-  return false;
-}
+// strict. Since odd faces pair nearest first and take boundary midpoints
+// (session 17) only the extruder cover is: 1.15 (1983 vertices against the
+// quad-dominant 2014; its RMS falls by a quarter between 2056 and 2094
+// vertices). Before: the x-end idler 1.31, the truck 1.35, the scorpion
+// 1.14, the tray, the bunny, the lily and cheburashka 1.07-1.10.
+bool shortOnQuadsOnlyRms(const std::string& file) { return file == "prusa_extruder_cover.obj"; }
 
 // --quads-only at the target of the quad-dominant result just computed
 // (issue 19): pure quads and the input's topology, the budget within 5 %,

@@ -154,7 +154,11 @@ class LiveGraph {
         lost.push_back({other.line, 1});
       else
         ++it->second;
-      const auto [p1, p3] = neighboursWithout(other.line, other.index, l);
+      // The gap bound looks at the nearest nodes, a winding line's own next
+      // turn included: such a line around a hole's wall may still go as a
+      // whole (priced in full by error()); bounded by the gap it really opens,
+      // the x-end idler with creases kept 4632 vertices for 4000.
+      const int p1 = prev_[other.line][other.index], p3 = next_[other.line][other.index];
       if (p1 < 0 || p3 < 0) return;
       const double across = (position(other.line, p3) - position(other.line, p1)).norm();
       if (options_.max_gap > 0 && across > options_.max_gap) ok = false;

@@ -183,7 +183,10 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
     });
   }
   std::sort(options.begin(), options.end());
-  for (const auto& [cost, a, b, edge] : options) {
+  for (const auto& option : options) {
+    // Plain copies: a lambda may not capture a structured binding in C++17.
+    const int cost = std::get<0>(option), a = std::get<1>(option), b = std::get<2>(option),
+              edge = std::get<3>(option);
     if (!open[a] || (b >= 0 && !open[b])) continue;
     open[a] = 0;
     if (b >= 0) {

@@ -90,20 +90,14 @@ struct PureQuadPlan {
   int num_edges = 0;
 };
 
-PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* region) {
-  PureQuadPlan plan;
-  plan.edge_of_side = sideEdges(mesh, &plan.num_edges);
+// Marks plan->split so that every odd face inside the region gains one
+// corner and every face a path crosses two: the odd faces joined in pairs,
+// or to a boundary edge, by paths across the region's faces.
+void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
+                       PureQuadPlan* out) {
+  PureQuadPlan& plan = *out;
   const int nf = mesh.numFaces();
-  plan.edge_sides.assign(plan.num_edges, {-1, -1});
-  plan.face_of_side.assign(mesh.indices.size(), -1);
-  std::vector<int>& face_of_side = plan.face_of_side;
-  for (int f = 0; f < nf; ++f)
-    for (int i = 0; i < mesh.faceSize(f); ++i) {
-      const int side = mesh.offsets[f] + i;
-      face_of_side[side] = f;
-      auto& s = plan.edge_sides[plan.edge_of_side[side]];
-      (s[0] < 0 ? s[0] : s[1]) = side;  // a third side (non-manifold) is ignored
-    }
+  const std::vector<int>& face_of_side = plan.face_of_side;
   plan.split.assign(plan.num_edges, 0);
   std::vector<char> open(nf, 0);  // an odd face not yet joined
   // Outside the region (when given) nothing changes: no face there is joined
@@ -228,6 +222,23 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
     // Neither: a closed part with an odd count of odd faces cannot happen on a
     // manifold mesh; the face stays as it is.
   }
+}
+
+PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* region) {
+  PureQuadPlan plan;
+  plan.edge_of_side = sideEdges(mesh, &plan.num_edges);
+  const int nf = mesh.numFaces();
+  plan.edge_sides.assign(plan.num_edges, {-1, -1});
+  plan.face_of_side.assign(mesh.indices.size(), -1);
+  std::vector<int>& face_of_side = plan.face_of_side;
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      const int side = mesh.offsets[f] + i;
+      face_of_side[side] = f;
+      auto& s = plan.edge_sides[plan.edge_of_side[side]];
+      (s[0] < 0 ? s[0] : s[1]) = side;  // a third side (non-manifold) is ignored
+    }
+  splitEdgesOnPaths(mesh, region, &plan);
   // Two triangles whose only midpoint is on the edge between them: one quad instead.
   auto onlySplitSide = [&](int f) {
     if (mesh.faceSize(f) != 3) return -1;

@@ -104,15 +104,27 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
   // and no path crosses it.
   auto inside = [&](int f) { return !region || (*region)[f]; };
   for (int f = 0; f < nf; ++f) open[f] = inside(f) && mesh.faceSize(f) % 2;
+  // The other face on interior edge e of f.
+  auto otherFace = [&](int f, int e) {
+    const auto& sides = plan.edge_sides[e];
+    return face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+  };
   // The face across edge e from f, or -1 (boundary, or outside the region).
   auto across = [&](int f, int e) {
-    const auto& sides = plan.edge_sides[e];
-    if (sides[1] < 0) return -1;
-    const int g = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+    if (plan.edge_sides[e][1] < 0) return -1;
+    const int g = otherFace(f, e);
     return g == f || !inside(g) ? -1 : g;
   };
+  // A boundary edge of f, or -1.
+  auto boundaryEdgeOf = [&](int f) {
+    for (int i = 0; i < mesh.faceSize(f); ++i) {
+      const int e = plan.edge_of_side[mesh.offsets[f] + i];
+      if (plan.edge_sides[e][1] < 0) return e;
+    }
+    return -1;
+  };
   std::vector<int> parent_edge(nf, -1), seen(nf, -1);
-  std::deque<int> queue;
+  std::deque<std::pair<int, int>> queue;  // (face, faces away from the search's start)
   int searches = 0;
   // Breadth-first across interior edges from s. visit(g, steps) is called for
   // every face reached and returns true to stop; the search stops anyway
@@ -120,15 +132,12 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
   auto search = [&](int s, int max_steps, const auto& visit) {
     ++searches;
     queue.clear();
-    queue.push_back(s);
+    queue.push_back({s, 0});
     seen[s] = searches;
     parent_edge[s] = -1;
-    std::deque<int> steps;
-    steps.push_back(0);
     while (!queue.empty()) {
-      const int f = queue.front(), k = steps.front();
+      const auto [f, k] = queue.front();
       queue.pop_front();
-      steps.pop_front();
       if (k >= max_steps) continue;
       for (int i = 0; i < mesh.faceSize(f); ++i) {
         const int e = plan.edge_of_side[mesh.offsets[f] + i];
@@ -137,8 +146,7 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
         seen[g] = searches;
         parent_edge[g] = e;
         if (visit(g, k + 1)) return;
-        queue.push_back(g);
-        steps.push_back(k + 1);
+        queue.push_back({g, k + 1});
       }
     }
   };
@@ -146,8 +154,7 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
     while (f != s) {
       const int e = parent_edge[f];
       plan.split[e] ^= 1;
-      const auto& sides = plan.edge_sides[e];
-      f = face_of_side[sides[0]] == f ? face_of_side[sides[1]] : face_of_side[sides[0]];
+      f = otherFace(f, e);
     }
   };
   // Odd faces are paired nearest first over the whole mesh (pairing each in
@@ -158,13 +165,6 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
   // for a boundary edge on a face k away.
   constexpr int kCandidates = 4, kNearSteps = 12;
   std::vector<std::tuple<int, int, int, int>> options;  // (cost, a, b or -1, boundary edge)
-  auto boundaryEdgeOf = [&](int f) {
-    for (int i = 0; i < mesh.faceSize(f); ++i) {
-      const int e = plan.edge_of_side[mesh.offsets[f] + i];
-      if (plan.edge_sides[e][1] < 0) return e;
-    }
-    return -1;
-  };
   for (int s = 0; s < nf; ++s) {
     if (!open[s]) continue;
     int found = 0, boundary = boundaryEdgeOf(s);
@@ -199,14 +199,13 @@ void splitEdgesOnPaths(const PolygonMesh& mesh, const std::vector<char>* region,
     if (!open[s]) continue;
     int found = -1, boundary_face = -1, boundary_edge = -1;
     auto noteBoundary = [&](int f) {
-      for (int i = 0; i < mesh.faceSize(f) && boundary_face < 0; ++i) {
-        const int e = plan.edge_of_side[mesh.offsets[f] + i];
-        if (plan.edge_sides[e][1] < 0) boundary_face = f, boundary_edge = e;
-      }
+      if (boundary_face >= 0) return;
+      boundary_edge = boundaryEdgeOf(f);
+      if (boundary_edge >= 0) boundary_face = f;
     };
     noteBoundary(s);
     search(s, nf, [&](int g, int) {
-      if (boundary_face < 0) noteBoundary(g);
+      noteBoundary(g);
       if (open[g]) found = g;
       return found >= 0;
     });

@@ -10,6 +10,7 @@
 #include <unordered_map>
 #include <unordered_set>
 
+#include "aabb_tree.h"
 #include "edge_collapse.h"
 #include "errors.h"
 #include "quad_pairing.h"
@@ -718,6 +719,40 @@ int CellDefects::denseCycle(const LineGraph& graph, const CellArc& arc, bool for
   return a >= 0 ? half_arc_cycle[2 * a + (forward ? 0 : 1)] : -1;
 }
 
+namespace {
+
+// Per vertex of `mesh`: the dense cycle whose face is nearest to it within
+// its part (-1: none), the cell whose face stands for the surface there.
+std::vector<int> nearestDenseCycles(const LineGraph& g, const TriangleMesh& mesh,
+                                    const Topology& topo, const Extraction& dense) {
+  const CellComplex& cells = dense.cells;
+  std::vector<int> nearest(mesh.numVertices(), -1);
+  if (dense.mesh.numFaces() == 0) return nearest;
+  std::vector<int> face_cycle(dense.mesh.numFaces(), -1);
+  for (int c = 0; c < cells.numCycles(); ++c)
+    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  const std::vector<int> face_part = faceParts(g, topo, dense);
+  std::vector<int> triangle_face;
+  for (int f = 0; f < dense.mesh.numFaces(); ++f)
+    for (int i = 2; i < dense.mesh.faceSize(f); ++i) triangle_face.push_back(f);
+  const AabbTree tree(triangulate(dense.mesh));
+  std::vector<int> vertex_part(mesh.numVertices(), -1);
+  for (int t = 0; t < mesh.numFaces(); ++t)
+    for (int v : mesh.triangles[t]) vertex_part[v] = topo.faceComponent()[t];
+  int hint = -1;
+  for (int v = 0; v < mesh.numVertices(); ++v) {
+    if (vertex_part[v] < 0) continue;
+    const ClosestPoint cp = tree.closestPoint(mesh.positions[v], hint);
+    if (cp.face < 0) continue;
+    hint = cp.face;
+    const int f = triangle_face[cp.face];
+    if (face_part[f] == vertex_part[v]) nearest[v] = face_cycle[f];
+  }
+  return nearest;
+}
+
+}  // namespace
+
 CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                             const Extraction& dense) {
   const CellComplex& cells = dense.cells;
@@ -734,6 +769,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
   d.arc_at.assign(d.line_start[nl], -1);
   for (int a = 0; a < static_cast<int>(cells.arcs.size()); ++a)
     d.arc_at[d.line_start[cells.arcs[a].line] + cells.arcs[a].from_index] = a;
+  d.vertex_cycle = nearestDenseCycles(g, mesh, topo, dense);
 
   // The parts whose dense faces lack the part's topology.
   const std::vector<PartTopology> want = partTopologies(mesh, topo);
@@ -783,7 +819,8 @@ constexpr double kCellPerimeter = 4.0;
 class PatchBuilder {
  public:
   PatchBuilder(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
-               const CellDefects& index, const Extraction& ex, double target_edge)
+               const CellDefects& index, const Extraction& ex, double target_edge,
+               double max_deviation)
       : g_(g),
         mesh_(mesh),
         topo_(topo),
@@ -791,6 +828,7 @@ class PatchBuilder {
         ex_(ex),
         cells_(ex.cells),
         target_edge_(target_edge),
+        max_deviation_(max_deviation),
         existing_positions_(ex.mesh.positions) {}
   PatchBuilder(const PatchBuilder&) = delete;
   // The cells of the cycles in `set`, cut from the triangles under them
@@ -843,12 +881,12 @@ class PatchBuilder {
     }
     for (const auto& entry : leftovers)
       for (int p : entry.first) pinned[p] = 1;
-    patch_mesh.coarsen(target_edge_, pinned);
+    patch_mesh.coarsen(target_edge_, pinned, max_deviation_);
     if (std::find(small_hole_corner.begin(), small_hole_corner.end(), 1) !=
         small_hole_corner.end()) {
       for (int p = 0; p < static_cast<int>(points_.size()); ++p)
         if (small_hole_corner[p]) pinned[p] = 0;
-      patch_mesh.coarsen(target_edge_, pinned);
+      patch_mesh.coarsen(target_edge_, pinned, max_deviation_);
     }
     // Output ids: existing vertices, or new ones.
     std::vector<int> id(points_.size(), -1);
@@ -1111,6 +1149,7 @@ class PatchBuilder {
   const Extraction& ex_;
   const CellComplex& cells_;
   double target_edge_ = 0;
+  double max_deviation_ = 0;                     // CellRepairOptions::max_deviation
   const std::vector<Vec3>& existing_positions_;  // of the extraction's vertices
   std::unordered_map<int, double> perimeter_;    // per boundary line, once measured
   std::vector<Point> points_;
@@ -1158,28 +1197,81 @@ namespace {
 // piece pruned) lie in one cell; the elimination may join a bad cell with
 // its neighbours (EliminationOptions::max_bad_area), and the joined cell's
 // cycle need not run along the bad one.
-std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
-                                 const CellComplex& cells) {
-  const int nd = static_cast<int>(defects.bad.size());
-  detail::UnionFind groups(nd);
+// The dense cycles that lie in one face of the current extraction: joined
+// across the dense arcs it lacks.
+detail::UnionFind denseGroups(const LineGraph& g, const CellDefects& defects,
+                              const CellComplex& cells) {
+  const int ng = static_cast<int>(defects.bad.size());  // the dense cycles
+  detail::UnionFind groups(ng);
   const int nl = static_cast<int>(g.lines.size());
   for (int l = 0; l < nl && l + 1 < static_cast<int>(defects.line_start.size()); ++l)
     for (int i = defects.line_start[l]; i < defects.line_start[l + 1]; ++i) {
       const int a = defects.arc_at[i];
       if (a < 0) continue;
       const int x = defects.half_arc_cycle[2 * a], y = defects.half_arc_cycle[2 * a + 1];
-      if (x < 0 || y < 0 || x >= nd || y >= nd) continue;
+      if (x < 0 || y < 0 || x >= ng || y >= ng) continue;
       const int at =
           cells.line_start.empty() ? -1 : cells.line_start[l] + i - defects.line_start[l];
       const int cover =
           at >= 0 && at < static_cast<int>(cells.arc_cover.size()) ? cells.arc_cover[at] : -1;
       if (cover < 0 || !cells.arcs[cover].alive) groups.unite(x, y);
     }
+  return groups;
+}
+
+// Per dense cycle: whether a bad one lies in the same face of the current extraction.
+std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
+                                 const CellComplex& cells) {
+  detail::UnionFind groups = denseGroups(g, defects, cells);
+  const int nd = static_cast<int>(defects.bad.size());
   std::vector<char> group_bad(nd, 0), bad(nd, 0);
   for (int c = 0; c < nd; ++c)
     if (defects.bad[c]) group_bad[groups.find(c)] = 1;
   for (int c = 0; c < nd; ++c) bad[c] = group_bad[groups.find(c)];
   return bad;
+}
+
+// The faces of `out` (with their cycles in `cells`) that some vertex of
+// `mesh` under them lies farther than max_height from: the surface rises
+// there far above the face (a horn, an ear or a fin that no kept line
+// reaches), and the face would cut it off.
+std::vector<char> raisedFaces(const LineGraph& g, const TriangleMesh& mesh,
+                              const CellDefects& defects, const CellComplex& cells,
+                              const PolygonMesh& out, const std::vector<int>& face_cycle,
+                              double max_height) {
+  std::vector<char> raised(out.numFaces(), 0);
+  if (!(max_height > 0) || defects.vertex_cycle.empty()) return raised;
+  detail::UnionFind groups = denseGroups(g, defects, cells);
+  const int ng = static_cast<int>(groups.parent.size());
+  std::vector<int> group_face(ng, -1);
+  for (int f = 0; f < out.numFaces(); ++f) {
+    const int cy = face_cycle[f];
+    if (cy < 0) continue;
+    for (int i = cells.cycle_start[cy]; i < cells.cycle_start[cy + 1]; ++i) {
+      const int h = cells.cycle_arcs[i];
+      const int dense = defects.denseCycle(g, cells.arcs[h / 2], h % 2 == 0);
+      if (dense >= 0 && dense < ng) group_face[groups.find(dense)] = f;
+    }
+  }
+  const double limit = max_height * max_height;
+  for (int v = 0; v < mesh.numVertices() && v < static_cast<int>(defects.vertex_cycle.size());
+       ++v) {
+    const int dense = defects.vertex_cycle[v];
+    if (dense < 0 || dense >= ng) continue;
+    const int f = group_face[groups.find(dense)];
+    if (f < 0 || raised[f]) continue;
+    const Vec3& p = mesh.positions[v];
+    const int* corner = out.face(f);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int i = 1; i + 1 < out.faceSize(f) && nearest > limit; ++i)
+      nearest = std::min(
+          nearest, (closestPointOnTriangle(p, out.positions[corner[0]], out.positions[corner[i]],
+                                           out.positions[corner[i + 1]]) -
+                    p)
+                       .squaredNorm());
+    if (nearest > limit) raised[f] = 1;
+  }
+  return raised;
 }
 
 }  // namespace
@@ -1200,31 +1292,47 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
   std::vector<std::vector<int>> part_faces(nc);
   for (int f = 0; f < out.numFaces(); ++f)
     if (part[f] >= 0) part_faces[part[f]].push_back(f);
-  std::vector<int> failed;
-  for (int c = 0; c < nc; ++c)
-    if (!partValid(out, part_faces[c], want[c])) failed.push_back(c);
-  if (failed.empty()) return report;
-
-  // The bad faces of the failed parts: joined badly, or running along a bad dense cell.
   std::vector<int> face_cycle(out.numFaces(), -1);
   for (int c = 0; c < cells.numCycles(); ++c)
     if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
-  const std::vector<char> dense_bad = badDenseGroups(g, defects, cells);
-  std::vector<char> bad(out.numFaces(), 0);
-  for (int c : failed) {
-    for (int f : badlyJoinedFaces(out, part_faces[c])) bad[f] = 1;
-    if (defects.count == 0) continue;
-    for (int f : part_faces[c]) {
-      const int cy = face_cycle[f];
-      for (int i = cells.cycle_start[cy]; i < cells.cycle_start[cy + 1] && !bad[f]; ++i) {
-        const int h = cells.cycle_arcs[i];
-        const int dense = defects.denseCycle(g, cells.arcs[h / 2], h % 2 == 0);
-        bad[f] = dense >= 0 && dense < static_cast<int>(dense_bad.size()) && dense_bad[dense];
+  std::vector<char> bad(out.numFaces(), 0), part_failed(nc, 0);
+  std::vector<int> failed;  // the parts to repair: invalid ones, and those with raised faces
+  for (int c = 0; c < nc; ++c)
+    if (!partValid(out, part_faces[c], want[c])) {
+      failed.push_back(c);
+      part_failed[c] = 1;
+    }
+  // The bad faces of the failed parts: joined badly, or running along a bad dense cell.
+  if (!failed.empty()) {
+    const std::vector<char> dense_bad = badDenseGroups(g, defects, cells);
+    for (int c : failed) {
+      for (int f : badlyJoinedFaces(out, part_faces[c])) bad[f] = 1;
+      if (defects.count == 0) continue;
+      for (int f : part_faces[c]) {
+        const int cy = face_cycle[f];
+        for (int i = cells.cycle_start[cy]; i < cells.cycle_start[cy + 1] && !bad[f]; ++i) {
+          const int h = cells.cycle_arcs[i];
+          const int dense = defects.denseCycle(g, cells.arcs[h / 2], h % 2 == 0);
+          bad[f] = dense >= 0 && dense < static_cast<int>(dense_bad.size()) && dense_bad[dense];
+        }
       }
     }
   }
+  // The raised faces, in every part.
+  const std::vector<char> raised =
+      raisedFaces(g, mesh, defects, cells, out, face_cycle, options.max_height);
+  for (int c = 0; c < nc; ++c) {
+    bool any = false;
+    for (int f : part_faces[c])
+      if (raised[f] && !bad[f]) {
+        bad[f] = 1;
+        any = true;
+      }
+    if (any && !part_failed[c]) failed.push_back(c);
+  }
+  if (failed.empty()) return report;
 
-  PatchBuilder builder(g, mesh, topo, defects, *ex, options.target_edge);
+  PatchBuilder builder(g, mesh, topo, defects, *ex, options.target_edge, options.max_deviation);
   std::vector<char> replaced(out.numFaces(), 0);
   std::vector<Vec3> new_positions;  // numbered from out.numVertices()
   std::vector<std::vector<int>> patch_faces;
@@ -1315,7 +1423,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       insertions.insert(patch.insertions.begin(), patch.insertions.end());
       report.repaired_cells += static_cast<int>(faces.size());
     }
-    if (!done) ++report.failed_components;
+    if (!done && part_failed[c]) ++report.failed_components;
   }
   if (patch_faces.empty()) return report;
 

@@ -27,6 +27,7 @@
 // a ring at a time.
 #pragma once
 
+#include <limits>
 #include <vector>
 
 #include "extract.h"
@@ -53,6 +54,10 @@ bool partValid(const PolygonMesh& mesh, const std::vector<int>& faces, const Par
 /// to find them again in the extraction of any subset of the lines.
 struct CellDefects {
   std::vector<char> bad;            // per cycle of the dense extraction
+  // Per vertex of the mesh: the dense cycle whose face is nearest to it in
+  // its part (-1: none). The face of an extraction that holds that cycle
+  // stands for the surface at the vertex (CellRepairOptions::max_height).
+  std::vector<int> vertex_cycle;
   std::vector<int> half_arc_cycle;  // the dense extraction's half-arc → cycle
   std::vector<int> arc_at;          // per line_start[l] + node index i: the dense arc i → i + 1
   std::vector<int> line_start;      // per line (+1): offset into arc_at
@@ -89,6 +94,15 @@ struct CellRepairOptions {
   // reach this length (mesh units), about the output's spacing. 0 keeps
   // the working mesh's triangles.
   double target_edge = 0.0;  // default 0
+  // A face with a vertex of the mesh under it farther than this from it
+  // (mesh units) is repaired in any part, valid or not: the surface rises
+  // there far above the face (a horn, an ear or a fin that no kept line
+  // reaches) and the face would cut it off. 0 = off.
+  double max_height = 0.0;  // default 0 (off)
+  // The repaired triangles stay within this distance of the working mesh
+  // while they are coarsened (mesh units): a spike inside a repaired cell
+  // keeps its tip. Infinite: coarsened by edge length alone.
+  double max_deviation = std::numeric_limits<double>::infinity();  // default unbounded
 };
 
 struct CellRepairReport {
@@ -102,9 +116,10 @@ struct CellRepairReport {
 /// Repairs the bad faces of `ex` (extracted from `graph` with record_cells)
 /// on the parts of `mesh` whose faces lack the part's topology: faces that
 /// run along a bad dense cell, and faces that repeat a vertex or join
-/// others badly. New faces are flagged in ex->repaired; new vertices (the
-/// working mesh's) get vertex_node -1. Throws InvalidInputError when ex
-/// holds no cells.
+/// others badly; and on every part the raised faces (options.max_height;
+/// one whose repair would break its valid part stays). New faces are flagged in ex->repaired; new
+/// vertices (the working mesh's) get vertex_node -1. Throws InvalidInputError when ex holds no
+/// cells.
 CellRepairReport repairCells(const LineGraph& graph, const TriangleMesh& mesh,
                              const Topology& topology, const CellDefects& defects, Extraction* ex,
                              const CellRepairOptions& options = {});

@@ -1,13 +1,19 @@
 #include "edge_collapse.h"
 
 #include <algorithm>
+#include <cmath>
 #include <queue>
+
+#include "aabb_tree.h"
 
 namespace aq {
 
 CollapsibleMesh::CollapsibleMesh(std::vector<Vec3> positions,
                                  const std::vector<std::array<int, 3>>& triangles)
-    : positions_(std::move(positions)), tris_(triangles), alive_(triangles.size(), 1) {
+    : positions_(std::move(positions)),
+      tris_(triangles),
+      alive_(triangles.size(), 1),
+      deviation_(positions_.size(), 0.0) {
   incident_.resize(positions_.size());
   merged_.resize(positions_.size());
   for (int v = 0; v < static_cast<int>(merged_.size()); ++v) merged_[v] = v;
@@ -83,7 +89,8 @@ std::vector<int> CollapsibleMesh::cornersOf(const std::vector<int>& ring) const 
   return out;
 }
 
-bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine) {
+bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine,
+                               double max_deviation) {
   u = resolve(u), v = resolve(v);
   if (u == v) return true;
   const std::vector<int> ring_u = around(u);
@@ -160,12 +167,33 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
     const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
     if (!(after.dot(before) > min_cosine * before.norm() * after.norm())) return false;
   }
+  // How far u's point lies from the triangles that replace its own.
+  double deviation = 0.0;
+  if (std::isfinite(max_deviation)) {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int t : ring_u) {
+      std::array<int, 3> r;
+      bool has_v = false;
+      for (int k = 0; k < 3; ++k) has_v = (r[k] = resolve(tris_[t][k])) == v || has_v;
+      if (has_v) continue;
+      Vec3 q[3] = {positions_[r[0]], positions_[r[1]], positions_[r[2]]};
+      for (int k = 0; k < 3; ++k)
+        if (r[k] == u) q[k] = target;
+      nearest = std::min(
+          nearest,
+          (closestPointOnTriangle(positions_[u], q[0], q[1], q[2]) - positions_[u]).norm());
+    }
+    // u's edge to v alone (a border vertex of a strip): the distance to v.
+    deviation = std::isfinite(nearest) ? nearest : (positions_[u] - target).norm();
+    if (deviation_[u] + deviation > max_deviation) return false;
+  }
   for (int t : ring_u) {
     bool has_v = false;
     for (int k = 0; k < 3; ++k) has_v = resolve(tris_[t][k]) == v || has_v;
     if (has_v) alive_[t] = 0;
   }
   merged_[u] = v;
+  deviation_[v] = std::max(deviation_[v], deviation_[u] + deviation);
   // v's list holds only its living triangles: a vertex that takes in many
   // collapses (coarsening far past the mesh's edges) keeps a list of its
   // degree, not of everything it absorbed.
@@ -180,7 +208,8 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
   return true;
 }
 
-void CollapsibleMesh::coarsen(double target_edge, const std::vector<char>& pinned) {
+void CollapsibleMesh::coarsen(double target_edge, const std::vector<char>& pinned,
+                              double max_deviation) {
   if (!(target_edge > 0)) return;
   auto isPinned = [&](int v) { return !pinned.empty() && pinned[v]; };
   struct Candidate {
@@ -219,7 +248,7 @@ void CollapsibleMesh::coarsen(double target_edge, const std::vector<char>& pinne
     const int u = resolve(c.from), v = resolve(c.to);
     if (u != c.from || v != c.to || u == v) continue;
     if ((positions_[u] - positions_[v]).norm() != c.length) continue;
-    if (collapse(u, v)) pushAround(v);
+    if (collapse(u, v, false, 0.2, max_deviation)) pushAround(v);
   }
 }
 

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "mesh.h"
@@ -28,10 +29,19 @@ class CollapsibleMesh {
   /// Moves u onto v along their edge when the link condition holds and no
   /// triangle turns over (its normal may turn by at most the angle whose
   /// cosine is min_cosine); `border_only`: only along an edge with one triangle.
-  bool collapse(int u, int v, bool border_only = false, double min_cosine = 0.2);
+  /// With max_deviation finite, also only when u's position stays within
+  /// max_deviation of the triangles that take its place, less the deviation
+  /// of the points that went into u before (summed along the way). Later
+  /// collapses beside them are not checked against them: a bound, not a
+  /// guarantee (1.35x it on a needle in a flat square, edge_collapse tests).
+  bool collapse(int u, int v, bool border_only = false, double min_cosine = 0.2,
+                double max_deviation = std::numeric_limits<double>::infinity());
   /// Collapses edges shorter than target_edge, shortest first, moving only
-  /// vertices that are not pinned (pinned: per vertex, or empty).
-  void coarsen(double target_edge, const std::vector<char>& pinned);
+  /// vertices that are not pinned (pinned: per vertex, or empty), and each
+  /// only as far from the surface as max_deviation allows (a spike or a thin
+  /// fin keeps its tip).
+  void coarsen(double target_edge, const std::vector<char>& pinned,
+               double max_deviation = std::numeric_limits<double>::infinity());
   /// The surviving triangles over the original vertex ids (resolved).
   std::vector<std::array<int, 3>> triangles() const;
   const std::vector<Vec3>& positions() const { return positions_; }
@@ -47,6 +57,7 @@ class CollapsibleMesh {
   std::vector<Vec3> positions_;
   std::vector<std::array<int, 3>> tris_;
   std::vector<char> alive_;
+  std::vector<double> deviation_;  // per vertex: how far the points it took in may lie off it
   std::vector<std::vector<int>> incident_;
   mutable std::vector<int> merged_;  // path-compressed by resolve()
 };

@@ -275,6 +275,21 @@ namespace {
 constexpr double kShortSideFactor = 0.5;  // of the output's edge
 }  // namespace
 
+// A face with the surface farther than this many output edges from it (a
+// horn, an ear or a fin that no kept line reaches) is repaired, and the
+// repairs stay within kPatchDeviation output edges of the surface while
+// they are coarsened (a spike in a repaired cell keeps its tip). Over the
+// 126 rows of the shared models (BENCHMARKS.md, session 18), RMS 0.95x
+// anisotropically and 0.91x uniformly, Hausdorff 0.87x / 0.74x, 5 % / 12 %
+// more irregular vertices; at 0.5 edges 0.93x / 0.86x and 0.79x / 0.63x, but
+// 14 % / 31 % more irregular vertices and 2.6 s at 2000 vertices; at 1.0,
+// 0.97x / 0.94x, 0.91x / 0.84x. A rotated copy of spot (0.7 rad) had 2.7x
+// the RMS of the original uniformly (a horn cut off), 1.2x now.
+namespace {
+constexpr double kRaisedFaceHeight = 0.75;
+constexpr double kPatchDeviation = 0.5;
+}  // namespace
+
 void Pipeline::collapseShortCellSides(Extraction* extraction) const {
   PolygonMesh& mesh = extraction->mesh;
   std::vector<char> pinned(mesh.numVertices(), 0);
@@ -300,6 +315,8 @@ Pipeline::Candidate Pipeline::repairCandidate(Extraction extraction, std::vector
   c.extraction = std::move(extraction);
   CellRepairOptions ro = options_.repair;
   if (ro.target_edge <= 0) ro.target_edge = repair_edge_;
+  if (ro.max_height <= 0) ro.max_height = kRaisedFaceHeight * ro.target_edge;
+  if (!std::isfinite(ro.max_deviation)) ro.max_deviation = kPatchDeviation * ro.target_edge;
   const CellRepairReport repair =
       repairCells(graph_, *graph_mesh_, *graph_topology_, cell_defects_, &c.extraction, ro);
   c.repaired_cells = repair.repaired_cells;

@@ -60,7 +60,10 @@ struct RemeshOptions {
   CreaseOptions creases = {0.0};
   CurvatureOptions curvature;  // principal curvature estimate
   CrossFieldOptions field;     // smooth curvature-aligned cross field (scale set from field_scale)
-  CellRepairOptions repair;    // local repair of cells that do not close
+  // Local repair of cells that do not close and of raised faces; the fields
+  // left at their defaults (target_edge 0, max_height 0, max_deviation
+  // unbounded) take the output's edge: 1, 0.75 and 0.5 of it.
+  CellRepairOptions repair;
   LoadLimits limits;           // input size limits
   // The reported metrics' sampling (20000 area samples per side by default);
   // it changes the figures' precision, never the mesh.

@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "aabb_tree.h"
 #include "cell_repair.h"
 #include "elimination.h"
 #include "errors.h"
@@ -46,7 +47,7 @@ struct Repaired {
 };
 
 Repaired extractAndRepair(const TriangleMesh& m, const CrossField& field, double spacing,
-                          double target_edge) {
+                          double target_edge, CellRepairOptions options = {}) {
   const Topology topo(m);
   const test::QuadRun run = test::runQuad(m, field, spacing);
   Repaired r;
@@ -55,7 +56,6 @@ Repaired extractAndRepair(const TriangleMesh& m, const CrossField& field, double
   r.extraction = extractMesh(run.graph, {}, record);
   r.before = checkPolygonMesh(r.extraction.mesh);
   r.defects = findCellDefects(run.graph, m, topo, r.extraction);
-  CellRepairOptions options;
   options.target_edge = target_edge;
   r.report = repairCells(run.graph, m, topo, r.defects, &r.extraction, options);
   r.after = checkPolygonMesh(r.extraction.mesh);
@@ -180,6 +180,51 @@ TEST(CellRepair, ABadCellJoinedWithItsNeighboursIsRepairedAsOne) {
   EXPECT_TRUE(after.valid());
   EXPECT_EQ(after.euler_characteristic, 0);
   EXPECT_EQ(after.boundary_loops, 2);
+}
+
+// The largest distance from a vertex of `m` to the faces of `mesh`.
+double farthestVertex(const TriangleMesh& m, const PolygonMesh& mesh) {
+  const AabbTree tree(triangulate(mesh));
+  double farthest = 0;
+  for (const Vec3& p : m.positions) farthest = std::max(farthest, tree.closestPoint(p).distance());
+  return farthest;
+}
+
+TEST(CellRepair, AFaceTheSurfaceRisesFarAboveIsRepaired) {
+  // A needle 0.3 tall and 0.04 wide on a flat square, lines every 0.1: no
+  // crossing of two lines lies on it, so the face around it cuts it off,
+  // though every cell closes. With max_height that face alone is repaired,
+  // and its triangles, coarsened within max_deviation, keep the needle (a
+  // pyramid from its tip to the cell's corners).
+  TriangleMesh m = shapes::grid(50);
+  for (Vec3& p : m.positions)
+    if ((p - Vec3(0.5, 0.5, 0)).norm() < 1e-9) p.z() = 0.3;
+  const Topology topo(m);
+  const CrossField field = test::analyticField(
+      m, topo, [](const Vec3&, const Vec3&) { return Vec3(std::cos(0.5), std::sin(0.5), 0); });
+  const Repaired plain = extractAndRepair(m, field, 0.1, 0.1);
+  ASSERT_TRUE(plain.before.valid());
+  EXPECT_EQ(plain.report.repaired_cells, 0);
+  EXPECT_GT(farthestVertex(m, plain.extraction.mesh), 0.2) << "the face should cut the needle";
+
+  CellRepairOptions options;
+  options.max_height = 0.075;
+  options.max_deviation = 0.05;
+  const Repaired r = extractAndRepair(m, field, 0.1, 0.1, options);
+  EXPECT_EQ(r.defects.count, 0);
+  EXPECT_GE(r.report.repaired_cells, 1);
+  EXPECT_LE(r.report.repaired_cells, 4);
+  EXPECT_EQ(r.report.failed_components, 0);
+  EXPECT_TRUE(r.after.valid());
+  EXPECT_EQ(r.after.euler_characteristic, 1);
+  EXPECT_EQ(r.after.boundary_loops, 1);
+  EXPECT_EQ(r.after.components, 1);
+  EXPECT_LT(farthestVertex(m, r.extraction.mesh), 0.075);
+  // Local: the other faces stay as they were.
+  ASSERT_EQ(r.extraction.repaired.size(), static_cast<size_t>(r.after.faces));
+  const int kept =
+      static_cast<int>(std::count(r.extraction.repaired.begin(), r.extraction.repaired.end(), 0));
+  EXPECT_EQ(kept, r.before.faces - r.report.repaired_cells);
 }
 
 TEST(CellRepair, APartNoLineCrossesIsReportedNotGuessed) {

@@ -1,6 +1,9 @@
 // Topology-preserving coarsening (edge_collapse.h): known answers on small meshes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include "aabb_tree.h"
 #include "edge_collapse.h"
 #include "shapes.h"
 #include "topology.h"
@@ -79,6 +82,49 @@ TEST(EdgeCollapse, PinnedBorderStaysAndInteriorCoarsens) {
     if (pinned[v]) {
       EXPECT_EQ(m.resolve(v), v);
     }
+  }
+}
+
+// A flat square with a needle at its centre: coarsened by length alone the
+// needle's tip goes (its edges are shorter than the target); with a bound on
+// the deviation it stays, the square is still coarse where it is flat, and
+// its points stay near the coarse surface (each collapse checks the point it
+// moves against the triangles at that moment; later collapses beside it may
+// carry it a little further: 1.35x the bound here).
+TEST(EdgeCollapse, ABoundedDeviationKeepsASpikesTip) {
+  TriangleMesh grid = shapes::grid(16);
+  int tip = -1;
+  for (int v = 0; v < grid.numVertices(); ++v)
+    if ((grid.positions[v] - Vec3(0.5, 0.5, 0)).norm() < 1e-9) tip = v;
+  ASSERT_GE(tip, 0);
+  grid.positions[tip].z() = 0.2;
+  auto highest = [](const CollapsibleMesh& m) {
+    double z = 0;
+    for (const auto& t : m.triangles())
+      for (int v : t) z = std::max(z, m.positions()[v].z());
+    return z;
+  };
+  CollapsibleMesh unbounded(grid.positions, grid.triangles);
+  unbounded.coarsen(0.3, {});
+  EXPECT_LT(highest(unbounded), 0.1) << "the needle should go when only lengths count";
+  CollapsibleMesh bounded(grid.positions, grid.triangles);
+  bounded.coarsen(0.3, {}, 0.02);
+  EXPECT_EQ(bounded.resolve(tip), tip);
+  EXPECT_DOUBLE_EQ(highest(bounded), 0.2);
+  const auto tris = bounded.triangles();
+  const PolygonMeshCheck c = checkOf(bounded.positions(), tris);
+  EXPECT_TRUE(c.valid());
+  EXPECT_EQ(c.euler_characteristic, 1);
+  EXPECT_LT(c.referenced_vertices, grid.numVertices() / 3);
+  for (const Vec3& p : grid.positions) {
+    double nearest = 1e9;
+    for (const auto& t : tris)
+      nearest = std::min(
+          nearest, (closestPointOnTriangle(p, bounded.positions()[t[0]], bounded.positions()[t[1]],
+                                           bounded.positions()[t[2]]) -
+                    p)
+                       .norm());
+    EXPECT_LE(nearest, 1.5 * 0.02) << p.transpose();
   }
 }
 

@@ -9,6 +9,7 @@
 // session 16: BENCHMARKS.md). Skipped when the folder is absent.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -21,12 +22,14 @@ namespace {
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
-// strict. Since odd faces pair nearest first and take boundary midpoints
-// (session 17) only the extruder cover is: 1.15 (1983 vertices against the
-// quad-dominant 2014; its RMS falls by a quarter between 2056 and 2094
-// vertices). Before: the x-end idler 1.31, the truck 1.35, the scorpion
-// 1.14, the tray, the bunny, the lily and cheburashka 1.07-1.10.
-bool shortOnQuadsOnlyRms(const std::string& file) { return file == "prusa_extruder_cover.obj"; }
+// strict. Since raised faces are repaired (session 18) the quad-dominant
+// results of two models improved more than their pure quads did: the tray
+// 1.11 and the truck 1.14 (the extruder cover, 1.15 before, is at 1.06).
+// Before session 17 seven models were above: the x-end idler 1.31, the truck
+// 1.35, the scorpion 1.14, the tray, the bunny, the lily and cheburashka.
+bool shortOnQuadsOnlyRms(const std::string& file) {
+  return file == "trimesh_tray_bottom.obj" || file == "truck.obj";
+}
 
 // --quads-only at the target of the quad-dominant result just computed
 // (issue 19): pure quads and the input's topology, the budget within 5 %,
@@ -175,5 +178,39 @@ TEST(MeshesFromElsewhere, AMultiPartFileMeetsTheBudget) {
     aq::test::expectSameTopologyAsInput(pipeline, what);
     EXPECT_NEAR(s.output.vertices, 2000, 0.05 * 2000) << what << ": " << s.output.note;
     EXPECT_GE(s.output.quads, 0.85 * s.output.faces) << what;
+  }
+}
+
+// The same surface turned in space is remeshed as well. Spot turned by 0.7
+// rad about z had 2.7x the RMS of spot itself uniformly at 2000 vertices: the
+// lines passed by one of its horns (about one spacing wide) and the face
+// around it cut the horn off (Hausdorff 0.069 against 0.025). The face the
+// surface rises far above is repaired now (cell_repair.h).
+TEST(MeshesFromElsewhere, ATurnedCopyIsRemeshedAsWell) {
+  AQ_REQUIRE_SHARED_MODEL(path, "spot.obj");
+  aq::Pipeline original;
+  original.loadFile(path);
+  aq::TriangleMesh turned = original.inputMesh();
+  const double c = std::cos(0.7), s = std::sin(0.7);
+  for (aq::Vec3& p : turned.positions)
+    p = aq::Vec3(c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z());
+  aq::Pipeline rotated;
+  rotated.loadSoup(turned, "spot turned");
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    aq::RemeshOptions options;
+    options.mode = mode;
+    options.target_vertices = 2000;
+    original.remesh(options);
+    rotated.remesh(options);
+    const aq::Statistics& a = original.statistics();
+    const aq::Statistics& b = rotated.statistics();
+    const std::string what = "spot turned @2000 " + b.mode;
+    std::printf("%s: RMS %.5f against %.5f, Hausdorff %.4f against %.4f\n", what.c_str(),
+                b.error.rms, a.error.rms, b.error.hausdorff, a.error.hausdorff);
+    aq::test::expectSameTopologyAsInput(rotated, what);
+    // The lines' phase differs, so the figures do (1.25x and 1.43x uniformly
+    // now), within bounds the cut-off horn broke.
+    EXPECT_LE(b.error.rms, 1.5 * a.error.rms) << what;
+    EXPECT_LE(b.error.hausdorff, 2.0 * a.error.hausdorff) << what;
   }
 }

@@ -5,6 +5,7 @@
 #include <deque>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <queue>
 #include <string>
 #include <unordered_map>
@@ -1254,12 +1255,30 @@ std::vector<char> raisedFaces(const LineGraph& g, const TriangleMesh& mesh,
     }
   }
   const double limit = max_height * max_height;
+  // A vertex whose dense cell lies in no face (one the extraction leaves
+  // out: the tip of a finger thinner than the lines) takes the nearest face.
+  std::optional<AabbTree> tree;
+  std::vector<int> triangle_face;
+  auto nearestFarFace = [&](const Vec3& p) {
+    if (!tree) {
+      tree.emplace(triangulate(out));
+      for (int f = 0; f < out.numFaces(); ++f)
+        for (int i = 2; i < out.faceSize(f); ++i) triangle_face.push_back(f);
+    }
+    const ClosestPoint cp = tree->closestPoint(p);
+    return cp.face >= 0 && cp.squared_distance > limit ? triangle_face[cp.face] : -1;
+  };
   for (int v = 0; v < mesh.numVertices() && v < static_cast<int>(defects.vertex_cycle.size());
        ++v) {
     const int dense = defects.vertex_cycle[v];
     if (dense < 0 || dense >= ng) continue;
     const int f = group_face[groups.find(dense)];
-    if (f < 0 || raised[f]) continue;
+    if (f < 0) {
+      const int nearest = nearestFarFace(mesh.positions[v]);
+      if (nearest >= 0) raised[nearest] = 1;
+      continue;
+    }
+    if (raised[f]) continue;
     const Vec3& p = mesh.positions[v];
     const int* corner = out.face(f);
     double nearest = std::numeric_limits<double>::infinity();

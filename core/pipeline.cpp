@@ -280,7 +280,7 @@ constexpr double kShortSideFactor = 0.5;  // of the output's edge
 // repairs stay within kPatchDeviation output edges of the surface while
 // they are coarsened (a spike in a repaired cell keeps its tip). Over the
 // 126 rows of the shared models (BENCHMARKS.md, session 18), RMS 0.95x
-// anisotropically and 0.91x uniformly, Hausdorff 0.87x / 0.74x, 5 % / 12 %
+// anisotropically and 0.91x uniformly, Hausdorff 0.86x / 0.74x, 5 % / 12 %
 // more irregular vertices; at 0.5 edges 0.93x / 0.86x and 0.79x / 0.63x, but
 // 14 % / 31 % more irregular vertices and 2.6 s at 2000 vertices; at 1.0,
 // 0.97x / 0.94x, 0.91x / 0.84x. A rotated copy of spot (0.7 rad) had 2.7x

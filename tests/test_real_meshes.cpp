@@ -214,3 +214,21 @@ TEST(MeshesFromElsewhere, ATurnedCopyIsRemeshedAsWell) {
     EXPECT_LE(b.error.hausdorff, 2.0 * a.error.hausdorff) << what;
   }
 }
+
+// Cheburashka's fingers are thinner than the dense lines anisotropically at
+// 2000 vertices: the dense cells at their tips lie in no face of the result,
+// and the faces around cut them off (Hausdorff 0.0346). Such a tip takes the
+// nearest face as the one it rises above, which is repaired: 0.0134 (the
+// uniform result: 0.0154).
+TEST(RealMeshRepair, ThinFingersAreKept) {
+  AQ_REQUIRE_SHARED_MODEL(path, "cheburashka.obj");
+  aq::Pipeline pipeline;
+  pipeline.loadFile(path);
+  aq::RemeshOptions options;
+  options.target_vertices = 2000;
+  pipeline.remesh(options);
+  const aq::Statistics& s = pipeline.statistics();
+  aq::test::expectSameTopologyAsInput(pipeline, "cheburashka @2000");
+  EXPECT_GE(s.output.repaired_cells, 1);
+  EXPECT_LT(s.error.hausdorff, 0.02);
+}

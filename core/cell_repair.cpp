@@ -1192,14 +1192,9 @@ std::vector<int> withInsertions(const PolygonMesh& m, int f,
 
 namespace {
 
-// Per dense cycle: whether the cell of the extraction `cells` that holds it
-// holds a bad dense cell. The dense cells on the two sides of a dense arc
-// that no live arc of the extraction covers (its line was removed, or its
-// piece pruned) lie in one cell; the elimination may join a bad cell with
-// its neighbours (EliminationOptions::max_bad_area), and the joined cell's
-// cycle need not run along the bad one.
-// The dense cycles that lie in one face of the current extraction: joined
-// across the dense arcs it lacks.
+// The dense cycles that lie in one cell of the extraction `cells`: the
+// dense cells on the two sides of a dense arc that no live arc of the
+// extraction covers (its line was removed, or its piece pruned) lie in one.
 detail::UnionFind denseGroups(const LineGraph& g, const CellDefects& defects,
                               const CellComplex& cells) {
   const int ng = static_cast<int>(defects.bad.size());  // the dense cycles
@@ -1220,7 +1215,10 @@ detail::UnionFind denseGroups(const LineGraph& g, const CellDefects& defects,
   return groups;
 }
 
-// Per dense cycle: whether a bad one lies in the same face of the current extraction.
+// Per dense cycle: whether the cell of the extraction that holds it holds a
+// bad dense cell. The elimination may join a bad cell with its neighbours
+// (EliminationOptions::max_bad_area), and the joined cell's cycle need not
+// run along the bad one.
 std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
                                  const CellComplex& cells) {
   detail::UnionFind groups = denseGroups(g, defects, cells);

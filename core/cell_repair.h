@@ -117,9 +117,9 @@ struct CellRepairReport {
 /// on the parts of `mesh` whose faces lack the part's topology: faces that
 /// run along a bad dense cell, and faces that repeat a vertex or join
 /// others badly; and on every part the raised faces (options.max_height;
-/// one whose repair would break its valid part stays). New faces are flagged in ex->repaired; new
-/// vertices (the working mesh's) get vertex_node -1. Throws InvalidInputError when ex holds no
-/// cells.
+/// one whose repair would break its valid part stays). New faces are
+/// flagged in ex->repaired; new vertices (the working mesh's) get
+/// vertex_node -1. Throws InvalidInputError when ex holds no cells.
 CellRepairReport repairCells(const LineGraph& graph, const TriangleMesh& mesh,
                              const Topology& topology, const CellDefects& defects, Extraction* ex,
                              const CellRepairOptions& options = {});

@@ -32,8 +32,8 @@ class CollapsibleMesh {
   /// With max_deviation finite, also only when u's position stays within
   /// max_deviation of the triangles that take its place, less the deviation
   /// of the points that went into u before (summed along the way). Later
-  /// collapses beside them are not checked against them: a bound, not a
-  /// guarantee (1.35x it on a needle in a flat square, edge_collapse tests).
+  /// collapses beside them are not checked against them, so it bounds each
+  /// step, not the end (1.35x it on a needle in a flat square, tests).
   bool collapse(int u, int v, bool border_only = false, double min_cosine = 0.2,
                 double max_deviation = std::numeric_limits<double>::infinity());
   /// Collapses edges shorter than target_edge, shortest first, moving only

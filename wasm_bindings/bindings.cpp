@@ -41,6 +41,10 @@ val copyOut(const char* type, const T* data, size_t n) {
 }
 
 val floats(const std::vector<float>& v) { return copyOut("Float32Array", v.data(), v.size()); }
+// Positions go out in double precision: a part 10⁻³ wide placed 1000 units
+// from the origin keeps 10⁻¹³ of its size, where floats kept 6 % (the viewer
+// draws them relative to the input's centre).
+val doubles(const std::vector<double>& v) { return copyOut("Float64Array", v.data(), v.size()); }
 val ints(const std::vector<int32_t>& v) { return copyOut("Int32Array", v.data(), v.size()); }
 val bytes(const std::vector<uint8_t>& v) { return copyOut("Uint8Array", v.data(), v.size()); }
 
@@ -54,11 +58,11 @@ std::vector<uint8_t> bytesFromJs(const val& array) {
   return out;
 }
 
-std::vector<float> flatten(const std::vector<aq::Vec3>& points) {
-  std::vector<float> out;
+std::vector<double> flatten(const std::vector<aq::Vec3>& points) {
+  std::vector<double> out;
   out.reserve(points.size() * 3);
   for (const aq::Vec3& p : points)
-    for (int k = 0; k < 3; ++k) out.push_back(static_cast<float>(p[k]));
+    for (int k = 0; k < 3; ++k) out.push_back(p[k]);
   return out;
 }
 
@@ -118,7 +122,7 @@ void classifyGroup(const std::string& name, int index, int* family, bool* kept) 
 // Flattened polyline groups: positions (x,y,z per point), offsets into the
 // point list per line (lines+1 entries), family and kept flag per line.
 struct FlatLines {
-  std::vector<float> positions;
+  std::vector<double> positions;
   std::vector<int32_t> offsets{0};
   std::vector<int32_t> family;
   std::vector<int32_t> kept;
@@ -141,7 +145,7 @@ struct FlatLines {
       groups.push_back(in[g].name);
       for (const auto& line : in[g].polylines) {
         for (const aq::Vec3& p : line)
-          for (int c = 0; c < 3; ++c) positions.push_back(static_cast<float>(p[c]));
+          for (int c = 0; c < 3; ++c) positions.push_back(p[c]);
         offsets.push_back(static_cast<int32_t>(positions.size() / 3));
         family.push_back(fam[g] - lowest);
         kept.push_back(keep[g] ? 1 : 0);
@@ -152,7 +156,7 @@ struct FlatLines {
 
   val toJs() const {
     val out = val::object();
-    out.set("positions", floats(positions));
+    out.set("positions", doubles(positions));
     out.set("offsets", ints(offsets));
     out.set("family", ints(family));
     out.set("kept", ints(kept));
@@ -344,14 +348,14 @@ class Remesher {
   bool retargetRemeshed() const { return retarget_remeshed_; }
 
   // ---- the repaired input (original units) ----
-  val inputPositions() const { return floats(flatten(pipeline_->inputMesh().positions)); }
+  val inputPositions() const { return doubles(flatten(pipeline_->inputMesh().positions)); }
   val inputTriangles() const {
     const auto& t = pipeline_->inputMesh().triangles;
     return copyOut("Int32Array", t.empty() ? nullptr : t[0].data(), t.size() * 3);
   }
 
   // ---- the polygon result (original units) ----
-  val resultPositions() const { return floats(flatten(pipeline_->result().positions)); }
+  val resultPositions() const { return doubles(flatten(pipeline_->result().positions)); }
   val resultFaceOffsets() const { return ints(pipeline_->result().offsets); }
   val resultFaceIndices() const { return ints(pipeline_->result().indices); }
   /// Fan triangulation of the result, 3 indices per triangle into resultPositions.
@@ -420,17 +424,17 @@ class Remesher {
   val field() const { return FlatLines(pipeline_->fieldPolylines()).toJs(); }
   /// {positions, offsets, ...} of the detected crease curves (empty with creases off).
   val creases() const { return FlatLines(pipeline_->creasePolylines()).toJs(); }
-  /// {positions: Float32Array (x,y,z per singularity), indices: Float32Array}.
+  /// {positions: Float64Array (x,y,z per singularity), indices: Float32Array}.
   val singularities() const {
     // At the centroid of the working-mesh triangle that holds each one, in input units.
     val out = val::object();
-    std::vector<float> pos;
+    std::vector<double> pos;
     std::vector<float> index;
     for (const auto& [position, singularity_index] : pipeline_->singularityPositions()) {
-      for (int k = 0; k < 3; ++k) pos.push_back(static_cast<float>(position[k]));
+      for (int k = 0; k < 3; ++k) pos.push_back(position[k]);
       index.push_back(static_cast<float>(singularity_index));
     }
-    out.set("positions", floats(pos));
+    out.set("positions", doubles(pos));
     out.set("indices", floats(index));
     return out;
   }

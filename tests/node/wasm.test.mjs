@@ -46,10 +46,30 @@ describe('wasm module', { skip: noWasm }, () => {
     assert.equal(s.input.components, 1);
     assert.ok(Math.abs(s.bbox.diagonal - Math.sqrt(12)) < 1e-9);
     const input = r.input();
-    assert.ok(input.positions instanceof Float32Array);
+    assert.ok(input.positions instanceof Float64Array);
     assert.equal(input.positions.length, 18);
     assert.ok(input.triangles instanceof Int32Array);
     assert.equal(input.triangles.length, 24);
+  });
+
+  test('a part 1000 units from the origin keeps its precision in the buffers', () => {
+    // 10⁻³ wide: floats 1000 units out resolve 6·10⁻⁵, 6 % of it.
+    const at = (x) => 1000 + 1e-3 * x;
+    const far = octahedron.replace(/^v (\S+) (\S+) (\S+)$/gm, (_, x, y, z) => `v ${at(+x)} ${at(+y)} ${at(+z)}`);
+    r.load(bytes(far), 'far.obj');
+    const p = r.input().positions;
+    assert.ok(p instanceof Float64Array);
+    const want = [at(1), at(0), at(0)];
+    let found = false;
+    for (let i = 0; i < p.length; i += 3)
+      found ||= Math.abs(p[i] - want[0]) < 1e-12 && Math.abs(p[i + 1] - want[1]) < 1e-12 && Math.abs(p[i + 2] - want[2]) < 1e-12;
+    assert.ok(found, 'the vertex (1, 0, 0) of the octahedron, exactly');
+    r.remesh({ targetVertices: 100 });
+    const q = r.result().positions;
+    assert.ok(q instanceof Float64Array);
+    for (let i = 0; i < q.length; ++i) assert.ok(Math.abs(q[i] - 1000) <= 1.01e-3, `result coordinate ${q[i]}`);
+    const distinct = new Set(Array.from(q, (x) => Math.round((x - 1000) * 1e9)));
+    assert.ok(distinct.size > 20, `${distinct.size} distinct coordinates`);
   });
 
   test('remesh returns statistics of the DESIGN.md shape and typed-array buffers', () => {

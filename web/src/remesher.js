@@ -94,7 +94,7 @@ export class Remesher {
     return JSON.parse(this.native.summaryJson());
   }
 
-  /** The repaired input: {positions: Float32Array, triangles: Int32Array}. */
+  /** The repaired input: {positions: Float64Array (input units), triangles: Int32Array}. */
   input() {
     return { positions: this.native.inputPositions(), triangles: this.native.inputTriangles() };
   }
@@ -128,7 +128,7 @@ export class Remesher {
     return this.native.creases();
   }
 
-  /** {positions: Float32Array, indices: Float32Array}. */
+  /** {positions: Float64Array, indices: Float32Array}. */
   singularities() {
     return this.native.singularities();
   }

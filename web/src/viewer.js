@@ -136,6 +136,7 @@ export class Viewer {
       this.previousInput = {
         children: [...this.layers.input.children],
         sphere: this.sphere,
+        origin: this.origin,
         view: { position: c.position.clone(), target: this.controls.target.clone(), near: c.near, far: c.far },
       };
       for (const child of this.previousInput.children) this.layers.input.remove(child);
@@ -156,6 +157,7 @@ export class Viewer {
     if (prev) {
       for (const child of prev.children) this.layers.input.add(child);
       this.sphere = prev.sphere;
+      this.origin = prev.origin;
       // The camera where the user left it.
       this.camera.position.copy(prev.view.position);
       this.camera.near = prev.view.near;
@@ -177,11 +179,35 @@ export class Viewer {
     this.previousInput = null;
   }
 
+  // Every layer is drawn relative to the input's centre: the buffers come in
+  // double precision, and a part 10⁻³ wide 1000 units from the origin would
+  // be quantized by 6 % in the GPU's floats.
+  static centre(positions) {
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
+    for (let i = 0; i + 2 < positions.length; i += 3)
+      for (let k = 0; k < 3; ++k) {
+        lo[k] = Math.min(lo[k], positions[i + k]);
+        hi[k] = Math.max(hi[k], positions[i + k]);
+      }
+    return positions.length >= 3 ? lo.map((l, k) => (l + hi[k]) / 2) : [0, 0, 0];
+  }
+
+  // Float32 positions relative to the input's centre.
+  local(positions) {
+    const o = this.origin || [0, 0, 0];
+    const out = new Float32Array(positions.length);
+    for (let i = 0; i + 2 < positions.length; i += 3)
+      for (let k = 0; k < 3; ++k) out[i + k] = positions[i + k] - o[k];
+    return out;
+  }
+
   /** The repaired input {positions, triangles}: also frames the camera on it. */
   setInput(input, frame = true) {
     this.clearLayer('input');
+    this.origin = Viewer.centre(input.positions);
     const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(input.positions, 3));
+    geometry.setAttribute('position', new THREE.BufferAttribute(this.local(input.positions), 3));
     geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(input.triangles), 1));
     geometry.computeVertexNormals();
     geometry.computeBoundingSphere();
@@ -227,7 +253,7 @@ export class Viewer {
     this.clearLayer('result');
     this.clearLayer('edges');
     const tri = res.triangles;
-    const pos = res.positions;
+    const pos = this.local(res.positions);
     const n = tri.length;
     // Non-indexed so each face carries its own colour (quad / triangle /
     // other; repaired faces in their own two shades).
@@ -284,7 +310,7 @@ export class Viewer {
     this.clearLayer('removedLines');
     const count = lines.offsets.length - 1;
     if (count <= 0) return;
-    const pos = new THREE.BufferAttribute(lines.positions, 3);
+    const pos = new THREE.BufferAttribute(this.local(lines.positions), 3);
     // Per-point colour by family.
     const colors = new Float32Array(lines.positions.length);
     const fam = COLORS.family.map((h) => new THREE.Color(h));
@@ -309,7 +335,7 @@ export class Viewer {
     this.clearLayer('field');
     if (field.offsets.length <= 1) return;
     const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(field.positions, 3));
+    g.setAttribute('position', new THREE.BufferAttribute(this.local(field.positions), 3));
     const colors = new Float32Array(field.positions.length);
     const fam = [new THREE.Color(COLORS.field), new THREE.Color(COLORS.field2)];
     const count = field.offsets.length - 1;
@@ -327,7 +353,7 @@ export class Viewer {
     this.clearLayer('creases');
     if (creases.offsets.length <= 1) return;
     const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(creases.positions, 3));
+    g.setAttribute('position', new THREE.BufferAttribute(this.local(creases.positions), 3));
     g.setIndex(Viewer.segments(creases));
     const lines = new THREE.LineSegments(g, new THREE.LineBasicMaterial({ color: COLORS.crease, depthTest: true }));
     lines.renderOrder = 5;
@@ -343,7 +369,7 @@ export class Viewer {
     const neg = new THREE.Color(COLORS.negative);
     for (let i = 0; i < n; ++i) colors.set(sing.indices[i] >= 0 ? [pos.r, pos.g, pos.b] : [neg.r, neg.g, neg.b], 3 * i);
     const g = new THREE.BufferGeometry();
-    g.setAttribute('position', new THREE.BufferAttribute(sing.positions, 3));
+    g.setAttribute('position', new THREE.BufferAttribute(this.local(sing.positions), 3));
     g.setAttribute('color', new THREE.BufferAttribute(colors, 3));
     // Drawn over the surface (no depth test), so thousands of them (an
     // assembly of many parts) would hide it: the dots shrink past 200.

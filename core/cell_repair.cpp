@@ -145,6 +145,23 @@ std::vector<int> faceParts(const LineGraph& g, const Topology& topo, const Extra
   return part;
 }
 
+// Per face of an extraction with `faces` faces: its cycle in `cells` (-1: none).
+std::vector<int> faceCycles(const CellComplex& cells, int faces) {
+  std::vector<int> face_cycle(faces, -1);
+  for (int c = 0; c < cells.numCycles(); ++c)
+    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  return face_cycle;
+}
+
+// Per triangle of triangulate(mesh): the face it comes from (an n-gon gives
+// n − 2 triangles, in face order).
+std::vector<int> fanTriangleFaces(const PolygonMesh& mesh) {
+  std::vector<int> triangle_face;
+  for (int f = 0; f < mesh.numFaces(); ++f)
+    for (int i = 2; i < mesh.faceSize(f); ++i) triangle_face.push_back(f);
+  return triangle_face;
+}
+
 // ---- arcs ----------------------------------------------------------------------
 
 // Calls f(p, q) for every segment p → q (point indices) of an arc, along its line.
@@ -726,16 +743,11 @@ namespace {
 // its part (-1: none), the cell whose face stands for the surface there.
 std::vector<int> nearestDenseCycles(const LineGraph& g, const TriangleMesh& mesh,
                                     const Topology& topo, const Extraction& dense) {
-  const CellComplex& cells = dense.cells;
   std::vector<int> nearest(mesh.numVertices(), -1);
   if (dense.mesh.numFaces() == 0) return nearest;
-  std::vector<int> face_cycle(dense.mesh.numFaces(), -1);
-  for (int c = 0; c < cells.numCycles(); ++c)
-    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  const std::vector<int> face_cycle = faceCycles(dense.cells, dense.mesh.numFaces());
   const std::vector<int> face_part = faceParts(g, topo, dense);
-  std::vector<int> triangle_face;
-  for (int f = 0; f < dense.mesh.numFaces(); ++f)
-    for (int i = 2; i < dense.mesh.faceSize(f); ++i) triangle_face.push_back(f);
+  const std::vector<int> triangle_face = fanTriangleFaces(dense.mesh);
   const AabbTree tree(triangulate(dense.mesh));
   std::vector<int> vertex_part(mesh.numVertices(), -1);
   for (int t = 0; t < mesh.numFaces(); ++t)
@@ -783,9 +795,7 @@ CellDefects findCellDefects(const LineGraph& g, const TriangleMesh& mesh, const 
   bool any = false;
   for (int c = 0; c < nc; ++c) any |= (failed[c] = !partValid(dense.mesh, part_faces[c], want[c]));
   if (!any) return d;
-  std::vector<int> face_cycle(dense.mesh.numFaces(), -1);
-  for (int c = 0; c < cells.numCycles(); ++c)
-    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  const std::vector<int> face_cycle = faceCycles(cells, dense.mesh.numFaces());
   for (int c = 0; c < nc; ++c)
     if (failed[c])
       for (int f : badlyJoinedFaces(dense.mesh, part_faces[c]))
@@ -1219,9 +1229,7 @@ detail::UnionFind denseGroups(const LineGraph& g, const CellDefects& defects,
 // bad dense cell. The elimination may join a bad cell with its neighbours
 // (EliminationOptions::max_bad_area), and the joined cell's cycle need not
 // run along the bad one.
-std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
-                                 const CellComplex& cells) {
-  detail::UnionFind groups = denseGroups(g, defects, cells);
+std::vector<char> badDenseGroups(const CellDefects& defects, detail::UnionFind& groups) {
   const int nd = static_cast<int>(defects.bad.size());
   std::vector<char> group_bad(nd, 0), bad(nd, 0);
   for (int c = 0; c < nd; ++c)
@@ -1236,11 +1244,10 @@ std::vector<char> badDenseGroups(const LineGraph& g, const CellDefects& defects,
 // reaches), and the face would cut it off.
 std::vector<char> raisedFaces(const LineGraph& g, const TriangleMesh& mesh,
                               const CellDefects& defects, const CellComplex& cells,
-                              const PolygonMesh& out, const std::vector<int>& face_cycle,
-                              double max_height) {
+                              detail::UnionFind& groups, const PolygonMesh& out,
+                              const std::vector<int>& face_cycle, double max_height) {
   std::vector<char> raised(out.numFaces(), 0);
   if (!(max_height > 0) || defects.vertex_cycle.empty()) return raised;
-  detail::UnionFind groups = denseGroups(g, defects, cells);
   const int ng = static_cast<int>(groups.parent.size());
   std::vector<int> group_face(ng, -1);
   for (int f = 0; f < out.numFaces(); ++f) {
@@ -1260,8 +1267,7 @@ std::vector<char> raisedFaces(const LineGraph& g, const TriangleMesh& mesh,
   auto nearestFarFace = [&](const Vec3& p) {
     if (!tree) {
       tree.emplace(triangulate(out));
-      for (int f = 0; f < out.numFaces(); ++f)
-        for (int i = 2; i < out.faceSize(f); ++i) triangle_face.push_back(f);
+      triangle_face = fanTriangleFaces(out);
     }
     const ClosestPoint cp = tree->closestPoint(p);
     return cp.face >= 0 && cp.squared_distance > limit ? triangle_face[cp.face] : -1;
@@ -1309,9 +1315,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
   std::vector<std::vector<int>> part_faces(nc);
   for (int f = 0; f < out.numFaces(); ++f)
     if (part[f] >= 0) part_faces[part[f]].push_back(f);
-  std::vector<int> face_cycle(out.numFaces(), -1);
-  for (int c = 0; c < cells.numCycles(); ++c)
-    if (cells.cycle_face[c] >= 0) face_cycle[cells.cycle_face[c]] = c;
+  const std::vector<int> face_cycle = faceCycles(cells, out.numFaces());
   std::vector<char> bad(out.numFaces(), 0), part_failed(nc, 0);
   std::vector<int> failed;  // the parts to repair: invalid ones, and those with raised faces
   for (int c = 0; c < nc; ++c)
@@ -1319,9 +1323,12 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
       failed.push_back(c);
       part_failed[c] = 1;
     }
+  const bool any_raised = options.max_height > 0 && !defects.vertex_cycle.empty();
+  detail::UnionFind groups =
+      !failed.empty() || any_raised ? denseGroups(g, defects, cells) : detail::UnionFind(0);
   // The bad faces of the failed parts: joined badly, or running along a bad dense cell.
   if (!failed.empty()) {
-    const std::vector<char> dense_bad = badDenseGroups(g, defects, cells);
+    const std::vector<char> dense_bad = badDenseGroups(defects, groups);
     for (int c : failed) {
       for (int f : badlyJoinedFaces(out, part_faces[c])) bad[f] = 1;
       if (defects.count == 0) continue;
@@ -1337,7 +1344,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
   }
   // The raised faces, in every part.
   const std::vector<char> raised =
-      raisedFaces(g, mesh, defects, cells, out, face_cycle, options.max_height);
+      raisedFaces(g, mesh, defects, cells, groups, out, face_cycle, options.max_height);
   for (int c = 0; c < nc; ++c) {
     bool any = false;
     for (int f : part_faces[c])

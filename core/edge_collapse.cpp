@@ -152,10 +152,14 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
     }
     if (!survives) return false;
   }
-  // No triangle turns over or flattens into a sliver by moving u onto v.
+  // The triangles of u that stay, with u moved onto v: none turns over or
+  // flattens into a sliver, and (with a bound) u's point stays near them.
   const Vec3& target = positions_[v];
+  const bool check_normals = min_cosine >= -0.5;  // below: topology only
+  const bool check_deviation = std::isfinite(max_deviation);
+  double nearest = std::numeric_limits<double>::infinity();
   for (int t : ring_u) {
-    if (min_cosine < -0.5) break;  // topology only
+    if (!check_normals && !check_deviation) break;
     std::array<int, 3> r;
     bool has_v = false;
     for (int k = 0; k < 3; ++k) has_v = (r[k] = resolve(tris_[t][k])) == v || has_v;
@@ -164,26 +168,18 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
     const Vec3 before = (q[1] - q[0]).cross(q[2] - q[0]);
     for (int k = 0; k < 3; ++k)
       if (r[k] == u) q[k] = target;
-    const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
-    if (!(after.dot(before) > min_cosine * before.norm() * after.norm())) return false;
-  }
-  // How far u's point lies from the triangles that replace its own.
-  double deviation = 0.0;
-  if (std::isfinite(max_deviation)) {
-    double nearest = std::numeric_limits<double>::infinity();
-    for (int t : ring_u) {
-      std::array<int, 3> r;
-      bool has_v = false;
-      for (int k = 0; k < 3; ++k) has_v = (r[k] = resolve(tris_[t][k])) == v || has_v;
-      if (has_v) continue;
-      Vec3 q[3] = {positions_[r[0]], positions_[r[1]], positions_[r[2]]};
-      for (int k = 0; k < 3; ++k)
-        if (r[k] == u) q[k] = target;
+    if (check_normals) {
+      const Vec3 after = (q[1] - q[0]).cross(q[2] - q[0]);
+      if (!(after.dot(before) > min_cosine * before.norm() * after.norm())) return false;
+    }
+    if (check_deviation)
       nearest = std::min(
           nearest,
           (closestPointOnTriangle(positions_[u], q[0], q[1], q[2]) - positions_[u]).norm());
-    }
-    // u's edge to v alone (a border vertex of a strip): the distance to v.
+  }
+  // u's edge to v alone (a border vertex of a strip): the distance to v.
+  double deviation = 0.0;
+  if (check_deviation) {
     deviation = std::isfinite(nearest) ? nearest : (positions_[u] - target).norm();
     if (deviation_[u] + deviation > max_deviation) return false;
   }

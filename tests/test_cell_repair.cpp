@@ -62,6 +62,14 @@ Repaired extractAndRepair(const TriangleMesh& m, const CrossField& field, double
   return r;
 }
 
+// Every face the repair did not replace is still there, flagged as kept.
+void expectOnlyRepairedFacesReplaced(const Repaired& r) {
+  ASSERT_EQ(r.extraction.repaired.size(), static_cast<size_t>(r.after.faces));
+  const int kept =
+      static_cast<int>(std::count(r.extraction.repaired.begin(), r.extraction.repaired.end(), 0));
+  EXPECT_EQ(kept, r.before.faces - r.report.repaired_cells);
+}
+
 TEST(CellRepair, AHoleSmallerThanTheSpacingIsRepairedWhereItIs) {
   // A 0.04-wide hole, lines every 0.1 at 30° to the sides: some cell holds
   // the hole without touching it (an annulus), or its lines miss it.
@@ -80,10 +88,7 @@ TEST(CellRepair, AHoleSmallerThanTheSpacingIsRepairedWhereItIs) {
   EXPECT_EQ(r.after.components, 1);
   // Local: the repair covers a few cells of the square, the rest stays as it was.
   EXPECT_LT(r.report.repaired_area, 0.1);
-  ASSERT_EQ(r.extraction.repaired.size(), static_cast<size_t>(r.after.faces));
-  const int kept =
-      static_cast<int>(std::count(r.extraction.repaired.begin(), r.extraction.repaired.end(), 0));
-  EXPECT_EQ(kept, r.before.faces - r.report.repaired_cells);
+  expectOnlyRepairedFacesReplaced(r);
   EXPECT_LT(r.report.repaired_cells, r.before.faces / 10);
   // On the plane, and the hole, smaller than a cell (perimeter 0.16 against
   // edges of 0.1), a triangle on three of its input corners (as a round hole
@@ -221,10 +226,7 @@ TEST(CellRepair, AFaceTheSurfaceRisesFarAboveIsRepaired) {
   EXPECT_EQ(r.after.components, 1);
   EXPECT_LT(farthestVertex(m, r.extraction.mesh), 0.075);
   // Local: the other faces stay as they were.
-  ASSERT_EQ(r.extraction.repaired.size(), static_cast<size_t>(r.after.faces));
-  const int kept =
-      static_cast<int>(std::count(r.extraction.repaired.begin(), r.extraction.repaired.end(), 0));
-  EXPECT_EQ(kept, r.before.faces - r.report.repaired_cells);
+  expectOnlyRepairedFacesReplaced(r);
 }
 
 TEST(CellRepair, APartNoLineCrossesIsReportedNotGuessed) {

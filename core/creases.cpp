@@ -310,21 +310,36 @@ Creases detectCreases(const TriangleMesh& mesh, const Topology& topo, const Crea
   return result;
 }
 
-std::vector<char> creaseEdgesOf(const Topology& refined, const std::vector<int>& input_face,
-                                const Topology& input, const Creases& creases) {
-  if (static_cast<int>(input_face.size()) != refined.numFaces() ||
-      static_cast<int>(creases.edge.size()) != input.numEdges())
+std::vector<char> creaseEdgesOf(const Topology& working, const std::vector<int>& input_edge,
+                                const Creases& creases) {
+  if (static_cast<int>(input_edge.size()) != working.numHalfedges())
+    throw InvalidInputError("creases: edge map does not belong to the working mesh");
+  std::vector<char> out(working.numEdges(), 0);
+  if (creases.empty()) return out;
+  const int input_edges = static_cast<int>(creases.edge.size());
+  for (int e = 0; e < working.numEdges(); ++e) {
+    const int ie = input_edge[working.edgeHalfedge(e)];
+    if (ie >= input_edges) throw InvalidInputError("creases: edge map does not match the creases");
+    out[e] = ie >= 0 && creases.edge[ie];
+  }
+  return out;
+}
+
+std::vector<char> subdividedCreaseEdges(const Topology& refined,
+                                        const std::vector<int>& coarse_face, const Topology& coarse,
+                                        const std::vector<char>& crease_edge) {
+  if (static_cast<int>(coarse_face.size()) != refined.numFaces() ||
+      static_cast<int>(crease_edge.size()) != coarse.numEdges())
     throw InvalidInputError("creases: face map or creases do not belong to the meshes");
   std::vector<char> out(refined.numEdges(), 0);
-  if (creases.empty()) return out;
   for (int e = 0; e < refined.numEdges(); ++e) {
     const int h = refined.edgeHalfedge(e), tw = refined.twin(h);
     if (tw < 0) continue;
-    const int f = input_face[Topology::face(h)], g = input_face[Topology::face(tw)];
+    const int f = coarse_face[Topology::face(h)], g = coarse_face[Topology::face(tw)];
     if (f == g || f < 0 || g < 0) continue;
     for (int k = 0; k < 3; ++k) {
-      const int ih = 3 * f + k, itw = input.twin(ih);
-      if (itw >= 0 && Topology::face(itw) == g && creases.edge[input.edge(ih)]) out[e] = 1;
+      const int ch = 3 * f + k, ctw = coarse.twin(ch);
+      if (ctw >= 0 && Topology::face(ctw) == g && crease_edge[coarse.edge(ch)]) out[e] = 1;
     }
   }
   return out;
@@ -382,35 +397,46 @@ struct Shift {
 // this close to them (about 1e-6 of an edge), never through their vertices.
 constexpr double kLevelOffset = 1e-6;
 
-// Multi-source Dijkstra over the mesh edges, bounded by `radius`: per vertex
-// the distance to the nearest source (`source` nonzero), `radius` where that
-// is `radius` or more. visit(u, w, g) is called when w would be reached
-// nearer than before from u, through halfedge g (from u to w); it returns
-// false to refuse (w keeps its distance), true to accept.
+// Multi-source Dijkstra over the mesh edges from `sources`, bounded by
+// `radius`: (*dist)[v] becomes the distance to the nearest source where that
+// is less than its value before (the caller sets `radius`, or leaves it from
+// an earlier search it has reset). visit(u, w, g) is called when w would be
+// reached nearer than before from u, through halfedge g (from u to w), with
+// (*dist)[w] still the old distance; it returns false to refuse (w keeps its
+// distance), true to accept.
 template <class Visit>
-std::vector<double> boundedDijkstra(const TriangleMesh& mesh, const Topology& topo,
-                                    const std::vector<char>& source, double radius, Visit&& visit) {
-  const int nv = topo.numVertices();
-  std::vector<double> dist(nv, radius);
+void dijkstraWithin(const TriangleMesh& mesh, const Topology& topo, const std::vector<int>& sources,
+                    std::vector<double>* dist, Visit&& visit) {
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> queue;
-  for (int v = 0; v < nv; ++v)
-    if (source[v]) {
-      dist[v] = 0;
-      queue.push({0.0, v});
-    }
+  for (int v : sources) {
+    (*dist)[v] = 0;
+    queue.push({0.0, v});
+  }
   while (!queue.empty()) {
     const auto [d, u] = queue.top();
     queue.pop();
-    if (d > dist[u]) continue;
+    if (d > (*dist)[u]) continue;
     for (int g : topo.outgoing(u)) {
       const int w = topo.to(g);
       const double dw = d + (mesh.positions[w] - mesh.positions[u]).norm();
-      if (!(dw < dist[w]) || !visit(u, w, g)) continue;
-      dist[w] = dw;
+      if (!(dw < (*dist)[w]) || !visit(u, w, g)) continue;
+      (*dist)[w] = dw;
       queue.push({dw, w});
     }
   }
+}
+
+// The same from the vertices where `source` is nonzero: per vertex the
+// distance to the nearest source, `radius` where that is `radius` or more.
+template <class Visit>
+std::vector<double> boundedDijkstra(const TriangleMesh& mesh, const Topology& topo,
+                                    const std::vector<char>& source, double radius, Visit&& visit) {
+  std::vector<int> sources;
+  for (int v = 0; v < topo.numVertices(); ++v)
+    if (source[v]) sources.push_back(v);
+  std::vector<double> dist(topo.numVertices(), radius);
+  dijkstraWithin(mesh, topo, sources, &dist, visit);
   return dist;
 }
 
@@ -456,8 +482,21 @@ int acrossComponent(const TriangleMesh& mesh, const CrossField& field,
 struct SnapSources {
   std::vector<Shift> shift;          // per vertex
   std::vector<char> source;          // per vertex: 0, or 1 (2) where the shift's sign is + (−)
+  std::vector<double> value;  // per source vertex: its coordinate across, in the chain's chart
   std::vector<int> chain_of;         // per source vertex: its chain
   std::vector<double> chain_length;  // per snapped chain
+  std::vector<double> chain_mean;    // per snapped chain: the mean coordinate across
+  std::vector<double> chain_level;   // per snapped chain: the level it is set to
+
+  // Sets chain c to `level`: the shifts of its vertices follow.
+  void setLevel(int c, double level) {
+    chain_level[c] = level;
+    for (size_t v = 0; v < source.size(); ++v)
+      if (chain_of[v] == c) {
+        const double sign = source[v] == 1 ? 1.0 : -1.0;
+        shift[v].amount = sign * (level - value[v]);
+      }
+  }
 };
 
 SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
@@ -467,6 +506,7 @@ SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const Cr
   SnapSources s;
   s.shift.resize(nv);
   s.source.assign(nv, 0);
+  s.value.assign(nv, 0.0);
   s.chain_of.assign(nv, -1);
   for (const Chain& c : creaseChains(topo, network)) {
     if (c.halfedges.empty()) continue;
@@ -498,119 +538,221 @@ SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const Cr
       if (network.corner[v]) continue;
       // x_{v0}[across] = sign · x_v[component] + k.
       const auto [component, sign] = rotatedComponent(chart[i].r, across);
-      const double value = chart[i].apply(param.coords[v])[across];
-      s.shift[v] = {component, sign * (level - value)};
+      s.value[v] = chart[i].apply(param.coords[v])[across];
+      s.shift[v] = {component, sign * (level - s.value[v])};
       s.source[v] = static_cast<char>(sign > 0 ? 1 : 2);
       s.chain_of[v] = static_cast<int>(s.chain_length.size());
     }
+    s.chain_mean.push_back(mean / count);
+    s.chain_level.push_back(level);
     s.chain_length.push_back(length);
   }
   return s;
 }
 
-// The sources' shifts spread over the vertices within `radius`.
-struct SpreadShifts {
-  std::vector<double> dist;    // per vertex: to the nearest source (radius: none within it)
-  std::vector<Shift> carried;  // per vertex: that source's shift, in the vertex's chart
-  std::vector<int> label;      // per vertex: the chain whose shift reaches it (-1: none)
+// One chain's shift where it reaches a vertex, carried through the charts
+// along the shortest path from the chain's sources (over the edges).
+struct Reach {
+  int chain = -1;
+  double dist = 0;  // relative to the radius
+  Shift shift;      // in the vertex's chart
 };
 
-// Each source's shift carried through the charts to the vertices nearer to
-// it than to any other source (Dijkstra over the edges).
+// The sources' shifts spread over the vertices within `radius`: each chain's
+// own, and their blend per coordinate.
+struct SpreadShifts {
+  // The chains that reach vertex v: reach[start[v]] up to, not including, reach[start[v + 1]].
+  std::vector<int> start;
+  std::vector<Reach> reach;
+  std::vector<Vec2> amount;  // per vertex: the shift of each coordinate
+};
+
+// Every chain's shift, spread from its sources over the vertices within
+// `radius` (stopping at other chains' sources, which lie on their own
+// levels), and per vertex and coordinate the blend of the chains that reach
+// it: each faded linearly to zero at `radius`, weighted by the inverse of
+// its distance. A source takes its own shift exactly. Between two parallel
+// creases the blend runs linearly from one's shift to the other's, so it
+// has no step where their reaches meet: the nearest chain's shift alone
+// jumped there, and in a fine mesh any jump against the coordinate turned a
+// face over.
 SpreadShifts spreadShifts(const TriangleMesh& mesh, const Topology& topo, double radius,
                           const Parameterization& param, const SnapSources& s) {
   const int nv = topo.numVertices();
-  SpreadShifts spread;
-  spread.carried.assign(nv, Shift());
-  spread.label.assign(nv, -1);
+  const int chains = static_cast<int>(s.chain_length.size());
+  std::vector<std::vector<int>> sources_of(chains);
   for (int v = 0; v < nv; ++v)
-    if (s.source[v]) {
-      spread.carried[v] = s.shift[v];
-      spread.label[v] = s.chain_of[v];
+    if (s.source[v]) sources_of[s.chain_of[v]].push_back(v);
+  std::vector<double> dist(nv, radius);
+  std::vector<Shift> carried(nv);
+  std::vector<int> touched;
+  std::vector<std::pair<int, Reach>> reached;  // (vertex, reach)
+  for (int c = 0; c < chains; ++c) {
+    if (sources_of[c].empty()) continue;
+    for (int v : sources_of[c]) carried[v] = s.shift[v];
+    touched = sources_of[c];
+    dijkstraWithin(mesh, topo, sources_of[c], &dist, [&](int u, int w, int g) {
+      if (s.source[w]) return false;  // on its own level (or this chain's, at distance 0)
+      if (dist[w] == radius) touched.push_back(w);
+      // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
+      const auto [component, sign] = rotatedComponent(param.transform[g].r, carried[u].component);
+      carried[w] = {component, sign * carried[u].amount};
+      return true;
+    });
+    for (int v : touched) {
+      reached.push_back({v, Reach{c, dist[v] / radius, carried[v]}});
+      dist[v] = radius;
     }
-  spread.dist = boundedDijkstra(mesh, topo, s.source, radius, [&](int u, int w, int g) {
-    if (s.source[w]) return false;
-    // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
-    const auto [component, sign] =
-        rotatedComponent(param.transform[g].r, spread.carried[u].component);
-    spread.carried[w] = {component, sign * spread.carried[u].amount};
-    spread.label[w] = spread.label[u];
-    return true;
-  });
+  }
+  SpreadShifts spread;
+  spread.start.assign(nv + 1, 0);
+  for (const auto& r : reached) ++spread.start[r.first + 1];
+  for (int v = 0; v < nv; ++v) spread.start[v + 1] += spread.start[v];
+  spread.reach.resize(reached.size());
+  std::vector<int> next(spread.start.begin(), spread.start.end() - 1);
+  for (const auto& r : reached) spread.reach[next[r.first]++] = r.second;
+  spread.amount.assign(nv, Vec2::Zero());
+  for (int v = 0; v < nv; ++v) {
+    Vec2 sum = Vec2::Zero(), weight = Vec2::Zero();
+    for (int i = spread.start[v]; i < spread.start[v + 1]; ++i) {
+      const Reach& r = spread.reach[i];
+      const int k = r.shift.component;
+      if (r.dist == 0) {  // v is this chain's source
+        sum[k] = r.shift.amount;
+        weight[k] = std::numeric_limits<double>::infinity();
+        continue;
+      }
+      if (weight[k] == std::numeric_limits<double>::infinity()) continue;
+      sum[k] += (1.0 - r.dist) * r.shift.amount / r.dist;
+      weight[k] += 1.0 / r.dist;
+    }
+    for (int k = 0; k < 2; ++k)
+      if (weight[k] == std::numeric_limits<double>::infinity())
+        spread.amount[v][k] = sum[k];
+      else if (weight[k] > 0)
+        spread.amount[v][k] = sum[k] / weight[k];
+  }
   return spread;
 }
 
-// Where the regions of two chains meet and would move one coordinate by
-// different amounts: per chain, whether it is the shorter of such a pair.
-// No conflict is read within `radius` of a corner (corner_dist).
-std::vector<char> conflictingChains(const Topology& topo, double radius,
-                                    const Parameterization& param, const SnapSources& s,
-                                    const SpreadShifts& spread,
-                                    const std::vector<double>& corner_dist) {
-  constexpr double kConflict = 0.15;  // periods
-  const std::vector<int>& label = spread.label;
-  const std::vector<Shift>& carried = spread.carried;
-  std::vector<char> drop(s.chain_length.size(), 0);
-  for (int h = 0; h < topo.numHalfedges(); ++h) {
-    const int u = topo.from(h), w = topo.to(h);
-    if (label[u] < 0 || label[w] < 0 || label[u] == label[w]) continue;
-    if (corner_dist[u] < radius || corner_dist[w] < radius) continue;
-    const auto [component, sign] = rotatedComponent(param.transform[h].r, carried[u].component);
-    if (component != carried[w].component) continue;  // different coordinates: they add up
-    if (std::abs(sign * carried[u].amount - carried[w].amount) <= kConflict) continue;
-    const int shorter = s.chain_length[label[u]] < s.chain_length[label[w]] ? label[u] : label[w];
-    drop[shorter] = 1;
-  }
-  return drop;
+// The vertices' coordinates moved by their spread shifts.
+std::vector<Vec2> shiftedCoords(const Parameterization& param, const SpreadShifts& spread) {
+  std::vector<Vec2> coords = param.coords;
+  for (size_t v = 0; v < coords.size(); ++v) coords[v] += spread.amount[v];
+  return coords;
 }
 
-// The shift fades linearly to zero at `radius` from the creases (nearest
-// source, Dijkstra over the edges), carried through the charts: the lines
-// beside a crease move with it and the coordinate across it stays monotone.
-// Where the regions of two chains meet and would move one coordinate by
-// different amounts (two parallel creases closer than the spacing cannot
-// both lie on levels; the lines between them would fold), the shorter
-// chain is not snapped (its vertices stop being sources), and the shifts are
-// spread again.
+// Per chain: whether the shifts turn over a face they reach that a level
+// crosses (the lines through it would fold: two chains set to one level,
+// parallel creases closer than the spacing that round to the same integer,
+// or set to levels in the wrong order), the shortest chain
+// whose shift reaches the face taking the blame. No fold is read within
+// `radius` of a corner (corner_dist), where the curves meet anyway.
+std::vector<char> foldingChains(const Topology& topo, double radius, const Parameterization& param,
+                                const SnapSources& s, const SpreadShifts& spread,
+                                const std::vector<double>& corner_dist) {
+  const std::vector<Vec2> shifted = shiftedCoords(param, spread);
+  std::vector<char> fold(s.chain_length.size(), 0);
+  auto corners = [&](const std::vector<Vec2>& coords, int f) {
+    std::array<Vec2, 3> x;
+    for (int c = 0; c < 3; ++c) x[c] = param.cornerToFace(f, c).apply(coords[topo.from(3 * f + c)]);
+    return x;
+  };
+  auto area = [](const std::array<Vec2, 3>& x) {
+    const Vec2 a = x[1] - x[0], b = x[2] - x[0];
+    return a[0] * b[1] - a[1] * b[0];
+  };
+  // Whether a level of either coordinate passes through the face: a face
+  // turned over between levels (where the shifts of two chains meet in a
+  // fine mesh) carries no line, so no line folds there.
+  auto crossedByALevel = [](const std::array<Vec2, 3>& x) {
+    for (int k = 0; k < 2; ++k) {
+      const double lo = std::min({x[0][k], x[1][k], x[2][k]});
+      const double hi = std::max({x[0][k], x[1][k], x[2][k]});
+      if (std::floor(hi) >= std::ceil(lo)) return true;
+    }
+    return false;
+  };
+  for (int f = 0; f < topo.numFaces(); ++f) {
+    if (param.singular[f]) continue;
+    int blamed = -1, other = -1;
+    bool near_corner = false;
+    for (int c = 0; c < 3; ++c) {
+      const int v = topo.from(3 * f + c);
+      near_corner = near_corner || corner_dist[v] < radius;
+      for (int i = spread.start[v]; i < spread.start[v + 1]; ++i) {
+        const int chain = spread.reach[i].chain;
+        if (chain == blamed) continue;
+        if (blamed < 0 || s.chain_length[chain] < s.chain_length[blamed]) {
+          other = blamed;
+          blamed = chain;
+        } else if (other < 0) {
+          other = chain;
+        }
+      }
+    }
+    // A face only one chain reaches is left as it is (its shift, at most a
+    // period, fades over the spacing): blaming those too dropped long rims
+    // (the plate's, a thin slab's), and over the CAD rows of
+    // ../shared/models creases kept fell from 0.62 to 0.50.
+    if (other < 0 || near_corner) continue;
+    const double before = area(corners(param.coords, f));
+    if (!(before > 0)) continue;  // folded or flat already: not the shifts' doing
+    const std::array<Vec2, 3> after = corners(shifted, f);
+    if (area(after) <= 0 && crossedByALevel(after)) fold[blamed] = 1;
+  }
+  return fold;
+}
+
+// The shifts spread from the creases (spreadShifts), carried through the
+// charts: the lines beside a crease move with it and the coordinate across
+// it stays monotone. Where the shifts fold the parameterization (two parallel creases closer
+// than the spacing that round to one level), the shorter chain is set to
+// its other nearest level (the mean's other integer), so that the two lie on
+// neighbouring levels with the lines between them squeezed or stretched;
+// where that folds too, it is not snapped (its vertices stop being sources).
+// Before, every such pair left its shorter chain out: fandisk lost 10 of 47
+// chains (15 % of its crease length) at 2000 vertices.
 SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& topo,
                                     const CreaseNetwork& network, double radius,
                                     const Parameterization& param, SnapSources* s) {
   const int nv = topo.numVertices();
   // Within a spacing of a corner the curves meet anyway (and the field is
   // singular there, so the charts do not tell the coordinates apart): no
-  // conflict is read there.
+  // fold is read there.
   std::vector<char> at_corner(nv, 0);
   for (int v = 0; v < nv; ++v) at_corner[v] = network.corner[v] && network.outgoing(v).size() >= 2;
   const std::vector<double> corner_dist =
       boundedDijkstra(mesh, topo, at_corner, radius, [](int, int, int) { return true; });
+  std::vector<char> moved(s->chain_length.size(), 0);  // set to its other level
   SpreadShifts spread;
-  for (int round = 0; round < 8; ++round) {
+  for (int round = 0; round < 12; ++round) {
     spread = spreadShifts(mesh, topo, radius, param, *s);
-    const std::vector<char> drop = conflictingChains(topo, radius, param, *s, spread, corner_dist);
+    const std::vector<char> fold = foldingChains(topo, radius, param, *s, spread, corner_dist);
     bool any = false;
-    for (char d : drop) any = any || d;
+    for (size_t c = 0; c < fold.size(); ++c) {
+      if (!fold[c]) continue;
+      any = true;
+      if (!moved[c]) {
+        moved[c] = 1;
+        const double level = s->chain_level[c];
+        s->setLevel(static_cast<int>(c), level + (s->chain_mean[c] >= level ? 1.0 : -1.0));
+      } else {
+        for (int v = 0; v < nv; ++v)
+          if (s->chain_of[v] == static_cast<int>(c)) s->source[v] = 0;
+      }
+    }
     if (!any) break;
-    for (int v = 0; v < nv; ++v)
-      if (s->source[v] && drop[s->chain_of[v]]) s->source[v] = 0;
   }
   return spread;
 }
 
-// Moves the vertices by their spread shifts (faded with the distance off the
-// sources); returns the number moved.
-int applyShifts(double radius, const SnapSources& s, const SpreadShifts& spread,
-                Parameterization* param) {
+// Moves the vertices by their spread shifts; returns the number moved.
+int applyShifts(const SnapSources& s, const SpreadShifts& spread, Parameterization* param) {
   const int nv = static_cast<int>(s.source.size());
   int moved = 0;
-  for (int v = 0; v < nv; ++v) {
-    const Shift& c = spread.carried[v];
-    if (!(spread.dist[v] < radius) || c.amount == 0) continue;
-    if (s.source[v])
-      param->coords[v][c.component] += c.amount;
-    else
-      param->coords[v][c.component] += (1.0 - spread.dist[v] / radius) * c.amount;
-    ++moved;
-  }
+  for (int v = 0; v < nv; ++v) moved += spread.amount[v] != Vec2::Zero();
+  param->coords = shiftedCoords(*param, spread);
   // A hair above the level, in the curve's chart: the level then runs beside
   // the crease (kLevelOffset periods off, on the same side all along),
   // crossing no vertex exactly, so no chord degenerates to a point.
@@ -634,7 +776,7 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topo, const Cr
   if (!(radius > 0)) throw InvalidInputError("creases: snapping radius must be positive");
   SnapSources sources = snapSources(mesh, topo, field, network, radius, *param);
   const SpreadShifts spread = spreadWithoutConflicts(mesh, topo, network, radius, *param, &sources);
-  return applyShifts(radius, sources, spread, param);
+  return applyShifts(sources, spread, param);
 }
 
 namespace {
@@ -938,8 +1080,11 @@ void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const Creas
       if (v >= 0 && (visited.empty() || visited.back() != v)) visited.push_back(v);
     }
     if (visited.size() < 2) continue;
-    line.removable = false;
     line.crease = true;
+    line.crease_length = 0;
+    for (size_t i = 0; i + 1 < line.points.size(); ++i)
+      if (vertexAt(line.points[i]) >= 0 && vertexAt(line.points[i + 1]) >= 0)
+        line.crease_length += (line.points[i + 1].position - line.points[i].position).norm();
   }
 
   joinCreasesAtCorners(mesh, topo, network, graph);

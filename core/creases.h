@@ -10,11 +10,13 @@
 //   nearest integer along the whole curve (snapCreasesToLevels), so the
 //   crease is an iso-line, traced on the crease itself: its crossings with
 //   the other family lie on the crease edges, shared by both sides;
-// * lines: the lines on a crease are never eliminated (markCreaseLines), and
-//   crease corners are vertices of the output.
+// * lines: the lines along a crease are eliminated last (markCreaseLines,
+//   elimination.h followsCrease), and crease corners are vertices of the
+//   output.
 // The stages run on refinements of the input (the working mesh, the
-// parameterization's levels); creaseEdgesOf maps the creases to them through
-// the map from refined faces to input faces, and creaseNetwork computes, once
+// parameterization's levels); creaseEdgesOf maps the creases to the working
+// mesh through its map from halfedges to input edges,
+// subdividedCreaseEdges on to the levels, and creaseNetwork computes, once
 // per mesh, what the stages on it read (outgoing crease halfedges, corners).
 #pragma once
 
@@ -85,12 +87,21 @@ std::vector<char> edgesAtSegments(const TriangleMesh& mesh, const Topology& topo
                                   const std::vector<std::array<Vec3, 2>>& segments,
                                   double tolerance);
 
-/// The creases on a refinement of the input: per edge of `refined`, whether
-/// it lies on an input crease edge. input_face[f]: the input face that holds
-/// refined face f (every refined face lies inside one input face, and two
-/// refined faces in different input faces meet on an input edge).
-std::vector<char> creaseEdgesOf(const Topology& refined, const std::vector<int>& input_face,
-                                const Topology& input, const Creases& creases);
+/// The creases on the working mesh (working_mesh.h): per edge of `working`,
+/// whether the input edge it lies on is a crease. input_edge: per halfedge
+/// of the working mesh, the input edge under it, -1 inside a face
+/// (WorkingMesh::input_edge). Throws InvalidInputError on size mismatches.
+std::vector<char> creaseEdgesOf(const Topology& working, const std::vector<int>& input_edge,
+                                const Creases& creases);
+
+/// The crease edges on a nested subdivision of a mesh (every face of
+/// `refined` inside one face of `coarse`, coarse_face[f], and two refined
+/// faces in different coarse faces meet on a coarse edge; no flips): per
+/// edge of `refined`, whether it lies on a coarse edge of `crease_edge` (per
+/// edge of `coarse`). Throws InvalidInputError on size mismatches.
+std::vector<char> subdividedCreaseEdges(const Topology& refined,
+                                        const std::vector<int>& coarse_face, const Topology& coarse,
+                                        const std::vector<char>& crease_edge);
 
 /// The crease edges of a mesh and what every crease stage reads off them,
 /// computed once per mesh (creaseNetwork) and passed to the stages below.
@@ -154,9 +165,9 @@ int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topology, cons
                         const CreaseNetwork& network, double radius, Parameterization* param);
 
 /// After tracing a snapped parameterization: the lines that run along a
-/// crease (through two or more crease vertices) become non-removable crease
-/// lines, and the crease corners they pass through become Corner nodes on
-/// them.
+/// crease (through two or more crease vertices) become crease lines, with the
+/// length of their pieces along crease edges (DenseLine::crease_length), and
+/// the crease corners they pass through become Corner nodes on them.
 void markCreaseLines(const TriangleMesh& mesh, const Topology& topology,
                      const CreaseNetwork& network, LineGraph* graph);
 

@@ -642,24 +642,34 @@ std::vector<double> lineErrors(const LineGraph& graph, const EliminationOptions&
   return errors;
 }
 
+bool followsCrease(const DenseLine& line) {
+  return line.crease && line.crease_length > 0 &&
+         line.crease_length >= kCreaseLineShare * line.length();
+}
+
 EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOptions& options,
                                    const std::function<void(double)>& progress) {
   LiveGraph live(graph, options);
   const int nl = static_cast<int>(graph.lines.size());
   struct Entry {
+    bool crease;  // followsCrease
     double error;
     int line;
     int version;
-    bool operator<(const Entry& o) const {  // min-heap on error, ties by line id (deterministic)
+    // A min-heap on (crease, error), ties by line id (deterministic).
+    bool operator<(const Entry& o) const {
+      if (crease != o.crease) return crease;
       return error != o.error ? error > o.error : line > o.line;
     }
   };
   std::vector<int> version(nl, 0);
+  std::vector<char> last_tier(nl, 0);
+  for (int l = 0; l < nl; ++l) last_tier[l] = followsCrease(graph.lines[l]);
   std::priority_queue<Entry> queue;
   int removable = 0;
   for (int l = 0; l < nl; ++l)
     if (graph.lines[l].removable) {
-      queue.push({live.error(l), l, 0});
+      queue.push({last_tier[l] != 0, live.error(l), l, 0});
       ++removable;
     }
   EliminationSequence seq;
@@ -678,7 +688,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     seq.vertex_count.push_back(live.vertexCount());
     for (int m : touched) {
       if (!live.kept(m) || !graph.lines[m].removable) continue;
-      queue.push({live.error(m), m, ++version[m]});
+      queue.push({last_tier[m] != 0, live.error(m), m, ++version[m]});
     }
     if (progress && seq.order.size() % 64 == 0)
       progress(double(seq.order.size()) / std::max(removable, 1));

@@ -38,6 +38,12 @@
 // prefix of the order then extracts into a disk, and the vertex counts of
 // the lines' own mesh are exact.
 //
+// Lines that follow a crease (followsCrease) come last: one is removed only
+// when no other line can be, so a prefix gives up a crease only where the
+// budget needs it. Kept to the end, the x-end idler's crease lines (34
+// diagonals of creases) alone held more than its targets of 1000 and 2000
+// vertices (with creases at 35°).
+//
 // The greedy order does not depend on the target: the sequence runs until no
 // line can be removed, and the result for any vertex budget is a prefix of it
 // (DESIGN.md: "the elimination order is a byproduct worth keeping").
@@ -86,6 +92,16 @@ struct EliminationSequence {
   /// The prefix whose estimated vertex count is closest to `target`.
   int prefixForTarget(int target) const;
 };
+
+/// A line runs along a crease for at least this share of its length: it is
+/// removed after all the others. A crease line (DenseLine::crease) that only
+/// touches a crease, or crosses one at a corner, is an ordinary line: on the
+/// CAD models of ../shared/models with creases at 35°, anisotropically,
+/// every crease line last gave RMS 1.008x (against each crease line never
+/// removed), a share of 0.25 0.967x and 0.5 0.945x; creases kept 0.577,
+/// 0.579 and 0.585 (BENCHMARKS.md, "Session 19").
+constexpr double kCreaseLineShare = 0.5;
+bool followsCrease(const DenseLine& line);
 
 /// E(L) of every line in the full dense graph (no line removed), for inspection and tests.
 std::vector<double> lineErrors(const LineGraph& graph, const EliminationOptions& options = {});

@@ -907,9 +907,17 @@ DenseLines DenseLineBuilder::build(double spacing) {
     out.input_face[f] = face_origin_ ? (*face_origin_)[f0] : f0;
   }
   std::vector<char> crease_edge;
-  if (options_.creases && options_.crease_topology && face_origin_ && !options_.creases->empty()) {
-    crease_edge =
-        creaseEdgesOf(*out.topology, out.input_face, *options_.crease_topology, *options_.creases);
+  if (options_.crease_edges) {
+    if (static_cast<int>(options_.crease_edges->size()) != topology_.numEdges())
+      throw InvalidInputError("dense lines: crease edges do not belong to the mesh");
+    if (want == 0) {
+      crease_edge = *options_.crease_edges;
+    } else {
+      std::vector<int> level0_face(work.mesh.numFaces());
+      for (int f = 0; f < work.mesh.numFaces(); ++f) level0_face[f] = f >> (2 * want);
+      crease_edge =
+          subdividedCreaseEdges(*out.topology, level0_face, topology_, *options_.crease_edges);
+    }
     po.stiff_edges = &crease_edge;
   }
   out.param = multiplyFrequency(computeParameterization(work.mesh, *out.topology, work.field, po),

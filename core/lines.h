@@ -95,8 +95,9 @@ struct LinePoint {
 struct DenseLine {
   int family = 0;  // 0: θ iso-line, 1: φ iso-line, -1: boundary loop
   bool closed = false;
-  bool removable = true;  // false for boundary and crease lines
+  bool removable = true;  // false for boundary lines
   bool crease = false;    // runs along a sharp crease (creases.h markCreaseLines)
+  double crease_length = 0;  // of its pieces along crease edges
   LineEnd begin = LineEnd::None, end = LineEnd::None;
   std::vector<LinePoint> points;  // geometry in order (closed: not repeated)
   std::vector<int> nodes;         // node ids in order
@@ -176,11 +177,10 @@ struct DenseLinesOptions {
   int max_multiplier = 4;         // default 4
   int hybrid_max_faces = 100000;  // default 100k
   int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
-  // The input's creases and topology (creases.h; needs the builder's
-  // face_origin): the parameterization is snapped so that every crease is an
-  // iso-line, and the lines on them are marked as crease lines. Default none.
-  const Creases* creases = nullptr;
-  const Topology* crease_topology = nullptr;
+  // Per edge of the builder's mesh: a crease edge (creases.h creaseEdgesOf):
+  // the parameterization is snapped so that every crease is an iso-line, and
+  // the lines on them are marked as crease lines. Default none.
+  const std::vector<char>* crease_edges = nullptr;
   // Creases are snapped to the levels over this many times the spacing (the
   // fading shift's reach, and how close two parallel creases may be before
   // the shorter is left out). Default 1; the anisotropic mode snaps over its

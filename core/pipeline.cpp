@@ -127,6 +127,7 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   working_spacing_ = working_field_scale_ = 0;
   topology_.reset();
   creases_ = Creases();
+  working_crease_edges_.clear();
   creases_detected_ = false;
   Topology topology;
   try {
@@ -549,7 +550,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // mode keeps ℓ = its spacing: ℓ / 2 was 1.03x worse there.
   // Creases are snapped over the output's spacing, not the dense lines': two
   // parallel creases closer than an output edge cannot both be output lines,
-  // and every crease line is kept to the end. Over the dense spacing the
+  // and crease lines are removed last. Over the dense spacing the
   // crease lines alone held more than the target on the printer parts (the
   // x-end idler: 1965 vertices at 1000, 3177 at 2000; 10 of 63 rows of the
   // shared models missed their target with creases at 35°, 2 now).
@@ -968,10 +969,7 @@ DenseLinesOptions Pipeline::denseOptions(double output_factor) {
   // 0.995x (the uniform mode's factor is 1).
   options.lines.corner_window *= output_factor;
   options.pgp.star_index = &starIndex();
-  if (!creases_.empty()) {
-    options.creases = &creases_;
-    options.crease_topology = &*topology_;
-  }
+  if (!creases_.empty()) options.crease_edges = &working_crease_edges_;
   return options;
 }
 
@@ -1075,12 +1073,12 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   CrossFieldOptions fo = options.field;
   fo.scale = field_scale;
   std::vector<Vec3> crease_tangents;
+  working_crease_edges_ = creaseEdgesOf(*working_topology_, working_.input_edge, creases_);
   if (!creases_.empty()) {
-    crease_tangents = creaseTangents(
-        working_.mesh, *working_topology_,
-        creaseNetwork(working_.mesh, *working_topology_,
-                      creaseEdgesOf(*working_topology_, working_.face_origin, *topology_, creases_),
-                      options.creases.corner_angle));
+    crease_tangents =
+        creaseTangents(working_.mesh, *working_topology_,
+                       creaseNetwork(working_.mesh, *working_topology_, working_crease_edges_,
+                                     options.creases.corner_angle));
     fo.fixed_directions = &crease_tangents;
   }
   field_ = computeCrossField(working_.mesh, *working_topology_, working_curvature, fo);

@@ -26,6 +26,8 @@ class MutableMesh {
       : pos(mesh.positions), tri(mesh.triangles) {
     twin.resize(3 * tri.size());
     for (int h = 0; h < static_cast<int>(twin.size()); ++h) twin[h] = topology.twin(h);
+    input_edge.resize(twin.size());
+    for (int h = 0; h < static_cast<int>(twin.size()); ++h) input_edge[h] = topology.edge(h);
     origin.resize(tri.size());
     for (int f = 0; f < static_cast<int>(tri.size()); ++f) origin[f] = f;
     relocate.assign(tri.size(), 0);
@@ -57,6 +59,10 @@ class MutableMesh {
     return best;
   }
 
+  void setInputEdges(int f, const std::array<int, 3>& edges) {
+    for (int k = 0; k < 3; ++k) input_edge[3 * f + k] = edges[k];
+  }
+
   void link(int h, int g) {
     twin[h] = g;
     if (g >= 0) twin[g] = h;
@@ -73,10 +79,16 @@ class MutableMesh {
       const int f = he / 3, k = he % 3;
       const int a = tri[f][k], b = tri[f][(k + 1) % 3], c = tri[f][(k + 2) % 3];
       const int outer_bc = twin[3 * f + (k + 1) % 3];
+      const int split = input_edge[he], edge_bc = input_edge[3 * f + (k + 1) % 3],
+                edge_ca = input_edge[3 * f + (k + 2) % 3];
       const int nf = numFaces();
       tri[f] = {a, mid, c};
       tri.push_back({mid, b, c});
       twin.resize(3 * tri.size(), -1);
+      input_edge.resize(3 * tri.size());
+      // Both halves of the split edge lie on its input edge; mid→c is new, inside the face.
+      setInputEdges(f, {split, -1, edge_ca});
+      setInputEdges(nf, {split, edge_bc, -1});
       origin.push_back(origin[f]);
       relocate.push_back(relocate[f]);
       // (a, mid, c): halfedges 3f: a→mid, 3f+1: mid→c, 3f+2: c→a (unchanged twin).
@@ -141,6 +153,9 @@ class MutableMesh {
     const int f = h / 3, k = h % 3, fg = g / 3, kg = g % 3;
     const int tw_bc = twin[3 * f + (k + 1) % 3], tw_ca = twin[3 * f + (k + 2) % 3];
     const int tw_ad = twin[3 * fg + (kg + 1) % 3], tw_db = twin[3 * fg + (kg + 2) % 3];
+    const int edge_bc = input_edge[3 * f + (k + 1) % 3], edge_ca = input_edge[3 * f + (k + 2) % 3];
+    const int edge_ad = input_edge[3 * fg + (kg + 1) % 3],
+              edge_db = input_edge[3 * fg + (kg + 2) % 3];
     // Each new face takes the origin of the old face that holds its centroid
     // (the old diagonal a-b splits the quad into them).
     const int origin_c_side = origin[f], origin_d_side = origin[fg];
@@ -155,6 +170,9 @@ class MutableMesh {
     // New faces (a, d, c) in f and (d, b, c) in fg.
     tri[f] = {a, d, c};
     tri[fg] = {d, b, c};
+    // The new diagonal d-c lies inside the flat pair (on no input edge).
+    setInputEdges(f, {edge_ad, -1, edge_ca});
+    setInputEdges(fg, {edge_db, edge_bc, -1});
     link(3 * f + 0, tw_ad);
     link(3 * f + 2, tw_ca);
     link(3 * fg + 0, tw_db);
@@ -182,6 +200,7 @@ class MutableMesh {
   std::vector<std::array<int, 3>> tri;
   std::vector<int> twin;
   std::vector<int> origin;
+  std::vector<int> input_edge;  // per halfedge: the input edge it lies on, -1 inside a face
   // Faces made by a flip across an input edge: they straddle two coplanar
   // input faces, so their origin is located again at the end.
   std::vector<char> relocate;
@@ -269,6 +288,7 @@ WorkingMesh refineLongEdges(const TriangleMesh& input, const Topology& topology,
   out.mesh.positions = std::move(m.pos);
   out.mesh.triangles = std::move(m.tri);
   out.face_origin = std::move(m.origin);
+  out.input_edge = std::move(m.input_edge);
   relocateFlippedFaces(input, topology, m.relocate, &out);
   out.longest_edge = longestEdge(out.mesh);
   out.resolved = out.resolved && (options.max_edge <= 0.0 || out.longest_edge <= options.max_edge);

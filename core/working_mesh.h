@@ -28,6 +28,11 @@ struct WorkingMeshOptions {
 struct WorkingMesh {
   TriangleMesh mesh;             // manifold and oriented like the input
   std::vector<int> face_origin;  // input face that contains each face
+  // Per halfedge 3f + k: the input edge (its topology's index) the halfedge
+  // lies on, -1 inside an input face. A flip between two coplanar input
+  // faces makes faces that straddle both, so the origins of an edge's two
+  // faces need not be the input faces beside it: this map is exact.
+  std::vector<int> input_edge;
   bool resolved = true;          // every edge is at most max_edge (false: stopped at max_faces)
   double longest_edge = 0.0;     // longest edge after refinement
 };

@@ -116,6 +116,18 @@ TEST(Creases, MarkedSegmentsFindTheirEdgesEitherWay) {
   EXPECT_EQ(std::count(off.begin(), off.end(), 1), 0);
 }
 
+// The total length of the edges flagged in `edges`.
+double flaggedLength(const aq::TriangleMesh& m, const aq::Topology& t,
+                     const std::vector<char>& edges) {
+  double length = 0;
+  for (int e = 0; e < t.numEdges(); ++e)
+    if (edges[e]) {
+      const int h = t.edgeHalfedge(e);
+      length += (m.positions[t.to(h)] - m.positions[t.from(h)]).norm();
+    }
+  return length;
+}
+
 TEST(Creases, MapOntoARefinement) {
   const aq::TriangleMesh m = weldedCube(2);
   const aq::Topology topo(m);
@@ -124,14 +136,8 @@ TEST(Creases, MapOntoARefinement) {
   wo.max_edge = 0.1;
   const aq::WorkingMesh w = aq::refineLongEdges(m, topo, wo);
   const aq::Topology wt(w.mesh);
-  const std::vector<char> edges = aq::creaseEdgesOf(wt, w.face_origin, topo, c);
-  double length = 0;
-  for (int e = 0; e < wt.numEdges(); ++e)
-    if (edges[e]) {
-      const int h = wt.edgeHalfedge(e);
-      length += (w.mesh.positions[wt.to(h)] - w.mesh.positions[wt.from(h)]).norm();
-    }
-  EXPECT_NEAR(length, 12.0, 1e-9);  // the same 12 edges, split
+  const std::vector<char> edges = aq::creaseEdgesOf(wt, w.input_edge, c);
+  EXPECT_NEAR(flaggedLength(w.mesh, wt, edges), 12.0, 1e-9);  // the same 12 edges, split
   // Tangents: along the cube's edges, zero at the 8 corners.
   const std::vector<aq::Vec3> t =
       aq::creaseTangents(w.mesh, wt, aq::creaseNetwork(w.mesh, wt, edges));
@@ -147,6 +153,52 @@ TEST(Creases, MapOntoARefinement) {
     }
   }
   EXPECT_EQ(free_corners, 8);
+  // A nested subdivision of the working mesh (faces 4f..4f+3 in f) carries them on.
+  aq::TriangleMesh r;
+  r.positions = w.mesh.positions;
+  for (int e = 0; e < wt.numEdges(); ++e) {
+    const int h = wt.edgeHalfedge(e);
+    r.positions.push_back(0.5 * (w.mesh.positions[wt.from(h)] + w.mesh.positions[wt.to(h)]));
+  }
+  const int n = w.mesh.numVertices();
+  for (int f = 0; f < w.mesh.numFaces(); ++f) {
+    const auto& t = w.mesh.triangles[f];
+    const int ab = n + wt.edge(3 * f), bc = n + wt.edge(3 * f + 1), ca = n + wt.edge(3 * f + 2);
+    for (const std::array<int, 3>& q :
+         {std::array<int, 3>{t[0], ab, ca}, {ab, t[1], bc}, {ca, bc, t[2]}, {ab, bc, ca}})
+      r.triangles.push_back(q);
+  }
+  const aq::Topology rt(r);
+  std::vector<int> parent(r.numFaces());
+  for (int f = 0; f < r.numFaces(); ++f) parent[f] = f / 4;
+  EXPECT_NEAR(flaggedLength(r, rt, aq::subdividedCreaseEdges(rt, parent, wt, edges)), 12.0, 1e-9);
+}
+
+// The working mesh flips edges between coplanar faces, and its faces then
+// straddle two input faces: the faces beside a crease need not come from the
+// input faces beside it. On a thin slab's sides (slivers 12 times as long as
+// they are wide) the creases read off the faces' origins broke into pieces
+// with 105 loose ends.
+TEST(Creases, FlippedWorkingFacesKeepEveryCreaseEdge) {
+  aq::TriangleMesh m = weldedCube(12);
+  for (aq::Vec3& q : m.positions) q.z() *= 0.15;
+  const aq::Topology topo(m);
+  const aq::Creases c = aq::detectCreases(m, topo);
+  ASSERT_EQ(c.curves.size(), 12u);
+  aq::WorkingMeshOptions wo;
+  wo.max_edge = 0.03;
+  const aq::WorkingMesh w = aq::refineLongEdges(m, topo, wo);
+  const aq::Topology wt(w.mesh);
+  const std::vector<char> edges = aq::creaseEdgesOf(wt, w.input_edge, c);
+  EXPECT_NEAR(flaggedLength(w.mesh, wt, edges), 8.0 + 4 * 0.15, 1e-9);
+  const aq::CreaseNetwork network = aq::creaseNetwork(w.mesh, wt, edges);
+  int ends = 0, corners = 0;
+  for (int v = 0; v < wt.numVertices(); ++v) {
+    ends += network.outgoing(v).size() == 1;
+    corners += network.corner[v];
+  }
+  EXPECT_EQ(ends, 0);
+  EXPECT_EQ(corners, 8);
 }
 
 TEST(Creases, RejectsBadOptions) {
@@ -245,6 +297,33 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
   });
 }
 
+// A slab thinner than two output edges: the two creases along each side
+// face are parallel and closer than the spacing, and the lines along them
+// are set to neighbouring levels. Before, the shorter of each such pair was
+// left out of the snapping (and the creases on the working mesh broke into
+// pieces where its faces straddled two input faces): at 600 vertices 24 %
+// (anisotropic) and 39 % (uniform) of the edges were kept; now 98 %.
+TEST(Creases, PipelineKeepsAThinSlabsEdges) {
+  aq::TriangleMesh slab = aq::shapes::cube(24);
+  for (aq::Vec3& q : slab.positions) q.z() *= 0.08;
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    SCOPED_TRACE(mode == aq::RemeshMode::Uniform ? "uniform" : "anisotropic");
+    aq::Pipeline p;
+    p.loadSoup(slab, "slab");
+    aq::RemeshOptions o;
+    o.mode = mode;
+    o.target_vertices = 600;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    const aq::Statistics& s = p.statistics();
+    EXPECT_EQ(s.input.creases, 12);
+    EXPECT_GE(s.quality.creases_kept, 0.95);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_EQ(s.output.euler_characteristic, 2);
+    EXPECT_NEAR(s.output.vertices, 600, 30);
+  }
+}
+
 // Output vertices on a crease lie on it at other budgets too: where the
 // coordinate across a crease changes slowly, the nodes of the line along it
 // lay 2-5e-6 beside the cube's edges (1-5 of them at 550, 650, 700 and 800
@@ -318,7 +397,10 @@ TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
     EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
     EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
     EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
-    EXPECT_LT(s.output.repaired_area_fraction, 0.1) << s.output.note;
+    // With every crease on the working mesh (FlippedWorkingFacesKeepEveryCreaseEdge) the
+    // uniform run at 2000 keeps 55 % of the creases instead of 30 %, with RMS 0.0031
+    // instead of 0.0042, and repairs 10 % of the area instead of 6 %.
+    EXPECT_LT(s.output.repaired_area_fraction, 0.15) << s.output.note;
     EXPECT_GE(s.quality.quad_fraction, 0.9);
     EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << s.output.note;
   }

@@ -238,6 +238,49 @@ TEST(Elimination, BoundaryLinesAreNeverRemoved) {
   for (int l : seq.order) EXPECT_GE(l, 10);
 }
 
+// Lines along a crease for at least kCreaseLineShare of their length go
+// last, after every other line the guards let go; a line that only touches a
+// crease is an ordinary line.
+TEST(Elimination, LinesAlongCreasesAreRemovedLast) {
+  const std::vector<int> along = {2, 23, 47}, touching = {5, 31};
+  auto graph = [&](bool mark_touching) {
+    aq::LineGraph g = torusGraph(20, 40);
+    for (aq::DenseLine& line : g.lines)  // geometry: the polygon through its nodes
+      for (int n : line.nodes) {
+        aq::LinePoint point;
+        point.position = g.nodes[n].position;
+        line.points.push_back(point);
+      }
+    for (int l : along) {
+      g.lines[l].crease = true;
+      g.lines[l].crease_length = g.lines[l].length();
+    }
+    if (mark_touching)
+      for (int l : touching) {
+        g.lines[l].crease = true;
+        g.lines[l].crease_length = 0.1 * g.lines[l].length();
+      }
+    return g;
+  };
+  // Guards loose enough that the crease lines can go once the others are gone.
+  aq::EliminationOptions o;
+  o.min_closed_crossings = 1;
+  o.max_aspect = 0;
+  const aq::LineGraph g = graph(true);
+  const aq::EliminationSequence seq = aq::eliminateLines(g, o);
+  int first_along = -1;
+  for (int i = 0; i < static_cast<int>(seq.order.size()) && first_along < 0; ++i)
+    if (std::count(along.begin(), along.end(), seq.order[i])) first_along = i;
+  ASSERT_GE(first_along, 0);  // they do go, at the end
+  // Nothing else was left that could go: after the first, only crease lines
+  // and the lines their removal freed.
+  EXPECT_GT(first_along, 40);
+  for (int i = 0; i < first_along; ++i) EXPECT_FALSE(aq::followsCrease(g.lines[seq.order[i]]));
+  for (int l : along) EXPECT_TRUE(aq::followsCrease(g.lines[l]));
+  // The lines that only touch a crease are ordered as if they did not.
+  EXPECT_EQ(seq.order, aq::eliminateLines(graph(false), o).order);
+}
+
 TEST(Elimination, MaxGapBoundsTheGapBetweenKeptLines) {
   // Meridians every 5° on one half of the torus, every 15° on the other.
   std::vector<double> us;

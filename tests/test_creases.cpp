@@ -398,8 +398,9 @@ TEST(Creases, APrinterPartWithCreasesIsRepairedWhereItIsAndMeetsItsTarget) {
     EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
     EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
     // With every crease on the working mesh (FlippedWorkingFacesKeepEveryCreaseEdge) the
-    // uniform run at 2000 keeps 55 % of the creases instead of 30 %, with RMS 0.0031
-    // instead of 0.0042, and repairs 10 % of the area instead of 6 %.
+    // uniform run at 2000 keeps 46 % of the creases instead of 30 %, with RMS 0.0032
+    // instead of 0.0042 and Hausdorff 0.027 instead of 0.041, and repairs 12 % of the
+    // area instead of 6 %.
     EXPECT_LT(s.output.repaired_area_fraction, 0.15) << s.output.note;
     EXPECT_GE(s.quality.quad_fraction, 0.9);
     EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << s.output.note;

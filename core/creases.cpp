@@ -483,19 +483,23 @@ struct SnapSources {
   std::vector<Shift> shift;          // per vertex
   std::vector<char> source;          // per vertex: 0, or 1 (2) where the shift's sign is + (−)
   std::vector<double> value;  // per source vertex: its coordinate across, in the chain's chart
-  std::vector<int> chain_of;         // per source vertex: its chain
   std::vector<double> chain_length;  // per snapped chain
   std::vector<double> chain_mean;    // per snapped chain: the mean coordinate across
   std::vector<double> chain_level;   // per snapped chain: the level it is set to
+  std::vector<std::vector<int>> chain_sources;  // per snapped chain: its source vertices
 
   // Sets chain c to `level`: the shifts of its vertices follow.
   void setLevel(int c, double level) {
     chain_level[c] = level;
-    for (size_t v = 0; v < source.size(); ++v)
-      if (chain_of[v] == c) {
-        const double sign = source[v] == 1 ? 1.0 : -1.0;
-        shift[v].amount = sign * (level - value[v]);
-      }
+    for (int v : chain_sources[c]) {
+      const double sign = source[v] == 1 ? 1.0 : -1.0;
+      shift[v].amount = sign * (level - value[v]);
+    }
+  }
+  // Leaves chain c out: its vertices stop being sources.
+  void drop(int c) {
+    for (int v : chain_sources[c]) source[v] = 0;
+    chain_sources[c].clear();
   }
 };
 
@@ -507,7 +511,6 @@ SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const Cr
   s.shift.resize(nv);
   s.source.assign(nv, 0);
   s.value.assign(nv, 0.0);
-  s.chain_of.assign(nv, -1);
   for (const Chain& c : creaseChains(topo, network)) {
     if (c.halfedges.empty()) continue;
     // A chain shorter than the spacing carries no line of its own.
@@ -530,6 +533,7 @@ SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const Cr
     }
     if (count == 0) continue;
     const double level = std::round(mean / count);
+    std::vector<int> sources;
     for (int i = 0; i < n; ++i) {
       const int v = c.vertices[i];
       // Corners are not sources: snapping both coordinates there would make
@@ -541,10 +545,11 @@ SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const Cr
       s.value[v] = chart[i].apply(param.coords[v])[across];
       s.shift[v] = {component, sign * (level - s.value[v])};
       s.source[v] = static_cast<char>(sign > 0 ? 1 : 2);
-      s.chain_of[v] = static_cast<int>(s.chain_length.size());
+      sources.push_back(v);
     }
     s.chain_mean.push_back(mean / count);
     s.chain_level.push_back(level);
+    s.chain_sources.push_back(std::move(sources));
     s.chain_length.push_back(length);
   }
   return s;
@@ -580,18 +585,16 @@ SpreadShifts spreadShifts(const TriangleMesh& mesh, const Topology& topo, double
                           const Parameterization& param, const SnapSources& s) {
   const int nv = topo.numVertices();
   const int chains = static_cast<int>(s.chain_length.size());
-  std::vector<std::vector<int>> sources_of(chains);
-  for (int v = 0; v < nv; ++v)
-    if (s.source[v]) sources_of[s.chain_of[v]].push_back(v);
   std::vector<double> dist(nv, radius);
   std::vector<Shift> carried(nv);
   std::vector<int> touched;
   std::vector<std::pair<int, Reach>> reached;  // (vertex, reach)
   for (int c = 0; c < chains; ++c) {
-    if (sources_of[c].empty()) continue;
-    for (int v : sources_of[c]) carried[v] = s.shift[v];
-    touched = sources_of[c];
-    dijkstraWithin(mesh, topo, sources_of[c], &dist, [&](int u, int w, int g) {
+    const std::vector<int>& sources = s.chain_sources[c];
+    if (sources.empty()) continue;
+    for (int v : sources) carried[v] = s.shift[v];
+    touched = sources;
+    dijkstraWithin(mesh, topo, sources, &dist, [&](int u, int w, int g) {
       if (s.source[w]) return false;  // on its own level (or this chain's, at distance 0)
       if (dist[w] == radius) touched.push_back(w);
       // x_u = transform[g](x_w): x_u[c] = sign · x_w[c'].
@@ -755,8 +758,7 @@ SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& to
         s->setLevel(partner, other(partner));
       } else {
         state[c] = 3;
-        for (int v = 0; v < nv; ++v)
-          if (s->chain_of[v] == c) s->source[v] = 0;
+        s->drop(c);
         // The partner moved for it goes back.
         for (int d = 0; d < chains; ++d)
           if (moved_for[d] == c && state[d] == 1) {
@@ -1098,16 +1100,18 @@ void markCreaseLines(const TriangleMesh& mesh, const Topology& topo, const Creas
     DenseLine& line = graph->lines[l];
     if (line.family < 0) continue;
     std::vector<int> visited;
-    for (const LinePoint& p : line.points) {
-      const int v = vertexAt(p);
+    double along = 0;  // of its pieces between two crease vertices
+    int previous = -1;
+    for (size_t i = 0; i < line.points.size(); ++i) {
+      const int v = vertexAt(line.points[i]);
       if (v >= 0 && (visited.empty() || visited.back() != v)) visited.push_back(v);
+      if (v >= 0 && previous >= 0)
+        along += (line.points[i].position - line.points[i - 1].position).norm();
+      previous = v;
     }
     if (visited.size() < 2) continue;
     line.crease = true;
-    line.crease_length = 0;
-    for (size_t i = 0; i + 1 < line.points.size(); ++i)
-      if (vertexAt(line.points[i]) >= 0 && vertexAt(line.points[i + 1]) >= 0)
-        line.crease_length += (line.points[i + 1].position - line.points[i].position).norm();
+    line.crease_length = along;
   }
 
   joinCreasesAtCorners(mesh, topo, network, graph);

@@ -1073,8 +1073,9 @@ void Pipeline::computeField(const RemeshOptions& options, double spacing, double
   CrossFieldOptions fo = options.field;
   fo.scale = field_scale;
   std::vector<Vec3> crease_tangents;
-  working_crease_edges_ = creaseEdgesOf(*working_topology_, working_.input_edge, creases_);
+  working_crease_edges_.clear();
   if (!creases_.empty()) {
+    working_crease_edges_ = creaseEdgesOf(*working_topology_, working_.input_edge, creases_);
     crease_tangents =
         creaseTangents(working_.mesh, *working_topology_,
                        creaseNetwork(working_.mesh, *working_topology_, working_crease_edges_,

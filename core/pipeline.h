@@ -244,7 +244,8 @@ class Pipeline {
   Statistics stats_;
   std::optional<Topology> topology_;  // of normalized_
   Creases creases_;                   // of normalized_, for creases_options_
-  std::vector<char> working_crease_edges_;  // per edge of working_topology_: on a crease
+  std::vector<char>
+      working_crease_edges_;  // per edge of working_topology_: on a crease (empty: none)
   CreaseOptions creases_options_;
   std::vector<char> marked_edges_;  // per edge of *topology_: marked sharp by the file
   bool creases_detected_ = false;

@@ -1,6 +1,7 @@
 #include "cell_repair.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -14,6 +15,7 @@
 #include "aabb_tree.h"
 #include "edge_collapse.h"
 #include "errors.h"
+#include "parallel.h"
 #include "quad_pairing.h"
 #include "union_find.h"
 
@@ -642,6 +644,83 @@ std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& xy) 
 
 namespace {
 
+// The pieces of triangles cut by the lines: per piece its cycle (-1: none; -2: its triangle's
+// cut was inconsistent), its ring's point keys and its border cycles (flat, from
+// *_start[piece]); per side gap: ((edge, gap), piece).
+struct CutPieces {
+  std::vector<int> piece_cycle, ring_start{0}, border_start{0}, border_cycles;
+  std::vector<long long> ring_keys;
+  std::vector<std::pair<long long, int>> gap_pieces;
+  int size() const { return static_cast<int>(piece_cycle.size()); }
+  void add(const Arrangement& arr, const Piece& piece) {
+    const int id = size();
+    piece_cycle.push_back(arr.ok ? piece.cycle : -2);
+    if (!arr.ok && piece.cycle >= 0) border_cycles.push_back(piece.cycle);
+    for (int p : piece.ring) ring_keys.push_back(arr.points[p].key);
+    ring_start.push_back(static_cast<int>(ring_keys.size()));
+    border_cycles.insert(border_cycles.end(), piece.border_cycles.begin(),
+                         piece.border_cycles.end());
+    border_start.push_back(static_cast<int>(border_cycles.size()));
+    for (const auto& [edge, gap] : piece.sides)
+      gap_pieces.push_back({(static_cast<long long>(edge) << 24) | gap, id});
+  }
+  // Appends other's pieces, numbered after these.
+  void append(const CutPieces& other) {
+    const int pieces0 = size();
+    const int rings0 = static_cast<int>(ring_keys.size());
+    const int borders0 = static_cast<int>(border_cycles.size());
+    piece_cycle.insert(piece_cycle.end(), other.piece_cycle.begin(), other.piece_cycle.end());
+    ring_keys.insert(ring_keys.end(), other.ring_keys.begin(), other.ring_keys.end());
+    border_cycles.insert(border_cycles.end(), other.border_cycles.begin(),
+                         other.border_cycles.end());
+    for (size_t i = 1; i < other.ring_start.size(); ++i)
+      ring_start.push_back(rings0 + other.ring_start[i]);
+    for (size_t i = 1; i < other.border_start.size(); ++i)
+      border_start.push_back(borders0 + other.border_start[i]);
+    for (const auto& [key, id] : other.gap_pieces) gap_pieces.push_back({key, pieces0 + id});
+  }
+};
+
+// Every triangle of the failed parts cut into pieces, in two halves at once (each cut reads
+// only the graph): the pieces are numbered as a serial loop numbers them.
+CutPieces cutFailedParts(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
+                         const CellComplex& cells, const std::vector<char>& failed,
+                         const CellDefects& d) {
+  std::array<CutPieces, 2> halves;
+  const int mid = inTwoHalves(topo.numFaces(), [&](int begin, int end, int half) {
+    CutScratch scratch;
+    Arrangement arr;
+    std::vector<Chord> chords;
+    for (int t = begin; t < end; ++t) {
+      if (!failed[topo.faceComponent()[t]]) continue;
+      chords = chordsIn(g, cells, d, t);
+      cutTriangleInto(g, mesh, topo, cells, d, t, chords, scratch, arr);
+      for (const Piece& piece : arr.pieces) halves[half].add(arr, piece);
+    }
+  });
+  if (mid < topo.numFaces()) halves[0].append(halves[1]);
+  return std::move(halves[0]);
+}
+
+// Pieces on the two sides of one gap of an edge lie in one region: the gaps
+// bucketed by edge (counting sort), each edge's few sorted by gap.
+UnionFind piecesAcrossGaps(const CutPieces& cut, int num_edges) {
+  UnionFind regions(cut.size());
+  std::vector<int> edge_start(num_edges + 1, 0);
+  for (const auto& entry : cut.gap_pieces) ++edge_start[(entry.first >> 24) + 1];
+  for (int e = 0; e < num_edges; ++e) edge_start[e + 1] += edge_start[e];
+  std::vector<std::pair<long long, int>> by_edge(cut.gap_pieces.size());
+  std::vector<int> fill(edge_start.begin(), edge_start.end() - 1);
+  for (const auto& entry : cut.gap_pieces) by_edge[fill[entry.first >> 24]++] = entry;
+  for (int e = 0; e < num_edges; ++e) {
+    const auto first = by_edge.begin() + edge_start[e], last = by_edge.begin() + edge_start[e + 1];
+    std::sort(first, last);
+    for (auto it = first; it != last && it + 1 != last; ++it)
+      if (it->first == (it + 1)->first) regions.unite(it->second, (it + 1)->second);
+  }
+  return regions;
+}
+
 // Every triangle of the failed parts cut into pieces; pieces that share a gap of a mesh edge
 // lie in one cell region. A region is bad when it holds more than one cycle, an inconsistent
 // cut, or is not a disk (V − E + F ≠ 1); its cycles are marked. Flat arrays sorted by region
@@ -649,37 +728,14 @@ namespace {
 // 150k of them on each try of the uniform spacing search.
 void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology& topo,
                     const CellComplex& cells, const std::vector<char>& failed, CellDefects* d) {
-  // Per piece: its cycle (-1: none; -2: its triangle's cut was inconsistent), its ring's point
-  // keys and its border cycles (flat, from *_start[piece]); per side gap: ((edge, gap), piece).
-  std::vector<int> piece_cycle, ring_start{0}, border_start{0}, border_cycles;
-  std::vector<long long> ring_keys;
-  std::vector<std::pair<long long, int>> gap_pieces;
-  CutScratch scratch;
-  Arrangement arr;
-  std::vector<Chord> chords;
-  for (int t = 0; t < topo.numFaces(); ++t) {
-    if (!failed[topo.faceComponent()[t]]) continue;
-    chords = chordsIn(g, cells, *d, t);
-    cutTriangleInto(g, mesh, topo, cells, *d, t, chords, scratch, arr);
-    for (const Piece& piece : arr.pieces) {
-      const int id = static_cast<int>(piece_cycle.size());
-      piece_cycle.push_back(arr.ok ? piece.cycle : -2);
-      if (!arr.ok && piece.cycle >= 0) border_cycles.push_back(piece.cycle);
-      for (int p : piece.ring) ring_keys.push_back(arr.points[p].key);
-      ring_start.push_back(static_cast<int>(ring_keys.size()));
-      border_cycles.insert(border_cycles.end(), piece.border_cycles.begin(),
-                           piece.border_cycles.end());
-      border_start.push_back(static_cast<int>(border_cycles.size()));
-      for (const auto& [edge, gap] : piece.sides)
-        gap_pieces.push_back({(static_cast<long long>(edge) << 24) | gap, id});
-    }
-  }
-  const int pieces = static_cast<int>(piece_cycle.size());
-  std::sort(gap_pieces.begin(), gap_pieces.end());
-  UnionFind regions(pieces);
-  for (size_t i = 1; i < gap_pieces.size(); ++i)
-    if (gap_pieces[i].first == gap_pieces[i - 1].first)
-      regions.unite(gap_pieces[i].second, gap_pieces[i - 1].second);
+  const CutPieces cut = cutFailedParts(g, mesh, topo, cells, failed, *d);
+  const std::vector<int>& piece_cycle = cut.piece_cycle;
+  const std::vector<int>& ring_start = cut.ring_start;
+  const std::vector<int>& border_start = cut.border_start;
+  const std::vector<int>& border_cycles = cut.border_cycles;
+  const std::vector<long long>& ring_keys = cut.ring_keys;
+  const int pieces = cut.size();
+  UnionFind regions = piecesAcrossGaps(cut, topo.numEdges());
   // Pieces ordered by region (counting sort).
   std::vector<int> region_of(pieces), by_region(pieces), region_start(pieces + 1, 0);
   for (int id = 0; id < pieces; ++id) ++region_start[(region_of[id] = regions.find(id)) + 1];
@@ -688,41 +744,49 @@ void markBadRegions(const LineGraph& g, const TriangleMesh& mesh, const Topology
     std::vector<int> fill(region_start.begin(), region_start.end() - 1);
     for (int id = 0; id < pieces; ++id) by_region[fill[region_of[id]]++] = id;
   }
-  std::vector<int> region_cycles;
-  std::vector<long long> vertices;
-  std::vector<std::pair<long long, long long>> edges;
-  for (int r = 0; r < pieces; ++r) {
-    if (region_start[r] == region_start[r + 1]) continue;
-    region_cycles.clear();
-    vertices.clear();
-    edges.clear();
-    for (int k = region_start[r]; k < region_start[r + 1]; ++k) {
-      const int id = by_region[k];
-      if (piece_cycle[id] >= 0) region_cycles.push_back(piece_cycle[id]);
-      if (piece_cycle[id] == -2) region_cycles.push_back(-1);  // an inconsistent cut: bad
-      region_cycles.insert(region_cycles.end(), border_cycles.begin() + border_start[id],
-                           border_cycles.begin() + border_start[id + 1]);
-      const int first = ring_start[id], n = ring_start[id + 1] - first;
-      for (int i = 0; i < n; ++i) {
-        const long long x = ring_keys[first + i], y = ring_keys[first + (i + 1) % n];
-        vertices.push_back(x);
-        edges.push_back({std::min(x, y), std::max(x, y)});
+  // Per region, in two halves of the regions: whether it is a disk with at most one cycle.
+  std::array<std::vector<int>, 2> bad_cycles;
+  inTwoHalves(pieces, [&](int begin, int end, int half) {
+    std::vector<int> region_cycles;
+    std::vector<long long> vertices;
+    std::vector<std::pair<long long, long long>> edges;
+    for (int r = begin; r < end; ++r) {
+      if (region_start[r] == region_start[r + 1]) continue;
+      region_cycles.clear();
+      vertices.clear();
+      edges.clear();
+      for (int k = region_start[r]; k < region_start[r + 1]; ++k) {
+        const int id = by_region[k];
+        if (piece_cycle[id] >= 0) region_cycles.push_back(piece_cycle[id]);
+        if (piece_cycle[id] == -2) region_cycles.push_back(-1);  // an inconsistent cut: bad
+        region_cycles.insert(region_cycles.end(), border_cycles.begin() + border_start[id],
+                             border_cycles.begin() + border_start[id + 1]);
+        const int first = ring_start[id], n = ring_start[id + 1] - first;
+        for (int i = 0; i < n; ++i) {
+          const long long x = ring_keys[first + i], y = ring_keys[first + (i + 1) % n];
+          vertices.push_back(x);
+          edges.push_back({std::min(x, y), std::max(x, y)});
+        }
       }
+      std::sort(region_cycles.begin(), region_cycles.end());
+      region_cycles.erase(std::unique(region_cycles.begin(), region_cycles.end()),
+                          region_cycles.end());
+      std::sort(vertices.begin(), vertices.end());
+      std::sort(edges.begin(), edges.end());
+      const long distinct_vertices =
+          std::unique(vertices.begin(), vertices.end()) - vertices.begin();
+      const long distinct_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
+      const long euler =
+          distinct_vertices - distinct_edges + (region_start[r + 1] - region_start[r]);
+      const bool bad = region_cycles.size() > 1 || euler != 1 ||
+                       (!region_cycles.empty() && region_cycles[0] < 0);
+      if (!bad) continue;
+      for (int c : region_cycles)
+        if (c >= 0) bad_cycles[half].push_back(c);
     }
-    std::sort(region_cycles.begin(), region_cycles.end());
-    region_cycles.erase(std::unique(region_cycles.begin(), region_cycles.end()),
-                        region_cycles.end());
-    std::sort(vertices.begin(), vertices.end());
-    std::sort(edges.begin(), edges.end());
-    const long distinct_vertices = std::unique(vertices.begin(), vertices.end()) - vertices.begin();
-    const long distinct_edges = std::unique(edges.begin(), edges.end()) - edges.begin();
-    const long euler = distinct_vertices - distinct_edges + (region_start[r + 1] - region_start[r]);
-    const bool bad =
-        region_cycles.size() > 1 || euler != 1 || (!region_cycles.empty() && region_cycles[0] < 0);
-    if (!bad) continue;
-    for (int c : region_cycles)
-      if (c >= 0) d->bad[c] = 1;
-  }
+  });
+  for (const std::vector<int>& cycles : bad_cycles)
+    for (int c : cycles) d->bad[c] = 1;
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <map>
 #include <utility>
 
 #include "errors.h"
@@ -612,7 +613,14 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
     spent += c.repair_work;
     return c;
   };
-  auto tryPrefix = [&](int prefix) { return extract(sequence.keepMask(prefix, nl)); };
+  // A prefix tried once is not extracted again (the search and the
+  // refinement meet at the same prefixes).
+  std::map<int, Candidate> tried;
+  auto tryPrefix = [&](int prefix) {
+    auto it = tried.find(prefix);
+    if (it == tried.end()) it = tried.emplace(prefix, extract(sequence.keepMask(prefix, nl))).first;
+    return it->second;
+  };
   // 1. The prefix whose count is nearest the target. The sequence's counts
   //    are exact for the lines' own mesh (the cell guard), but the repairs
   //    add the vertices of their patches and of the parts left as their own
@@ -656,6 +664,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   Candidate best = tryPrefix(prefix);
   bracket(prefix, best);
   int previous_prefix = -1, previous_vertices = 0;
+  bool exhausted = false;
   for (int correction = 0; correction < 3 && best.valid && best.vertices > 0 &&
                            std::abs(best.vertices - target) > 0.025 * target && affordable();
        ++correction) {
@@ -670,6 +679,12 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
     if (corrected == prefix || corrected == above_p || corrected == below_p) break;
     Candidate c = tryPrefix(corrected);
     bracket(corrected, c);
+    // Every removable line gone and still over: no prefix reaches the
+    // target (the repairs hold the excess; extractForTarget coarsens them).
+    if (corrected == last && c.valid && c.vertices > target && !betterCandidate(c, best, target)) {
+      exhausted = true;
+      break;
+    }
     if (!betterCandidate(c, best, target)) {
       // Too far (a part no longer closes, or the repairs grow): halfway.
       const int half = (prefix + corrected) / 2;
@@ -729,7 +744,8 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   };
   // Refined only where the nearest prefix misses the target by more than
   // a few percent (each try is an extraction with its repairs).
-  if (best.valid && std::abs(best.vertices - target) > 0.025 * target && affordable()) {
+  if (best.valid && !exhausted && std::abs(best.vertices - target) > 0.025 * target &&
+      affordable()) {
     const int above_prefix = best.vertices >= target ? prefix : std::max(prefix - 1, 0);
     Candidate above = refine(above_prefix == prefix ? best : tryPrefix(above_prefix), above_prefix);
     if (betterCandidate(above, best, target)) best = std::move(above);
@@ -753,11 +769,13 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
 
 namespace {
 // Rounds of coarser repairs where the fewest vertices found exceed the
-// budget, and the factor of each. Over the 126 rows only the truck at 1000
-// anisotropically needs them: 1171 -> 984 vertices (RMS 0.0139 -> 0.0149;
-// 2.3 s instead of 1.6), and with --quads-only 1303 -> 1024.
+// budget, and the least and most factor of each (the factor is the one that
+// the repairs' share of the count asks for). Over the 126 rows only the truck
+// at 1000 needs them: 1550 -> 1017 vertices anisotropically in one round of
+// 2.25 (7.7 s with two rounds of 1.5 and every prefix tried again, 2.7 s now)
+// and with --quads-only 1636 -> 1002 in two.
 constexpr int kRepairCoarsenings = 3;
-constexpr double kRepairCoarsening = 1.5;
+constexpr double kRepairCoarsening = 1.5, kMaxRepairCoarsening = 2.25;
 }  // namespace
 
 void Pipeline::extractForTarget(int target) {
@@ -784,8 +802,12 @@ void Pipeline::extractForTarget(int target) {
                           ? 0
                           : sequence_.vertex_count[std::clamp(best.removed, 0, last)];
     if (2 * (best.vertices - lines) < excess) break;
+    // The repairs' vertices go as the inverse square of their edge.
+    const double repairs = best.vertices - lines;
+    const double factor = std::clamp(std::sqrt(repairs / std::max(repairs - excess, 1.0)),
+                                     kRepairCoarsening, kRepairCoarsening * kRepairCoarsening);
     const double previous = repair_edge_;
-    repair_edge_ *= kRepairCoarsening;
+    repair_edge_ *= factor;
     Candidate coarser = chooseExtraction(target, best.removed);
     if (!betterCandidate(coarser, best, target)) {
       repair_edge_ = previous;

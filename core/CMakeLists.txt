@@ -28,6 +28,7 @@ add_library(aq_core STATIC
   edge_collapse.cpp
   quad_pairing.cpp
   short_edges.cpp
+  spacing_search.cpp
   memory.cpp
 )
 target_include_directories(aq_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -11,6 +11,7 @@
 #include "quad_pairing.h"
 #include "quad_split.h"
 #include "short_edges.h"
+#include "spacing_search.h"
 #include "topology.h"
 
 namespace aq {
@@ -412,30 +413,12 @@ constexpr double kMinUniformSpacing = 0.5, kMaxUniformSpacing = 4.0;
 // tolerance is 5 %): every further try costs a parameterization.
 constexpr double kUniformSearchTolerance = 0.04;
 
-// The uniform search's next spacing after a try at `spacing` gave `vertices`
-// (and the one before at `previous_spacing`, 0 if none). A mesh of spacing s
-// has about a + b / s² vertices: b / s² in the lines' cells and a fixed part
-// that no spacing coarsens (the loops of small holes, the parts that no line
-// set closes and the repairs, which keep their corners). The secant in 1 / s²
-// through the last two tries finds both; with one try, or a secant that does
-// not fall as s grows, a = 0. Steps of at most 2x either way.
-double nextUniformSpacing(double spacing, int vertices, double previous_spacing,
-                          int previous_vertices, int target) {
-  if (vertices <= 0) return 0.5 * spacing;
-  double next = spacing * std::sqrt(static_cast<double>(vertices) / target);
-  if (previous_spacing > 0 && previous_vertices > 0 && previous_spacing != spacing) {
-    const double x1 = 1 / (spacing * spacing), x0 = 1 / (previous_spacing * previous_spacing);
-    const double slope = (vertices - previous_vertices) / (x1 - x0);
-    if (slope > 0) {
-      const double x = x1 + (target - vertices) / slope;
-      next = x > 0 ? 1 / std::sqrt(x) : 2 * spacing;
-    }
-  }
-  // A try that lands on the target's count exactly but is not accepted (not
-  // valid): move a little.
-  if (std::abs(next / spacing - 1) < 1e-3) next = 0.99 * spacing;
-  return std::clamp(next, 0.5 * spacing, 2.0 * spacing);
-}
+// From this many tries on, the uniform search also takes a count within the
+// budget's tolerance (5 %): where the count jumps with the spacing (crease
+// lines that snap or do not, repairs that come and go) a fourth try rarely
+// lands nearer. With creases at 35° the x-end idler at 2000 took 4 tries for
+// 2054 vertices (3 now, 2081); without creases no row takes more than 3.
+constexpr int kUniformTriesBeforeTolerance = 3;
 
 }  // namespace
 
@@ -461,8 +444,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // the target was 1.04-1.40 on the real meshes at 2000, and the density
   // predicts it within 1 % on most of them; holes and repairs add more).
   double spacing = options.spacing > 0 ? spacing0 : spacing0 * std::sqrt(builder_->lineDensity());
-  double previous_spacing = 0;
-  int previous_vertices = 0;
+  std::vector<SpacingTry> tries;
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
     progress("parameterization", static_cast<double>(it) / max_tries);
@@ -487,12 +469,14 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       have_best = true;
     }
     progress("extraction", static_cast<double>(it + 1) / max_tries);
-    if (best.valid && std::abs(best.vertices - target) <= kUniformSearchTolerance * target) break;
+    const double tolerance =
+        it + 1 >= kUniformTriesBeforeTolerance ? kTargetTolerance : kUniformSearchTolerance;
+    if (best.valid && std::abs(best.vertices - target) <= tolerance * target) break;
+    tries.push_back({spacing, v});
     const double previous = spacing;
-    spacing = nextUniformSpacing(spacing, v, previous_spacing, previous_vertices, target);
-    previous_spacing = previous;
-    previous_vertices = v;
-    spacing = std::clamp(spacing, kMinUniformSpacing * spacing0, kMaxUniformSpacing * spacing0);
+    const double next = nextUniformSpacing(tries, target);
+    if (next <= 0) break;  // it would repeat a try
+    spacing = std::clamp(next, kMinUniformSpacing * spacing0, kMaxUniformSpacing * spacing0);
     if (spacing == previous) break;  // at the search's bound: the next try would repeat this one
   }
   startInputTree();  // the metrics need it

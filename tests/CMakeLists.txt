@@ -28,6 +28,7 @@ add_executable(aq_tests
   test_cell_repair.cpp
   test_quad_pairing.cpp
   test_short_edges.cpp
+  test_spacing_search.cpp
   test_stl.cpp
   test_ply.cpp
   test_quad_split.cpp

@@ -186,8 +186,10 @@ function renderStats(stats, summary) {
     row('components', fmt(input.components));
     row('boundary loops', fmt(input.boundary_loops));
     row('Euler characteristic', fmt(input.euler_characteristic));
+    // One row per kind of repair made on load (a long comma list wrapped badly in the panel).
     const rep = Object.entries(input.repairs || {}).filter(([, v]) => v);
-    if (rep.length) row('repairs', rep.map(([k, v]) => `${k.replace(/_/g, ' ')} ${v}`).join(', '));
+    if (rep.length) section('Repaired on load');
+    for (const [k, v] of rep) row(k.replace(/_/g, ' '), fmt(v), `input.repairs.${k}`);
   }
   if (stats) {
     const o = stats.output;

@@ -73,7 +73,7 @@ void checkMemoryLimit(size_t triangles, int target_vertices, const LoadLimits& l
         " MB, more than the limit of " + std::to_string(limits.max_memory_mb) + " MB");
 }
 
-void Pipeline::progress(const std::string& stage, double fraction) {
+void Pipeline::progress(const std::string& stage, double fraction) const {
   if (progress_ && !progress_(stage, fraction)) throw CancelledError();
 }
 
@@ -592,9 +592,13 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   long long spent = 0;
   const long long affordable_work = 2LL * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
   auto affordable = [&] { return spent < affordable_work; };
+  // Each candidate is an extraction with its repairs (up to half a second on
+  // a part with many holes): the progress moves, and a cancel is seen, after each.
   auto extract = [&](std::vector<char> keep) {
     Candidate c = extractCandidate(std::move(keep));
     spent += c.repair_work;
+    ++extraction_candidates_;
+    progress("extraction", extraction_candidates_ / (extraction_candidates_ + 4.0));
     return c;
   };
   // A prefix tried once is not extracted again (the search and the
@@ -765,6 +769,7 @@ constexpr double kRepairCoarsening = 1.5, kMaxRepairCoarsening = 2.25;
 void Pipeline::extractForTarget(int target) {
   const auto start = Clock::now();
   progress("extraction", 0.0);
+  extraction_candidates_ = 0;
   repair_edge_ = std::sqrt(normalizedArea() / target);
   Candidate best = chooseExtraction(target);
   // The repairs' patches and the parts left as their own triangles are

@@ -153,7 +153,7 @@ class Pipeline {
 
  private:
   void remesh(const RemeshOptions& options, bool with_metrics);
-  void progress(const std::string& stage, double fraction);
+  void progress(const std::string& stage, double fraction) const;
   void finishLoad(const TriangleMesh& soup, const CleanOptions& clean_options,
                   const std::vector<std::array<Vec3, 2>>& marked_edges = {});
   void fillOutputStatistics();
@@ -264,6 +264,7 @@ class Pipeline {
   std::vector<int> graph_input_face_;      // per face of *graph_mesh_: the input face
   CellDefects cell_defects_;               // of graph_'s dense cells
   mutable PartReplacements replacements_;  // parts no line set closes, made once per search
+  mutable int extraction_candidates_ = 0;  // extracted in this extractForTarget (its progress)
   double repair_edge_ = 0;                 // repaired cells' edge length: the output spacing
   Extraction dense_extraction_;            // of graph_ with every line (cells recorded)
   std::vector<char> kept_lines_;           // per line of graph_: kept in result_

@@ -3,6 +3,9 @@
 // exact retargeting from the kept elimination sequence.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <vector>
+
 #include "elimination.h"
 #include "errors.h"
 #include "pipeline.h"
@@ -349,4 +352,37 @@ TEST(AnisotropicPipeline, APartNoLineReachesIsAQuadNotATriangle) {
   }
   EXPECT_EQ(plate_faces, 3);
   EXPECT_EQ(plate_quads, 3);
+}
+
+// The extraction's search reports after every candidate (each an extraction
+// with its repairs: up to half a second on a part with many holes), so its
+// progress moves and a cancel is seen between candidates.
+TEST(AnisotropicPipeline, ExtractionReportsEachCandidateAndCanBeCancelled) {
+  std::vector<double> fractions;
+  aq::Pipeline p([&](const std::string& stage, double fraction) {
+    if (stage == "extraction") fractions.push_back(fraction);
+    return true;
+  });
+  p.loadSoup(aq::shapes::torus(2.0, 0.5, 96, 32), "torus");
+  aq::RemeshOptions options;
+  options.target_vertices = 600;
+  p.remesh(options);
+  ASSERT_GE(fractions.size(), 3u);
+  EXPECT_EQ(fractions.front(), 0.0);
+  EXPECT_EQ(fractions.back(), 1.0);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  const int inside = static_cast<int>(
+      std::count_if(fractions.begin(), fractions.end(), [](double f) { return f > 0 && f < 1; }));
+  EXPECT_GE(inside, 1);
+
+  // A cancel answered after the first candidate stops the search there.
+  int candidates_seen = 0;
+  aq::Pipeline q([&](const std::string& stage, double fraction) {
+    const bool candidate = stage == "extraction" && fraction > 0 && fraction < 1;
+    candidates_seen += candidate;
+    return !candidate;
+  });
+  q.loadSoup(aq::shapes::torus(2.0, 0.5, 96, 32), "torus");
+  EXPECT_THROW(q.remesh(options), aq::CancelledError);
+  EXPECT_EQ(candidates_seen, 1);
 }

@@ -417,7 +417,8 @@ constexpr double kUniformSearchTolerance = 0.04;
 // budget's tolerance (5 %): where the count jumps with the spacing (crease
 // lines that snap or do not, repairs that come and go) a fourth try rarely
 // lands nearer. With creases at 35° the x-end idler at 2000 took 4 tries for
-// 2054 vertices (3 now, 2081); without creases no row takes more than 3.
+// 2054 vertices (3 now, 2081); without creases only the truck at 2000 takes
+// 4 (none of its first three is within 5 %).
 constexpr int kUniformTriesBeforeTolerance = 3;
 
 }  // namespace
@@ -473,11 +474,9 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
         it + 1 >= kUniformTriesBeforeTolerance ? kTargetTolerance : kUniformSearchTolerance;
     if (best.valid && std::abs(best.vertices - target) <= tolerance * target) break;
     tries.push_back({spacing, v});
-    const double previous = spacing;
-    const double next = nextUniformSpacing(tries, target);
-    if (next <= 0) break;  // it would repeat a try
-    spacing = std::clamp(next, kMinUniformSpacing * spacing0, kMaxUniformSpacing * spacing0);
-    if (spacing == previous) break;  // at the search's bound: the next try would repeat this one
+    spacing = nextUniformSpacing(tries, target, kMinUniformSpacing * spacing0,
+                                 kMaxUniformSpacing * spacing0);
+    if (spacing <= 0) break;  // it would repeat a try (at the search's bound, say)
   }
   startInputTree();  // the metrics need it
   stats_.timings_ms.erase("elimination");
@@ -794,7 +793,7 @@ void Pipeline::extractForTarget(int target) {
     // The repairs' vertices go as the inverse square of their edge.
     const double repairs = best.vertices - lines;
     const double factor = std::clamp(std::sqrt(repairs / std::max(repairs - excess, 1.0)),
-                                     kRepairCoarsening, kRepairCoarsening * kRepairCoarsening);
+                                     kRepairCoarsening, kMaxRepairCoarsening);
     const double previous = repair_edge_;
     repair_edge_ *= factor;
     Candidate coarser = chooseExtraction(target, best.removed);

@@ -6,7 +6,8 @@
 
 namespace aq {
 
-double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target) {
+double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target, double min_spacing,
+                          double max_spacing) {
   if (tries.empty() || !(tries.back().spacing > 0) || target <= 0) return 0;
   const SpacingTry& last = tries.back();
   if (last.vertices <= 0) return 0.5 * last.spacing;
@@ -42,7 +43,8 @@ double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target) {
   // move a little.
   if (last.vertices == target && std::abs(next / last.spacing - 1) < 1e-3)
     next = 0.99 * last.spacing;
-  next = std::clamp(next, 0.5 * last.spacing, 2.0 * last.spacing);
+  next = std::clamp(std::clamp(next, 0.5 * last.spacing, 2.0 * last.spacing), min_spacing,
+                    max_spacing);
   for (const SpacingTry& t : tries)
     if (std::abs(next / t.spacing - 1) < 1e-3) return 0;
   return next;

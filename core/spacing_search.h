@@ -5,6 +5,7 @@
 // search brackets the target and never repeats a try.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 namespace aq {
@@ -30,7 +31,8 @@ constexpr double kSpacingSecantMinChange = 0.02;
 /// larger one below it, a tenth of the way in at least. Before that, the step
 /// from the last try is the one a = 0 gives, or the secant's through the last
 /// two where their counts differ by more than noise and fall as s grows.
-/// Steps of at most 2x either way.
-double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target);
+/// Steps of at most 2x either way, and within [min_spacing, max_spacing].
+double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target, double min_spacing = 0,
+                          double max_spacing = HUGE_VAL);
 
 }  // namespace aq

@@ -92,3 +92,10 @@ TEST(SpacingSearch, NeverRepeatsATry) {
     for (size_t j = 0; j < i; ++j)
       EXPECT_GT(std::abs(tries[i].spacing / tries[j].spacing - 1), 1e-3) << i << " " << j;
 }
+
+TEST(SpacingSearch, StaysWithinItsBoundsAndStopsWhereTheBoundRepeatsATry) {
+  // 1000 vertices at 4 for 100: the step would be 2x, the bound is 5.
+  EXPECT_NEAR(aq::nextUniformSpacing({{4.0, 1000}}, 100, 0.5, 5.0), 5.0, 1e-12);
+  // A try at the bound already: going there again would repeat it.
+  EXPECT_EQ(aq::nextUniformSpacing({{5.0, 900}, {4.0, 1000}}, 100, 0.5, 5.0), 0.0);
+}

@@ -52,7 +52,6 @@ Vec3 rotateInto(const Vec3& v, const Vec3& from, const Vec3& to) {
 
 std::vector<Vec3> vertexNormals(const TriangleMesh& mesh) {
   std::vector<Vec3> normals(mesh.numVertices(), Vec3::Zero());
-  std::vector<Vec3> area_weighted(mesh.numVertices(), Vec3::Zero());
   for (const auto& t : mesh.triangles) {
     const Vec3& p0 = mesh.positions[t[0]];
     const Vec3& p1 = mesh.positions[t[1]];
@@ -65,17 +64,11 @@ std::vector<Vec3> vertexNormals(const TriangleMesh& mesh) {
       const Vec3 a = *p[(c + 1) % 3] - *p[c], b = *p[(c + 2) % 3] - *p[c];
       const double l2 = a.squaredNorm() * b.squaredNorm();
       if (l2 > 0.0) normals[t[c]] += n / l2;
-      area_weighted[t[c]] += n;
     }
   }
-  for (std::size_t v = 0; v < normals.size(); ++v) {
-    // Max's weights grow as the inverse square of a corner's edges, so a
-    // folded sliver beside a vertex (noise or quantization on a CAD fan)
-    // outweighs its whole fan and turns the normal over; there the area
-    // weights, which give the sliver its tiny share, hold the surface's side.
-    if (normals[v].dot(area_weighted[v]) < 0.0) normals[v] = area_weighted[v];
-    const double len = normals[v].norm();
-    normals[v] = len > 0.0 ? Vec3(normals[v] / len) : Vec3(Vec3::UnitZ());
+  for (Vec3& n : normals) {
+    const double len = n.norm();
+    n = len > 0.0 ? Vec3(n / len) : Vec3(Vec3::UnitZ());
   }
   return normals;
 }

@@ -29,9 +29,7 @@ struct PrincipalCurvature {
 
 /// Unit vertex normals with Max's weights (face normal × sin of the corner
 /// angle / product of the corner's edge lengths; exact on a sphere), as
-/// Rusinkiewicz uses; where that normal points against the area-weighted one
-/// (a folded sliver's short edges outweigh the rest of the fan), the
-/// area-weighted normal. Isolated vertices get +z.
+/// Rusinkiewicz uses; isolated vertices get +z.
 std::vector<Vec3> vertexNormals(const TriangleMesh& mesh);
 
 /// Curvature of every vertex; isolated vertices get zero curvature and an

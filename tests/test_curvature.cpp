@@ -187,26 +187,6 @@ TEST(Curvature, SkinnyTrianglesStayFinite) {
   }
 }
 
-TEST(Curvature, FoldedSliverDoesNotTurnTheNormalOver) {
-  // A flat fan of six triangles around the origin whose first rim vertex lies
-  // a hair from the centre on the wrong side: its two slivers are folded
-  // (normals -z). Max's weights give their short edges 10^4 times the weight
-  // of the rest of the fan, which alone would turn the normal to -z.
-  TriangleMesh mesh;
-  mesh.positions.emplace_back(0.0, 0.0, 0.0);
-  mesh.positions.emplace_back(-0.01, 0.0, 0.0);
-  for (int k = 1; k < 6; ++k)
-    mesh.positions.emplace_back(std::cos(k * kPi / 3), std::sin(k * kPi / 3), 0.0);
-  for (int k = 0; k < 6; ++k) mesh.triangles.push_back({0, 1 + k, 1 + (k + 1) % 6});
-  const std::vector<Vec3> normals = vertexNormals(mesh);
-  EXPECT_GT(normals[0].z(), 0.99);
-  // Elsewhere Max's weights stay: on a sphere they are exact.
-  const TriangleMesh sphere = shapes::icosphere(2);
-  const std::vector<Vec3> sphere_normals = vertexNormals(sphere);
-  for (int v = 0; v < sphere.numVertices(); ++v)
-    EXPECT_NEAR(sphere_normals[v].dot(sphere.positions[v].normalized()), 1.0, 1e-9) << v;
-}
-
 TEST(Curvature, RejectsForeignTopology) {
   const TriangleMesh a = shapes::icosphere(1), b = shapes::icosphere(2);
   EXPECT_THROW(computeCurvature(a, Topology(b)), InvalidInputError);

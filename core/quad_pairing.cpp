@@ -257,6 +257,150 @@ std::vector<std::vector<int>> cutAllIntoQuads(const std::vector<Vec3>& positions
   return {};
 }
 
+using Vec2 = Eigen::Vector2d;
+
+double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// The corners of `ring` in the plane of its Newell normal, counter-clockwise
+// when it turns the normal's way; empty where the normal vanishes.
+std::vector<Vec2> projectRing(const std::vector<Vec3>& positions, const std::vector<int>& ring) {
+  std::vector<Vec3> pts;
+  for (int v : ring) pts.push_back(positions[v]);
+  const Vec3 normal = polygonNormal(pts);
+  if (!(normal.norm() > 0)) return {};
+  const Vec3 w = normal.normalized();
+  const Vec3 u = (std::abs(w.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY()).cross(w).normalized();
+  const Vec3 v = w.cross(u);
+  std::vector<Vec2> p;
+  for (const Vec3& q : pts) p.emplace_back(q.dot(u), q.dot(v));
+  return p;
+}
+
+// Whether the segments ab and cd cross or touch.
+bool segmentsMeet(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  const double d1 = cross2(b - a, c - a), d2 = cross2(b - a, d - a);
+  const double d3 = cross2(d - c, a - c), d4 = cross2(d - c, b - c);
+  if (((d1 > 0 && d2 < 0) || (d1 < 0 && d2 > 0)) && ((d3 > 0 && d4 < 0) || (d3 < 0 && d4 > 0)))
+    return true;
+  auto within = [](const Vec2& x, const Vec2& y, const Vec2& z) { return (z - x).dot(z - y) <= 0; };
+  return (d1 == 0 && within(a, b, c)) || (d2 == 0 && within(a, b, d)) ||
+         (d3 == 0 && within(c, d, a)) || (d4 == 0 && within(c, d, b));
+}
+
+bool simplePolygon(const std::vector<Vec2>& p) {
+  const int n = static_cast<int>(p.size());
+  for (int i = 0; i < n; ++i)
+    for (int j = i + 2; j < n; ++j)
+      if (!(i == 0 && j == n - 1) && segmentsMeet(p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]))
+        return false;
+  return true;
+}
+
+// Interior angle at `at` of a counter-clockwise polygon, in [0, 2π).
+double interiorAngle(const Vec2& prev, const Vec2& at, const Vec2& next) {
+  const Vec2 a = next - at, b = prev - at;
+  const double angle = std::atan2(cross2(a, b), a.dot(b));
+  return angle < 0 ? angle + 2 * 3.141592653589793 : angle;
+}
+
+// Diagonals (a, b), a < b, that may split `ring`: not a side, not an edge of
+// the mesh, and with pieces of even size where the ring is even.
+template <typename Visit>
+void forEachDiagonal(const std::vector<int>& ring, const EdgeSet& edges, Visit visit) {
+  const int m = static_cast<int>(ring.size());
+  for (int a = 0; a < m; ++a)
+    for (int b = a + 2; b < m; ++b)
+      if (!(a == 0 && b == m - 1) && !(m % 2 == 0 && (b - a) % 2 == 0) &&
+          !edges.taken(ring[a], ring[b]))
+        visit(a, b);
+}
+
+// Of the diagonals inside a simple polygon (p: its corners in its plane), the
+// one whose smallest new corner is largest; {-1, -1} where none is inside.
+std::pair<int, int> interiorDiagonal(const std::vector<Vec2>& p, const std::vector<int>& ring,
+                                     const EdgeSet& edges) {
+  const int m = static_cast<int>(ring.size());
+  std::pair<int, int> best{-1, -1};
+  double best_corner = 0;
+  forEachDiagonal(ring, edges, [&](int a, int b) {
+    for (int k = 0; k < m; ++k) {
+      const int c = k, d = (k + 1) % m;
+      if (c != a && c != b && d != a && d != b && segmentsMeet(p[a], p[b], p[c], p[d])) return;
+    }
+    // The diagonal leaves each end into the polygon, between its sides there.
+    double smallest = 1e300;
+    for (const auto& [at, to] : {std::pair<int, int>{a, b}, std::pair<int, int>{b, a}}) {
+      const Vec2 &prev = p[(at + m - 1) % m], &next = p[(at + 1) % m];
+      const double whole = interiorAngle(prev, p[at], next);
+      const double part = interiorAngle(p[to], p[at], next);
+      if (!(part > 0 && part < whole)) return;
+      smallest = std::min({smallest, part, whole - part});
+    }
+    if (smallest > best_corner) best_corner = smallest, best = {a, b};
+  });
+  return best;
+}
+
+// A polygon that crosses itself in its plane (it wraps around a thin part)
+// is split where it is narrowest: the diagonal shortest against the shorter
+// way round the polygon between its ends.
+std::pair<int, int> pinchDiagonal(const std::vector<Vec3>& positions, const std::vector<int>& ring,
+                                  const EdgeSet& edges) {
+  const int m = static_cast<int>(ring.size());
+  std::vector<double> along(m + 1, 0.0);  // perimeter up to each corner
+  for (int k = 0; k < m; ++k)
+    along[k + 1] = along[k] + (positions[ring[(k + 1) % m]] - positions[ring[k]]).norm();
+  std::pair<int, int> best{-1, -1};
+  double best_ratio = 1e300;
+  forEachDiagonal(ring, edges, [&](int a, int b) {
+    const double arc = along[b] - along[a];
+    const double way_round = std::min(arc, along[m] - arc);
+    const double ratio = (positions[ring[a]] - positions[ring[b]]).norm() / way_round;
+    if (way_round > 0 && ratio < best_ratio) best_ratio = ratio, best = {a, b};
+  });
+  return best;
+}
+
+// Where no good quad can be cut off and no centre sees every corner (a cell
+// that is not star-shaped, or one that wraps around a thin part: the truck's
+// panels came out as 7- to 36-gons), the polygon is split in two along a
+// diagonal, again and again, until every piece has at most four corners: a
+// piece that is simple in its Newell plane along the interior diagonal whose
+// smallest new corner is largest, one that crosses itself where it is
+// narrowest. The pieces of an even polygon are even. Empty where no split
+// applies. Not for flagged faces (the repaired patches): makePureQuads joins
+// their odd faces with midpoints, so their pieces would change the count the
+// prefix search chooses by, and it took other prefixes (the x-end idler with
+// creases at 2000 uniformly: 235 repaired cells instead of 55).
+std::vector<std::vector<int>> splitAlongDiagonals(const std::vector<Vec3>& positions,
+                                                  const std::vector<int>& ring, EdgeSet* edges) {
+  std::vector<std::vector<int>> pieces, open{ring};
+  while (!open.empty()) {
+    const std::vector<int> r = std::move(open.back());
+    open.pop_back();
+    const int m = static_cast<int>(r.size());
+    std::pair<int, int> cut{-1, -1};
+    if (m > 4) {
+      const std::vector<Vec2> p = projectRing(positions, r);
+      cut = !p.empty() && simplePolygon(p) ? interiorDiagonal(p, r, *edges)
+                                           : pinchDiagonal(positions, r, *edges);
+    }
+    if (cut.first < 0) {
+      pieces.push_back(r);
+      continue;
+    }
+    const auto [a, b] = cut;
+    std::vector<int> first(r.begin() + a, r.begin() + b + 1), second;
+    for (int k = b; k != a; k = (k + 1) % m) second.push_back(r[k]);
+    second.push_back(r[a]);
+    edges->add(r[a], r[b]);
+    open.push_back(std::move(first));
+    open.push_back(std::move(second));
+  }
+  if (pieces.size() == 1) return {};
+  return pieces;
+}
+
 }  // namespace
 
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
@@ -277,6 +421,7 @@ int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
       out_flags.push_back(flag);
     }
     std::vector<std::vector<int>> fan = centreFan(&out, ring, options);
+    if (fan.empty() && !flag) fan = splitAlongDiagonals(mesh->positions, ring, &edges);
     if (fan.empty()) fan.push_back(ring);
     for (const auto& face : fan) {
       out.addFace(face);

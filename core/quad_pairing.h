@@ -36,8 +36,10 @@ struct PolygonCutOptions {
 /// the quads come out convex and not too skewed: a pentagon whose side
 /// carries a T-vertex (a line that ended at its neighbour) is a quad and a
 /// triangle. No vertex is added; a diagonal that is already an edge of the
-/// mesh is never used. `flags` (per face, or empty) is carried to the pieces.
-/// Returns the number of faces cut.
+/// mesh is never used. A polygon neither cuts (not star-shaped, or wrapped
+/// around a thin part) is split along diagonals until no piece has more than
+/// four corners, unless it is flagged. `flags` (per face, or empty) is
+/// carried to the pieces. Returns the number of faces cut.
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
                          const PolygonCutOptions& options = {});
 

@@ -1,6 +1,8 @@
 // Triangles paired into quads (quad_pairing.h).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "quad_pairing.h"
 #include "shapes.h"
 #include "topology.h"
@@ -106,6 +108,48 @@ Vec3 areaVector(const PolygonMesh& m, int f) {
   for (int i = 0; i < m.faceSize(f); ++i)
     n += m.positions[m.face(f)[i]].cross(m.positions[m.face(f)[(i + 1) % m.faceSize(f)]]);
   return 0.5 * n;
+}
+
+TEST(PolygonCut, ANonStarShapedPolygonIsCutAlongInteriorDiagonals) {
+  // A "U" of 12 corners (no point sees all of them, and no four consecutive
+  // corners make a good quad) cuts into five quads, every cut inside it.
+  PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {3, 0, 0}, {3, 1.5, 0}, {3, 3, 0},
+                 {2, 3, 0}, {2, 1, 0}, {1, 1, 0}, {1, 3, 0}, {0, 3, 0},   {0, 1.5, 0}};
+  m.addFace({0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11});
+  const Vec3 whole = areaVector(m, 0);
+  EXPECT_EQ(cutPolygonsIntoQuads(&m), 1);
+  EXPECT_EQ(m.numVertices(), 12);  // diagonals only
+  ASSERT_EQ(m.numFaces(), 5);
+  Vec3 sum = Vec3::Zero();
+  for (int f = 0; f < m.numFaces(); ++f) {
+    EXPECT_EQ(m.faceSize(f), 4);
+    const Vec3 a = areaVector(m, f);
+    EXPECT_GT(a.z(), 0) << f;  // no piece turned over: none reaches outside
+    sum += a;
+  }
+  EXPECT_NEAR((sum - whole).norm(), 0.0, 1e-12);
+  const PolygonMeshCheck check = checkPolygonMesh(m);
+  EXPECT_TRUE(check.valid());
+  EXPECT_EQ(check.euler_characteristic, 1);
+}
+
+TEST(PolygonCut, APolygonThatCrossesItselfIsCutWhereItIsNarrowest) {
+  // A bow tie of six corners (its sides cross in its own plane) pinched
+  // between corners 1 and 4, 1.005 apart where the ways round are 2.9 long.
+  PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0.5, 0}, {2, 0, 0}, {2, 2, 0}, {1, 1.5, 0.1}, {0, 2, 0}};
+  m.addFace({0, 1, 2, 5, 4, 3});
+  EXPECT_EQ(cutPolygonsIntoQuads(&m), 1);
+  EXPECT_EQ(m.numVertices(), 6);
+  ASSERT_EQ(m.numFaces(), 2);
+  for (int f = 0; f < 2; ++f) {
+    ASSERT_EQ(m.faceSize(f), 4);
+    const std::vector<int> corners(m.face(f), m.face(f) + 4);
+    EXPECT_NE(std::find(corners.begin(), corners.end(), 1), corners.end());
+    EXPECT_NE(std::find(corners.begin(), corners.end(), 4), corners.end());
+  }
+  EXPECT_TRUE(checkPolygonMesh(m).valid());
 }
 
 TEST(OddPolygonJoin, APentagonAndATriangleBecomeTwoSquares) {

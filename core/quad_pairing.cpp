@@ -304,13 +304,14 @@ double interiorAngle(const Vec2& prev, const Vec2& at, const Vec2& next) {
 }
 
 // Diagonals (a, b), a < b, that may split `ring`: not a side, not an edge of
-// the mesh, and with pieces of even size where the ring is even.
+// the mesh, not between two visits of one vertex (a cell that touches
+// itself), and with pieces of even size where the ring is even.
 template <typename Visit>
 void forEachDiagonal(const std::vector<int>& ring, const EdgeSet& edges, Visit visit) {
   const int m = static_cast<int>(ring.size());
   for (int a = 0; a < m; ++a)
     for (int b = a + 2; b < m; ++b)
-      if (!(a == 0 && b == m - 1) && !(m % 2 == 0 && (b - a) % 2 == 0) &&
+      if (!(a == 0 && b == m - 1) && !(m % 2 == 0 && (b - a) % 2 == 0) && ring[a] != ring[b] &&
           !edges.taken(ring[a], ring[b]))
         visit(a, b);
 }

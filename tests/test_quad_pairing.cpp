@@ -152,6 +152,20 @@ TEST(PolygonCut, APolygonThatCrossesItselfIsCutWhereItIsNarrowest) {
   EXPECT_TRUE(checkPolygonMesh(m).valid());
 }
 
+TEST(PolygonCut, ACellThatTouchesItselfIsNotCutAtTheTouch) {
+  // Two triangles joined at corner 0, as one cell of six corners (0 twice):
+  // the split between the two visits of 0 would make an edge from 0 to 0.
+  PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0.1}, {-1, -1, 0.1}};
+  m.addFace({0, 1, 2, 0, 3, 4});
+  cutPolygonsIntoQuads(&m);
+  for (int f = 0; f < m.numFaces(); ++f) {
+    std::vector<int> corners(m.face(f), m.face(f) + m.faceSize(f));
+    for (int k = 0; k < m.faceSize(f); ++k)
+      EXPECT_NE(corners[k], corners[(k + 1) % m.faceSize(f)]) << f;
+  }
+}
+
 TEST(OddPolygonJoin, APentagonAndATriangleBecomeTwoSquares) {
   PolygonMesh m = pentagonBesideTriangle();
   std::vector<char> flags = {1, 1};

@@ -259,6 +259,9 @@ std::vector<std::vector<int>> cutAllIntoQuads(const std::vector<Vec3>& positions
 
 using Vec2 = Eigen::Vector2d;
 
+// The largest polygon splitAlongDiagonals takes (below).
+constexpr int kMaxSplitCorners = 256;
+
 double cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
 // The corners of `ring` in the plane of its Newell normal, counter-clockwise
@@ -375,6 +378,11 @@ std::pair<int, int> pinchDiagonal(const std::vector<Vec3>& positions, const std:
 // creases at 2000 uniformly: 235 repaired cells instead of 55).
 std::vector<std::vector<int>> splitAlongDiagonals(const std::vector<Vec3>& positions,
                                                   const std::vector<int>& ring, EdgeSet* edges) {
+  // Each split tries every diagonal against every side: the work grows as
+  // the fourth power of the corners (7 ms for a comb of 202). The largest
+  // cell seen on the real models had 36; a part that no line crosses, one
+  // face with its whole boundary for corners, may have more.
+  if (static_cast<int>(ring.size()) > kMaxSplitCorners) return {};
   std::vector<std::vector<int>> pieces, open{ring};
   while (!open.empty()) {
     const std::vector<int> r = std::move(open.back());

@@ -166,6 +166,43 @@ TEST(PolygonCut, ACellThatTouchesItselfIsNotCutAtTheTouch) {
   }
 }
 
+// A comb of `teeth` teeth on a base: 4 teeth + 2 corners, not star-shaped.
+PolygonMesh comb(int teeth) {
+  PolygonMesh m;
+  std::vector<int> ring;
+  for (int t = 0; t < teeth; ++t)
+    for (const auto& [x, y] :
+         {std::pair{0.0, 0.0}, std::pair{0.0, 3.0}, std::pair{0.5, 3.0}, std::pair{0.5, 1.0}}) {
+      ring.push_back(m.numVertices());
+      m.positions.emplace_back(t + x, y, 0.0);
+    }
+  std::reverse(ring.begin(), ring.end());  // counter-clockwise
+  for (const double x : {double(teeth), 0.0}) {
+    ring.insert(ring.begin(), m.numVertices());
+    m.positions.emplace_back(x, -1.0, 0.0);
+  }
+  m.addFace(ring);
+  return m;
+}
+
+int largestFace(const PolygonMesh& m) {
+  int largest = 0;
+  for (int f = 0; f < m.numFaces(); ++f) largest = std::max(largest, m.faceSize(f));
+  return largest;
+}
+
+TEST(PolygonCut, ACombOfTwoHundredCornersIsSplitOneOfSixHundredIsNot) {
+  // The split's work grows as the fourth power of the corners (the comb of
+  // 202 takes 7 ms): it takes polygons of up to 256 corners.
+  PolygonMesh small = comb(50), large = comb(150);
+  cutPolygonsIntoQuads(&small);
+  cutPolygonsIntoQuads(&large);
+  EXPECT_TRUE(checkPolygonMesh(small).valid());
+  EXPECT_EQ(small.numVertices(), 202);  // diagonals only
+  EXPECT_LE(largestFace(small), 4);
+  EXPECT_GT(largestFace(large), 256);
+}
+
 TEST(OddPolygonJoin, APentagonAndATriangleBecomeTwoSquares) {
   PolygonMesh m = pentagonBesideTriangle();
   std::vector<char> flags = {1, 1};

@@ -257,8 +257,6 @@ std::vector<std::vector<int>> cutAllIntoQuads(const std::vector<Vec3>& positions
   return {};
 }
 
-using Vec2 = Eigen::Vector2d;
-
 // The largest polygon splitAlongDiagonals takes (below).
 constexpr int kMaxSplitCorners = 256;
 

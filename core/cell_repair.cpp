@@ -155,8 +155,23 @@ std::vector<int> faceCycles(const CellComplex& cells, int faces) {
   return face_cycle;
 }
 
-// Per triangle of triangulate(mesh): the face it comes from (an n-gon gives
-// n − 2 triangles, in face order).
+// Per triangle of fanTriangulate(mesh) or triangulate(mesh): the face it
+// comes from (an n-gon gives n − 2 triangles, in face order).
+// Every face as a fan from its first corner, for the repair's nearest-face
+// lookups on the dense cells. Not triangulate(), which keeps the triangles of
+// a non-convex face inside it: with it, the x-end idler with creases at 2000
+// vertices uniformly repaired 193 cells instead of 39 at the same spacing
+// (22.8 % of its area instead of 11.2 %), and over the 126 rows of the real
+// meshes the RMS was 0.998× against 0.997× with these fans.
+TriangleMesh fanTriangulate(const PolygonMesh& mesh) {
+  TriangleMesh out;
+  out.positions = mesh.positions;
+  for (int f = 0; f < mesh.numFaces(); ++f) {
+    const int* v = mesh.face(f);
+    for (int i = 1; i + 1 < mesh.faceSize(f); ++i) out.triangles.push_back({v[0], v[i], v[i + 1]});
+  }
+  return out;
+}
 std::vector<int> fanTriangleFaces(const PolygonMesh& mesh) {
   std::vector<int> triangle_face;
   for (int f = 0; f < mesh.numFaces(); ++f)
@@ -812,7 +827,7 @@ std::vector<int> nearestDenseCycles(const LineGraph& g, const TriangleMesh& mesh
   const std::vector<int> face_cycle = faceCycles(dense.cells, dense.mesh.numFaces());
   const std::vector<int> face_part = faceParts(g, topo, dense);
   const std::vector<int> triangle_face = fanTriangleFaces(dense.mesh);
-  const AabbTree tree(triangulate(dense.mesh));
+  const AabbTree tree(fanTriangulate(dense.mesh));
   std::vector<int> vertex_part(mesh.numVertices(), -1);
   for (int t = 0; t < mesh.numFaces(); ++t)
     for (int v : mesh.triangles[t]) vertex_part[v] = topo.faceComponent()[t];
@@ -1330,7 +1345,7 @@ std::vector<char> raisedFaces(const LineGraph& g, const TriangleMesh& mesh,
   std::vector<int> triangle_face;
   auto nearestFarFace = [&](const Vec3& p) {
     if (!tree) {
-      tree.emplace(triangulate(out));
+      tree.emplace(fanTriangulate(out));
       triangle_face = fanTriangleFaces(out);
     }
     const ClosestPoint cp = tree->closestPoint(p);
@@ -1546,11 +1561,7 @@ CellRepairReport repairCells(const LineGraph& g, const TriangleMesh& mesh, const
     result.addFace(face);
     repaired.push_back(1);
     ++report.repaired_faces;
-    for (size_t k = 1; k + 1 < face.size(); ++k)
-      report.repaired_area +=
-          0.5 * (result.positions[face[k]] - result.positions[face[0]])
-                    .cross(result.positions[face[k + 1]] - result.positions[face[0]])
-                    .norm();
+    report.repaired_area += faceArea(result.positions, face.data(), static_cast<int>(face.size()));
   }
   ex->mesh = std::move(result);
   ex->vertex_node = std::move(result_node);

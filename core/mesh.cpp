@@ -1,5 +1,7 @@
 #include "mesh.h"
 
+#include <algorithm>
+
 namespace aq {
 
 BoundingBox boundingBox(const std::vector<Vec3>& points) {
@@ -13,24 +15,119 @@ BoundingBox boundingBox(const std::vector<Vec3>& points) {
   return box;
 }
 
+namespace {
+
+// Whether the triangle (a, b, c) faces the way `normal` does.
+bool facesAlong(const std::vector<Vec3>& p, int a, int b, int c, const Vec3& normal) {
+  return (p[b] - p[a]).cross(p[c] - p[a]).dot(normal) > 0;
+}
+
+// How well the triangle (a, b, c) faces along `normal`: the cosine between them.
+double alignment(const std::vector<Vec3>& p, int a, int b, int c, const Vec3& normal) {
+  const Vec3 n = (p[b] - p[a]).cross(p[c] - p[a]);
+  const double len = n.norm() * normal.norm();
+  return len > 0 ? n.dot(normal) / len : -1.0;
+}
+
+// A quad along its shorter diagonal where both triangles face the way the
+// quad does, else along the other one where that holds (a non-convex quad:
+// the shorter diagonal can run outside it, and its triangles overlap), else
+// (a quad folded over a crease) along the diagonal whose worse triangle
+// faces the quad best.
+void triangulateQuad(const std::vector<Vec3>& p, const int* v,
+                     std::vector<std::array<int, 3>>& out) {
+  const Vec3 normal = polygonNormal(p, v, 4);
+  const bool short13 = (p[v[1]] - p[v[3]]).squaredNorm() < (p[v[0]] - p[v[2]]).squaredNorm();
+  auto valid = [&](int s) {  // the diagonal from v[s] to v[s + 2]
+    return facesAlong(p, v[s], v[s + 1], v[(s + 2) % 4], normal) &&
+           facesAlong(p, v[s], v[(s + 2) % 4], v[(s + 3) % 4], normal);
+  };
+  auto worst = [&](int s) {
+    return std::min(alignment(p, v[s], v[s + 1], v[(s + 2) % 4], normal),
+                    alignment(p, v[s], v[(s + 2) % 4], v[(s + 3) % 4], normal));
+  };
+  const int first = short13 ? 1 : 0, second = 1 - first;
+  int s = first;
+  if (!valid(first) && (valid(second) || worst(second) > worst(first))) s = second;
+  out.push_back({v[s], v[s + 1], v[(s + 2) % 4]});
+  out.push_back({v[s], v[(s + 2) % 4], v[(s + 3) % 4]});
+}
+
+// A polygon as a fan from its first corner where every triangle of the fan
+// faces the way the polygon does (a convex one), else by ear clipping in
+// the plane of its Newell normal: an ear is a corner that turns the
+// polygon's way and whose triangle holds no other corner; of the ears, the
+// one whose smallest angle is largest goes first. A polygon with no ear
+// left (one that crosses itself in that plane) gets the rest as a fan.
+// Either way an n-gon gives n − 2 triangles.
+void triangulatePolygon(const std::vector<Vec3>& p, const int* v, int n,
+                        std::vector<std::array<int, 3>>& out) {
+  const Vec3 normal = polygonNormal(p, v, n);
+  bool convex = true;
+  for (int i = 1; i + 1 < n && convex; ++i) convex = facesAlong(p, v[0], v[i], v[i + 1], normal);
+  std::vector<int> ring(v, v + n);
+  if (!convex && normal.squaredNorm() > 0) {
+    const Vec3 u = normal.unitOrthogonal(), w = normal.normalized().cross(u);
+    auto at = [&](int k) { return Vec2(p[ring[k]].dot(u), p[ring[k]].dot(w)); };
+    auto cross2 = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
+    while (ring.size() > 3) {
+      const int m = static_cast<int>(ring.size());
+      int best = -1;
+      double best_quality = -1;
+      for (int k = 0; k < m; ++k) {
+        const Vec2 a = at((k + m - 1) % m), b = at(k), c = at((k + 1) % m);
+        const double turn = cross2(b - a, c - b);
+        if (!(turn > 0)) continue;
+        bool empty = true;
+        for (int j = 0; j < m && empty; ++j) {
+          if (j == k || j == (k + 1) % m || j == (k + m - 1) % m) continue;
+          const Vec2 q = at(j);
+          if (q == a || q == b || q == c) continue;  // a corner visited twice
+          empty = !(cross2(b - a, q - a) >= 0 && cross2(c - b, q - b) >= 0 &&
+                    cross2(a - c, q - c) >= 0);
+        }
+        if (!empty) continue;
+        // The smallest angle's sine, up to the common factor 2·area.
+        const double quality =
+            turn / std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
+        if (quality > best_quality) {
+          best_quality = quality;
+          best = k;
+        }
+      }
+      if (best < 0) break;
+      out.push_back({ring[(best + m - 1) % m], ring[best], ring[(best + 1) % m]});
+      ring.erase(ring.begin() + best);
+    }
+  }
+  for (size_t i = 1; i + 1 < ring.size(); ++i) out.push_back({ring[0], ring[i], ring[i + 1]});
+}
+
+}  // namespace
+
+void triangulateFace(const std::vector<Vec3>& positions, const int* face, int n,
+                     std::vector<std::array<int, 3>>& triangles) {
+  if (n == 4)
+    triangulateQuad(positions, face, triangles);
+  else
+    triangulatePolygon(positions, face, n, triangles);
+}
+
+double faceArea(const std::vector<Vec3>& positions, const int* face, int n) {
+  std::vector<std::array<int, 3>> triangles;
+  triangulateFace(positions, face, n, triangles);
+  double area = 0;
+  for (const auto& t : triangles)
+    area +=
+        0.5 * (positions[t[1]] - positions[t[0]]).cross(positions[t[2]] - positions[t[0]]).norm();
+  return area;
+}
+
 TriangleMesh triangulate(const PolygonMesh& mesh) {
   TriangleMesh out;
   out.positions = mesh.positions;
-  for (int f = 0; f < mesh.numFaces(); ++f) {
-    const int* v = mesh.face(f);
-    const int n = mesh.faceSize(f);
-    if (n == 4) {
-      // Split a quad along its shorter diagonal: better for viewers and metrics.
-      const double d02 = (mesh.positions[v[0]] - mesh.positions[v[2]]).squaredNorm();
-      const double d13 = (mesh.positions[v[1]] - mesh.positions[v[3]]).squaredNorm();
-      if (d13 < d02) {
-        out.triangles.push_back({v[1], v[2], v[3]});
-        out.triangles.push_back({v[1], v[3], v[0]});
-        continue;
-      }
-    }
-    for (int i = 1; i + 1 < n; ++i) out.triangles.push_back({v[0], v[i], v[i + 1]});
-  }
+  for (int f = 0; f < mesh.numFaces(); ++f)
+    triangulateFace(mesh.positions, mesh.face(f), mesh.faceSize(f), out.triangles);
   return out;
 }
 

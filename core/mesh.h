@@ -59,8 +59,18 @@ Vec3 polygonNormal(const std::vector<Vec3>& positions, const int* face, int n);
 /// order of first use).
 TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces);
 
-/// Fan-triangulates every polygon (used for viewers and error metrics).
+/// Triangulates every polygon, each into faceSize − 2 triangles in face
+/// order (for viewers, the glTF export and the error metrics): a quad along
+/// its shorter diagonal unless a triangle of it would then face against the
+/// quad (a non-convex quad), a convex polygon as a fan from its first corner,
+/// any other by ear clipping in its Newell plane, so that no triangle lies
+/// outside its polygon.
 TriangleMesh triangulate(const PolygonMesh& mesh);
+/// The triangles of one polygon, as triangulate() makes them, appended to `triangles`.
+void triangulateFace(const std::vector<Vec3>& positions, const int* face, int n,
+                     std::vector<std::array<int, 3>>& triangles);
+/// The area of one polygon: of its triangles as triangulate() makes them.
+double faceArea(const std::vector<Vec3>& positions, const int* face, int n);
 
 /// Converts a triangle mesh to a polygon mesh (all faces of size 3).
 PolygonMesh toPolygonMesh(const TriangleMesh& mesh);

@@ -827,15 +827,12 @@ void Pipeline::setResult(Candidate&& best, int target) {
   stats_.output.repaired_cells = best.valid ? best.repaired_cells : 0;
   double repaired_area = 0, total_area = 0;
   {
-    const TriangleMesh tris = triangulate(normalizedResult());
-    // triangulate() fans every face in order: face f gives faceSize(f) − 2 triangles.
-    int t = 0;
-    for (int f = 0; f < result_.numFaces(); ++f)
-      for (int k = 0; k + 2 < result_.faceSize(f); ++k, ++t) {
-        const double a = triangleArea(tris, t);
-        total_area += a;
-        if (repaired_faces_[f]) repaired_area += a;
-      }
+    const PolygonMesh mesh = normalizedResult();
+    for (int f = 0; f < mesh.numFaces(); ++f) {
+      const double a = faceArea(mesh.positions, mesh.face(f), mesh.faceSize(f));
+      total_area += a;
+      if (repaired_faces_[f]) repaired_area += a;
+    }
   }
   stats_.output.repaired_area_fraction = total_area > 0 ? repaired_area / total_area : 0.0;
   stats_.output.target_vertices = target;

@@ -7,6 +7,7 @@ get_filename_component(AQ_SHARED_MODELS "${PROJECT_SOURCE_DIR}/../shared/models"
 # One test binary; every suite adds its file here.
 add_executable(aq_tests
   test_metrics.cpp
+  test_mesh.cpp
   test_obj.cpp
   test_cross_field.cpp
   test_curvature.cpp

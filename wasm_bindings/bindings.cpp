@@ -358,16 +358,12 @@ class Remesher {
   val resultPositions() const { return doubles(flatten(pipeline_->result().positions)); }
   val resultFaceOffsets() const { return ints(pipeline_->result().offsets); }
   val resultFaceIndices() const { return ints(pipeline_->result().indices); }
-  /// Fan triangulation of the result, 3 indices per triangle into resultPositions.
+  /// The result's triangles (aq::triangulate: faceSize − 2 per face, in face
+  /// order, inside non-convex faces too), 3 indices each into resultPositions.
   val resultTriangles() const {
-    const aq::PolygonMesh& m = pipeline_->result();
-    std::vector<int32_t> tri;
-    tri.reserve(m.indices.size() * 3);
-    for (int f = 0; f < m.numFaces(); ++f) {
-      const int* c = m.face(f);
-      for (int k = 1; k + 1 < m.faceSize(f); ++k) tri.insert(tri.end(), {c[0], c[k], c[k + 1]});
-    }
-    return ints(tri);
+    const aq::TriangleMesh tris = aq::triangulate(pipeline_->result());
+    return copyOut("Int32Array", tris.triangles.empty() ? nullptr : tris.triangles[0].data(),
+                   tris.triangles.size() * 3);
   }
   /// Face size of each triangle of resultTriangles() (to highlight non-quads).
   val resultTriangleFaceSizes() const {

@@ -99,7 +99,7 @@ export class Remesher {
     return { positions: this.native.inputPositions(), triangles: this.native.inputTriangles() };
   }
 
-  /** The polygon result plus a fan triangulation and its unique edges. */
+  /** The polygon result plus its triangulation (inside non-convex faces too) and unique edges. */
   result() {
     const n = this.native;
     return {

@@ -133,7 +133,23 @@ class LiveGraph {
     });
     if (count == 0) return 0.0;
     const double en = sum_en / count, ev = sum_ev / count;
-    return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-ev));
+    return options_.alpha_n * (1.0 - std::exp(-en)) + options_.alpha_v * (1.0 - std::exp(-ev)) +
+           options_.t_junction_cost * tJunctionsMade(l);
+  }
+
+  // The T-junctions that removing piece l makes (a neighbour piece kept)
+  // less those it undoes (a neighbour piece removed already).
+  int tJunctionsMade(int l) const {
+    const DenseLine& line = g_.lines[l];
+    int made = 0;
+    if (line.nodes.empty()) return 0;
+    for (int end : {0, static_cast<int>(line.nodes.size()) - 1}) {
+      const int node = line.nodes[end];
+      if (g_.nodes[node].kind != NodeKind::Joint) continue;
+      const Occurrence o = crossing(node, l, end);
+      if (o.line >= 0 && o.line != l) made += kept_[o.line] ? 1 : -1;
+    }
+    return made;
   }
 
   // Whether removing l keeps faces within the aspect bound and closed lines crossed enough.
@@ -193,7 +209,7 @@ class LiveGraph {
       if (!node_alive_[node]) return;  // a self-crossing seen a second time
       node_alive_[node] = 0;
       if (!guarded() && (kind == NodeKind::Crossing || kind == NodeKind::Boundary)) --vertex_count_;
-      if (kind == NodeKind::Crossing) {
+      if (kind == NodeKind::Crossing || kind == NodeKind::Joint) {
         const Occurrence other = crossing(node, l, i);
         if (other.line >= 0 && other.line != l) unlinked.push_back(other);
       } else if (kind == NodeKind::Boundary) {
@@ -249,6 +265,11 @@ class LiveGraph {
       back[a] += n;
     }
     adjacent_[b].clear();
+    std::vector<int> merged;
+    std::set_union(cell_nodes_[a].begin(), cell_nodes_[a].end(), cell_nodes_[b].begin(),
+                   cell_nodes_[b].end(), std::back_inserter(merged));
+    cell_nodes_[a] = std::move(merged);
+    cell_nodes_[b] = {};
   }
   // One arc between the cells of dense cycles x and y goes.
   void dropArc(int x, int y) {
@@ -310,6 +331,16 @@ class LiveGraph {
       }
       cell_area_[c] = 0.5 * twice.norm();
     }
+    cell_nodes_.assign(nc, {});
+    for (int c = 0; c < nc; ++c) {
+      for (int k = cells.cycle_start[c]; k < cells.cycle_start[c + 1]; ++k) {
+        const CellArc& arc = cells.arcs[cells.cycle_arcs[k] / 2];
+        cell_nodes_[c].push_back(cells.cycle_arcs[k] % 2 == 0 ? arc.from : arc.to);
+      }
+      std::sort(cell_nodes_[c].begin(), cell_nodes_[c].end());
+      cell_nodes_[c].erase(std::unique(cell_nodes_[c].begin(), cell_nodes_[c].end()),
+                           cell_nodes_[c].end());
+    }
     cell_bad_.assign(nc, 0);
     if (options_.bad_cells)
       for (int c = 0; c < nc && c < static_cast<int>(options_.bad_cells->size()); ++c)
@@ -327,6 +358,7 @@ class LiveGraph {
   bool cellsStayDisks(int l) const {
     // Dense cycles on the two sides of each arc that goes: l's, then the dangling ones.
     std::vector<std::pair<int, int>> removed, dangling;
+    std::vector<int> dangling_arcs;  // line_start_[line] + index where each dangling arc starts
     bool ok = true;
     const DenseLine& line = g_.lines[l];
     forEachAlive(l, [&](int i) {
@@ -339,21 +371,27 @@ class LiveGraph {
         }
         removed.push_back(sides);
       }
-      // A crossing line whose piece past this node was gone: the piece before goes too.
+      // A crossing line whose piece past this node was gone: the piece before
+      // goes too (at a joint, the next piece's arc from it).
       const int node = line.nodes[i];
-      if (g_.nodes[node].kind != NodeKind::Crossing) return;
+      if (g_.nodes[node].kind != NodeKind::Crossing && g_.nodes[node].kind != NodeKind::Joint)
+        return;
       const Occurrence o = crossing(node, l, i);
       if (o.line < 0 || o.line == l) return;
       const int p = prev_[o.line][o.index], q = next_[o.line][o.index];
       const bool in = p >= 0 && p != o.index && arc_alive_[line_start_[o.line] + p];
       const bool out = q >= 0 && q != o.index && arc_alive_[line_start_[o.line] + o.index];
+      auto dangles = [&](int at) {
+        dangling.push_back(arcSides(o.line, at));
+        dangling_arcs.push_back(line_start_[o.line] + at);
+      };
       if (p < 0 || q < 0 || p == o.index) {  // an end of the crossing line: its arc goes
-        if (in) dangling.push_back(arcSides(o.line, p));
-        if (out) dangling.push_back(arcSides(o.line, o.index));
+        if (in) dangles(p);
+        if (out) dangles(o.index);
         return;
       }
-      if (in && !out) dangling.push_back(arcSides(o.line, p));
-      if (out && !in) dangling.push_back(arcSides(o.line, o.index));
+      if (in && !out) dangles(p);
+      if (out && !in) dangles(o.index);
       // Two live pieces become one arc: one count fewer between the cells it separates.
       if (in && out) dangling.push_back(arcSides(o.line, o.index));
     });
@@ -438,7 +476,55 @@ class LiveGraph {
           return false;
         }
       }
-    return true;
+    return !joinsAtAVertex(l, touched, group, dangling_arcs);
+  }
+
+  // Whether a cell that the removal of l joins would meet itself at a
+  // vertex: two of the joined cells share a vertex (one that stays) at
+  // corners that the removal leaves apart, and the joined cell's face would
+  // pass through it twice (a cell joined around a hole or a handle, whose
+  // ends meet at a vertex only). `group`: per cell (root) the removal
+  // touches, its joined cell.
+  bool joinsAtAVertex(int l, const std::vector<int>& cells,
+                      const std::unordered_map<int, int>& group,
+                      std::vector<int> dangling_arcs) const {
+    std::sort(dangling_arcs.begin(), dangling_arcs.end());
+    std::unordered_map<int, std::vector<int>> members;
+    for (int c : cells) members[group.at(c)].push_back(c);
+    auto joinedCell = [&](int dense) {
+      const auto it = group.find(findCell(dense));
+      return it != group.end() ? it->second : findCell(dense);
+    };
+    // The cells at the corners of u once l is gone: left of each arc that
+    // stays, leaving u (counter-clockwise, the corner after it).
+    auto meetsItself = [&](int u) {
+      for (const Occurrence& o : occurrences_[u])
+        if (o.line == l) return false;  // vanishes with l
+      std::vector<int> corners;
+      for (const NodeDirection& d : g_.nodes[u].around) {
+        if (!kept_[d.line] || !isLinked(d.line, d.index)) continue;
+        const int start = d.dir > 0 ? d.index : prev_[d.line][d.index];
+        if (start < 0 || (d.dir > 0 ? next_[d.line][d.index] < 0 : start == d.index)) continue;
+        const int key = line_start_[d.line] + start;
+        if (!arc_alive_[key] || std::binary_search(dangling_arcs.begin(), dangling_arcs.end(), key))
+          continue;
+        const std::pair<int, int> sides = arcSides(d.line, start);
+        const int cell = d.dir > 0 ? sides.first : sides.second;
+        if (cell >= 0) corners.push_back(joinedCell(cell));
+      }
+      std::sort(corners.begin(), corners.end());
+      return std::adjacent_find(corners.begin(), corners.end()) != corners.end();
+    };
+    for (const auto& entry : members) {
+      const std::vector<int>& joined = entry.second;
+      if (joined.size() < 2) continue;
+      std::unordered_map<int, int> shared;
+      for (int c : joined)
+        for (int u : cell_nodes_[c]) ++shared[u];
+      for (const auto& node : shared)
+        if (node.second >= 2 && node_alive_[node.first] && meetsItself(node.first)) return true;
+    }
+    return false;
   }
 
   // Joins the cells across l's live arcs and drops the arcs.
@@ -539,7 +625,7 @@ class LiveGraph {
       const NodeKind kind = g_.nodes[n].kind;
       if (degree_[n] >= 3 || kind == NodeKind::Corner || kind == NodeKind::Singularity) {
         vertex = true;
-      } else if (degree_[n] == 2) {
+      } else if (degree_[n] == 2 && kind != NodeKind::Joint) {
         int first = -1;
         bool differ = false;
         for (const Occurrence& o : occurrences_[n]) {
@@ -616,6 +702,9 @@ class LiveGraph {
   std::vector<char> cell_bad_;
   std::vector<double> cell_area_;
   std::vector<std::unordered_map<int, int>> adjacent_;  // per cell (root): arcs to each neighbour
+  // Per cell (root): the nodes on its border, sorted (some may have
+  // stopped being nodes since): where two cells that a removal joins meet.
+  std::vector<std::vector<int>> cell_nodes_;
   std::vector<int> prune_;
 };
 
@@ -674,6 +763,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     }
   EliminationSequence seq;
   seq.vertex_count.push_back(live.vertexCount());
+  seq.t_junctions.push_back(0);
   while (!queue.empty()) {
     const Entry top = queue.top();
     queue.pop();
@@ -682,7 +772,9 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
       ++seq.blocked;
       continue;  // re-queued if its neighbourhood changes later
     }
+    const int t_junctions = seq.t_junctions.back() + live.tJunctionsMade(top.line);
     const std::vector<int> touched = live.remove(top.line);
+    seq.t_junctions.push_back(t_junctions);
     seq.order.push_back(top.line);
     seq.cost.push_back(top.error);
     seq.vertex_count.push_back(live.vertexCount());

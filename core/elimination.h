@@ -77,6 +77,15 @@ struct EliminationOptions {
   // at most this (normalized units²; the repair replaces the whole joined
   // cell); 0: a bad cell never joins (default).
   double max_bad_area = 0.0;
+  // Added to E(L) of a piece of a cut line (cutLinesIntoPieces) per
+  // T-junction its removal makes (a neighbouring piece stays), taken off per
+  // one it undoes (a neighbouring piece went already): a line that began to
+  // go goes on, and ties go to whole lines. Over the 63 anisotropic rows of
+  // the real meshes (0, 0.01, 0.02, 0.035, 0.05): RMS 0.858, 0.855, 0.861,
+  // 0.876, 0.897 × whole lines', irregular vertices 1.65, 1.44, 1.34, 1.24,
+  // 1.19 ×, quads 93.4, 94.2, 94.5, 94.8, 95.1 % (whole lines 96.1 %).
+  // Default 0.02.
+  double t_junction_cost = 0.02;
 };
 
 struct EliminationSequence {
@@ -85,6 +94,9 @@ struct EliminationSequence {
   // Output vertices after each prefix (size order.size() + 1): exact with
   // the cell guard, else estimated.
   std::vector<int> vertex_count;
+  // T-junctions after each prefix (size order.size() + 1): where a piece of
+  // a cut line went and its neighbour stayed.
+  std::vector<int> t_junctions;
   int blocked = 0;  // removals refused by the guards (counted once per refusal)
 
   /// Keep mask (per line) after removing the first `prefix` lines of `order`.

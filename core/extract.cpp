@@ -122,7 +122,9 @@ Extraction extractMesh(const LineGraph& g, const std::vector<char>& keep,
         g.nodes[n].kind == NodeKind::Singularity) {
       is_vertex[n] = 1;
     } else if (out_size[n] == 2) {
-      const bool same = arcs[outOf(n, 0) / 2].line == arcs[outOf(n, 1) / 2].line;
+      // A joint passes one line on from one of its pieces to the next.
+      const bool same = arcs[outOf(n, 0) / 2].line == arcs[outOf(n, 1) / 2].line ||
+                        g.nodes[n].kind == NodeKind::Joint;
       is_vertex[n] = !same || (boundary && options.keep_boundary_nodes);
     }
   }

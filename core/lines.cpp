@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <unordered_map>
 #include <utility>
 
 #include "creases.h"
@@ -98,7 +99,8 @@ double DenseLine::length() const {
 
 int LineGraph::numInteriorLines() const {
   int n = 0;
-  for (const DenseLine& l : lines) n += l.removable ? 1 : 0;
+  for (size_t i = 0; i < lines.size(); ++i)
+    n += lines[i].removable && (lines[i].first_piece < 0 || lines[i].first_piece == int(i));
   return n;
 }
 
@@ -742,6 +744,157 @@ LineGraph traceLines(const TriangleMesh& mesh, const Topology& topo, const Param
   return graph;
 }
 
+namespace {
+
+// The cuts of one line of `length`: arc-length positions, about piece_length
+// apart (none for a line shorter than 1.5 pieces; a closed line at least two).
+std::vector<double> cutPositions(const DenseLine& line, double length, double piece_length) {
+  if (!(piece_length > 0) || length < 1.5 * piece_length) return {};
+  const int pieces =
+      std::max(line.closed ? 2 : 1, static_cast<int>(std::lround(length / piece_length)));
+  std::vector<double> at;
+  for (int k = line.closed ? 0 : 1; k < pieces; ++k)
+    at.push_back((k + (line.closed ? 0.5 : 0.0)) * length / pieces);
+  return at;
+}
+
+// Per point of the line, its arc length from the first point.
+std::vector<double> arcLengths(const DenseLine& line) {
+  std::vector<double> s(line.points.size(), 0.0);
+  for (size_t i = 1; i < line.points.size(); ++i)
+    s[i] = s[i - 1] + (line.points[i].position - line.points[i - 1].position).norm();
+  return s;
+}
+
+// Where to cut one line: per cut, the point p such that the cut lies halfway
+// along the segment from point p to point p + 1 (cyclically), the segment
+// nearest the middle of the arc (between two nodes) nearest each position
+// of cutPositions; one cut per arc at most, in order along the line.
+std::vector<int> cutSegments(const DenseLine& line, double piece_length) {
+  const std::vector<double> s = arcLengths(line);
+  const int np = static_cast<int>(line.points.size()), nn = static_cast<int>(line.nodes.size());
+  const double length =
+      s.back() +
+      (line.closed ? (line.points.front().position - line.points.back().position).norm() : 0.0);
+  auto at = [&](int p) { return p < np ? s[p] : length; };  // p == np: a closed line's start again
+  std::vector<int> cuts;
+  int arc = 0;  // the arc from nodes[arc] to nodes[arc + 1] (closed: the last one wraps)
+  for (double target : cutPositions(line, length, piece_length)) {
+    while (arc + 1 < nn && at(line.node_points[arc + 1]) < target) ++arc;
+    const int from = line.node_points[arc];
+    const int to = arc + 1 < nn ? line.node_points[arc + 1] : (line.closed ? np : -1);
+    if (to < 0 || to <= from) break;
+    if (!cuts.empty() && cuts.back() >= from) continue;  // this arc is cut already
+    const double mid = 0.5 * (at(from) + at(to));
+    int best = from;
+    auto distance = [&](int p) { return std::abs(0.5 * (at(p) + at(p + 1)) - mid); };
+    for (int p = from + 1; p < to; ++p)
+      if (distance(p) < distance(best)) best = p;
+    cuts.push_back(best);
+    ++arc;
+  }
+  return cuts;
+}
+
+}  // namespace
+
+int cutLinesIntoPieces(LineGraph* graph, double piece_length) {
+  LineGraph& g = *graph;
+  int joints = 0;
+  const int original = static_cast<int>(g.lines.size());
+  for (int l = 0; l < original; ++l) {
+    if (!g.lines[l].removable || g.lines[l].crease || g.lines[l].family < 0 ||
+        g.lines[l].nodes.size() < 2)
+      continue;
+    const std::vector<int> cuts = cutSegments(g.lines[l], piece_length);
+    const DenseLine whole = g.lines[l];  // g.lines grows below
+    if (cuts.size() < (whole.closed ? 2u : 1u)) continue;
+    const int np = static_cast<int>(whole.points.size());
+    const int nc = static_cast<int>(cuts.size());
+    std::vector<int> old_index(np, -1);  // per point: its index in whole.nodes
+    for (size_t i = 0; i < whole.node_points.size(); ++i) old_index[whole.node_points[i]] = i;
+    // The points in piece order: a closed line from just after its first cut.
+    std::vector<int> order;
+    const int first = whole.closed ? cuts[0] + 1 : 0;
+    for (int q = 0; q < np; ++q) order.push_back((first + q) % np);
+    // Cut c falls after position after[c] of `order`.
+    std::vector<int> after;
+    for (int c = 0; c < nc; ++c) after.push_back((cuts[c] - first + np) % np);
+    if (whole.closed)
+      std::rotate(after.begin(), after.begin() + 1, after.end());  // the first is last
+    std::vector<int> joint_node;
+    for (int c = 0; c < nc; ++c) {
+      const LinePoint& a = whole.points[cuts[c]];
+      const LinePoint& b = whole.points[(cuts[c] + 1) % np];
+      LineNode node;
+      node.kind = NodeKind::Joint;
+      node.position = 0.5 * (a.position + b.position);
+      node.face = a.face;
+      joint_node.push_back(static_cast<int>(g.nodes.size()));
+      g.nodes.push_back(node);
+    }
+    if (whole.closed) std::rotate(joint_node.begin(), joint_node.begin() + 1, joint_node.end());
+    // Piece k holds order[begin_k .. after[k]]; a closed line's pieces each
+    // start and end at a joint, an open one's first starts and its last ends
+    // where the line did.
+    const int pieces = whole.closed ? nc : nc + 1;
+    std::vector<std::pair<int, int>> moved(whole.nodes.size(), {-1, -1});
+    int begin = 0;
+    for (int k = 0; k < pieces; ++k) {
+      const int id = k == 0 ? l : static_cast<int>(g.lines.size());
+      if (k > 0) g.lines.emplace_back();
+      DenseLine piece;
+      piece.family = whole.family;
+      piece.first_piece = l;
+      const int start_joint = whole.closed ? (k + nc - 1) % nc : k - 1;
+      const int end_joint = k < nc ? k : -1;
+      piece.begin = start_joint >= 0 ? LineEnd::Joint : whole.begin;
+      piece.end = end_joint >= 0 ? LineEnd::Joint : whole.end;
+      auto addJoint = [&](int j, int dir) {
+        LineNode& node = g.nodes[j];
+        piece.node_points.push_back(static_cast<int>(piece.points.size()));
+        piece.points.push_back({node.position, node.face, -1, j});
+        node.lines[dir > 0 ? 1 : 0] = id;
+        node.around.push_back({id, static_cast<int>(piece.nodes.size()), dir});
+        piece.nodes.push_back(j);
+      };
+      if (start_joint >= 0) addJoint(joint_node[start_joint], +1);
+      const int end = end_joint >= 0 ? after[end_joint] : np - 1;
+      for (int q = begin; q <= end; ++q) {
+        const LinePoint& pt = whole.points[order[q]];
+        if (pt.node >= 0) {
+          moved[old_index[order[q]]] = {id, static_cast<int>(piece.nodes.size())};
+          piece.node_points.push_back(static_cast<int>(piece.points.size()));
+          piece.nodes.push_back(pt.node);
+        }
+        piece.points.push_back(pt);
+      }
+      if (end_joint >= 0) addJoint(joint_node[end_joint], -1);
+      begin = end + 1;
+      g.lines[id] = std::move(piece);
+    }
+    // The whole line's nodes now lie on its pieces: their directions and
+    // lines follow (once per node: a line crossing itself has two entries).
+    std::unordered_map<int, std::vector<int>> on_line;  // node: its old indices
+    for (size_t i = 0; i < whole.nodes.size(); ++i)
+      on_line[whole.nodes[i]].push_back(static_cast<int>(i));
+    for (const auto& [n, indices] : on_line) {
+      LineNode& node = g.nodes[n];
+      for (NodeDirection& d : node.around)
+        if (d.line == l && moved[d.index].first >= 0) {
+          const std::pair<int, int> to = moved[d.index];
+          d.line = to.first;
+          d.index = to.second;
+        }
+      size_t k = 0;
+      for (int& line : node.lines)
+        if (line == l && k < indices.size()) line = moved[indices[k++]].first;
+    }
+    joints += nc;
+  }
+  return joints;
+}
+
 LineGraphCheck checkLineGraph(const LineGraph& g) {
   LineGraphCheck check;
   for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
@@ -749,6 +902,7 @@ LineGraphCheck checkLineGraph(const LineGraph& g) {
     const size_t want = node.kind == NodeKind::Crossing   ? 4
                         : node.kind == NodeKind::Boundary ? 3
                         : node.kind == NodeKind::Corner   ? 2
+                        : node.kind == NodeKind::Joint    ? 2
                         : node.kind == NodeKind::Singularity
                             ? node.around.size()  // any (0: left unused by a crease corner)
                             : 1;

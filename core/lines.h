@@ -54,12 +54,15 @@ enum class NodeKind : uint8_t {
   Corner,       // a sharp corner of a boundary loop (degree 2, always a vertex)
   Singularity,  // centre of a disk-shaped cluster of singular faces: every line
                 // entering the cluster ends here (any degree, always a vertex)
+  Joint,        // where one piece of a cut line ends and the next begins (degree 2,
+                // never a vertex; gone with either piece: cutLinesIntoPieces)
 };
 
 enum class LineEnd : uint8_t {
   None,      // closed line
   Boundary,  // ends on a mesh boundary
   Singular,  // ends in a singular face of the parameterization
+  Joint,     // ends at a Joint: the next piece of the same line goes on from there
 };
 
 /// One step leaving a node along a line: from line.nodes[index] towards
@@ -102,6 +105,7 @@ struct DenseLine {
   std::vector<LinePoint> points;  // geometry in order (closed: not repeated)
   std::vector<int> nodes;         // node ids in order
   std::vector<int> node_points;   // index in points of each node
+  int first_piece = -1;           // cut into pieces: the index of its first piece; else -1
   double length() const;
 };
 
@@ -111,7 +115,7 @@ struct LineGraph {
   double spacing = 0;
   int inconsistent_faces =
       0;  // regular faces whose crossings did not pair (treated as singular; expect 0)
-  int numInteriorLines() const;
+  int numInteriorLines() const;  // whole removable lines (the pieces of a cut one count once)
   /// Step from a node along a direction: the direction arriving at the next
   /// node, reversed (i.e. leaving that node back along the same arc).
   NodeDirection step(const NodeDirection& d) const;
@@ -149,6 +153,17 @@ std::vector<char> boundaryCorners(const std::vector<Vec3>& loop, double window,
 /// parameterization was computed on) and builds the intersection graph.
 LineGraph traceLines(const TriangleMesh& mesh, const Topology& topology,
                      const Parameterization& param, const LineOptions& options = {});
+
+/// Cuts every removable line that is not a crease line and is longer than
+/// 1.5 × piece_length into pieces of about piece_length (closed lines into at
+/// least two), each cut at a Joint node halfway between two nodes. The
+/// elimination then removes pieces: a whole line is too coarse where it winds
+/// around a part several times (the cells between its turns would close
+/// around the part once it went, so it stayed, however little it mattered).
+/// A piece removed beside a kept one leaves a T where the kept one ends (at
+/// its last crossing). The first piece keeps the line's index; the others
+/// are appended. Returns the number of joints added.
+int cutLinesIntoPieces(LineGraph* graph, double piece_length);
 
 /// Consistency report of a graph (used by the tests): counts of violations.
 struct LineGraphCheck {

@@ -560,6 +560,20 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
   stats_.dense.spacing = spacing;
+  // Whole lines are too coarse a unit to remove where one winds around a
+  // part: the cells between its turns close around the part once it goes,
+  // so the cell guard kept it however little it mattered, and the budget
+  // went from where the surface needs it (the kitten at 1000 vertices kept
+  // the lines of its face and lost those of its ears: RMS 1.34 × the
+  // uniform mode's). Pieces of 16 bucket spacings, over the 63 anisotropic
+  // rows of the real meshes at 1000-4000 vertices (whole lines; 8, 12, 16,
+  // 24, 32): RMS geometric mean 1; 0.954, 0.848, 0.855, 0.885, 0.903 ×, rows
+  // worse than uniform 7; 5, 1, 1, 2, 1, quads 96.1; 91.7, 92.7, 93.5, 94.6,
+  // 95.1 % without a T-junction cost; with it (EliminationOptions), 16 gives
+  // RMS 0.860 ×, 1 row worse than uniform, 94.6 % quads (BENCHMARKS.md,
+  // session 22).
+  if (options.line_piece_length > 0)
+    cutLinesIntoPieces(&dense.graph, options.line_piece_length * output_spacing);
 
   startInputTree();  // on a second thread during the bad-cell search and the elimination
   // The elimination's cell guard needs the dense cells and which are bad: that search counts
@@ -580,6 +594,10 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   stats_.timings_ms["elimination"] = elapsedMs(start);
   extractForTarget(target);
 }
+
+// Prefixes whose count is within this share of the wanted one are as good
+// (the search below stops within it): the fewest T-junctions win.
+constexpr double kPrefixWindow = 0.025;
 
 Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   const EliminationSequence& sequence = sequence_;
@@ -615,13 +633,30 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   //    --quads-only multiplies the count by its midpoints. The first
   //    correction takes that model from the first try, the second the secant
   //    through both (halfway where the corrected prefix is worse).
+  //    Of the prefixes within kPrefixWindow of the count, the one with the
+  //    fewest T-junctions (pieces of cut lines gone beside kept ones), the
+  //    nearest of those: a line half removed at the end of the budget leaves
+  //    two (a torus's grid came back with 6 irregular vertices at 600).
   auto prefixFor = [&](double count) {
     int p = 0;
     while (p < last && sequence.vertex_count[p + 1] >= count) ++p;
     if (p < last &&
         std::abs(sequence.vertex_count[p + 1] - count) < std::abs(sequence.vertex_count[p] - count))
       ++p;
-    return p;
+    if (sequence.t_junctions.size() != sequence.vertex_count.size()) return p;
+    const double window = kPrefixWindow * count;
+    int best = p;
+    auto better = [&](int q) {
+      const int tq = sequence.t_junctions[q], tb = sequence.t_junctions[best];
+      return tq != tb ? tq < tb
+                      : std::abs(sequence.vertex_count[q] - count) <
+                            std::abs(sequence.vertex_count[best] - count);
+    };
+    for (int q = p; q >= 0 && sequence.vertex_count[q] <= count + window; --q)
+      if (better(q)) best = q;
+    for (int q = p; q <= last && sequence.vertex_count[q] >= count - window; ++q)
+      if (better(q)) best = q;
+    return best;
   };
   auto linesCountFor = [&](const Candidate& c, int p, int previous_p, int previous_vertices) {
     const double lines = sequence.vertex_count[p];

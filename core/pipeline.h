@@ -39,6 +39,10 @@ struct RemeshOptions {
   double alpha_v = 0.5;       // weight of the volume term (default 0.5)
   double max_aspect = 16.0;   // elimination guard: longest face side / shortest
   double dense_factor = 4.0;  // anisotropic: dense lines have this × the budget's vertices
+  // Anisotropic: the elimination removes pieces of the dense lines about
+  // this many spacings of a uniform mesh of the bucket's size long
+  // (cutLinesIntoPieces, lines.h), not whole lines; 0 = whole lines. Default 16.
+  double line_piece_length = 16.0;
   // The working mesh (working_mesh.h) resolves the dense spacing s: its edges
   // are at most m·s/2, with m the smallest of 1…4 that keeps it within this
   // many triangles (the parameterization then runs at m·s and multiplies its

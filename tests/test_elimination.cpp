@@ -378,3 +378,54 @@ TEST(Elimination, CellGuardKeepsEveryPrefixADiskMeshWithExactCounts) {
   const auto [free_valid, free_checked] = prefixesValid(free_order, false);
   EXPECT_LT(free_valid, free_checked);
 }
+
+TEST(Elimination, LinePiecesAreRemovedOneByOneWithExactCountsAndTJunctions) {
+  // The square with a hole and lines at 45°, each line cut into pieces of
+  // 0.3 (about 7 spacings): the mesh of all pieces is the mesh of the whole
+  // lines (a joint is never a vertex), and every prefix of the guarded order
+  // is a valid mesh whose vertex count the sequence knows, also where a piece
+  // went and its neighbour stayed (a T at the neighbour's last crossing).
+  const aq::TriangleMesh m = squareWithHole(40);
+  const aq::Topology topo(m);
+  const aq::CrossField field = aq::test::analyticField(
+      m, topo, [](const aq::Vec3&, const aq::Vec3&) { return aq::Vec3(1, 1, 0); });
+  aq::test::QuadRun run = aq::test::runQuad(m, field, 0.04);
+  const int whole_lines = static_cast<int>(run.graph.lines.size());
+  const int interior_lines = run.graph.numInteriorLines();
+  aq::LineGraph cut = run.graph;
+  const int joints = aq::cutLinesIntoPieces(&cut, 0.3);
+  ASSERT_GT(joints, 20);
+  EXPECT_EQ(static_cast<int>(cut.lines.size()), whole_lines + joints);
+  EXPECT_EQ(cut.numInteriorLines(), interior_lines);
+  EXPECT_TRUE(aq::checkLineGraph(cut).valid());
+  for (const aq::DenseLine& line : cut.lines)
+    if (line.first_piece >= 0) EXPECT_LE(line.length(), 0.3 * 1.5 + 0.1);
+  aq::ExtractOptions record;
+  record.record_cells = true;
+  const aq::Extraction dense = aq::extractMesh(cut, {}, record);
+  EXPECT_EQ(dense.mesh.numVertices(), run.extraction.mesh.numVertices());
+  EXPECT_EQ(dense.mesh.numFaces(), run.extraction.mesh.numFaces());
+  const aq::CellDefects defects = aq::findCellDefects(cut, m, topo, dense);
+  aq::EliminationOptions guarded;
+  guarded.cells = &dense.cells;
+  guarded.bad_cells = &defects.bad;
+  const aq::EliminationSequence seq = aq::eliminateLines(cut, guarded);
+  ASSERT_GT(seq.order.size(), 40u);
+  int with_t = 0;
+  for (int p = 0; p <= static_cast<int>(seq.order.size()); p += 3) {
+    const std::vector<char> keep = seq.keepMask(p, cut.lines.size());
+    const aq::Extraction e = aq::extractMesh(cut, keep);
+    const aq::PolygonMeshCheck c = aq::checkPolygonMesh(e.mesh);
+    EXPECT_TRUE(c.valid() && c.euler_characteristic == 0 && c.boundary_loops == 2 &&
+                c.components == 1)
+        << "prefix " << p;
+    EXPECT_EQ(seq.vertex_count[p], e.mesh.numVertices()) << "prefix " << p;
+    // A joint between a kept and a removed piece.
+    for (const aq::LineNode& node : cut.nodes)
+      if (node.kind == aq::NodeKind::Joint && keep[node.lines[0]] != keep[node.lines[1]]) {
+        ++with_t;
+        break;
+      }
+  }
+  EXPECT_GT(with_t, 0);
+}

@@ -270,6 +270,7 @@ class LiveGraph {
                    cell_nodes_[b].end(), std::back_inserter(merged));
     cell_nodes_[a] = std::move(merged);
     cell_nodes_[b] = {};
+    cell_moments_[a].add(cell_moments_[b]);
   }
   // One arc between the cells of dense cycles x and y goes.
   void dropArc(int x, int y) {
@@ -341,6 +342,14 @@ class LiveGraph {
       cell_nodes_[c].erase(std::unique(cell_nodes_[c].begin(), cell_nodes_[c].end()),
                            cell_nodes_[c].end());
     }
+    cell_moments_.assign(nc, {});
+    for (int c = 0; c < nc; ++c)
+      for (int u : cell_nodes_[c]) {
+        const Vec3& p = g_.nodes[u].position;
+        cell_moments_[c].n += 1;
+        cell_moments_[c].sum += p;
+        cell_moments_[c].outer += p * p.transpose();
+      }
     cell_bad_.assign(nc, 0);
     if (options_.bad_cells)
       for (int c = 0; c < nc && c < static_cast<int>(options_.bad_cells->size()); ++c)
@@ -527,6 +536,35 @@ class LiveGraph {
     return false;
   }
 
+  // How far from flat the cells that removing l joins would be: the
+  // largest RMS distance of a joined cell's dense corners from their
+  // best-fitting plane, in dense arc lengths (l's own arcs only).
+  double joinedBulge(int l) const {
+    std::unordered_map<int, int> parent;  // scratch union over the current cells
+    auto root = [&](int c) {
+      c = findCell(c);
+      for (auto it = parent.find(c); it != parent.end(); it = parent.find(c)) c = it->second;
+      return c;
+    };
+    std::vector<int> members;
+    forEachAlive(l, [&](int i) {
+      if (nextIndex(l, i) < 0 || !arc_alive_[line_start_[l] + i]) return;
+      const auto [left, right] = arcSides(l, i);
+      if (left < 0 || right < 0) return;
+      members.push_back(findCell(left));
+      members.push_back(findCell(right));
+      const int a = root(left), b = root(right);
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    });
+    std::sort(members.begin(), members.end());
+    members.erase(std::unique(members.begin(), members.end()), members.end());
+    std::unordered_map<int, Moments> joined;
+    for (int c : members) joined[root(c)].add(cell_moments_[c]);
+    double worst = 0;
+    for (const auto& entry : joined) worst = std::max(worst, entry.second.planeDeviation());
+    return worst / unit_;
+  }
+
   // Joins the cells across l's live arcs and drops the arcs.
   void joinAcross(int l) {
     const DenseLine& line = g_.lines[l];
@@ -705,6 +743,27 @@ class LiveGraph {
   // Per cell (root): the nodes on its border, sorted (some may have
   // stopped being nodes since): where two cells that a removal joins meet.
   std::vector<std::vector<int>> cell_nodes_;
+  // Per cell (root): the moments of its corner nodes (count, sum, sum of
+  // outer products), for the flatness of joined cells.
+  struct Moments {
+    double n = 0;
+    Vec3 sum = Vec3::Zero();
+    Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+    void add(const Moments& o) {
+      n += o.n;
+      sum += o.sum;
+      outer += o.outer;
+    }
+    // RMS distance of the points from their best-fitting plane.
+    double planeDeviation() const {
+      if (n < 3) return 0.0;
+      const Vec3 mean = sum / n;
+      const Eigen::Matrix3d cov = outer / n - mean * mean.transpose();
+      const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(cov, Eigen::EigenvaluesOnly);
+      return std::sqrt(std::max(eig.eigenvalues()[0], 0.0));
+    }
+  };
+  std::vector<Moments> cell_moments_;
   std::vector<int> prune_;
 };
 
@@ -745,6 +804,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     double error;
     int line;
     int version;
+    double bulge;  // the bulge cost in `error`
     // A min-heap on (crease, error), ties by line id (deterministic).
     bool operator<(const Entry& o) const {
       if (crease != o.crease) return crease;
@@ -758,7 +818,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
   int removable = 0;
   for (int l = 0; l < nl; ++l)
     if (graph.lines[l].removable) {
-      queue.push({last_tier[l] != 0, live.error(l), l, 0});
+      queue.push({last_tier[l] != 0, live.error(l), l, 0, 0.0});
       ++removable;
     }
   EliminationSequence seq;
@@ -768,6 +828,16 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     const Entry top = queue.top();
     queue.pop();
     if (top.version != version[top.line] || !live.kept(top.line)) continue;
+    // The bulge cost depends on cells that removals elsewhere keep joining:
+    // it is priced when a line comes up, and a line whose cost grew since
+    // goes back into the queue at its new price.
+    if (options.bulge_cost > 0 && live.guarded() && !top.crease) {
+      const double bulge = options.bulge_cost * live.joinedBulge(top.line);
+      if (bulge > top.bulge + 1e-12) {
+        queue.push({top.crease, top.error - top.bulge + bulge, top.line, top.version, bulge});
+        continue;
+      }
+    }
     if (!live.removalAllowed(top.line)) {
       ++seq.blocked;
       continue;  // re-queued if its neighbourhood changes later
@@ -780,7 +850,7 @@ EliminationSequence eliminateLines(const LineGraph& graph, const EliminationOpti
     seq.vertex_count.push_back(live.vertexCount());
     for (int m : touched) {
       if (!live.kept(m) || !graph.lines[m].removable) continue;
-      queue.push({last_tier[m] != 0, live.error(m), m, ++version[m]});
+      queue.push({last_tier[m] != 0, live.error(m), m, ++version[m], 0.0});
     }
     if (progress && seq.order.size() % 64 == 0)
       progress(double(seq.order.size()) / std::max(removable, 1));

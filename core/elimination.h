@@ -77,6 +77,17 @@ struct EliminationOptions {
   // at most this (normalized units²; the repair replaces the whole joined
   // cell); 0: a bad cell never joins (default).
   double max_bad_area = 0.0;
+  // With the cell guard: added to E(L) per mean dense arc length that the
+  // cells its removal joins lie off a plane (the RMS distance of a joined
+  // cell's dense corners from their best-fitting one). A flat face spanning
+  // a tip or a tight bend cuts it off, which the RMS error hardly sees and
+  // the Hausdorff distance does (spot at 1000 vertices: Hausdorff 0.0194 →
+  // 0.0100). Over the 63 anisotropic rows of the real meshes (0, 0.1, 0.15,
+  // 0.2, 0.3, 0.6): RMS 1, 0.971, 0.968, 0.971, 0.965, 0.969 ×, Hausdorff
+  // 1, 0.941, 0.932, 0.921, 0.921, 0.892 ×, pairs whose Hausdorff is worse
+  // than uniform's 8, 5, 5, 5, 6, 6. 0 = none (default); RemeshOptions'
+  // default is 0.15.
+  double bulge_cost = 0.0;
   // Added to E(L) of a piece of a cut line (cutLinesIntoPieces) per
   // T-junction its removal makes (a neighbouring piece stays), taken off per
   // one it undoes (a neighbouring piece went already): a line that began to

@@ -377,6 +377,9 @@ void Pipeline::restoreGraph(InstalledGraph&& installed) {
   dense_extraction_ = std::move(installed.dense_extraction);
   cell_defects_ = std::move(installed.defects);
   stats_.dense.lines = graph_.numInteriorLines();
+  stats_.dense.pieces =
+      static_cast<int>(std::count_if(graph_.lines.begin(), graph_.lines.end(),
+                                     [](const DenseLine& line) { return line.removable; }));
   stats_.dense.nodes = static_cast<int>(graph_.nodes.size());
 }
 
@@ -589,6 +592,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   eo.cells = &dense_extraction_.cells;
   eo.bad_cells = &cell_defects_.bad;
   eo.max_bad_area = kMaxBadCellArea * area / bucket;
+  eo.bulge_cost = options.bulge_cost;
   sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
   progress("elimination", 1.0);
   stats_.timings_ms["elimination"] = elapsedMs(start);

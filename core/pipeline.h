@@ -43,6 +43,10 @@ struct RemeshOptions {
   // this many spacings of a uniform mesh of the bucket's size long
   // (cutLinesIntoPieces, lines.h), not whole lines; 0 = whole lines. Default 16.
   double line_piece_length = 16.0;
+  // Anisotropic: the price of joining bent cells in the elimination, per
+  // dense arc length of their distance from a plane
+  // (EliminationOptions::bulge_cost); 0 = none. Default 0.15.
+  double bulge_cost = 0.15;
   // The working mesh (working_mesh.h) resolves the dense spacing s: its edges
   // are at most m·s/2, with m the smallest of 1…4 that keeps it within this
   // many triangles (the parameterization then runs at m·s and multiplies its

@@ -36,6 +36,7 @@ std::string Statistics::toJson(int indent) const {
                   {"flipped_faces", r.flipped_faces},
                   {"unreferenced_vertices", r.unreferenced_vertices}}}};
   j["dense"] = {{"lines", dense.lines},
+                {"pieces", dense.pieces},
                 {"nodes", dense.nodes},
                 {"spacing", dense.spacing},
                 {"working_mesh_faces", working_mesh_faces}};

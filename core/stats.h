@@ -26,11 +26,12 @@ struct Statistics {
     RepairReport repairs;
   } input;
   struct Dense {
-    int lines = 0;
+    int lines = 0;   // whole interior lines
+    int pieces = 0;  // the removable pieces they are cut into (lines when not cut)
     int nodes = 0;
     double spacing = 0;  // relative to the bounding-box diagonal
   } dense;
-  int eliminated_lines = 0;
+  int eliminated_lines = 0;    // removed pieces (of dense.pieces)
   int working_mesh_faces = 0;  // triangles of the working mesh the lines were traced on
   int singularities = 0;
   std::vector<double> singularity_indices;  // index of each singularity (±1/4, ...)

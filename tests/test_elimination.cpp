@@ -332,16 +332,26 @@ aq::TriangleMesh squareWithHole(int n) {
   return out;
 }
 
+// The square with a hole and dense lines at 45° to its sides.
+struct DiagonalSquare {
+  aq::TriangleMesh mesh = squareWithHole(40);
+  aq::Topology topo{mesh};
+  aq::test::QuadRun run = aq::test::runQuad(
+      mesh,
+      aq::test::analyticField(mesh, topo,
+                              [](const aq::Vec3&, const aq::Vec3&) { return aq::Vec3(1, 1, 0); }),
+      0.04);
+};
+
 }  // namespace
 
 TEST(Elimination, CellGuardKeepsEveryPrefixADiskMeshWithExactCounts) {
   // Lines at 45° to the square's sides, dense: without the guard the greedy
   // order swallows the hole into a cell (an annulus) long before it ends.
-  const aq::TriangleMesh m = squareWithHole(40);
-  const aq::Topology topo(m);
-  const aq::CrossField field = aq::test::analyticField(
-      m, topo, [](const aq::Vec3&, const aq::Vec3&) { return aq::Vec3(1, 1, 0); });
-  const aq::test::QuadRun run = aq::test::runQuad(m, field, 0.04);
+  const DiagonalSquare square;
+  const aq::TriangleMesh& m = square.mesh;
+  const aq::Topology& topo = square.topo;
+  const aq::test::QuadRun& run = square.run;
   ASSERT_TRUE(run.check.valid());
   ASSERT_EQ(run.check.euler_characteristic, 0);
   ASSERT_EQ(run.check.boundary_loops, 2);
@@ -379,17 +389,38 @@ TEST(Elimination, CellGuardKeepsEveryPrefixADiskMeshWithExactCounts) {
   EXPECT_LT(free_valid, free_checked);
 }
 
+TEST(Elimination, TheBulgeCostIsZeroOnAPlane) {
+  // Every joined cell of a flat square lies in its plane: the bulge cost
+  // changes nothing, whatever its weight (it is priced on the real cells).
+  const DiagonalSquare square;
+  const aq::TriangleMesh& m = square.mesh;
+  const aq::Topology& topo = square.topo;
+  const aq::test::QuadRun& run = square.run;
+  aq::ExtractOptions record;
+  record.record_cells = true;
+  const aq::Extraction dense = aq::extractMesh(run.graph, {}, record);
+  const aq::CellDefects defects = aq::findCellDefects(run.graph, m, topo, dense);
+  aq::EliminationOptions guarded;
+  guarded.cells = &dense.cells;
+  guarded.bad_cells = &defects.bad;
+  const aq::EliminationSequence free_order = aq::eliminateLines(run.graph, guarded);
+  guarded.bulge_cost = 10.0;
+  const aq::EliminationSequence priced = aq::eliminateLines(run.graph, guarded);
+  ASSERT_GT(free_order.order.size(), 20u);
+  EXPECT_EQ(priced.order, free_order.order);
+  EXPECT_EQ(priced.vertex_count, free_order.vertex_count);
+}
+
 TEST(Elimination, LinePiecesAreRemovedOneByOneWithExactCountsAndTJunctions) {
   // The square with a hole and lines at 45°, each line cut into pieces of
   // 0.3 (about 7 spacings): the mesh of all pieces is the mesh of the whole
   // lines (a joint is never a vertex), and every prefix of the guarded order
   // is a valid mesh whose vertex count the sequence knows, also where a piece
   // went and its neighbour stayed (a T at the neighbour's last crossing).
-  const aq::TriangleMesh m = squareWithHole(40);
-  const aq::Topology topo(m);
-  const aq::CrossField field = aq::test::analyticField(
-      m, topo, [](const aq::Vec3&, const aq::Vec3&) { return aq::Vec3(1, 1, 0); });
-  aq::test::QuadRun run = aq::test::runQuad(m, field, 0.04);
+  const DiagonalSquare square;
+  const aq::TriangleMesh& m = square.mesh;
+  const aq::Topology& topo = square.topo;
+  const aq::test::QuadRun& run = square.run;
   const int whole_lines = static_cast<int>(run.graph.lines.size());
   const int interior_lines = run.graph.numInteriorLines();
   aq::LineGraph cut = run.graph;
@@ -399,7 +430,9 @@ TEST(Elimination, LinePiecesAreRemovedOneByOneWithExactCountsAndTJunctions) {
   EXPECT_EQ(cut.numInteriorLines(), interior_lines);
   EXPECT_TRUE(aq::checkLineGraph(cut).valid());
   for (const aq::DenseLine& line : cut.lines)
-    if (line.first_piece >= 0) EXPECT_LE(line.length(), 0.3 * 1.5 + 0.1);
+    if (line.first_piece >= 0) {
+      EXPECT_LE(line.length(), 0.3 * 1.5 + 0.1);
+    }
   aq::ExtractOptions record;
   record.record_cells = true;
   const aq::Extraction dense = aq::extractMesh(cut, {}, record);

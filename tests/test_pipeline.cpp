@@ -67,6 +67,37 @@ TEST(AnisotropicPipeline, BeatsUniformOnFandisk) {
   }
 }
 
+// Issue 18: a flat face across a tip cuts it off, which the RMS hardly sees
+// and the Hausdorff distance does. With the bulge cost the elimination
+// joins bent cells late.
+TEST(AnisotropicPipeline, BentCellsJoinLateAndTheHausdorffDistanceFalls) {
+  auto hausdorff = [](const aq::TriangleMesh& mesh, int budget, double bulge) {
+    aq::Pipeline p;
+    p.loadSoup(mesh, "shape");
+    aq::RemeshOptions options;
+    options.target_vertices = budget;
+    options.bulge_cost = bulge;
+    p.remesh(options);
+    expectSameTopologyAsInput(p, "bulge cost");
+    EXPECT_NEAR(p.statistics().output.vertices, budget, 0.05 * budget);
+    return p.statistics().error.hausdorff;
+  };
+  // A spindle (semi-axes 6, 1, 1): its tips are bent both ways, its middle
+  // only around the axis. Without the bulge cost the lines around a tip may
+  // go early and a flat face caps it: at 300 vertices, Hausdorff 0.0179
+  // against 0.0116 with it; at 200 and 500 both keep the tips.
+  const aq::TriangleMesh spindle = aq::shapes::ellipsoid(6, 1, 1, 5);
+  for (int budget : {200, 300, 500}) {
+    const double free = hausdorff(spindle, budget, 0.0), priced = hausdorff(spindle, budget, 0.15);
+    std::printf("spindle @%d: Hausdorff %.5f free, %.5f with the bulge cost\n", budget, free,
+                priced);
+    EXPECT_LE(priced, 1.02 * free) << "budget " << budget;
+    if (budget == 300) {
+      EXPECT_LT(priced, 0.8 * free);
+    }
+  }
+}
+
 // Issue 18: both weights of E(L) matter at their defaults, and the metric
 // does not depend on the model's units.
 TEST(AnisotropicPipeline, VolumeWeightChangesTheMeshAndScaleDoesNot) {

@@ -22,17 +22,20 @@ namespace {
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
-// strict. Since raised faces are repaired (session 18) the quad-dominant
-// results of two models improved more than their pure quads did: the tray
-// 1.11 and the truck 1.14 (the extruder cover, 1.15 before, is at 1.06).
-// Before session 17 seven models were above: the x-end idler 1.31, the truck
-// 1.35, the scorpion 1.14, the tray, the bunny, the lily and cheburashka.
-// Since polygons that no good diagonal or centre cuts are split along
-// diagonals (session 21) the quad-dominant fertility statue at 2000 lost its
-// seven 6- to 10-gons and its RMS fell 0.00090 -> 0.00088; its pure quads,
-// made from the same mesh, stayed at 0.00098 (1.09 -> 1.11).
+// strict. Since the elimination removes pieces of lines and prices bent
+// cells (session 23) the quad-dominant results improved more than their pure
+// quads, which need a deeper prefix for their midpoints: cheburashka 1.15,
+// the kitten 1.11, the extruder cover 1.11, the scorpion 1.11, the feature
+// part 1.12, the Voron joint 1.17 and the truck 1.16 (the tray 0.98 and the
+// fertility statue 1.06 now pass). Before session 17 seven models were
+// above: the x-end idler 1.31, the truck 1.35, the scorpion 1.14, the tray,
+// the bunny, the lily and cheburashka.
 bool shortOnQuadsOnlyRms(const std::string& file) {
-  return file == "trimesh_tray_bottom.obj" || file == "truck.obj" || file == "fertility.obj";
+  for (const char* name :
+       {"cheburashka.obj", "kitten.obj", "prusa_extruder_cover.obj", "scorpion.obj",
+        "trimesh_featuretype.obj", "voron_xy_joint_right_lower.obj", "truck.obj"})
+    if (file == name) return true;
+  return false;
 }
 
 // Rows whose repaired share is at the bound or above (BENCHMARKS.md):

@@ -211,7 +211,8 @@ function renderStats(stats, summary) {
     row('nodes', fmt(stats.dense.nodes));
     row('spacing', fmt(stats.dense.spacing, 4));
     if (stats.dense.working_mesh_faces > 0) row('working mesh triangles', fmt(stats.dense.working_mesh_faces));
-    row('eliminated lines', fmt(stats.eliminated_lines));
+    if (stats.dense.pieces > stats.dense.lines) row('line pieces', fmt(stats.dense.pieces));
+    row('eliminated pieces', fmt(stats.eliminated_lines));
     row('singularities', fmt(stats.singularities));
     const cr = stats.input.creases;
     if (cr && cr.count > 0)

@@ -82,7 +82,7 @@ struct EliminationOptions {
   // cell's dense corners from their best-fitting one). A flat face spanning
   // a tip or a tight bend cuts it off, which the RMS error hardly sees and
   // the Hausdorff distance does (spot at 1000 vertices: Hausdorff 0.0194 →
-  // 0.0100). Over the 63 anisotropic rows of the real meshes (0, 0.1, 0.15,
+  // 0.0134). Over the 63 anisotropic rows of the real meshes (0, 0.1, 0.15,
   // 0.2, 0.3, 0.6): RMS 1, 0.971, 0.968, 0.971, 0.965, 0.969 ×, Hausdorff
   // 1, 0.941, 0.932, 0.921, 0.921, 0.892 ×, pairs whose Hausdorff is worse
   // than uniform's 8, 5, 5, 5, 6, 6. 0 = none (default); RemeshOptions'

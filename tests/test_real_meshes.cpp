@@ -69,68 +69,88 @@ void checkQuadsOnly(aq::Pipeline& pipeline, aq::RemeshOptions options, const std
   }
 }
 
-using Param = std::tuple<const char*, aq::RemeshMode>;
+std::string paramName(const ::testing::TestParamInfo<const char*>& info) {
+  return aq::test::modelTestName(info.param);
+}
 
-class RealMesh : public ::testing::TestWithParam<Param> {};
+struct BudgetResult {
+  int vertices = 0;
+  double rms = 0;
+};
 
-std::string paramName(const ::testing::TestParamInfo<Param>& info) {
-  const std::string name = aq::test::modelTestName(std::get<0>(info.param));
-  return name + (std::get<1>(info.param) == aq::RemeshMode::Uniform ? "_uniform" : "_anisotropic");
+// One model at one budget in one mode: the checks of issue 15 (and 19's
+// quads-only at 2000 anisotropically).
+BudgetResult checkBudget(aq::Pipeline& pipeline, const std::string& file, aq::RemeshMode mode,
+                         int target) {
+  aq::RemeshOptions options;
+  options.mode = mode;
+  options.target_vertices = target;
+  pipeline.remesh(options);
+  const aq::Statistics& s = pipeline.statistics();
+  const std::string what = file + " @" + std::to_string(target) + " " + s.mode;
+  aq::test::expectSameTopologyAsInput(pipeline, what);
+  EXPECT_EQ(s.output.note.find("input triangles returned"), std::string::npos) << what;
+  const double quads = s.output.faces ? double(s.output.quads) / s.output.faces : 0.0;
+  EXPECT_GE(quads, 0.85) << what << ": " << s.output.note;
+  EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << what << ": " << s.output.note;
+  // Repairs are local: a small share of the surface.
+  const bool repair_short = shortOnRepairedShare(file, target, mode);
+  if (aq::test::strictAcceptance() || !repair_short) {
+    EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
+  }
+  // Issue 15: the printer parts' fields at 2000 vertices hold fewer than 150
+  // singularities (the extruder cover had 190 uniformly while a surface with
+  // a boundary lost its averaged tangent planes on a fine working mesh).
+  if (target == 2000 && (file.rfind("prusa_", 0) == 0 || file.rfind("voron_", 0) == 0)) {
+    EXPECT_LT(s.singularities, 150) << what;
+  }
+  std::printf(
+      "%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
+      "(%.3f of the area), RMS %.5f%s\n",
+      what.c_str(), s.output.vertices, 100 * quads, s.singularities, s.output.repaired_cells,
+      s.output.repaired_area_fraction, s.error.rms, repair_short ? "  SHORT" : "");
+  const BudgetResult result{s.output.vertices, s.error.rms};
+  if (mode == aq::RemeshMode::Anisotropic && target == 2000)
+    checkQuadsOnly(pipeline, options, file);
+  return result;
 }
 
 }  // namespace
 
-TEST_P(RealMesh, QuadMeshWithTheInputsTopologyAtEveryBudget) {
-  const auto [file, mode] = GetParam();
+class RealMesh : public ::testing::TestWithParam<const char*> {};
+
+// Every shared model at 1000, 2000 and 4000 vertices in both modes (issue
+// 15), and the anisotropic mode's error below the uniform one's at the same
+// vertex count (issue 18; the RMS error of a surface falls about as 1 / the
+// vertex count, so the two are compared as RMS × vertices).
+TEST_P(RealMesh, QuadMeshesWithTheInputsTopologyAndAnisotropicBeatsUniform) {
+  const std::string file = GetParam();
   AQ_REQUIRE_SHARED_MODEL(path, file);
   aq::Pipeline pipeline;
   pipeline.loadFile(path);
-  int singularities[3] = {0, 0, 0};
   const int kBudgets[3] = {1000, 2000, 4000};
+  BudgetResult results[2][3];
+  int singularities[2][3] = {};
+  for (int m = 0; m < 2; ++m)
+    for (int i = 0; i < 3; ++i) {
+      const aq::RemeshMode mode = m == 0 ? aq::RemeshMode::Anisotropic : aq::RemeshMode::Uniform;
+      results[m][i] = checkBudget(pipeline, file, mode, kBudgets[i]);
+      singularities[m][i] = pipeline.statistics().singularities;
+    }
   for (int i = 0; i < 3; ++i) {
-    const int target = kBudgets[i];
-    aq::RemeshOptions options;
-    options.mode = mode;
-    options.target_vertices = target;
-    pipeline.remesh(options);
-    const aq::Statistics& s = pipeline.statistics();
-    const std::string what = std::string(file) + " @" + std::to_string(target) + " " + s.mode;
-    aq::test::expectSameTopologyAsInput(pipeline, what);
-    EXPECT_EQ(s.output.note.find("input triangles returned"), std::string::npos) << what;
-    const double quads = s.output.faces ? double(s.output.quads) / s.output.faces : 0.0;
-    EXPECT_GE(quads, 0.85) << what << ": " << s.output.note;
-    EXPECT_NEAR(s.output.vertices, target, 0.05 * target) << what << ": " << s.output.note;
-    // Repairs are local: a small share of the surface.
-    const bool repair_short = shortOnRepairedShare(file, target, mode);
-    if (aq::test::strictAcceptance() || !repair_short) {
-      EXPECT_LT(s.output.repaired_area_fraction, 0.25) << what;
-    }
-    singularities[i] = s.singularities;
-    // Issue 15: the printer parts' fields at 2000 vertices hold fewer than 150
-    // singularities (the extruder cover had 190 uniformly while a surface with
-    // a boundary lost its averaged tangent planes on a fine working mesh).
-    const std::string name = file;
-    if (target == 2000 && (name.rfind("prusa_", 0) == 0 || name.rfind("voron_", 0) == 0)) {
-      EXPECT_LT(s.singularities, 150) << what;
-    }
-    std::printf(
-        "%-34s %5d vertices, %5.1f %% quads, %4d singularities, %3d repaired cells "
-        "(%.3f of the area), RMS %.5f%s\n",
-        what.c_str(), s.output.vertices, 100 * quads, s.singularities, s.output.repaired_cells,
-        s.output.repaired_area_fraction, s.error.rms, repair_short ? "  SHORT" : "");
-    if (mode == aq::RemeshMode::Anisotropic && target == 2000)
-      checkQuadsOnly(pipeline, options, file);
+    const BudgetResult& a = results[0][i];
+    const BudgetResult& u = results[1][i];
+    EXPECT_LT(a.rms * a.vertices, u.rms * u.vertices)
+        << file << " @" << kBudgets[i] << ": anisotropic RMS " << a.rms << " at " << a.vertices
+        << " vertices, uniform " << u.rms << " at " << u.vertices;
   }
   // A field at the output's scale: fewer singularities for fewer vertices.
   if (aq::test::strictAcceptance()) {
-    EXPECT_LE(singularities[0], singularities[2]) << file;
+    for (int m = 0; m < 2; ++m) EXPECT_LE(singularities[m][0], singularities[m][2]) << file;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(SharedModels, RealMesh,
-                         ::testing::Combine(::testing::ValuesIn(aq::test::sharedModelFiles()),
-                                            ::testing::Values(aq::RemeshMode::Anisotropic,
-                                                              aq::RemeshMode::Uniform)),
+INSTANTIATE_TEST_SUITE_P(SharedModels, RealMesh, ::testing::ValuesIn(aq::test::sharedModelFiles()),
                          paramName);
 
 // A failed patch grows where it failed. The genus-23 tray between the

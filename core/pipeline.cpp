@@ -575,8 +575,9 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // 95.1 % without a T-junction cost; with it (EliminationOptions), 16 gives
   // RMS 0.860 ×, 1 row worse than uniform, 94.6 % quads (BENCHMARKS.md,
   // session 22).
-  if (options.line_piece_length > 0)
-    cutLinesIntoPieces(&dense.graph, options.line_piece_length * output_spacing);
+  const double piece_length =
+      options.quads_only ? options.quads_only_piece_length : options.line_piece_length;
+  if (piece_length > 0) cutLinesIntoPieces(&dense.graph, piece_length * output_spacing);
 
   startInputTree();  // on a second thread during the bad-cell search and the elimination
   // The elimination's cell guard needs the dense cells and which are bad: that search counts

@@ -43,6 +43,13 @@ struct RemeshOptions {
   // this many spacings of a uniform mesh of the bucket's size long
   // (cutLinesIntoPieces, lines.h), not whole lines; 0 = whole lines. Default 16.
   double line_piece_length = 16.0;
+  // The same with quads_only. Pure quads join the odd faces by midpoints, so
+  // they need a deeper prefix; shorter pieces give it more to choose from:
+  // over the 63 anisotropic rows of the real meshes (pieces of 6, 8, 10, 12,
+  // 16, 24, 32), pure-quad RMS 1.066, 0.972, 0.969, 0.981, 1, 1.038, 1.066 ×,
+  // rows within 10 % of the quad-dominant RMS 84, 101, 104, 103, 93, 82, 67
+  // of 126 (BENCHMARKS.md, session 23). Default 10.
+  double quads_only_piece_length = 10.0;
   // Anisotropic: the price of joining bent cells in the elimination, per
   // dense arc length of their distance from a plane
   // (EliminationOptions::bulge_cost); 0 = none. Default 0.15.

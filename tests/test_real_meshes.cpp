@@ -24,16 +24,17 @@ namespace {
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
 // strict. Since the elimination removes pieces of lines and prices bent
 // cells (session 23) the quad-dominant results improved more than their pure
-// quads, which need a deeper prefix for their midpoints: cheburashka 1.15,
-// the kitten 1.11, the extruder cover 1.11, the scorpion 1.11, the feature
-// part 1.12, the Voron joint 1.17 and the truck 1.16 (the tray 0.98 and the
-// fertility statue 1.06 now pass). Before session 17 seven models were
-// above: the x-end idler 1.31, the truck 1.35, the scorpion 1.14, the tray,
-// the bunny, the lily and cheburashka.
+// quads, which need a deeper prefix for their midpoints; with pieces of 10
+// spacings for pure quads: the fertility statue 1.12, the plate with holes
+// 1.19, the skull 1.10, the scorpion 1.11 and the truck 1.10 (with pieces of
+// 16, seven models: cheburashka 1.15, the kitten, the extruder cover and the
+// scorpion 1.11, the feature part 1.12, the Voron joint 1.17, the truck
+// 1.16). Before session 17 seven models were above: the x-end idler 1.31,
+// the truck 1.35, the scorpion 1.14, the tray, the bunny, the lily and
+// cheburashka.
 bool shortOnQuadsOnlyRms(const std::string& file) {
   for (const char* name :
-       {"cheburashka.obj", "kitten.obj", "prusa_extruder_cover.obj", "scorpion.obj",
-        "trimesh_featuretype.obj", "voron_xy_joint_right_lower.obj", "truck.obj"})
+       {"fertility.obj", "plane_holes.obj", "skull_lowres.obj", "scorpion.obj", "truck.obj"})
     if (file == name) return true;
   return false;
 }

@@ -612,47 +612,6 @@ void cutTriangleInto(const LineGraph& g, const TriangleMesh& mesh, const Topolog
   if (!arr.ok) wholeTriangle(g, topo, cells, index_of, t, chords, segments, arr);
 }
 
-// Ear clipping of a simple counter-clockwise polygon (indices into xy).
-std::vector<std::array<int, 3>> triangulatePolygon(const std::vector<Vec2>& xy) {
-  std::vector<std::array<int, 3>> tris;
-  std::vector<int> ring(xy.size());
-  std::iota(ring.begin(), ring.end(), 0);
-  auto cross = [&](int a, int b, int c) {
-    const Vec2 p = xy[b] - xy[a], q = xy[c] - xy[a];
-    return p.x() * q.y() - p.y() * q.x();
-  };
-  while (ring.size() > 3) {
-    const int n = static_cast<int>(ring.size());
-    int best = -1;
-    double best_score = -1e300;
-    for (int i = 0; i < n; ++i) {
-      const int a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
-      const double turn = cross(a, b, c);
-      if (!(turn > 0)) continue;
-      bool empty = true;
-      for (int j = 0; j < n && empty; ++j) {
-        const int p = ring[j];
-        if (p == a || p == b || p == c) continue;
-        empty = !(cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0);
-      }
-      if (!empty) continue;
-      // The roundest ear: area over the squared longest side.
-      const double l2 = std::max({(xy[b] - xy[a]).squaredNorm(), (xy[c] - xy[b]).squaredNorm(),
-                                  (xy[a] - xy[c]).squaredNorm()});
-      const double score = turn / std::max(l2, 1e-300);
-      if (score > best_score) {
-        best_score = score;
-        best = i;
-      }
-    }
-    if (best < 0) best = 0;  // rounding left no convex ear: clip anyway (the topology holds)
-    tris.push_back({ring[(best + n - 1) % n], ring[best], ring[(best + 1) % n]});
-    ring.erase(ring.begin() + best);
-  }
-  if (ring.size() == 3) tris.push_back({ring[0], ring[1], ring[2]});
-  return tris;
-}
-
 }  // namespace
 
 // ---- finding the bad cells --------------------------------------------------------
@@ -1174,7 +1133,7 @@ class PatchBuilder {
         ring.push_back(localPoint(ap.key, position, ap.w_vertex, ap.node));
         xy.push_back(ap.xy);
       }
-      for (const auto& tr : triangulatePolygon(xy))
+      for (const auto& tr : earClipping(xy))
         tris_.push_back({ring[tr[0]], ring[tr[1]], ring[tr[2]]});
     }
     return ok;

@@ -773,9 +773,7 @@ std::vector<double> arcLengths(const DenseLine& line) {
 std::vector<int> cutSegments(const DenseLine& line, double piece_length) {
   const std::vector<double> s = arcLengths(line);
   const int np = static_cast<int>(line.points.size()), nn = static_cast<int>(line.nodes.size());
-  const double length =
-      s.back() +
-      (line.closed ? (line.points.front().position - line.points.back().position).norm() : 0.0);
+  const double length = line.length();
   auto at = [&](int p) { return p < np ? s[p] : length; };  // p == np: a closed line's start again
   std::vector<int> cuts;
   int arc = 0;  // the arc from nodes[arc] to nodes[arc + 1] (closed: the last one wraps)

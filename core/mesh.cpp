@@ -1,6 +1,7 @@
 #include "mesh.h"
 
 #include <algorithm>
+#include <numeric>
 
 namespace aq {
 
@@ -55,55 +56,64 @@ void triangulateQuad(const std::vector<Vec3>& p, const int* v,
 
 // A polygon as a fan from its first corner where every triangle of the fan
 // faces the way the polygon does (a convex one), else by ear clipping in
-// the plane of its Newell normal: an ear is a corner that turns the
-// polygon's way and whose triangle holds no other corner; of the ears, the
-// one whose smallest angle is largest goes first. A polygon with no ear
-// left (one that crosses itself in that plane) gets the rest as a fan.
-// Either way an n-gon gives n − 2 triangles.
+// the plane of its Newell normal. Either way an n-gon gives n − 2 triangles.
 void triangulatePolygon(const std::vector<Vec3>& p, const int* v, int n,
                         std::vector<std::array<int, 3>>& out) {
   const Vec3 normal = polygonNormal(p, v, n);
   bool convex = true;
   for (int i = 1; i + 1 < n && convex; ++i) convex = facesAlong(p, v[0], v[i], v[i + 1], normal);
-  std::vector<int> ring(v, v + n);
-  if (!convex && normal.squaredNorm() > 0) {
-    const Vec3 u = normal.unitOrthogonal(), w = normal.normalized().cross(u);
-    auto at = [&](int k) { return Vec2(p[ring[k]].dot(u), p[ring[k]].dot(w)); };
-    auto cross2 = [](const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); };
-    while (ring.size() > 3) {
-      const int m = static_cast<int>(ring.size());
-      int best = -1;
-      double best_quality = -1;
-      for (int k = 0; k < m; ++k) {
-        const Vec2 a = at((k + m - 1) % m), b = at(k), c = at((k + 1) % m);
-        const double turn = cross2(b - a, c - b);
-        if (!(turn > 0)) continue;
-        bool empty = true;
-        for (int j = 0; j < m && empty; ++j) {
-          if (j == k || j == (k + 1) % m || j == (k + m - 1) % m) continue;
-          const Vec2 q = at(j);
-          if (q == a || q == b || q == c) continue;  // a corner visited twice
-          empty = !(cross2(b - a, q - a) >= 0 && cross2(c - b, q - b) >= 0 &&
-                    cross2(a - c, q - c) >= 0);
-        }
-        if (!empty) continue;
-        // The smallest angle's sine, up to the common factor 2·area.
-        const double quality =
-            turn / std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
-        if (quality > best_quality) {
-          best_quality = quality;
-          best = k;
-        }
-      }
-      if (best < 0) break;
-      out.push_back({ring[(best + m - 1) % m], ring[best], ring[(best + 1) % m]});
-      ring.erase(ring.begin() + best);
-    }
+  if (convex || !(normal.squaredNorm() > 0)) {
+    for (int i = 1; i + 1 < n; ++i) out.push_back({v[0], v[i], v[i + 1]});
+    return;
   }
-  for (size_t i = 1; i + 1 < ring.size(); ++i) out.push_back({ring[0], ring[i], ring[i + 1]});
+  const Vec3 u = normal.unitOrthogonal(), w = normal.normalized().cross(u);
+  std::vector<Vec2> xy;
+  for (int i = 0; i < n; ++i) xy.emplace_back(p[v[i]].dot(u), p[v[i]].dot(w));
+  for (const auto& t : earClipping(xy)) out.push_back({v[t[0]], v[t[1]], v[t[2]]});
 }
 
 }  // namespace
+
+std::vector<std::array<int, 3>> earClipping(const std::vector<Vec2>& xy) {
+  std::vector<std::array<int, 3>> tris;
+  std::vector<int> ring(xy.size());
+  std::iota(ring.begin(), ring.end(), 0);
+  auto cross = [&](int a, int b, int c) {
+    const Vec2 p = xy[b] - xy[a], q = xy[c] - xy[a];
+    return p.x() * q.y() - p.y() * q.x();
+  };
+  while (ring.size() > 3) {
+    const int n = static_cast<int>(ring.size());
+    int best = -1;
+    double best_score = -1e300;
+    for (int i = 0; i < n; ++i) {
+      const int a = ring[(i + n - 1) % n], b = ring[i], c = ring[(i + 1) % n];
+      const double turn = cross(a, b, c);
+      if (!(turn > 0)) continue;
+      bool empty = true;
+      for (int j = 0; j < n && empty; ++j) {
+        const int q = ring[j];
+        if (q == a || q == b || q == c) continue;
+        if (xy[q] == xy[a] || xy[q] == xy[b] || xy[q] == xy[c]) continue;  // a corner twice
+        empty = !(cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0);
+      }
+      if (!empty) continue;
+      // The roundest ear: area over the squared longest side.
+      const double l2 = std::max({(xy[b] - xy[a]).squaredNorm(), (xy[c] - xy[b]).squaredNorm(),
+                                  (xy[a] - xy[c]).squaredNorm()});
+      const double score = turn / std::max(l2, 1e-300);
+      if (score > best_score) {
+        best_score = score;
+        best = i;
+      }
+    }
+    if (best < 0) best = 0;  // rounding left no convex ear: clip anyway (the topology holds)
+    tris.push_back({ring[(best + n - 1) % n], ring[best], ring[(best + 1) % n]});
+    ring.erase(ring.begin() + best);
+  }
+  if (ring.size() == 3) tris.push_back({ring[0], ring[1], ring[2]});
+  return tris;
+}
 
 void triangulateFace(const std::vector<Vec3>& positions, const int* face, int n,
                      std::vector<std::array<int, 3>>& triangles) {

@@ -69,6 +69,12 @@ TriangleMesh triangulate(const PolygonMesh& mesh);
 /// The triangles of one polygon, as triangulate() makes them, appended to `triangles`.
 void triangulateFace(const std::vector<Vec3>& positions, const int* face, int n,
                      std::vector<std::array<int, 3>>& triangles);
+/// Ear clipping of a simple polygon given counter-clockwise in the plane:
+/// n − 2 triangles of indices into xy, the roundest ear (area over squared
+/// longest side) first; a corner at the same point as an ear's corner (a
+/// polygon through one vertex twice) does not block it, and where rounding
+/// leaves no ear the first corner is clipped anyway.
+std::vector<std::array<int, 3>> earClipping(const std::vector<Vec2>& xy);
 /// The area of one polygon: of its triangles as triangulate() makes them.
 double faceArea(const std::vector<Vec3>& positions, const int* face, int n);
 

@@ -272,6 +272,13 @@ class LiveGraph {
     cell_nodes_[b] = {};
     cell_moments_[a].add(cell_moments_[b]);
   }
+  // The cell of dense cycle c in a trial join on top of the current cells:
+  // `scratch` maps a joined root to the root it went into.
+  int scratchRoot(const std::unordered_map<int, int>& scratch, int c) const {
+    c = findCell(c);
+    for (auto it = scratch.find(c); it != scratch.end(); it = scratch.find(c)) c = it->second;
+    return c;
+  }
   // One arc between the cells of dense cycles x and y goes.
   void dropArc(int x, int y) {
     x = findCell(x), y = findCell(y);
@@ -416,11 +423,7 @@ class LiveGraph {
       return it != scratch_cell.end() ? it->second
                                       : std::pair<double, char>{cell_area_[r], cell_bad_[r]};
     };
-    auto root = [&](int c) {
-      c = findCell(c);
-      for (auto it = scratch.find(c); it != scratch.end(); it = scratch.find(c)) c = it->second;
-      return c;
-    };
+    auto root = [&](int c) { return scratchRoot(scratch, c); };
     std::vector<int> touched;
     // l's arcs in order, and whether each continues the one before through a
     // node where only l passes (the two are one edge of the cells).
@@ -541,11 +544,7 @@ class LiveGraph {
   // best-fitting plane, in dense arc lengths (l's own arcs only).
   double joinedBulge(int l) const {
     std::unordered_map<int, int> parent;  // scratch union over the current cells
-    auto root = [&](int c) {
-      c = findCell(c);
-      for (auto it = parent.find(c); it != parent.end(); it = parent.find(c)) c = it->second;
-      return c;
-    };
+    auto root = [&](int c) { return scratchRoot(parent, c); };
     std::vector<int> members;
     forEachAlive(l, [&](int i) {
       if (nextIndex(l, i) < 0 || !arc_alive_[line_start_[l] + i]) return;

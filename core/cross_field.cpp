@@ -335,6 +335,72 @@ double faceHolonomy(const TriangleMesh& mesh, int f, const std::vector<Vec3>& no
   return holonomy;
 }
 
+// The vertices of the parts with noise finer than their edges: a face whose
+// vertex normals span more than a quarter turn beside one that turns the
+// other way (a scan's normals point anywhere). A sharp corner of a coarse
+// part turns one way only; the smooth and CAD meshes here have none, the
+// 50-part truck a few. The whole part, so that no seam between two kinds of
+// normals runs through it.
+std::vector<char> verticesOfNoisyParts(const TriangleMesh& mesh, const Topology& topology,
+                                       const std::vector<Vec3>& normals) {
+  const int nv = mesh.numVertices();
+  const int nf = mesh.numFaces();
+  std::vector<double> holonomy(nf);
+  std::vector<char> positive(nv, 0), negative(nv, 0);
+  for (int f = 0; f < nf; ++f) {
+    holonomy[f] = faceHolonomy(mesh, f, normals);
+    for (int v : mesh.triangles[f]) {
+      if (holonomy[f] > kHalfPi) positive[v] = 1;
+      if (holonomy[f] < -kHalfPi) negative[v] = 1;
+    }
+  }
+  const std::vector<int>& component = topology.faceComponent();
+  std::vector<char> noisy_part(topology.numComponents(), 0);
+  for (int f = 0; f < nf; ++f) {
+    if (!(std::abs(holonomy[f]) > kHalfPi)) continue;
+    for (int v : mesh.triangles[f])
+      if (holonomy[f] > 0 ? negative[v] : positive[v]) noisy_part[component[f]] = 1;
+  }
+  std::vector<char> noisy(nv, 0);
+  for (int f = 0; f < nf; ++f)
+    if (noisy_part[component[f]])
+      for (int v : mesh.triangles[f]) noisy[v] = 1;
+  return noisy;
+}
+
+// The normals of noisy vertices from the surface's vector area about them:
+// the area-weighted face normals, summed and spread by `passes` rounds of
+// 1-ring averaging. A sum of face normals depends only on the patch's rim,
+// so folds inside cancel where averaging unit normals keeps them.
+void normalsFromVectorArea(const TriangleMesh& mesh, const Topology& topology, int passes,
+                           const std::vector<char>& noisy, std::vector<Vec3>* normals) {
+  const int nv = mesh.numVertices();
+  std::vector<Vec3> area(nv, Vec3::Zero()), sum(nv);
+  for (const auto& t : mesh.triangles) {
+    const Vec3 a = (mesh.positions[t[1]] - mesh.positions[t[0]])
+                       .cross(mesh.positions[t[2]] - mesh.positions[t[0]]);
+    for (int v : t) area[v] += a;
+  }
+  std::vector<int> degree(nv, 1);
+  for (int e = 0; e < topology.numEdges(); ++e) {
+    const int h = topology.edgeHalfedge(e);
+    ++degree[topology.from(h)];
+    ++degree[topology.to(h)];
+  }
+  for (int it = 0; it < passes; ++it) {
+    sum = area;
+    for (int e = 0; e < topology.numEdges(); ++e) {
+      const int h = topology.edgeHalfedge(e);
+      const int i = topology.from(h), j = topology.to(h);
+      sum[i] += area[j];
+      sum[j] += area[i];
+    }
+    for (int v = 0; v < nv; ++v) area[v] = sum[v] / degree[v];
+  }
+  for (int v = 0; v < nv; ++v)
+    if (noisy[v] && area[v].norm() > 0.0) (*normals)[v] = area[v].normalized();
+}
+
 // `passes` rounds of area-weighted 1-ring averaging of unit normals (only
 // neighbours on the same side: a thin plate's two faces do not cancel), each
 // kept within the angle of cosine `min_cosine` of its own true normal, so the
@@ -623,9 +689,17 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   }
 
   if (options.normal_smoothing > 0.0) {
+    // Where noise finer than the edges makes the vertex normals meaningless,
+    // the true normals are the surface's over twice the field's scale.
+    const std::vector<char> noisy = verticesOfNoisyParts(mesh, topology, curvature.normals);
+    std::vector<Vec3> truth = curvature.normals;
+    if (std::find(noisy.begin(), noisy.end(), 1) != noisy.end()) {
+      normalsFromVectorArea(mesh, topology, passesFor(2.0 * scale), noisy, &truth);
+      field.normals = truth;
+    }
     averageTangentPlanes(topology, area, passesFor(options.normal_smoothing * scale),
                          std::cos(options.max_normal_deviation), &field.normals);
-    keepGaussMapDegree(mesh, topology, curvature.normals, &field.normals);
+    keepGaussMapDegree(mesh, topology, truth, &field.normals);
   }
   for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
 

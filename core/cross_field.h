@@ -25,6 +25,10 @@ struct CrossFieldOptions {
   // normal: curvature concentrated in features smaller than that (the
   // corners of a nut trap, a chamfer) no longer forces a pair of
   // singularities, and the indices still sum to the Euler characteristic.
+  // On a part with noise finer than its edges (faces whose vertex normals
+  // span more than a quarter turn either way side by side: a scan's folded
+  // faces) the true normals are the surface's vector area (the summed face
+  // normals) over about 2ℓ: folds cancel in a sum of face normals.
   double normal_smoothing = 0.5;        // default 0.5 (0: the true normals)
   double max_normal_deviation = 0.785;  // default π/4 (radians)
   // λ: weight of the alignment term against the smoothness term

@@ -279,6 +279,32 @@ TEST(CrossField, NoisySphereStaysSmooth) {
   }
 }
 
+// A sphere fine enough that noise of a quarter to one edge folds its faces:
+// the vertex normals point anywhere, and the field must still see a sphere
+// (8 singularities of +1/4 when smooth). Before the noisy parts took their
+// normals from the surface's vector area, the sphere with 0.02 of noise had
+// 39 singularities summing to 0 at ℓ = 0.2 and 737 summing to 10 at 0.1.
+TEST(CrossField, NoiseFinerThanTheEdgesMakesNoSingularities) {
+  const TriangleMesh sphere = shapes::icosphere(6);  // edges about 0.019
+  for (const double amplitude : {0.005, 0.01, 0.02}) {
+    TriangleMesh mesh = sphere;
+    std::mt19937 rng(7);
+    std::normal_distribution<double> gauss(0.0, amplitude);
+    for (Vec3& p : mesh.positions) p += Vec3(gauss(rng), gauss(rng), gauss(rng));
+    const Topology topo(mesh);
+    for (const double scale : {0.1, 0.2}) {
+      CrossFieldOptions options;
+      options.scale = scale;
+      const CrossField field = fieldOf(mesh, topo, options);
+      std::printf("sphere with noise %.3f at scale %.1f: %zu singularities\n", amplitude, scale,
+                  field.singularities.size());
+      EXPECT_EQ(singularityIndexSumQuarters(field), 8) << amplitude << " at " << scale;
+      EXPECT_LE(field.singularities.size(), scale > 0.15 ? 12u : 48u)
+          << amplitude << " at " << scale;
+    }
+  }
+}
+
 TEST(CrossField, FlatGridFallsBackToSmoothest) {
   // No anisotropy at all: the smoothest field, i.e. one constant cross.
   const TriangleMesh mesh = shapes::grid(12);

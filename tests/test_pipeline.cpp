@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <random>
 #include <vector>
 
 #include "elimination.h"
@@ -36,6 +37,37 @@ TEST(AnisotropicPipeline, TorusStaysPureQuad) {
   EXPECT_EQ(p.statistics().quality.irregular_vertices, 0);
   EXPECT_NEAR(o.vertices, 600, 0.05 * 600);
   EXPECT_GT(p.statistics().eliminated_lines, 0);
+}
+
+// A scan's noise, finer than a cell: an ellipsoid of 82k faces with noise of
+// half an edge (its faces fold) gives the quad mesh of the ellipsoid in both
+// modes, with the smooth ellipsoid's 8 singularities (its four umbilics).
+// Before: 2349 singularities anisotropically, and uniformly 2039 with 23 % of
+// the area repaired.
+TEST(AnisotropicPipeline, NoiseFinerThanTheEdgesKeepsTheFieldOfTheSurface) {
+  aq::TriangleMesh noisy = aq::shapes::ellipsoid(1.0, 0.7, 0.4, 6);  // edges about 0.014
+  std::mt19937 rng(3);
+  std::normal_distribution<double> gauss(0.0, 0.004);
+  for (aq::Vec3& p : noisy.positions) p += aq::Vec3(gauss(rng), gauss(rng), gauss(rng));
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    aq::Pipeline p;
+    p.loadSoup(noisy, "noisy ellipsoid");
+    aq::RemeshOptions options;
+    options.mode = mode;
+    options.target_vertices = 1000;
+    p.remesh(options);
+    const std::string what =
+        mode == aq::RemeshMode::Uniform ? "noisy ellipsoid, uniform" : "noisy ellipsoid";
+    expectSameTopologyAsInput(p, what);
+    const auto& s = p.statistics();
+    std::printf("%s: %d singularities, %d vertices, %.1f %% quads, %.3f of the area repaired\n",
+                what.c_str(), s.singularities, s.output.vertices, 100 * quadFraction(p),
+                s.output.repaired_area_fraction);
+    EXPECT_LE(s.singularities, 16) << what;
+    EXPECT_NEAR(s.output.vertices, 1000, 50) << what;
+    EXPECT_GE(quadFraction(p), 0.85) << what;
+    EXPECT_LT(s.output.repaired_area_fraction, 0.02) << what;
+  }
 }
 
 TEST(AnisotropicPipeline, BeatsUniformOnFandisk) {

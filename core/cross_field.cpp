@@ -335,20 +335,26 @@ double faceHolonomy(const TriangleMesh& mesh, int f, const std::vector<Vec3>& no
   return holonomy;
 }
 
+// faceHolonomy of every face.
+std::vector<double> faceHolonomies(const TriangleMesh& mesh, const std::vector<Vec3>& normals) {
+  std::vector<double> holonomy(mesh.numFaces());
+  parallelFor(0, mesh.numFaces(), [&](int f) { holonomy[f] = faceHolonomy(mesh, f, normals); });
+  return holonomy;
+}
+
 // The vertices of the parts with noise finer than their edges: a face whose
 // vertex normals span more than a quarter turn beside one that turns the
 // other way (a scan's normals point anywhere). A sharp corner of a coarse
 // part turns one way only; the smooth and CAD meshes here have none, the
 // 50-part truck a few. The whole part, so that no seam between two kinds of
 // normals runs through it.
+// `holonomy`: faceHolonomies of the true normals.
 std::vector<char> verticesOfNoisyParts(const TriangleMesh& mesh, const Topology& topology,
-                                       const std::vector<Vec3>& normals) {
+                                       const std::vector<double>& holonomy) {
   const int nv = mesh.numVertices();
   const int nf = mesh.numFaces();
-  std::vector<double> holonomy(nf);
   std::vector<char> positive(nv, 0), negative(nv, 0);
   for (int f = 0; f < nf; ++f) {
-    holonomy[f] = faceHolonomy(mesh, f, normals);
     for (int v : mesh.triangles[f]) {
       if (holonomy[f] > kHalfPi) positive[v] = 1;
       if (holonomy[f] < -kHalfPi) negative[v] = 1;
@@ -450,12 +456,12 @@ void averageTangentPlanes(const Topology& topology, const std::vector<double>& a
 // component with a boundary has no such invariant (the boundary's turning
 // takes up the difference: the extruder cover's total moved by 4 rad on a
 // fine working mesh, and resetting the whole mesh for it undid the
-// averaging there, 190 singularities instead of 130).
+// averaging there, 190 singularities instead of 130). `true_holonomy`:
+// faceHolonomies of `truth`.
 void keepGaussMapDegree(const TriangleMesh& mesh, const Topology& topology,
-                        const std::vector<Vec3>& truth, std::vector<Vec3>* normals) {
+                        const std::vector<Vec3>& truth, const std::vector<double>& true_holonomy,
+                        std::vector<Vec3>* normals) {
   const int nf = mesh.numFaces();
-  std::vector<double> true_holonomy(nf);
-  for (int f = 0; f < nf; ++f) true_holonomy[f] = faceHolonomy(mesh, f, truth);
   for (int round = 0; round < 8; ++round) {
     bool changed = false;
     for (int f = 0; f < nf; ++f) {
@@ -691,15 +697,17 @@ CrossField computeCrossField(const TriangleMesh& mesh, const Topology& topology,
   if (options.normal_smoothing > 0.0) {
     // Where noise finer than the edges makes the vertex normals meaningless,
     // the true normals are the surface's over twice the field's scale.
-    const std::vector<char> noisy = verticesOfNoisyParts(mesh, topology, curvature.normals);
     std::vector<Vec3> truth = curvature.normals;
+    std::vector<double> true_holonomy = faceHolonomies(mesh, truth);
+    const std::vector<char> noisy = verticesOfNoisyParts(mesh, topology, true_holonomy);
     if (std::find(noisy.begin(), noisy.end(), 1) != noisy.end()) {
       normalsFromVectorArea(mesh, topology, passesFor(2.0 * scale), noisy, &truth);
       field.normals = truth;
+      true_holonomy = faceHolonomies(mesh, truth);
     }
     averageTangentPlanes(topology, area, passesFor(options.normal_smoothing * scale),
                          std::cos(options.max_normal_deviation), &field.normals);
-    keepGaussMapDegree(mesh, topology, truth, &field.normals);
+    keepGaussMapDegree(mesh, topology, truth, true_holonomy, &field.normals);
   }
   for (int v = 0; v < nv; ++v) basis[v] = tangentBasis(curvature.d1[v], field.normals[v]);
 

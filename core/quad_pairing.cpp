@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <tuple>
+
+#include "aabb_tree.h"
 
 namespace aq {
 
@@ -441,67 +444,171 @@ int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags,
   return cut;
 }
 
-int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags, const PolygonCutOptions& options) {
+namespace {
+
+// A face's corners from `start` on, around the face.
+std::vector<int> cornersFrom(const PolygonMesh& mesh, int face, int start) {
+  const int n = mesh.faceSize(face);
+  int at = 0;
+  while (mesh.face(face)[at] != start) ++at;
+  std::vector<int> out;
+  for (int k = 0; k < n; ++k) out.push_back(mesh.face(face)[(at + k) % n]);
+  return out;
+}
+
+// The union of the faces along `path` (each after the first shares an edge
+// with the one before it) as one ring, or empty where it is not a simple
+// ring (a corner met twice: the path touches itself).
+std::vector<int> unionRing(const PolygonMesh& mesh, const std::vector<int>& path,
+                           const std::vector<std::pair<int, int>>& shared) {
+  std::vector<int> ring = cornersFrom(mesh, path[0], mesh.face(path[0])[0]);
+  for (size_t k = 1; k < path.size(); ++k) {
+    // The ring runs a→b along the shared edge; the next face b→a.
+    const int a = shared[k - 1].first, b = shared[k - 1].second;
+    const int n = static_cast<int>(ring.size());
+    int at = 0;
+    while (at < n && !(ring[at] == a && ring[(at + 1) % n] == b)) ++at;
+    if (at == n) return {};
+    const std::vector<int> next = cornersFrom(mesh, path[k], a);  // a … b
+    std::vector<int> merged(ring.begin(), ring.begin() + at + 1);
+    merged.insert(merged.end(), next.begin() + 1, next.end() - 1);
+    merged.insert(merged.end(), ring.begin() + at + 1, ring.end());
+    ring = std::move(merged);
+  }
+  std::vector<int> sorted = ring;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ring.clear();
+  return ring;
+}
+
+// A quad of a strip's join may leave the faces it replaces by at most this
+// share of its mean side: the union of a strip that bends around a thin part
+// (an ear's rim) cuts into quads that span the bend (suzanne at 4000
+// vertices: Hausdorff distance 0.013 -> 0.026). Two faces side by side have
+// only the cut's fold bound.
+constexpr double kMaxJoinDeviation = 0.1;
+
+// Whether every quad's centre and side midpoints lie within
+// kMaxJoinDeviation of its mean side from the faces on `path`.
+bool quadsStayOnFaces(const PolygonMesh& mesh, const std::vector<int>& path,
+                      const std::vector<std::vector<int>>& quads) {
+  std::vector<std::array<int, 3>> triangles;
+  for (int f : path) triangulateFace(mesh.positions, mesh.face(f), mesh.faceSize(f), triangles);
+  auto distance = [&](const Vec3& p) {
+    double best = 1e300;
+    for (const auto& t : triangles)
+      best = std::min(best, (closestPointOnTriangle(p, mesh.positions[t[0]], mesh.positions[t[1]],
+                                                    mesh.positions[t[2]]) -
+                             p)
+                                .squaredNorm());
+    return std::sqrt(best);
+  };
+  for (const auto& quad : quads) {
+    Vec3 centre = Vec3::Zero();
+    double side = 0;
+    for (int k = 0; k < 4; ++k) {
+      centre += 0.25 * mesh.positions[quad[k]];
+      side += 0.25 * (mesh.positions[quad[(k + 1) % 4]] - mesh.positions[quad[k]]).norm();
+    }
+    const double tolerance = kMaxJoinDeviation * side;
+    if (distance(centre) > tolerance) return false;
+    for (int k = 0; k < 4; ++k)
+      if (distance(0.5 * (mesh.positions[quad[k]] + mesh.positions[quad[(k + 1) % 4]])) > tolerance)
+        return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags, const PolygonCutOptions& options,
+                    int max_between) {
   const int nf = mesh->numFaces();
   auto flagOf = [&](int f) { return flags && !flags->empty() ? (*flags)[f] : 0; };
-  // Directed edges of the odd faces: (from, to) -> face.
-  std::map<std::pair<int, int>, int> odd_edge;
+  // Directed edges: (from, to) -> face; an edge met twice the same way (a
+  // face turned over, or a non-manifold edge) joins nothing.
+  std::map<std::pair<int, int>, int> face_of_edge;
   for (int f = 0; f < nf; ++f) {
     const int n = mesh->faceSize(f);
-    if (n % 2 == 0) continue;
-    for (int i = 0; i < n; ++i) odd_edge[{mesh->face(f)[i], mesh->face(f)[(i + 1) % n]}] = f;
+    for (int i = 0; i < n; ++i) {
+      const auto key = std::make_pair(mesh->face(f)[i], mesh->face(f)[(i + 1) % n]);
+      const auto [it, inserted] = face_of_edge.emplace(key, f);
+      if (!inserted) it->second = -1;
+    }
   }
-  // f's corners from b around to a (f runs a→b), then g's strictly between a and b.
-  auto joined = [&](int f, int g, int a, int b) {
-    std::vector<int> ring;
-    auto from = [&](int face, int start) {
-      const int n = mesh->faceSize(face);
-      int at = 0;
-      while (mesh->face(face)[at] != start) ++at;
-      std::vector<int> out;
-      for (int k = 0; k < n; ++k) out.push_back(mesh->face(face)[(at + k) % n]);
-      return out;
-    };
-    ring = from(f, b);                   // b … a
-    std::vector<int> rest = from(g, a);  // a … b
-    ring.insert(ring.end(), rest.begin() + 1, rest.end() - 1);
-    std::vector<int> sorted = ring;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) ring.clear();
-    return ring;
+  // The face across f's side i (it runs the other way), with the edge as f runs it.
+  auto across = [&](int f, int i, std::pair<int, int>* edge) {
+    const int n = mesh->faceSize(f);
+    *edge = {mesh->face(f)[i], mesh->face(f)[(i + 1) % n]};
+    const auto it = face_of_edge.find({edge->second, edge->first});
+    if (it == face_of_edge.end() || it->second < 0 || it->second == f) return -1;
+    return face_of_edge.at(*edge) == f ? it->second : -1;
   };
-  EdgeSet edges(*mesh);
   struct Join {
-    double worst;
-    int f, g, a, b;
+    int between;   // faces crossed between the two odd ones
+    double worst;  // the cut's largest |corner − 90°|
+    std::vector<int> path;
+    std::vector<std::pair<int, int>> shared;
   };
   std::vector<Join> joins;
-  for (const auto& [edge, f] : odd_edge) {
-    const auto it = odd_edge.find({edge.second, edge.first});
-    if (it == odd_edge.end() || it->second <= f || flagOf(f) != flagOf(it->second)) continue;
-    const int g = it->second;
-    if (mesh->faceSize(f) + mesh->faceSize(g) - 2 > kMaxJoinedCorners) continue;
-    const std::vector<int> ring = joined(f, g, edge.first, edge.second);
-    if (ring.empty()) continue;
-    double worst = 0;
-    if (!cutAllIntoQuads(mesh->positions, ring, &edges, options, &worst).empty())
-      joins.push_back({worst, f, g, edge.first, edge.second});
-    edges.added.clear();  // a trial: nothing is cut yet
+  EdgeSet edges(*mesh);
+  // Breadth-first from each odd face across faces of its flag, at most
+  // max_between faces away from the other odd face.
+  std::vector<int> seen(nf, -1), parent(nf, -1);
+  std::vector<std::pair<int, int>> parent_edge(nf);
+  std::vector<std::pair<int, int>> queue;  // (face, steps)
+  for (int s = 0; s < nf; ++s) {
+    if (mesh->faceSize(s) % 2 == 0) continue;
+    queue.assign(1, {s, 0});
+    seen[s] = s;
+    for (size_t head = 0; head < queue.size(); ++head) {
+      const int f = queue[head].first, steps = queue[head].second;
+      if (steps > max_between) continue;
+      for (int i = 0; i < mesh->faceSize(f); ++i) {
+        std::pair<int, int> edge;
+        const int g = across(f, i, &edge);
+        if (g < 0 || seen[g] == s || flagOf(g) != flagOf(s)) continue;
+        seen[g] = s;
+        parent[g] = f;
+        parent_edge[g] = edge;
+        if (mesh->faceSize(g) % 2 == 0) {
+          queue.push_back({g, steps + 1});
+          continue;
+        }
+        if (g < s) continue;  // found from g's own search
+        Join join{steps, 0, {}, {}};
+        for (int h = g; h != s; h = parent[h]) {
+          join.path.push_back(h);
+          join.shared.push_back(parent_edge[h]);
+        }
+        join.path.push_back(s);
+        std::reverse(join.path.begin(), join.path.end());
+        std::reverse(join.shared.begin(), join.shared.end());
+        const std::vector<int> ring = unionRing(*mesh, join.path, join.shared);
+        if (ring.empty() || static_cast<int>(ring.size()) > kMaxJoinedCorners) continue;
+        const auto quads = cutAllIntoQuads(mesh->positions, ring, &edges, options, &join.worst);
+        if (!quads.empty() && (join.path.size() == 2 || quadsStayOnFaces(*mesh, join.path, quads)))
+          joins.push_back(std::move(join));
+        edges.added.clear();  // a trial: nothing is cut yet
+      }
+    }
   }
-  std::sort(joins.begin(), joins.end(),
-            [](const Join& x, const Join& y) { return x.worst < y.worst; });
+  // The fewest faces changed first, then the best-shaped.
+  std::sort(joins.begin(), joins.end(), [](const Join& x, const Join& y) {
+    return std::tie(x.between, x.worst) < std::tie(y.between, y.worst);
+  });
   std::vector<char> used(nf, 0);
   std::vector<std::vector<std::vector<int>>> replacement(nf);
   int count = 0;
   for (const Join& j : joins) {
-    if (used[j.f] || used[j.g]) continue;
+    if (std::any_of(j.path.begin(), j.path.end(), [&](int f) { return used[f]; })) continue;
     double worst = 0;
     // Again with the diagonals the joins before it added.
-    auto quads =
-        cutAllIntoQuads(mesh->positions, joined(j.f, j.g, j.a, j.b), &edges, options, &worst);
-    if (quads.empty()) continue;
-    used[j.f] = used[j.g] = 1;
-    replacement[j.f] = std::move(quads);
+    auto quads = cutAllIntoQuads(mesh->positions, unionRing(*mesh, j.path, j.shared), &edges,
+                                 options, &worst);
+    if (quads.empty() || (j.path.size() > 2 && !quadsStayOnFaces(*mesh, j.path, quads))) continue;
+    for (int f : j.path) used[f] = 1;
+    replacement[j.path[0]] = std::move(quads);
     ++count;
   }
   if (count == 0) return 0;
@@ -509,7 +616,7 @@ int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags, const PolygonCu
   out.positions = mesh->positions;
   std::vector<char> out_flags;
   for (int f = 0; f < nf; ++f) {
-    if (used[f] && replacement[f].empty()) continue;  // joined into its partner's quads
+    if (used[f] && replacement[f].empty()) continue;  // in another face's quads
     if (used[f]) {
       for (const auto& quad : replacement[f]) {
         out.addFace(quad);

@@ -43,13 +43,16 @@ struct PolygonCutOptions {
 int cutPolygonsIntoQuads(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
                          const PolygonCutOptions& options = {});
 
-/// Joins pairs of faces with an odd number of corners across a shared edge
-/// where their union cuts entirely into good quads (the cut's bounds in
-/// `options`), and replaces each such pair by those quads: a pentagon and a
-/// triangle beside it (a line ending next to a hole) become two quads instead
-/// of a quad and two triangles. Best-shaped joins first; faces with other
-/// flags never join; no vertex is added. Returns the number of pairs joined.
+/// Joins pairs of faces with an odd number of corners where their union
+/// cuts entirely into good quads (the cut's bounds in `options`), and
+/// replaces each such pair by those quads: a pentagon and a triangle beside
+/// it (a line ending next to a hole) become two quads instead of a quad and
+/// two triangles. With max_between > 0 the two may also be up to that many
+/// even faces apart, joined with the strip of faces between them (two
+/// triangles with a quad between them: a hexagon, two quads). The fewest
+/// faces changed first, then the best-shaped; faces with other flags never
+/// join; no vertex is added. Returns the number of pairs joined.
 int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags = nullptr,
-                    const PolygonCutOptions& options = {});
+                    const PolygonCutOptions& options = {}, int max_between = 0);
 
 }  // namespace aq

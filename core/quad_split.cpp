@@ -377,12 +377,24 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
   return out;
 }
 
-int pureQuadVertexCount(const PolygonMesh& mesh) { return makePureQuads(mesh).numVertices(); }
+int pureQuadVertexCount(const PolygonMesh& mesh, const QuadSplitOptions& options) {
+  QuadSplitOptions counting = options;
+  counting.surface = nullptr;
+  counting.surface_tree = nullptr;
+  return makePureQuads(mesh, nullptr, counting).numVertices();
+}
 
-PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags,
+PolygonMesh makePureQuads(const PolygonMesh& input, std::vector<char>* flags,
                           const QuadSplitOptions& options, bool flagged_only) {
-  if (flagged_only && (!flags || static_cast<int>(flags->size()) != mesh.numFaces()))
+  if (flagged_only && (!flags || static_cast<int>(flags->size()) != input.numFaces()))
     throw InvalidInputError("pure quads: flagged_only needs a flag per face");
+  // Odd faces a few faces apart first join across the strip between them: no new point.
+  PolygonMesh joined;
+  if (!flagged_only && options.max_strip_faces > 0) {
+    joined = input;
+    joinOddPolygons(&joined, flags, options.strip_cut, options.max_strip_faces);
+  }
+  const PolygonMesh& mesh = joined.numFaces() > 0 ? joined : input;
   const PureQuadPlan plan = planPureQuads(mesh, flagged_only ? flags : nullptr);
   const std::vector<int>& face_of_side = plan.face_of_side;
   const int nv = mesh.numVertices(), nf = mesh.numFaces();

@@ -12,6 +12,7 @@
 
 #include "aabb_tree.h"
 #include "mesh.h"
+#include "quad_pairing.h"
 
 namespace aq {
 
@@ -33,6 +34,17 @@ struct QuadSplitOptions {
   /// (spot at 2000 vertices: RMS 0.00210 -> 0.00173). The input's vertices
   /// and the midpoints of boundary edges stay where they are. Only with a surface.
   int smoothing_rounds = 3;
+  /// makePureQuads only: odd faces up to this many even faces apart are
+  /// first joined with the strip of faces between them and cut into quads
+  /// along diagonals (joinOddPolygons), with no new point; midpoints join
+  /// the rest. Over the 126 rows of the shared models (--quads-only,
+  /// 1000-4000 vertices): anisotropically 4.3 % fewer irregular vertices and
+  /// RMS 0.996 ×, uniformly the same within 1 % (BENCHMARKS.md, session 25).
+  /// 0: midpoints only.
+  int max_strip_faces = 4;
+  /// The strip's quads' bounds: a corner up to 160°, since a triangle's
+  /// corner beside a quad's makes about 150° (a polygon's own cut takes 143°).
+  PolygonCutOptions strip_cut = {0.3, 2.8, 0.7};
 };
 
 /// The split mesh: positions are the input's, then one midpoint per edge
@@ -65,9 +77,9 @@ PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& opti
 PolygonMesh makePureQuads(const PolygonMesh& mesh, std::vector<char>* flags = nullptr,
                           const QuadSplitOptions& options = {}, bool flagged_only = false);
 
-/// The vertex count of makePureQuads(mesh) (run without a surface: placing
-/// the points changes no count): the input's vertices, the midpoints and the
-/// centre points.
-int pureQuadVertexCount(const PolygonMesh& mesh);
+/// The vertex count of makePureQuads(mesh, nullptr, options) (run without a
+/// surface: placing the points changes no count): the input's vertices, the
+/// midpoints and the centre points.
+int pureQuadVertexCount(const PolygonMesh& mesh, const QuadSplitOptions& options = {});
 
 }  // namespace aq

@@ -241,7 +241,8 @@ TEST(QuadSplit, RejectsDegenerateFaces) {
 }
 
 // Same topology, valid and oriented, pure quads; boundary edges may gain midpoints.
-void expectPureQuadsOf(const aq::PolygonMesh& before, const aq::PolygonMesh& after) {
+void expectPureQuadsOf(const aq::PolygonMesh& before, const aq::PolygonMesh& after,
+                       const aq::QuadSplitOptions& options = {}) {
   const aq::PolygonMeshCheck a = aq::checkPolygonMesh(before), b = aq::checkPolygonMesh(after);
   EXPECT_TRUE(b.valid()) << "nonmanifold " << b.nonmanifold_edges << " vertices "
                          << b.nonmanifold_vertices << " inconsistent " << b.inconsistent_edges
@@ -250,7 +251,7 @@ void expectPureQuadsOf(const aq::PolygonMesh& before, const aq::PolygonMesh& aft
   EXPECT_EQ(b.components, a.components);
   EXPECT_EQ(b.boundary_loops, a.boundary_loops);
   expectAllQuads(after);
-  EXPECT_EQ(aq::pureQuadVertexCount(before), after.numVertices());
+  EXPECT_EQ(aq::pureQuadVertexCount(before, options), after.numVertices());
 }
 
 TEST(PureQuads, QuadsStayAsTheyAre) {
@@ -292,15 +293,17 @@ aq::PolygonMesh triangleEndedStrip(int quads) {
 }
 
 TEST(PureQuads, OddFacesTakeTheFewestMidpoints) {
-  // Far apart (four quads between them), each triangle takes a midpoint on
-  // its own boundary side: two points, where the path across the strip
-  // would cut every quad in two with five.
+  // Without strip joins, far apart (four quads between them), each triangle
+  // takes a midpoint on its own boundary side: two points, where the path
+  // across the strip would cut every quad in two with five.
   const aq::PolygonMesh m = triangleEndedStrip(4);
   std::vector<char> flags = {1, 0, 0, 0, 0, 0};
-  const aq::PolygonMesh q = aq::makePureQuads(m, &flags);
+  aq::QuadSplitOptions midpoints_only;
+  midpoints_only.max_strip_faces = 0;
+  const aq::PolygonMesh q = aq::makePureQuads(m, &flags, midpoints_only);
   EXPECT_EQ(q.numVertices(), 12 + 2);
   EXPECT_EQ(q.numFaces(), 6);
-  expectPureQuadsOf(m, q);
+  expectPureQuadsOf(m, q, midpoints_only);
   ASSERT_EQ(flags.size(), static_cast<size_t>(q.numFaces()));
   int flagged = 0;
   for (char f : flags) flagged += f;
@@ -308,6 +311,63 @@ TEST(PureQuads, OddFacesTakeTheFewestMidpoints) {
   for (int f = 0; f < q.numFaces(); ++f) {
     EXPECT_GT(faceNormal(q, f).z(), 0) << "orientation of face " << f;
     EXPECT_LT(largestCorner(q, f), 0.97 * M_PI) << "face " << f << " is flat at a corner";
+  }
+}
+
+TEST(PureQuads, OddFacesAFewFacesApartJoinAcrossTheStripBetweenThem) {
+  // Two triangles with 1 to 4 quads between them: the strip is cut into one
+  // quad fewer than its faces along diagonals, with no new point; 5 quads
+  // between them are past max_strip_faces and take midpoints.
+  for (int quads = 1; quads <= 5; ++quads) {
+    const aq::PolygonMesh m = triangleEndedStrip(quads);
+    std::vector<char> flags(m.numFaces(), 1);
+    const aq::PolygonMesh q = aq::makePureQuads(m, &flags);
+    expectPureQuadsOf(m, q);
+    ASSERT_EQ(flags.size(), static_cast<size_t>(q.numFaces()));
+    if (quads <= aq::QuadSplitOptions().max_strip_faces) {
+      EXPECT_EQ(q.numVertices(), m.numVertices()) << quads;
+      EXPECT_EQ(q.numFaces(), quads + 1) << quads;
+    } else {
+      EXPECT_GT(q.numVertices(), m.numVertices()) << quads;
+    }
+    EXPECT_EQ(flags, std::vector<char>(q.numFaces(), 1)) << quads;
+    for (int f = 0; f < q.numFaces(); ++f) {
+      EXPECT_GT(faceNormal(q, f).z(), 0) << quads << " quads, face " << f;
+      EXPECT_LT(largestCorner(q, f), 2.8) << quads << " quads, face " << f;
+    }
+  }
+}
+
+TEST(PureQuads, AStripAlongACurvedRimIsNotCutAcrossTheCurve) {
+  // Five faces of suzanne's ear at 4000 vertices (uniform mode): a triangle
+  // on the ear, three quads along its rim (0.04 wide, curved) and a
+  // triangle. Cut along diagonals their union's quads chord the rim's curve,
+  // up to 0.39 of a side off it (the Hausdorff distance 0.013 -> 0.026).
+  aq::PolygonMesh m;
+  m.positions = {{-2.6234, 1.6218, 4.7550}, {-2.6466, 1.6654, 4.7614}, {-2.5869, 1.5307, 4.7587},
+                 {-2.6645, 1.6478, 4.7971}, {-2.6108, 1.5227, 4.7966}, {-2.6630, 1.3453, 4.7954},
+                 {-2.6360, 1.3408, 4.7538}, {-2.7800, 1.2817, 4.7793}, {-2.7749, 1.2591, 4.7369},
+                 {-2.7234, 1.2772, 4.7406}};
+  m.addFace({1, 3, 4, 2});
+  m.addFace({2, 0, 1});
+  m.addFace({2, 4, 5, 6});
+  m.addFace({6, 5, 7, 8});
+  m.addFace({8, 9, 6});
+  const aq::PolygonMesh q = aq::makePureQuads(m);
+  expectPureQuadsOf(m, q);
+  aq::TriangleMesh faces;
+  faces.positions = m.positions;
+  for (int f = 0; f < m.numFaces(); ++f)
+    aq::triangulateFace(m.positions, m.face(f), m.faceSize(f), faces.triangles);
+  const aq::AabbTree tree(faces);
+  for (int f = 0; f < q.numFaces(); ++f) {
+    aq::Vec3 centre = aq::Vec3::Zero();
+    double side = 0;
+    for (int k = 0; k < 4; ++k) {
+      centre += 0.25 * q.positions[q.face(f)[k]];
+      side += 0.25 * (q.positions[q.face(f)[(k + 1) % 4]] - q.positions[q.face(f)[k]]).norm();
+    }
+    EXPECT_LT(tree.closestPoint(centre).distance(), 0.1 * side) << "face " << f;
   }
 }
 

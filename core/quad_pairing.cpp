@@ -482,10 +482,10 @@ std::vector<int> unionRing(const PolygonMesh& mesh, const std::vector<int>& path
 }
 
 // A quad of a strip's join may leave the faces it replaces by at most this
-// share of its mean side: the union of a strip that bends around a thin part
-// (an ear's rim) cuts into quads that span the bend (suzanne at 4000
-// vertices: Hausdorff distance 0.013 -> 0.026). Two faces side by side have
-// only the cut's fold bound.
+// share of its mean side: a strip along a thin curved rim (an ear's) cuts
+// into quads that chord the curve (suzanne at 4000 vertices: Hausdorff
+// distance 0.013 -> 0.026). Two faces side by side have only the cut's fold
+// bound.
 constexpr double kMaxJoinDeviation = 0.1;
 
 // Whether every quad's centre and side midpoints lie within

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -424,6 +425,12 @@ constexpr double kUniformSearchTolerance = 0.04;
 // 4 (none of its first three is within 5 %).
 constexpr int kUniformTriesBeforeTolerance = 3;
 
+// A try that lost a part and whose count is below the last try's density by
+// more than this share of the target is stepped past: the next spacing is
+// kUniformFailureStep on, the way the search was going.
+constexpr double kUniformFailureShare = 0.1;
+constexpr double kUniformFailureStep = 1.03;
+
 }  // namespace
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
@@ -449,6 +456,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   // predicts it within 1 % on most of them; holes and repairs add more).
   double spacing = options.spacing > 0 ? spacing0 : spacing0 * std::sqrt(builder_->lineDensity());
   std::vector<SpacingTry> tries;
+  int fewest_replaced = std::numeric_limits<int>::max();
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
     progress("parameterization", static_cast<double>(it) / max_tries);
@@ -465,7 +473,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     repair_edge_ = spacing;
     Candidate c = repairCandidate(dense_extraction_, {});
     ms_extract += elapsedMs(t);
-    const int v = c.vertices;
+    const int v = c.vertices, c_replaced = c.replaced;
     if (!have_best || betterCandidate(c, best, target)) {
       best = std::move(c);
       best_graph = takeGraph();  // the next try installs its own
@@ -476,6 +484,23 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     const double tolerance =
         it + 1 >= kUniformTriesBeforeTolerance ? kTargetTolerance : kUniformSearchTolerance;
     if (best.valid && std::abs(best.vertices - target) <= tolerance * target) break;
+    // A try that lost a part the tries before it kept (no line set closed it
+    // at this spacing) and whose count falls far below what the last try's
+    // density predicts says nothing of the lines' count: the search steps
+    // past it the way it was going. Counted, it held the search on the near
+    // side (the x-end idler at 1000 in pure quads: its only part replaced at
+    // 0.0585, 456 vertices for about 1000, then five tries between 1140 and
+    // 1069 vertices, 10 s). Parts that fail at every spacing (regr01's 40
+    // boards) hold a count of their own, above the prediction: counted.
+    if (!tries.empty() && c_replaced > fewest_replaced) {
+      const SpacingTry& last = tries.back();
+      const double predicted = last.vertices * std::pow(last.spacing / spacing, 2);
+      if (predicted - v > kUniformFailureShare * target) {
+        spacing *= spacing > last.spacing ? kUniformFailureStep : 1 / kUniformFailureStep;
+        continue;
+      }
+    }
+    fewest_replaced = std::min(fewest_replaced, c_replaced);
     tries.push_back({spacing, v});
     spacing = nextUniformSpacing(tries, target, kMinUniformSpacing * spacing0,
                                  kMaxUniformSpacing * spacing0);

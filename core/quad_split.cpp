@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <optional>
 #include <string>
 #include <tuple>
@@ -284,6 +285,64 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
   return plan;
 }
 
+// Each triangle with a corner of at least min_corner (radians) joins the
+// quad across its opposite side, which becomes a pentagon with that corner
+// on its side; a quad takes one. A line that ended at a crossing line leaves
+// such a corner on the cell across (a T-vertex), and the pentagon is cut
+// into a quad and this flat triangle: as pure quads the triangle took a
+// midpoint on a side to become a quad with a corner near 180°, where the
+// pentagon's midpoint opposite its T-vertex cuts it into two good quads.
+void mergeFlatTriangles(PolygonMesh* mesh, std::vector<char>* flags, double min_corner) {
+  const int nf = mesh->numFaces();
+  const bool with_flags = flags && !flags->empty();
+  // Directed edges -> face; one met twice the same way joins nothing.
+  std::map<std::pair<int, int>, int> face_of_edge;
+  for (int f = 0; f < nf; ++f)
+    for (int i = 0, n = mesh->faceSize(f); i < n; ++i) {
+      const auto key = std::make_pair(mesh->face(f)[i], mesh->face(f)[(i + 1) % n]);
+      const auto inserted = face_of_edge.emplace(key, f);
+      if (!inserted.second) inserted.first->second = -1;
+    }
+  std::vector<int> taken_by(nf, -1);  // per quad: the triangle it takes
+  std::vector<int> flat_corner(nf, -1);
+  for (int f = 0; f < nf; ++f) {
+    if (mesh->faceSize(f) != 3) continue;
+    const int* c = mesh->face(f);
+    for (int i = 0; i < 3; ++i) {
+      const Vec3 u = mesh->positions[c[(i + 2) % 3]] - mesh->positions[c[i]];
+      const Vec3 v = mesh->positions[c[(i + 1) % 3]] - mesh->positions[c[i]];
+      if (std::atan2(u.cross(v).norm(), u.dot(v)) < min_corner) continue;
+      // The opposite side runs c[i+1] → c[i+2]; the quad across runs it the other way.
+      const auto it = face_of_edge.find({c[(i + 2) % 3], c[(i + 1) % 3]});
+      if (it == face_of_edge.end() || it->second < 0) break;
+      const int g = it->second;
+      if (g == f || mesh->faceSize(g) != 4 || taken_by[g] >= 0 ||
+          (with_flags && (*flags)[g] != (*flags)[f]))
+        break;
+      taken_by[g] = f;
+      flat_corner[f] = i;
+      break;
+    }
+  }
+  PolygonMesh out;
+  out.positions = mesh->positions;
+  std::vector<char> out_flags;
+  for (int f = 0; f < nf; ++f) {
+    if (flat_corner[f] >= 0) continue;  // in its quad
+    std::vector<int> ring(mesh->face(f), mesh->face(f) + mesh->faceSize(f));
+    if (taken_by[f] >= 0) {
+      const int t = taken_by[f], i = flat_corner[t];
+      const int* c = mesh->face(t);
+      // The quad runs c[i+2] → c[i+1]; the triangle's corner goes between them.
+      ring.insert(std::find(ring.begin(), ring.end(), c[(i + 2) % 3]) + 1, c[i]);
+    }
+    out.addFace(ring);
+    if (with_flags) out_flags.push_back((*flags)[f]);
+  }
+  *mesh = std::move(out);
+  if (with_flags) *flags = std::move(out_flags);
+}
+
 }  // namespace
 
 PolygonMesh splitIntoQuads(const PolygonMesh& mesh, const QuadSplitOptions& options) {
@@ -388,11 +447,14 @@ PolygonMesh makePureQuads(const PolygonMesh& input, std::vector<char>* flags,
                           const QuadSplitOptions& options, bool flagged_only) {
   if (flagged_only && (!flags || static_cast<int>(flags->size()) != input.numFaces()))
     throw InvalidInputError("pure quads: flagged_only needs a flag per face");
-  // Odd faces a few faces apart first join across the strip between them: no new point.
+  // The flat triangles go back into the quads they were cut from, and odd
+  // faces a few faces apart join across the strip between them: no new point.
   PolygonMesh joined;
-  if (!flagged_only && options.max_strip_faces > 0) {
+  if (!flagged_only) {
     joined = input;
-    joinOddPolygons(&joined, flags, options.strip_cut, options.max_strip_faces);
+    if (options.min_flat_corner < M_PI) mergeFlatTriangles(&joined, flags, options.min_flat_corner);
+    if (options.max_strip_faces > 0)
+      joinOddPolygons(&joined, flags, options.strip_cut, options.max_strip_faces);
   }
   const PolygonMesh& mesh = joined.numFaces() > 0 ? joined : input;
   const PureQuadPlan plan = planPureQuads(mesh, flagged_only ? flags : nullptr);

@@ -34,6 +34,12 @@ struct QuadSplitOptions {
   /// (spot at 2000 vertices: RMS 0.00210 -> 0.00173). The input's vertices
   /// and the midpoints of boundary edges stay where they are. Only with a surface.
   int smoothing_rounds = 3;
+  /// makePureQuads only: a triangle with a corner of at least this
+  /// (radians) first goes back into the quad across its opposite side, as
+  /// the pentagon it was cut from (a T-vertex: the end of a line). Over the
+  /// 126 rows of the shared models (--quads-only, 1000-4000 vertices): see
+  /// BENCHMARKS.md, session 25. π: never. Default 135°.
+  double min_flat_corner = 2.356;
   /// makePureQuads only: odd faces up to this many even faces apart are
   /// first joined with the strip of faces between them and cut into quads
   /// along diagonals (joinOddPolygons), with no new point; midpoints join

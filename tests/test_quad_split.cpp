@@ -371,6 +371,38 @@ TEST(PureQuads, AStripAlongACurvedRimIsNotCutAcrossTheCurve) {
   }
 }
 
+TEST(PureQuads, AFlatTriangleGoesBackIntoItsPentagon) {
+  // A line ends at (0.95, 1) on the line x = 1: the cell right of it was a
+  // pentagon with that corner flat, cut into a quad and a flat triangle (a
+  // corner of 174°). Rows of quads above and below leave the cell one side
+  // on the boundary, opposite the flat corner. Back in its pentagon, the
+  // triangle's corner takes the midpoint of that side: two quads with
+  // corners near 90°, one new point. As a triangle of its own it became a
+  // quad flat at that corner.
+  aq::PolygonMesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0},  {2, 0, 0},  {0, 1, 0},  {0.95, 1, 0}, {0, 2, 0}, {1, 2, 0},
+                 {2, 2, 0}, {0, -1, 0}, {1, -1, 0}, {2, -1, 0}, {0, 3, 0},    {1, 3, 0}, {2, 3, 0}};
+  m.addFace({0, 1, 4, 3});
+  m.addFace({3, 4, 6, 5});
+  m.addFace({1, 2, 7, 6});
+  m.addFace({1, 6, 4});  // the flat triangle
+  m.addFace({8, 9, 1, 0});
+  m.addFace({9, 10, 2, 1});
+  m.addFace({5, 6, 12, 11});
+  m.addFace({6, 7, 13, 12});
+  const aq::PolygonMesh q = aq::makePureQuads(m);
+  expectPureQuadsOf(m, q);
+  EXPECT_EQ(q.numVertices(), m.numVertices() + 1);
+  for (int f = 0; f < q.numFaces(); ++f) EXPECT_LT(largestCorner(q, f), 0.75 * M_PI) << f;
+  aq::QuadSplitOptions unmerged;
+  unmerged.min_flat_corner = M_PI;
+  const aq::PolygonMesh flat = aq::makePureQuads(m, nullptr, unmerged);
+  expectPureQuadsOf(m, flat, unmerged);
+  double largest = 0;
+  for (int f = 0; f < flat.numFaces(); ++f) largest = std::max(largest, largestCorner(flat, f));
+  EXPECT_GT(largest, 0.9 * M_PI);
+}
+
 TEST(PureQuads, ALoneOddFaceTakesAMidpointOnTheBoundary) {
   for (int n : {3, 5, 7}) {
     const aq::PolygonMesh p = polygon(n);

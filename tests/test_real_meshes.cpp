@@ -22,19 +22,16 @@ namespace {
 
 // Models whose --quads-only RMS at 2000 vertices is more than 10 % above the
 // quad-dominant one (BENCHMARKS.md): printed as SHORT and asserted only when
-// strict. Since the elimination removes pieces of lines and prices bent
-// cells (session 23) the quad-dominant results improved more than their pure
-// quads, which need a deeper prefix for their midpoints; with pieces of 10
-// spacings for pure quads: the fertility statue 1.12, the plate with holes
-// 1.19, the skull 1.10, the scorpion 1.11 and the truck 1.10 (with pieces of
-// 16, seven models: cheburashka 1.15, the kitten, the extruder cover and the
-// scorpion 1.11, the feature part 1.12, the Voron joint 1.17, the truck
-// 1.16). Before session 17 seven models were above: the x-end idler 1.31,
-// the truck 1.35, the scorpion 1.14, the tray, the bunny, the lily and
-// cheburashka.
+// strict. The plane with holes 1.19, the truck 1.17 and the scorpion 1.097
+// (at the bound); since flat triangles go back into their pentagons
+// (session 25) the fertility statue (1.12 -> 1.05) and the skull (1.10 ->
+// 1.08) are within. The pure quads' own quad-dominant mesh is coarser by their
+// midpoints (10 % of the vertices anisotropically); most odd faces are the
+// flat triangles where eliminated pieces of lines end. Before session 17
+// seven models were above: the x-end idler 1.31, the truck 1.35, the
+// scorpion 1.14, the tray, the bunny, the lily and cheburashka.
 bool shortOnQuadsOnlyRms(const std::string& file) {
-  for (const char* name :
-       {"fertility.obj", "plane_holes.obj", "skull_lowres.obj", "scorpion.obj", "truck.obj"})
+  for (const char* name : {"plane_holes.obj", "scorpion.obj", "truck.obj"})
     if (file == name) return true;
   return false;
 }
@@ -153,6 +150,25 @@ TEST_P(RealMesh, QuadMeshesWithTheInputsTopologyAndAnisotropicBeatsUniform) {
 
 INSTANTIATE_TEST_SUITE_P(SharedModels, RealMesh, ::testing::ValuesIn(aq::test::sharedModelFiles()),
                          paramName);
+
+// The uniform search steps past a spacing where a part fails: the x-end
+// idler (genus 9) in pure quads at 1000 loses its only part at spacing
+// 0.0585, and counted as 456 vertices that try kept the search below it:
+// five more tries between 1140 and 1069 vertices (7 % over), 10 s. Now the
+// next try is 3 % past it.
+TEST(RealMeshUniformSearch, ASpacingWhereAPartFailsIsSteppedPast) {
+  AQ_REQUIRE_SHARED_MODEL(path, "prusa_x_end_idler.obj");
+  aq::Pipeline pipeline;
+  pipeline.loadFile(path);
+  aq::RemeshOptions options;
+  options.mode = aq::RemeshMode::Uniform;
+  options.target_vertices = 1000;
+  options.quads_only = true;
+  pipeline.remesh(options);
+  const aq::Statistics& s = pipeline.statistics();
+  aq::test::expectPureQuads(pipeline, "x-end idler @1000 uniform quads-only");
+  EXPECT_NEAR(s.output.vertices, 1000, 50) << s.output.note;
+}
 
 // A failed patch grows where it failed. The genus-23 tray between the
 // sequence's buckets once repaired half its area: one non-manifold edge

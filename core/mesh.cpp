@@ -141,6 +141,17 @@ TriangleMesh triangulate(const PolygonMesh& mesh) {
   return out;
 }
 
+std::map<std::pair<int, int>, int> facesOfDirectedEdges(const PolygonMesh& mesh) {
+  std::map<std::pair<int, int>, int> face_of_edge;
+  for (int f = 0; f < mesh.numFaces(); ++f)
+    for (int i = 0, n = mesh.faceSize(f); i < n; ++i) {
+      const auto inserted =
+          face_of_edge.emplace(std::make_pair(mesh.face(f)[i], mesh.face(f)[(i + 1) % n]), f);
+      if (!inserted.second) inserted.first->second = -1;
+    }
+  return face_of_edge;
+}
+
 PolygonMesh toPolygonMesh(const TriangleMesh& mesh) {
   PolygonMesh out;
   out.positions = mesh.positions;

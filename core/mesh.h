@@ -4,6 +4,8 @@
 
 #include <Eigen/Dense>
 #include <array>
+#include <map>
+#include <utility>
 #include <vector>
 
 namespace aq {
@@ -66,6 +68,10 @@ TriangleMesh subMesh(const TriangleMesh& mesh, const std::vector<int>& faces);
 /// any other by ear clipping in its Newell plane, so that no triangle lies
 /// outside its polygon.
 TriangleMesh triangulate(const PolygonMesh& mesh);
+/// Every directed edge (from, to) of the faces, mapped to the face that runs
+/// it; -1 where two faces run it the same way (a face turned over, or a
+/// non-manifold edge), so that nothing is joined across it.
+std::map<std::pair<int, int>, int> facesOfDirectedEdges(const PolygonMesh& mesh);
 /// The triangles of one polygon, as triangulate() makes them, appended to `triangles`.
 void triangulateFace(const std::vector<Vec3>& positions, const int* face, int n,
                      std::vector<std::array<int, 3>>& triangles);

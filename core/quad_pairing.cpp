@@ -525,17 +525,7 @@ int joinOddPolygons(PolygonMesh* mesh, std::vector<char>* flags, const PolygonCu
                     int max_between) {
   const int nf = mesh->numFaces();
   auto flagOf = [&](int f) { return flags && !flags->empty() ? (*flags)[f] : 0; };
-  // Directed edges: (from, to) -> face; an edge met twice the same way (a
-  // face turned over, or a non-manifold edge) joins nothing.
-  std::map<std::pair<int, int>, int> face_of_edge;
-  for (int f = 0; f < nf; ++f) {
-    const int n = mesh->faceSize(f);
-    for (int i = 0; i < n; ++i) {
-      const auto key = std::make_pair(mesh->face(f)[i], mesh->face(f)[(i + 1) % n]);
-      const auto [it, inserted] = face_of_edge.emplace(key, f);
-      if (!inserted) it->second = -1;
-    }
-  }
+  const std::map<std::pair<int, int>, int> face_of_edge = facesOfDirectedEdges(*mesh);
   // The face across f's side i (it runs the other way), with the edge as f runs it.
   auto across = [&](int f, int i, std::pair<int, int>* edge) {
     const int n = mesh->faceSize(f);

@@ -295,14 +295,7 @@ PureQuadPlan planPureQuads(const PolygonMesh& mesh, const std::vector<char>* reg
 void mergeFlatTriangles(PolygonMesh* mesh, std::vector<char>* flags, double min_corner) {
   const int nf = mesh->numFaces();
   const bool with_flags = flags && !flags->empty();
-  // Directed edges -> face; one met twice the same way joins nothing.
-  std::map<std::pair<int, int>, int> face_of_edge;
-  for (int f = 0; f < nf; ++f)
-    for (int i = 0, n = mesh->faceSize(f); i < n; ++i) {
-      const auto key = std::make_pair(mesh->face(f)[i], mesh->face(f)[(i + 1) % n]);
-      const auto inserted = face_of_edge.emplace(key, f);
-      if (!inserted.second) inserted.first->second = -1;
-    }
+  const std::map<std::pair<int, int>, int> face_of_edge = facesOfDirectedEdges(*mesh);
   std::vector<int> taken_by(nf, -1);  // per quad: the triangle it takes
   std::vector<int> flat_corner(nf, -1);
   for (int f = 0; f < nf; ++f) {

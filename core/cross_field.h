@@ -56,6 +56,10 @@ struct CrossFieldOptions {
   // by multigrid-preconditioned conjugate gradients (same field to ~1e-4°),
   // which is faster already at a few thousand vertices.
   int direct_solver_max_vertices = 2000;  // default 2000
+  // A pair of opposite singularities closer than dipole_distance × ℓ (along
+  // the surface) is cancelled where the smoothest field around it has none:
+  // at the output's scale it is noise. 0 keeps every pair.
+  double dipole_distance = 1.0;  // default 1
   // Hard constraints (creases.h): per vertex a tangent the cross must
   // contain (zero: free). The crease tangents, so that one family of lines
   // runs along every crease. Default none.

@@ -1058,7 +1058,8 @@ bool sameFieldOptions(const CrossFieldOptions& a, const CrossFieldOptions& b) {
          a.alignment_weight == b.alignment_weight && a.min_coherence == b.min_coherence &&
          a.full_coherence == b.full_coherence && a.significant_turn == b.significant_turn &&
          a.eigen_iterations == b.eigen_iterations && a.eigen_refinements == b.eigen_refinements &&
-         a.direct_solver_max_vertices == b.direct_solver_max_vertices;
+         a.direct_solver_max_vertices == b.direct_solver_max_vertices &&
+         a.dipole_distance == b.dipole_distance;
 }
 
 bool sameCreaseOptions(const CreaseOptions& a, const CreaseOptions& b) {

@@ -316,6 +316,63 @@ TEST(CrossField, FlatGridFallsBackToSmoothest) {
   }
 }
 
+// A flat square whose anisotropy turns about two points of opposite index
+// a quarter turn each: d1's angle is (arg(x − p) − arg(x − q)) / 4.
+PrincipalCurvature dipoleCurvature(const TriangleMesh& mesh, const Vec3& p, const Vec3& q) {
+  PrincipalCurvature c;
+  for (const Vec3& x : mesh.positions) {
+    const double angle =
+        (std::atan2(x.y() - p.y(), x.x() - p.x()) - std::atan2(x.y() - q.y(), x.x() - q.x())) / 4;
+    c.normals.push_back(Vec3::UnitZ());
+    c.d1.emplace_back(std::cos(angle), std::sin(angle), 0.0);
+    c.d2.push_back(Vec3::UnitZ().cross(c.d1.back()));
+    c.k1.push_back(10.0);
+    c.k2.push_back(0.0);
+  }
+  return c;
+}
+
+TEST(CrossField, OppositeSingularitiesCloserThanTheScaleCancel) {
+  const TriangleMesh mesh = shapes::grid(60);
+  const Topology topo(mesh);
+  // Targets averaged over 0.02 keep a pair 0.1 apart (over 0.04 they cancel
+  // already); pairs within 0.12 are cancelled.
+  CrossFieldOptions options;
+  options.scale = 0.02;
+  options.dipole_distance = 6.0;
+  CrossFieldOptions keep_all = options;
+  keep_all.dipole_distance = 0.0;
+  struct Case {
+    double separation;
+    size_t kept;  // singularities left by default
+  };
+  for (const Case& c : {Case{0.1, 0}, Case{0.3, 2}}) {
+    const Vec3 p(0.5 - c.separation / 2, 0.5, 0), q(0.5 + c.separation / 2, 0.5, 0);
+    const PrincipalCurvature curvature = dipoleCurvature(mesh, p, q);
+    const CrossField followed = computeCrossField(mesh, topo, curvature, keep_all);
+    ASSERT_EQ(followed.singularities.size(), 2u) << c.separation;
+    const CrossField field = computeCrossField(mesh, topo, curvature, options);
+    EXPECT_EQ(field.singularities.size(), c.kept) << c.separation;
+    EXPECT_EQ(singularityIndexSumQuarters(field), 0);
+    // Smooth where a pair was: neighbouring crosses within a few degrees.
+    double turn = 0;
+    for (const auto& t : mesh.triangles)
+      for (int k = 0; k < 3; ++k)
+        turn = std::max(turn, crossAngleDeg(field.directions[t[k]],
+                                            field.directions[t[(k + 1) % 3]], Vec3::UnitZ()));
+    if (c.kept == 0) {
+      EXPECT_LT(turn, 10.0);
+    }
+    // Away from the pair the field is the one that follows the targets.
+    for (int v = 0; v < mesh.numVertices(); ++v) {
+      const Vec3& x = mesh.positions[v];
+      if ((x - p).norm() > 0.3 && (x - q).norm() > 0.3) {
+        EXPECT_LT(crossAngleDeg(field.directions[v], followed.directions[v], Vec3::UnitZ()), 1e-9);
+      }
+    }
+  }
+}
+
 TEST(CrossField, SphereAndPlaneComponents) {
   // Two components, one of them without anisotropy; plus an isolated vertex.
   TriangleMesh mesh = shapes::icosphere(2);

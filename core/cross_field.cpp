@@ -7,6 +7,7 @@
 #include <limits>
 #include <queue>
 #include <string>
+#include <tuple>
 #include <unordered_map>
 
 #include "errors.h"
@@ -671,24 +672,43 @@ std::vector<Dipole> findDipoles(const TriangleMesh& mesh, const Topology& topolo
     double distance;
     int a, b;  // singularities; b = −1 − the boundary vertex
   };
+  std::unordered_map<int, int> singularity_of_face;
+  for (size_t i = 0; i < singularities.size(); ++i)
+    singularity_of_face[singularities[i].face] = static_cast<int>(i);
+  auto distancesFromFace = [&](int f) {
+    const auto& t = mesh.triangles[f];
+    return distancesFrom(mesh, graph, {t[0], t[1], t[2]}, 2.0 * max_distance);
+  };
   std::vector<Pair> pairs;
-  std::vector<std::unordered_map<int, double>> distances(singularities.size());
   for (size_t a = 0; a < singularities.size(); ++a) {
-    const auto& t = mesh.triangles[singularities[a].face];
-    distances[a] = distancesFrom(mesh, graph, {t[0], t[1], t[2]}, 2.0 * max_distance);
-    for (size_t b = 0; b < a; ++b) {
-      if (singularities[a].index_quarters + singularities[b].index_quarters != 0) continue;
-      const double d = faceDistance(mesh, distances[a], singularities[b].face);
-      if (d < max_distance) pairs.push_back({d, static_cast<int>(a), static_cast<int>(b)});
+    const std::unordered_map<int, double> distance = distancesFromFace(singularities[a].face);
+    // The singularities of opposite index found before this one, among the
+    // faces the search reached (not every pair: a noisy part has thousands).
+    std::vector<int> partners;
+    for (const auto& reached : distance)
+      for (int h : topology.outgoing(reached.first)) {
+        const auto it = singularity_of_face.find(Topology::face(h));
+        if (it != singularity_of_face.end() && it->second < static_cast<int>(a) &&
+            singularities[it->second].index_quarters == -singularities[a].index_quarters)
+          partners.push_back(it->second);
+      }
+    std::sort(partners.begin(), partners.end());
+    partners.erase(std::unique(partners.begin(), partners.end()), partners.end());
+    for (int b : partners) {
+      const double d = faceDistance(mesh, distance, singularities[b].face);
+      if (d < max_distance) pairs.push_back({d, static_cast<int>(a), b});
     }
     Pair boundary{max_distance, static_cast<int>(a), 0};
-    for (const auto& [v, d] : distances[a])
-      if (d < boundary.distance && topology.isBoundaryVertex(v)) boundary = {d, boundary.a, -1 - v};
+    for (const auto& [v, d] : distance)  // the nearest, the lowest index of equals
+      if (topology.isBoundaryVertex(v) &&
+          (d < boundary.distance || (d == boundary.distance && -1 - v > boundary.b)))
+        boundary = {d, boundary.a, -1 - v};
     if (boundary.b < 0) pairs.push_back(boundary);
   }
   // Nearest first; a singularity pairs with another before the boundary.
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    return std::make_pair(x.b < 0, x.distance) < std::make_pair(y.b < 0, y.distance);
+    return std::make_tuple(x.b < 0, x.distance, x.a, x.b) <
+           std::make_tuple(y.b < 0, y.distance, y.a, y.b);
   });
   std::vector<char> used(singularities.size(), 0);
   std::vector<Dipole> dipoles;
@@ -700,14 +720,14 @@ std::vector<Dipole> findDipoles(const TriangleMesh& mesh, const Topology& topolo
     dipole.a = singularities[p.a].face;
     dipole.b = p.b >= 0 ? singularities[p.b].face : -1;
     dipole.index = singularities[p.a].index_quarters;
-    const std::unordered_map<int, double> boundary_distances =
-        p.b < 0 ? distancesFrom(mesh, graph, {-1 - p.b}, 2.0 * max_distance)
-                : std::unordered_map<int, double>();
-    const auto& other = p.b >= 0 ? distances[p.b] : boundary_distances;
+    const std::unordered_map<int, double> from_a = distancesFromFace(dipole.a);
+    const std::unordered_map<int, double> from_b =
+        p.b >= 0 ? distancesFromFace(dipole.b)
+                 : distancesFrom(mesh, graph, {-1 - p.b}, 2.0 * max_distance);
     const double reach = p.distance + max_distance;
-    for (const auto& [v, da] : distances[p.a]) {
-      const auto it = other.find(v);
-      if (it != other.end() && da + it->second <= reach) dipole.vertices.push_back(v);
+    for (const auto& [v, da] : from_a) {
+      const auto it = from_b.find(v);
+      if (it != from_b.end() && da + it->second <= reach) dipole.vertices.push_back(v);
     }
     std::sort(dipole.vertices.begin(), dipole.vertices.end());
     dipoles.push_back(std::move(dipole));

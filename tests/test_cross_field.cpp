@@ -316,13 +316,19 @@ TEST(CrossField, FlatGridFallsBackToSmoothest) {
   }
 }
 
-// A flat square whose anisotropy turns about two points of opposite index
-// a quarter turn each: d1's angle is (arg(x − p) − arg(x − q)) / 4.
-PrincipalCurvature dipoleCurvature(const TriangleMesh& mesh, const Vec3& p, const Vec3& q) {
+// A flat square whose anisotropy turns a quarter turn about each point
+// (counter-clockwise for +1, clockwise for −1): d1's angle is
+// Σ sign arg(x − p) / 4.
+struct Turn {
+  Vec3 point;
+  int sign;
+};
+PrincipalCurvature turningCurvature(const TriangleMesh& mesh, const std::vector<Turn>& turns) {
   PrincipalCurvature c;
   for (const Vec3& x : mesh.positions) {
-    const double angle =
-        (std::atan2(x.y() - p.y(), x.x() - p.x()) - std::atan2(x.y() - q.y(), x.x() - q.x())) / 4;
+    double angle = 0;
+    for (const Turn& t : turns)
+      angle += t.sign * std::atan2(x.y() - t.point.y(), x.x() - t.point.x()) / 4;
     c.normals.push_back(Vec3::UnitZ());
     c.d1.emplace_back(std::cos(angle), std::sin(angle), 0.0);
     c.d2.push_back(Vec3::UnitZ().cross(c.d1.back()));
@@ -331,6 +337,9 @@ PrincipalCurvature dipoleCurvature(const TriangleMesh& mesh, const Vec3& p, cons
   }
   return c;
 }
+
+// The largest angle between neighbouring crosses of a flat mesh (degrees).
+double largestTurnDeg(const TriangleMesh& mesh, const CrossField& field);
 
 TEST(CrossField, OppositeSingularitiesCloserThanTheScaleCancel) {
   const TriangleMesh mesh = shapes::grid(60);
@@ -348,18 +357,14 @@ TEST(CrossField, OppositeSingularitiesCloserThanTheScaleCancel) {
   };
   for (const Case& c : {Case{0.1, 0}, Case{0.3, 2}}) {
     const Vec3 p(0.5 - c.separation / 2, 0.5, 0), q(0.5 + c.separation / 2, 0.5, 0);
-    const PrincipalCurvature curvature = dipoleCurvature(mesh, p, q);
+    const PrincipalCurvature curvature = turningCurvature(mesh, {{p, 1}, {q, -1}});
     const CrossField followed = computeCrossField(mesh, topo, curvature, keep_all);
     ASSERT_EQ(followed.singularities.size(), 2u) << c.separation;
     const CrossField field = computeCrossField(mesh, topo, curvature, options);
     EXPECT_EQ(field.singularities.size(), c.kept) << c.separation;
     EXPECT_EQ(singularityIndexSumQuarters(field), 0);
     // Smooth where a pair was: neighbouring crosses within a few degrees.
-    double turn = 0;
-    for (const auto& t : mesh.triangles)
-      for (int k = 0; k < 3; ++k)
-        turn = std::max(turn, crossAngleDeg(field.directions[t[k]],
-                                            field.directions[t[(k + 1) % 3]], Vec3::UnitZ()));
+    const double turn = largestTurnDeg(mesh, field);
     if (c.kept == 0) {
       EXPECT_LT(turn, 10.0);
     }
@@ -369,6 +374,39 @@ TEST(CrossField, OppositeSingularitiesCloserThanTheScaleCancel) {
       if ((x - p).norm() > 0.3 && (x - q).norm() > 0.3) {
         EXPECT_LT(crossAngleDeg(field.directions[v], followed.directions[v], Vec3::UnitZ()), 1e-9);
       }
+    }
+  }
+}
+
+double largestTurnDeg(const TriangleMesh& mesh, const CrossField& field) {
+  double turn = 0;
+  for (const auto& t : mesh.triangles)
+    for (int k = 0; k < 3; ++k)
+      turn = std::max(turn, crossAngleDeg(field.directions[t[k]], field.directions[t[(k + 1) % 3]],
+                                          Vec3::UnitZ()));
+  return turn;
+}
+
+TEST(CrossField, ASingularityThatCloseToAFreeBoundaryLeaves) {
+  const TriangleMesh mesh = shapes::grid(60);
+  const Topology topo(mesh);
+  CrossFieldOptions options;
+  options.scale = 0.02;
+  options.dipole_distance = 6.0;  // within 0.12
+  CrossFieldOptions keep_all = options;
+  keep_all.dipole_distance = 0.0;
+  for (const double height : {0.05, 0.5}) {
+    const PrincipalCurvature curvature = turningCurvature(mesh, {{Vec3(0.51, height, 0), 1}});
+    ASSERT_EQ(computeCrossField(mesh, topo, curvature, keep_all).singularities.size(), 1u);
+    const CrossField field = computeCrossField(mesh, topo, curvature, options);
+    if (height < 0.1) {
+      EXPECT_TRUE(field.singularities.empty());
+      // It left through the boundary three edges away: the field turns there
+      // by up to 12° per edge, a singular face by 45°.
+      EXPECT_LT(largestTurnDeg(mesh, field), 15.0);
+    } else {
+      ASSERT_EQ(field.singularities.size(), 1u);
+      EXPECT_EQ(field.singularities[0].index_quarters, 1);
     }
   }
 }

@@ -745,6 +745,72 @@ std::vector<int> facesTouching(const Topology& topology, const std::vector<int>&
   return faces;
 }
 
+// ρ of edge e's own halfedge i→j (Topology::edgeHalfedge): the angle at j
+// from directions[j] to directions[i] transported to j; its twin's is −ρ.
+double edgeTurn(const Topology& topology, const CrossField& field, int e) {
+  const int h = topology.edgeHalfedge(e);
+  const int i = topology.from(h), j = topology.to(h);
+  const Vec3& nj = field.normals[j];
+  const Vec3 t = transportVector(field.directions[i], field.normals[i], nj);
+  const Vec3& dj = field.directions[j];
+  return std::atan2(t.dot(nj.cross(dj)), t.dot(dj));
+}
+
+int matchingOf(double turn) {
+  const int k = static_cast<int>(std::lround(turn / kHalfPi));
+  return ((k % 4) + 4) % 4;
+}
+
+// Index in quarters of face f from the turns ρ of its three halfedges: Σk + 4m
+// (computeMatchingsAndSingularities).
+int faceIndexFromTurns(const TriangleMesh& mesh, const std::vector<Vec3>& normals, int f,
+                       const double* rho) {
+  double sum_rho = 0.0;
+  int sum_k = 0;
+  for (int c = 0; c < 3; ++c) {
+    sum_rho += rho[c];
+    sum_k += static_cast<int>(std::lround(rho[c] / kHalfPi));
+  }
+  const double holonomy = faceHolonomy(mesh, f, normals);
+  const int m = static_cast<int>(std::lround((holonomy - sum_rho) / (2 * kPi)));
+  return sum_k + 4 * m;
+}
+
+// computeMatchingsAndSingularities after the directions of `vertices` changed:
+// only their edges and faces are measured again.
+void updateMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& topology,
+                                     const VertexGraph& graph, const std::vector<int>& vertices,
+                                     CrossField* field) {
+  std::vector<int> faces;
+  for (int v : vertices) {
+    for (int k = graph.start[v]; k < graph.start[v + 1]; ++k) {
+      const int e = graph.edge[k], h = topology.edgeHalfedge(e), g = topology.twin(h);
+      const double turn = edgeTurn(topology, *field, e);
+      field->matching[h] = matchingOf(turn);
+      if (g >= 0) field->matching[g] = matchingOf(-turn);
+    }
+    for (int h : topology.outgoing(v)) faces.push_back(Topology::face(h));
+  }
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  std::vector<FieldSingularity> kept;
+  for (const FieldSingularity& s : field->singularities)
+    if (!std::binary_search(faces.begin(), faces.end(), s.face)) kept.push_back(s);
+  for (int f : faces) {
+    double rho[3];
+    for (int c = 0; c < 3; ++c) {
+      const int h = 3 * f + c, e = topology.edge(h);
+      const double turn = edgeTurn(topology, *field, e);
+      rho[c] = topology.edgeHalfedge(e) == h ? turn : -turn;
+    }
+    const int index = faceIndexFromTurns(mesh, field->normals, f, rho);
+    if (index != 0) kept.push_back({f, index});
+  }
+  std::sort(kept.begin(), kept.end(),
+            [](const FieldSingularity& a, const FieldSingularity& b) { return a.face < b.face; });
+  field->singularities = std::move(kept);
+}
+
 // The cross of z (the 4th power in v's basis) at v, or the fixed tangent.
 void setDirection(const Complex& z, const Vec3& basis, bool fixed, const CrossFieldOptions& options,
                   int v, CrossField* field) {
@@ -918,18 +984,21 @@ void cancelDipoles(const TriangleMesh& mesh, const Topology& topology, const Fie
         changes.push_back(std::move(change));
     }
     if (changes.empty()) return;
-    computeMatchingsAndSingularities(mesh, topology, field);
+    std::vector<int> changed;
+    for (const Change& change : changes)
+      changed.insert(changed.end(), change.vertices.begin(), change.vertices.end());
+    updateMatchingsAndSingularities(mesh, topology, graph, changed, field);
     const std::vector<int> after = faceIndices(mesh.numFaces(), field->singularities);
-    bool reverted = false;
+    std::vector<int> reverted;
     for (const Change& change : changes) {
       if (indexSumAmong(after, change.faces) < indexSumAmong(before, change.faces)) continue;
       for (size_t i = 0; i < change.vertices.size(); ++i) {
         field->directions[change.vertices[i]] = change.old_directions[i];
         attempted[change.vertices[i]] = 1;
       }
-      reverted = true;
+      reverted.insert(reverted.end(), change.vertices.begin(), change.vertices.end());
     }
-    if (reverted) computeMatchingsAndSingularities(mesh, topology, field);
+    if (!reverted.empty()) updateMatchingsAndSingularities(mesh, topology, graph, reverted, field);
   }
 }
 
@@ -961,39 +1030,23 @@ void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& 
   const int nh = topology.numHalfedges();
   // ρ per halfedge i→j: angle at j from directions[j] to directions[i] transported to j.
   std::vector<double> rho(nh, 0.0);
-  std::vector<int> k(nh, 0);
   field->matching.assign(nh, 0);
   // Every edge writes its two halfedges only.
   parallelFor(0, topology.numEdges(), [&](int e) {
     const int h = topology.edgeHalfedge(e);
-    const int i = topology.from(h), j = topology.to(h);
-    const Vec3& nj = field->normals[j];
-    const Vec3 t = transportVector(field->directions[i], field->normals[i], nj);
-    const Vec3& dj = field->directions[j];
-    const double r = std::atan2(t.dot(nj.cross(dj)), t.dot(dj));
-    const int kr = static_cast<int>(std::lround(r / kHalfPi));  // in {−2..2}
+    const double r = edgeTurn(topology, *field, e);
     rho[h] = r;
-    k[h] = kr;
-    field->matching[h] = ((kr % 4) + 4) % 4;
+    field->matching[h] = matchingOf(r);
     const int g = topology.twin(h);
     if (g >= 0) {  // the transport back is the inverse: exactly opposite angles
       rho[g] = -r;
-      k[g] = -kr;
-      field->matching[g] = ((-kr % 4) + 4) % 4;
+      field->matching[g] = matchingOf(-r);
     }
   });
   // Index (in quarters) of every face, then the singular ones in face order.
   std::vector<int> face_index(topology.numFaces(), 0);
   parallelFor(0, topology.numFaces(), [&](int f) {
-    double sum_rho = 0.0;
-    int sum_k = 0;
-    for (int c = 0; c < 3; ++c) {
-      sum_rho += rho[3 * f + c];
-      sum_k += k[3 * f + c];
-    }
-    const double holonomy = faceHolonomy(mesh, f, field->normals);
-    const int m = static_cast<int>(std::lround((holonomy - sum_rho) / (2 * kPi)));
-    face_index[f] = sum_k + 4 * m;
+    face_index[f] = faceIndexFromTurns(mesh, field->normals, f, &rho[3 * f]);
   });
   field->singularities.clear();
   for (int f = 0; f < topology.numFaces(); ++f)

@@ -143,8 +143,16 @@ TEST_P(RealMesh, QuadMeshesWithTheInputsTopologyAndAnisotropicBeatsUniform) {
         << " vertices, uniform " << u.rms << " at " << u.vertices;
   }
   // A field at the output's scale: fewer singularities for fewer vertices.
-  if (aq::test::strictAcceptance()) {
-    for (int m = 0; m < 2; ++m) EXPECT_LE(singularities[m][0], singularities[m][2]) << file;
+  // From 1000 to 4000 on every model since pairs closer than the field's
+  // scale cancel (the teapot had 18 and 14); 2000 in between on all but two
+  // series (lilium anisotropically 18, 22, 21; the truck uniformly 102, 161,
+  // 156: BENCHMARKS.md, session 26), asserted when strict.
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_LE(singularities[m][0], singularities[m][2]) << file;
+    if (aq::test::strictAcceptance()) {
+      EXPECT_LE(singularities[m][0], singularities[m][1]) << file;
+      EXPECT_LE(singularities[m][1], singularities[m][2]) << file;
+    }
   }
 }
 

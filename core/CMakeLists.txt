@@ -17,6 +17,7 @@ add_library(aq_core STATIC
   metrics.cpp
   curvature.cpp
   cross_field.cpp
+  dipoles.cpp
   incomplete_cholesky.cpp
   pgp.cpp
   lines.cpp

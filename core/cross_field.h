@@ -123,6 +123,12 @@ Vec3 transportVector(const Vec3& v, const Vec3& n_from, const Vec3& n_to);
 void computeMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& topology,
                                       CrossField* field);
 
+/// computeMatchingsAndSingularities after the directions of `vertices`
+/// changed: only the edges and faces at them are measured again (the same
+/// values as a full pass).
+void updateMatchingsAndSingularities(const TriangleMesh& mesh, const Topology& topology,
+                                     const std::vector<int>& vertices, CrossField* field);
+
 /// Sum of the singularity indices (in quarter turns) of a field.
 int singularityIndexSumQuarters(const CrossField& field);
 

@@ -10,6 +10,7 @@ add_executable(aq_tests
   test_mesh.cpp
   test_obj.cpp
   test_cross_field.cpp
+  test_dipoles.cpp
   test_curvature.cpp
   test_gltf.cpp
   test_clean.cpp

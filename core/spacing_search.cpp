@@ -34,6 +34,12 @@ double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target, doub
         const double slope = (last.vertices - previous.vertices) / dx;
         if (slope > 0) {
           const double xs = x(last.spacing) + (target - last.vertices) / slope;
+          // xs <= 0: the count stays above the target at any spacing (parts
+          // that no line set closes hold their own vertices); the coarsest
+          // spacing is the closest, and a last step of under 25 % towards it
+          // is not worth a try (the 2CylinderEngine's 26 such parts: 5843,
+          // 5376, then 5438 vertices at ×1.06, for a target of 2000).
+          if (xs <= 0 && max_spacing < kUnreachableLastStep * last.spacing) return 0;
           next = xs > 0 ? 1 / std::sqrt(xs) : 2 * last.spacing;
         }
       }

@@ -21,6 +21,11 @@ struct SpacingTry {
 /// the spacing gave a secant step of 1.5x and a try at 1031 vertices).
 constexpr double kSpacingSecantMinChange = 0.02;
 
+/// Where the secant says no spacing reaches the target (its fixed part alone
+/// holds more), the search ends once max_spacing is less than this factor
+/// above the last try.
+constexpr double kUnreachableLastStep = 1.25;
+
 /// The next spacing to try after `tries` (the last one last, at least one),
 /// or 0 where it would repeat an earlier try. A mesh of spacing s has about
 /// a + b / s² vertices: b / s² in the lines' cells and a fixed part that no
@@ -31,7 +36,9 @@ constexpr double kSpacingSecantMinChange = 0.02;
 /// larger one below it, a tenth of the way in at least. Before that, the step
 /// from the last try is the one a = 0 gives, or the secant's through the last
 /// two where their counts differ by more than noise and fall as s grows.
-/// Steps of at most 2x either way, and within [min_spacing, max_spacing].
+/// Steps of at most 2x either way, and within [min_spacing, max_spacing];
+/// 0 too where the secant finds the target out of reach and max_spacing is
+/// within kUnreachableLastStep of the last try.
 double nextUniformSpacing(const std::vector<SpacingTry>& tries, int target, double min_spacing = 0,
                           double max_spacing = HUGE_VAL);
 

@@ -99,3 +99,16 @@ TEST(SpacingSearch, StaysWithinItsBoundsAndStopsWhereTheBoundRepeatsATry) {
   // A try at the bound already: going there again would repeat it.
   EXPECT_EQ(aq::nextUniformSpacing({{5.0, 900}, {4.0, 1000}}, 100, 0.5, 5.0), 0.0);
 }
+
+TEST(SpacingSearch, EndsWhereTheTargetIsOutOfReachAndTheBoundIsNear) {
+  // 5200 vertices that no spacing coarsens and 4 / s² in the cells (the
+  // 2CylinderEngine's parts that no line set closes, for a target of 2000).
+  const std::vector<aq::SpacingTry> tries = {{0.0425, 7415}, {0.0822, 5792}, {0.164, 5349}};
+  // Out of reach: the next try is the coarsest allowed, up to 2x a step ...
+  EXPECT_NEAR(aq::nextUniformSpacing(tries, 2000, 0, 1.0), 0.328, 1e-12);
+  EXPECT_NEAR(aq::nextUniformSpacing(tries, 2000, 0, 0.25), 0.25, 1e-12);
+  // ... but not a step of under 25 % towards it.
+  EXPECT_EQ(aq::nextUniformSpacing(tries, 2000, 0, 0.1746), 0.0);
+  // Within reach (a target of 5500), the bound near does not end the search.
+  EXPECT_GT(aq::nextUniformSpacing(tries, 5500, 0, 0.1746), 0.0);
+}

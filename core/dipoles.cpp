@@ -221,11 +221,17 @@ std::vector<int> dualPath(const Topology& topology, int a, int b, const std::vec
 // the angles of the vertices not next to the rest of the mesh (nor fixed)
 // are solved for the smoothest field with those jumps. Returns false (and
 // changes nothing) if no such path exists.
+// Per-vertex flags over the whole mesh, set for a pair's vertices and
+// cleared after it (a pair touches a few hundred of the mesh's vertices).
+struct Scratch {
+  std::vector<char> inside, free;
+};
+
 bool cancelPair(const Topology& topology, const VertexGraph& graph, const FieldEnergy& system,
                 const std::vector<Vec3>& basis, const std::vector<int>& vertices, int a, int b,
-                int q, CrossField* field) {
-  const int nv = static_cast<int>(field->directions.size());
-  std::vector<char> inside(nv, 0), free(nv, 0);
+                int q, Scratch* scratch, CrossField* field) {
+  std::vector<char>& inside = scratch->inside;
+  std::vector<char>& free = scratch->free;
   for (int v : vertices) inside[v] = 1;
   for (int v : vertices) {
     bool interior = !system.fixed[v];
@@ -234,12 +240,6 @@ bool cancelPair(const Topology& topology, const VertexGraph& graph, const FieldE
     free[v] = interior;
   }
   const std::vector<int> path = dualPath(topology, a, b, free);
-  if (path.empty()) return false;
-  auto angleOf = [&](int v) {
-    const Vec3& n = field->normals[v];
-    const Vec3& d = field->directions[v];
-    return std::atan2(d.dot(n.cross(basis[v])), d.dot(basis[v]));
-  };
   std::unordered_map<int, int> unknown;
   std::vector<int> order;
   for (int v : vertices)
@@ -247,6 +247,13 @@ bool cancelPair(const Topology& topology, const VertexGraph& graph, const FieldE
       unknown[v] = static_cast<int>(order.size());
       order.push_back(v);
     }
+  for (int v : vertices) inside[v] = free[v] = 0;
+  if (path.empty()) return false;
+  auto angleOf = [&](int v) {
+    const Vec3& n = field->normals[v];
+    const Vec3& d = field->directions[v];
+    return std::atan2(d.dot(n.cross(basis[v])), d.dot(basis[v]));
+  };
   // Period jumps p_e of the edges at the unknowns: the field's own, then the path's change.
   std::unordered_map<int, int> jump;
   for (int v : order)
@@ -305,6 +312,8 @@ bool cancelPair(const Topology& topology, const VertexGraph& graph, const FieldE
 void cancelDipoles(const TriangleMesh& mesh, const Topology& topology, const FieldEnergy& system,
                    const std::vector<Vec3>& basis, double max_distance, CrossField* field) {
   const VertexGraph graph(mesh, topology);
+  Scratch scratch{std::vector<char>(mesh.numVertices(), 0),
+                  std::vector<char>(mesh.numVertices(), 0)};
   std::vector<char> attempted(mesh.numVertices(), 0);
   for (int round = 0; round < kDipoleRounds; ++round) {
     const std::vector<Dipole> dipoles =
@@ -328,7 +337,7 @@ void cancelDipoles(const TriangleMesh& mesh, const Topology& topology, const Fie
         change.old_directions.push_back(field->directions[v]);
       }
       if (cancelPair(topology, graph, system, basis, dipole.vertices, dipole.a, dipole.b,
-                     dipole.index, field))
+                     dipole.index, &scratch, field))
         changes.push_back(std::move(change));
     }
     if (changes.empty()) return;

@@ -501,6 +501,29 @@ struct SnapSources {
     for (int v : chain_sources[c]) source[v] = 0;
     chain_sources[c].clear();
   }
+  // Leaves out the sources of chain c where `beside` is nonzero; the rest
+  // keeps its share of the length, and its mean and level are those of the
+  // sources left. Returns whether any source is left.
+  bool trim(int c, const std::vector<char>& beside) {
+    std::vector<int>& sources = chain_sources[c];
+    const double before = static_cast<double>(sources.size());
+    std::vector<int> kept;
+    double sum = 0;
+    for (int v : sources) {
+      if (beside[v]) {
+        source[v] = 0;
+        continue;
+      }
+      kept.push_back(v);
+      sum += value[v];
+    }
+    if (kept.empty()) return false;
+    chain_length[c] *= kept.size() / before;
+    chain_mean[c] = sum / kept.size();
+    sources = std::move(kept);
+    setLevel(c, std::round(chain_mean[c]));
+    return true;
+  }
 };
 
 SnapSources snapSources(const TriangleMesh& mesh, const Topology& topo, const CrossField& field,
@@ -708,6 +731,20 @@ std::vector<int> foldingChains(const Topology& topo, double radius, const Parame
   return fold;
 }
 
+// Trims chain c where it runs within `radius` of the sources of chain
+// `partner` (SnapSources::trim): two creases that meet at a shallow angle
+// (a dart leaving a crease on fandisk) are closer than the spacing only near
+// where they meet, and no pair of levels lays lines along both there.
+constexpr int kMaxCreaseTrims = 3;
+bool trimBeside(const TriangleMesh& mesh, const Topology& topo, double radius, int partner,
+                SnapSources* s, int c) {
+  std::vector<double> dist(topo.numVertices(), radius);
+  dijkstraWithin(mesh, topo, s->chain_sources[partner], &dist, [](int, int, int) { return true; });
+  std::vector<char> beside(topo.numVertices(), 0);
+  for (int v : s->chain_sources[c]) beside[v] = dist[v] < radius;
+  return s->trim(c, beside);
+}
+
 // The shifts spread from the creases (spreadShifts), carried through the
 // charts: the lines beside a crease move with it and the coordinate across
 // it stays monotone. Where the shifts fold the parameterization (two
@@ -715,11 +752,17 @@ std::vector<int> foldingChains(const Topology& topo, double radius, const Parame
 // shorter chain is set to its other nearest level (the mean's other
 // integer), so that the two lie on neighbouring levels with the lines
 // between them squeezed or stretched; where that folds too, it goes back and
-// its partner moves instead, and where that folds as well, it is not snapped
-// (its vertices stop being sources) and the partner goes back. Before, every
+// its partner moves instead, and where that folds as well, the partner goes
+// back and the chain is snapped only where it runs more than a radius from
+// the partner (then two, then four: trimBeside), and left out (its vertices
+// stop being sources) once less than a radius of it is left. Before, every
 // such pair left its shorter chain out: fandisk lost 10 of 47 chains (15 %
 // of its crease length) at 2000 vertices. Trying the partner too: creases
 // kept on the CAD rows 0.616 -> 0.628 (fandisk at 2000 0.86 -> 0.91).
+// Trimming instead of leaving out (creases that part at a shallow angle are
+// closer than the spacing only where they meet): creases kept on the 48 CAD
+// rows 0.659 -> 0.677, RMS 0.979 x, Hausdorff 0.981 x (fandisk at 2000
+// anisotropically 0.951 -> 0.962, Hausdorff 0.0129 -> 0.0108).
 SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& topo,
                                     const CreaseNetwork& network, double radius,
                                     const Parameterization& param, SnapSources* s) {
@@ -732,10 +775,12 @@ SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& to
   const std::vector<double> corner_dist =
       boundedDijkstra(mesh, topo, at_corner, radius, [](int, int, int) { return true; });
   // Per chain: 0 on its nearest level, 1 on its other one, 2 back on its
-  // nearest with its partner moved instead, 3 left out.
+  // nearest with its partner moved instead, 4 trimmed where it runs beside
+  // its partner (on the nearest level of what is left), 3 left out.
   const int chains = static_cast<int>(s->chain_length.size());
   std::vector<char> state(chains, 0);
   std::vector<int> moved_for(chains, -1);  // the chain whose fold moved this one
+  std::vector<int> trims(chains, 0);
   std::vector<double> nearest = s->chain_level;
   auto other = [&](int c) { return nearest[c] + (s->chain_mean[c] >= nearest[c] ? 1.0 : -1.0); };
   SpreadShifts spread;
@@ -757,14 +802,24 @@ SpreadShifts spreadWithoutConflicts(const TriangleMesh& mesh, const Topology& to
         moved_for[partner] = c;
         s->setLevel(partner, other(partner));
       } else {
-        state[c] = 3;
-        s->drop(c);
         // The partner moved for it goes back.
         for (int d = 0; d < chains; ++d)
           if (moved_for[d] == c && state[d] == 1) {
             state[d] = 0;
             s->setLevel(d, nearest[d]);
           }
+        // Trimmed where it runs within one radius of its partner, then two,
+        // then four; left out once what is left is shorter than the radius.
+        if (trims[c] < kMaxCreaseTrims &&
+            trimBeside(mesh, topo, radius * std::pow(2.0, trims[c]), partner, s, c) &&
+            s->chain_length[c] >= radius) {
+          state[c] = 4;
+          ++trims[c];
+          nearest[c] = s->chain_level[c];
+        } else {
+          state[c] = 3;
+          s->drop(c);
+        }
       }
     }
     if (!any) break;

@@ -159,8 +159,11 @@ std::vector<char> creaseCorners(const CreaseNetwork& network);
 /// integer nearest to its mean along the curve, in the curve's first chart;
 /// the vertices within `radius` of a crease (the line spacing) move with it,
 /// by a shift that fades to zero at `radius`, so the coordinate stays
-/// monotone across the crease. Vertices keep their charts and the transforms
-/// stay exact. Returns the number of vertices moved.
+/// monotone across the crease. Where two curves closer than `radius` cannot
+/// both lie on levels without folding the parameterization, the shorter one
+/// is set to its other level, or its partner is, or it is snapped only where
+/// it has parted from the partner, or not at all. Vertices keep their charts
+/// and the transforms stay exact. Returns the number of vertices moved.
 int snapCreasesToLevels(const TriangleMesh& mesh, const Topology& topology, const CrossField& field,
                         const CreaseNetwork& network, double radius, Parameterization* param);
 

@@ -368,6 +368,65 @@ TEST(Creases, PipelineKeepsThePucksRims) {
                     });
 }
 
+// An open sheet with two straight creases of 50° and 52° that leave its edge
+// x = x0 nearly together (t·x0 apart) and part at slope t: flat below y = 0,
+// a plane rising at 50° between y = 0 and y = t·x, a plane tilted along x
+// above. The rows of vertices follow both creases.
+aq::TriangleMesh partingCreases(double t, int n = 60, int m = 30, double x0 = 0.05) {
+  aq::TriangleMesh mesh;
+  const double rise = std::tan(50.0 * M_PI / 180.0);
+  std::vector<std::vector<int>> rows;
+  auto addRow = [&](const std::function<double(double)>& y_of) {
+    std::vector<int> row;
+    for (int i = 0; i <= n; ++i) {
+      const double x = x0 + static_cast<double>(i) / n, y = y_of(x);
+      const double z = y <= 0 ? 0 : y <= t * x ? y * rise : t * x * rise;
+      row.push_back(static_cast<int>(mesh.positions.size()));
+      mesh.positions.emplace_back(x, y, z);
+    }
+    rows.push_back(row);
+  };
+  for (int j = 0; j <= m; ++j) addRow([&](double) { return -1.0 + static_cast<double>(j) / m; });
+  for (int j = 0; j < m; ++j)
+    addRow([&](double x) { return t * x + (1.0 - t * x) * static_cast<double>(j) / (m - 1); });
+  for (size_t j = 0; j + 1 < rows.size(); ++j)
+    for (int i = 0; i < n; ++i) {
+      const int a = rows[j][i], b = rows[j][i + 1], c = rows[j + 1][i + 1], d = rows[j + 1][i];
+      mesh.triangles.push_back({a, b, c});
+      mesh.triangles.push_back({a, c, d});
+    }
+  return mesh;
+}
+
+// Two creases closer than the spacing near where they start (a dart that
+// leaves a crease at a shallow angle, as on fandisk): no pair of levels lays
+// lines along both there, so the shorter one is snapped only where it has
+// parted from the other. Before, it was not snapped at all: uniformly at 800
+// vertices about half the crease length was kept (0.50, 0.53 and 0.55 at
+// slopes 0.2, 0.3 and 0.35), now 0.95, 0.89 and 1.00 (0.98 at 0.25 and 0.4
+// either way); fandisk at 2000 anisotropically kept 0.951 of its creases with
+// a Hausdorff distance of 0.0129, now 0.962 and 0.0108.
+TEST(Creases, CreasesThatPartAtAShallowAngleAreBothKept) {
+  for (const double slope : {0.2, 0.3, 0.35}) {
+    SCOPED_TRACE("slope " + std::to_string(slope));
+    aq::Pipeline p;
+    p.loadSoup(partingCreases(slope), "parting creases");
+    aq::RemeshOptions o;
+    o.mode = aq::RemeshMode::Uniform;
+    o.target_vertices = 800;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    p.measure();
+    const aq::Statistics& s = p.statistics();
+    EXPECT_EQ(s.input.creases, 2);
+    EXPECT_GE(s.quality.creases_kept, 0.85);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_EQ(s.output.euler_characteristic, 1);
+    EXPECT_EQ(s.output.boundary_loops, 1);
+    EXPECT_NEAR(s.output.vertices, 800, 40);
+  }
+}
+
 // A printer part with a dense crease network (361 curves over the two faces
 // of each edge, 276-290 at the output's scale), in both modes:
 // * the crease lines joined at its corners leave each corner within one

@@ -1026,6 +1026,14 @@ class PatchBuilder {
     }
     return -1;
   }
+  // The key the cut triangles give a node on a mesh vertex (a crease line
+  // joined at a crease corner, a boundary corner): that of the triangles'
+  // corner there, where the line's point becomes the corner (cutTriangleInto).
+  long long cornerKey(int node) const {
+    for (const auto& [vertex, corner_node] : index_.vertex_corners)
+      if (corner_node == node) return vertexKey(vertex);
+    return -1;
+  }
   // The extraction's vertex at a point, or -1.
   int existingVertex(const Point& p) const {
     const int node = existingNode(p);
@@ -1165,6 +1173,7 @@ class PatchBuilder {
           const LinePoint& lp = line.points[pts[k]];
           const long long key = lp.node >= 0 ? nodeKey(lp.node) : linePointKey(arc.line, pts[k]);
           auto it = point_index_.find(key);
+          if (it == point_index_.end() && lp.node >= 0) it = point_index_.find(cornerKey(lp.node));
           seq.push_back(it != point_index_.end() ? it->second : -1);
           border.push_back(kept_side);
         }

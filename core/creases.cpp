@@ -864,7 +864,24 @@ namespace {
 // How far a crease line end may be re-routed to its corner: points of the line.
 constexpr int kMaxCornerReroute = 8;
 
+// The face across the edge a line ends on (d: the end), beyond the line's
+// last segment; -1 where the edge is on the boundary or the end on no edge.
+int beyondEnd(const Topology& topo, const DenseLine& line, const NodeDirection& d) {
+  const int at = line.node_points[d.index];
+  const LinePoint& end = line.points[at];
+  const int inside = d.dir > 0 ? at : at - 1;
+  if (end.edge < 0 || inside < 0 || inside >= static_cast<int>(line.points.size())) return -1;
+  const int h = topo.edgeHalfedge(end.edge), t = topo.twin(h);
+  if (t < 0) return -1;
+  const int face = line.points[inside].face;
+  if (Topology::face(h) == face) return Topology::face(t);
+  if (Topology::face(t) == face) return Topology::face(h);
+  return -1;
+}
+
 // Where the end d of a line can leave for corner vertex v within one face:
+// the end itself where the face beyond it is around v (tracing stops at the
+// singular face on the corner: the step from v to the end lies in it), else
 // the first point j from the end (towards its next node, within
 // kMaxCornerReroute points) whose segment on the end's side lies in a face
 // around v. -1: none (the end stays where it is; a straight step from v
@@ -883,6 +900,14 @@ int cornerReroute(const TriangleMesh& mesh, const Topology& topo, const DenseLin
     const auto& t = mesh.triangles[f];
     return t[0] == v || t[1] == v || t[2] == v;
   };
+  // The end itself, where the line stops on the far edge of a face around v
+  // (the singular face at the corner, where tracing ends): the step from v to
+  // it lies in that face.
+  if (const int end_edge = line.points[at].edge; end_edge >= 0) {
+    const int h = topo.edgeHalfedge(end_edge);
+    const bool at_v = topo.from(h) == v || topo.to(h) == v;
+    if (!at_v && around(beyondEnd(topo, line, d))) return at;
+  }
   for (int step = 1; step <= kMaxCornerReroute; ++step) {
     const int j = at + d.dir * step;
     if (j < 0 || j >= np || (d.dir > 0 ? j > limit : j < limit)) break;
@@ -904,11 +929,34 @@ int edgeAt(const Topology& topo, int f, int v) {
 }
 
 // The end d of a line moved onto corner v, the points between it and j (the
-// cornerReroute point) dropped: the step from v to j lies in one face.
+// cornerReroute point) dropped: the step from v to j lies in one face. Where
+// j is the end itself, the end stays and the line goes on to v.
 void rerouteToCorner(const TriangleMesh& mesh, const Topology& topo, const NodeDirection& d, int j,
                      int v, int node, DenseLine* line) {
   const int at = line->node_points[d.index];
   auto& pts = line->points;
+  if (j == at) {  // the end stays, and the line goes on to v in the face beyond it
+    const int face = beyondEnd(topo, *line, d);
+    LinePoint corner;
+    corner.position = mesh.positions[v];
+    corner.node = node;
+    corner.edge = edgeAt(topo, face, v);
+    pts[at].node = -1;
+    if (d.dir > 0) {
+      corner.face = face;
+      pts.insert(pts.begin() + at, corner);
+      for (int& np : line->node_points)
+        if (np >= at) ++np;
+      line->node_points[d.index] = at;
+    } else {
+      pts[at].face = face;
+      pts.insert(pts.begin() + at + 1, corner);
+      for (int& np : line->node_points)
+        if (np > at) ++np;
+      line->node_points[d.index] = at + 1;
+    }
+    return;
+  }
   LinePoint end = pts[at];
   end.position = mesh.positions[v];
   end.node = node;
@@ -994,8 +1042,27 @@ namespace {
 // A corner's join: the crease line ends that come in along its creases.
 struct CornerJoin {
   int vertex = -1;
+  double reach = 0;       // its longest crease edge
   std::vector<int> ends;  // indices into the list of crease line ends
 };
+
+// Moves the crossing of two crease lines nearest to corner p, within
+// `radius`, onto it (where no crease line ends join there).
+void moveCrossingOntoCorner(const Vec3& p, double radius, LineGraph* graph) {
+  int best = -1;
+  double best_d = radius;
+  for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
+    const LineNode& node = graph->nodes[n];
+    if (node.kind != NodeKind::Crossing) continue;
+    if (!graph->lines[node.lines[0]].crease || !graph->lines[node.lines[1]].crease) continue;
+    const double dist = (node.position - p).norm();
+    if (dist < best_d) {
+      best_d = dist;
+      best = n;
+    }
+  }
+  if (best >= 0) graph->nodes[best].position = p;
+}
 
 // Defects of the extraction of every line: what a join must not add.
 int extractionDefects(const LineGraph& graph) {
@@ -1010,7 +1077,8 @@ int extractionDefects(const LineGraph& graph) {
 // corner, which could carry an arc across a line that passes between them:
 // the joins are checked together against the extraction of every line, and
 // the first one that adds a defect is dropped (binary search), until the
-// rest add none.
+// rest add none; a corner whose join is dropped gets the crossing beside it.
+// Of a short line whose two ends come in, only the nearer one joins.
 void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
                           const CreaseNetwork& network, LineGraph* graph) {
   const int nv = topo.numVertices();
@@ -1036,6 +1104,7 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
     // in along it (its next node lies in the crease's direction).
     CornerJoin join;
     join.vertex = v;
+    join.reach = reach;
     for (int h : out) {
       const Vec3 along = (mesh.positions[topo.to(h)] - p).normalized();
       int best_end = -1;
@@ -1061,31 +1130,26 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
         taken[best_end] = 1;
       }
     }
-    // One line may not come in twice (it would close on itself).
-    bool repeated = false;
+    // One line may not come in twice (it would close on itself): of a short
+    // line's two ends only the nearer one joins.
+    auto distance = [&](int k) {
+      return (graph->nodes[graph->nodeAt(ends[k])].position - p).norm();
+    };
     for (size_t a = 0; a < join.ends.size(); ++a)
       for (size_t b = a + 1; b < join.ends.size(); ++b)
-        repeated = repeated || ends[join.ends[a]].line == ends[join.ends[b]].line;
-    if (join.ends.size() >= 2 && !repeated) {
+        if (ends[join.ends[a]].line == ends[join.ends[b]].line) {
+          const size_t far = distance(join.ends[a]) > distance(join.ends[b]) ? a : b;
+          taken[join.ends[far]] = 0;
+          join.ends.erase(join.ends.begin() + static_cast<long>(far));
+          a = join.ends.size();  // a line has two ends: one pair at most
+          break;
+        }
+    if (join.ends.size() >= 2) {
       joins.push_back(std::move(join));
       continue;
     }
     for (int k : join.ends) taken[k] = 0;
-    int best = -1;
-    // Within a line spacing: on a refined working mesh a few edges are far
-    // less than the distance between the crease lines' levels.
-    double best_d = std::max(2.0 * reach, graph->spacing);
-    for (int n = 0; n < static_cast<int>(graph->nodes.size()); ++n) {
-      const LineNode& node = graph->nodes[n];
-      if (node.kind != NodeKind::Crossing) continue;
-      if (!graph->lines[node.lines[0]].crease || !graph->lines[node.lines[1]].crease) continue;
-      const double dist = (node.position - p).norm();
-      if (dist < best_d) {
-        best_d = dist;
-        best = n;
-      }
-    }
-    if (best >= 0) graph->nodes[best].position = p;
+    moveCrossingOntoCorner(p, std::max(2.0 * reach, graph->spacing), graph);
   }
   if (joins.empty()) return;
 
@@ -1123,6 +1187,13 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
     remaining.erase(remaining.begin(), remaining.begin() + lo + 1);
   }
   *graph = applied(accepted);
+  // A corner whose join was dropped gets the crossing beside it instead.
+  std::vector<char> joined(joins.size(), 0);
+  for (int j : accepted) joined[j] = 1;
+  for (size_t j = 0; j < joins.size(); ++j)
+    if (!joined[j])
+      moveCrossingOntoCorner(mesh.positions[joins[j].vertex],
+                             std::max(2.0 * joins[j].reach, graph->spacing), graph);
 }
 
 }  // namespace

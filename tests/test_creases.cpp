@@ -266,6 +266,17 @@ CubeEdgeVertices cubeEdgeVertices(const std::vector<aq::Vec3>& positions, double
   return out;
 }
 
+// Output vertices on a corner of the unit cube.
+int cubeCornerVertices(const std::vector<aq::Vec3>& positions) {
+  int corners = 0;
+  for (const aq::Vec3& q : positions) {
+    int at = 0;
+    for (int k = 0; k < 3; ++k) at += std::abs(q[k]) < 1e-9 || std::abs(q[k] - 1) < 1e-9;
+    corners += at == 3;
+  }
+  return corners;
+}
+
 // The pipeline with creases on: the cube's edges are kept as output edges
 // (crease points within 0.2 % of the diagonal of one), its corners are
 // vertices, the output has the cube's topology, and it is closer to the cube
@@ -282,14 +293,7 @@ TEST(Creases, PipelineKeepsTheCubesEdges) {
     EXPECT_EQ(s.input.creases, 12);
     EXPECT_EQ(s.input.crease_corners, 8);
     EXPECT_GE(s.quality.creases_kept, 0.9);
-    // Every corner of the cube is an output vertex.
-    int corners = 0;
-    for (const aq::Vec3& q : p.result().positions) {
-      int at = 0;
-      for (int k = 0; k < 3; ++k) at += std::abs(q[k]) < 1e-9 || std::abs(q[k] - 1) < 1e-9;
-      corners += at == 3;
-    }
-    EXPECT_EQ(corners, 8);
+    EXPECT_EQ(cubeCornerVertices(p.result().positions), 8);
     // Output vertices on the cube's edges lie on them (to rounding), none a hair beside.
     const CubeEdgeVertices edge = cubeEdgeVertices(p.result().positions, 1e-5);
     EXPECT_GT(edge.on, 8);
@@ -342,6 +346,29 @@ TEST(Creases, CubeVerticesOnItsEdgesLieOnThemAtEveryBudget) {
   }
 }
 
+// At a corner the field is singular, and tracing ends the crease lines on
+// the far side of the singular face there; the step from such an end to the
+// corner lies in that face, and the ends join on the corner. Before, only
+// ends that reached a regular face around the corner joined: at 300
+// vertices anisotropically one of the cube's 8 corners was no output vertex
+// (fandisk at 2000: 3 of its 22 corners, Hausdorff distance 0.0108; now 1
+// and 0.0087).
+TEST(Creases, CubeCornersAreVerticesAtACoarseBudget) {
+  for (const aq::RemeshMode mode : {aq::RemeshMode::Anisotropic, aq::RemeshMode::Uniform}) {
+    SCOPED_TRACE(mode == aq::RemeshMode::Uniform ? "uniform" : "anisotropic");
+    aq::Pipeline p;
+    p.loadSoup(aq::shapes::cube(12), "cube");
+    aq::RemeshOptions o;
+    o.mode = mode;
+    o.target_vertices = 300;
+    o.creases.angle = 35.0 * M_PI / 180.0;
+    p.remesh(o);
+    EXPECT_EQ(cubeCornerVertices(p.result().positions), 8);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_EQ(p.statistics().output.euler_characteristic, 2);
+  }
+}
+
 // The same on a coarse cube at a small budget: every crease stage (field
 // constraints, snapping, corner joins, crease lines) on a run small enough
 // for the sanitizer build (the two tests around it are left to the native
@@ -366,6 +393,16 @@ TEST(Creases, PipelineKeepsThePucksRims) {
                       // measured: 0.95 anisotropic, 0.81 uniform
                       EXPECT_GE(s.quality.creases_kept, 0.75);
                     });
+}
+
+// Remeshes the loaded model with creases at 35° and measures the result.
+void remeshAndMeasure(aq::RemeshMode mode, int target_vertices, aq::Pipeline* p) {
+  aq::RemeshOptions o;
+  o.mode = mode;
+  o.target_vertices = target_vertices;
+  o.creases.angle = 35.0 * M_PI / 180.0;
+  p->remesh(o);
+  p->measure();
 }
 
 // An open sheet with two straight creases of 50° and 52° that leave its edge
@@ -411,12 +448,7 @@ TEST(Creases, CreasesThatPartAtAShallowAngleAreBothKept) {
     SCOPED_TRACE("slope " + std::to_string(slope));
     aq::Pipeline p;
     p.loadSoup(partingCreases(slope), "parting creases");
-    aq::RemeshOptions o;
-    o.mode = aq::RemeshMode::Uniform;
-    o.target_vertices = 800;
-    o.creases.angle = 35.0 * M_PI / 180.0;
-    p.remesh(o);
-    p.measure();
+    remeshAndMeasure(aq::RemeshMode::Uniform, 800, &p);
     const aq::Statistics& s = p.statistics();
     EXPECT_EQ(s.input.creases, 2);
     EXPECT_GE(s.quality.creases_kept, 0.85);
@@ -424,6 +456,35 @@ TEST(Creases, CreasesThatPartAtAShallowAngleAreBothKept) {
     EXPECT_EQ(s.output.euler_characteristic, 1);
     EXPECT_EQ(s.output.boundary_loops, 1);
     EXPECT_NEAR(s.output.vertices, 800, 40);
+  }
+}
+
+// Fandisk, the CAD part of issue 16, anisotropically at 1000, 2000 and 4000
+// vertices with creases at 35°: at least 95 % of its crease length within
+// 0.2 % of the diagonal of an output edge, the input's topology, and at 2000
+// the issue's bounds on the distance to the input (RMS 0.0008, Hausdorff
+// 0.009 of the diagonal). Measured: creases kept 0.977, 0.971 and 0.983;
+// at 2000 RMS 0.00028 and Hausdorff 0.0087 (before trimmed snapping and
+// corner steps: 0.951, RMS 0.00044, Hausdorff 0.0129).
+TEST(Creases, FandiskKeepsItsCreasesAndCorners) {
+  AQ_REQUIRE_SHARED_MODEL(path, "fandisk.obj");
+  aq::Pipeline p;
+  p.loadFile(path);
+  for (const int target : {1000, 2000, 4000}) {
+    SCOPED_TRACE(target);
+    remeshAndMeasure(aq::RemeshMode::Anisotropic, target, &p);
+    const aq::Statistics& s = p.statistics();
+    EXPECT_EQ(s.input.creases, 37);
+    EXPECT_GE(s.quality.creases_kept, 0.95);
+    EXPECT_EQ(s.output.components, s.input.components);
+    EXPECT_EQ(s.output.euler_characteristic, s.input.euler_characteristic);
+    EXPECT_EQ(s.output.boundary_loops, s.input.boundary_loops);
+    EXPECT_TRUE(aq::checkPolygonMesh(p.result()).valid());
+    EXPECT_NEAR(s.output.vertices, target, 0.05 * target);
+    if (target == 2000) {
+      EXPECT_LE(s.error.rms, 0.0008);
+      EXPECT_LE(s.error.hausdorff, 0.009);
+    }
   }
 }
 

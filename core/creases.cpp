@@ -501,16 +501,17 @@ struct SnapSources {
     for (int v : chain_sources[c]) source[v] = 0;
     chain_sources[c].clear();
   }
-  // Leaves out the sources of chain c where `beside` is nonzero; the rest
-  // keeps its share of the length, and its mean and level are those of the
-  // sources left. Returns whether any source is left.
-  bool trim(int c, const std::vector<char>& beside) {
+  // Leaves out the sources v of chain c where beside(v); the rest keeps its
+  // share of the length, and its mean and level are those of the sources
+  // left. Returns whether any source is left.
+  template <class Beside>
+  bool trim(int c, Beside&& beside) {
     std::vector<int>& sources = chain_sources[c];
     const double before = static_cast<double>(sources.size());
     std::vector<int> kept;
     double sum = 0;
     for (int v : sources) {
-      if (beside[v]) {
+      if (beside(v)) {
         source[v] = 0;
         continue;
       }
@@ -740,9 +741,7 @@ bool trimBeside(const TriangleMesh& mesh, const Topology& topo, double radius, i
                 SnapSources* s, int c) {
   std::vector<double> dist(topo.numVertices(), radius);
   dijkstraWithin(mesh, topo, s->chain_sources[partner], &dist, [](int, int, int) { return true; });
-  std::vector<char> beside(topo.numVertices(), 0);
-  for (int v : s->chain_sources[c]) beside[v] = dist[v] < radius;
-  return s->trim(c, beside);
+  return s->trim(c, [&](int v) { return dist[v] < radius; });
 }
 
 // The shifts spread from the creases (spreadShifts), carried through the
@@ -900,23 +899,23 @@ int cornerReroute(const TriangleMesh& mesh, const Topology& topo, const DenseLin
     const auto& t = mesh.triangles[f];
     return t[0] == v || t[1] == v || t[2] == v;
   };
+  // Whether a point lies on an edge at v (a step from v to it would run along that edge).
+  auto onEdgeAtV = [&](const LinePoint& p) {
+    if (p.edge < 0) return false;
+    const int h = topo.edgeHalfedge(p.edge);
+    return topo.from(h) == v || topo.to(h) == v;
+  };
   // The end itself, where the line stops on the far edge of a face around v
   // (the singular face at the corner, where tracing ends): the step from v to
   // it lies in that face.
-  if (const int end_edge = line.points[at].edge; end_edge >= 0) {
-    const int h = topo.edgeHalfedge(end_edge);
-    const bool at_v = topo.from(h) == v || topo.to(h) == v;
-    if (!at_v && around(beyondEnd(topo, line, d))) return at;
-  }
+  if (line.points[at].edge >= 0 && !onEdgeAtV(line.points[at]) && around(beyondEnd(topo, line, d)))
+    return at;
   for (int step = 1; step <= kMaxCornerReroute; ++step) {
     const int j = at + d.dir * step;
     if (j < 0 || j >= np || (d.dir > 0 ? j > limit : j < limit)) break;
     // The segment between j and the point before it (towards the end), and j
-    // not on an edge at v (the step would run along that edge).
-    const int edge = line.points[j].edge;
-    const bool at_v = edge >= 0 && (topo.from(topo.edgeHalfedge(edge)) == v ||
-                                    topo.to(topo.edgeHalfedge(edge)) == v);
-    if (!at_v && around(line.points[d.dir > 0 ? j - 1 : j].face)) return j;
+    // not on an edge at v.
+    if (!onEdgeAtV(line.points[j]) && around(line.points[d.dir > 0 ? j - 1 : j].face)) return j;
   }
   return -1;
 }
@@ -1042,8 +1041,8 @@ namespace {
 // A corner's join: the crease line ends that come in along its creases.
 struct CornerJoin {
   int vertex = -1;
-  double reach = 0;       // its longest crease edge
-  std::vector<int> ends;  // indices into the list of crease line ends
+  double crossing_radius = 0;  // where no join holds: how far the crossing moved onto it may be
+  std::vector<int> ends;       // indices into the list of crease line ends
 };
 
 // Moves the crossing of two crease lines nearest to corner p, within
@@ -1104,7 +1103,9 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
     // in along it (its next node lies in the crease's direction).
     CornerJoin join;
     join.vertex = v;
-    join.reach = reach;
+    // Within a line spacing: on a refined working mesh a few edges are far
+    // less than the distance between the crease lines' levels.
+    join.crossing_radius = std::max(2.0 * reach, graph->spacing);
     for (int h : out) {
       const Vec3 along = (mesh.positions[topo.to(h)] - p).normalized();
       int best_end = -1;
@@ -1135,21 +1136,25 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
     auto distance = [&](int k) {
       return (graph->nodes[graph->nodeAt(ends[k])].position - p).norm();
     };
-    for (size_t a = 0; a < join.ends.size(); ++a)
-      for (size_t b = a + 1; b < join.ends.size(); ++b)
-        if (ends[join.ends[a]].line == ends[join.ends[b]].line) {
-          const size_t far = distance(join.ends[a]) > distance(join.ends[b]) ? a : b;
-          taken[join.ends[far]] = 0;
-          join.ends.erase(join.ends.begin() + static_cast<long>(far));
-          a = join.ends.size();  // a line has two ends: one pair at most
-          break;
-        }
+    for (size_t a = 0; a < join.ends.size();) {
+      size_t twin = a + 1;
+      while (twin < join.ends.size() && ends[join.ends[twin]].line != ends[join.ends[a]].line)
+        ++twin;
+      if (twin == join.ends.size()) {
+        ++a;
+        continue;
+      }
+      const size_t far = distance(join.ends[a]) > distance(join.ends[twin]) ? a : twin;
+      taken[join.ends[far]] = 0;
+      join.ends.erase(join.ends.begin() + static_cast<long>(far));
+      if (far != a) ++a;  // else the next end moved into a's place: look at it
+    }
     if (join.ends.size() >= 2) {
       joins.push_back(std::move(join));
       continue;
     }
     for (int k : join.ends) taken[k] = 0;
-    moveCrossingOntoCorner(p, std::max(2.0 * reach, graph->spacing), graph);
+    moveCrossingOntoCorner(p, join.crossing_radius, graph);
   }
   if (joins.empty()) return;
 
@@ -1192,8 +1197,7 @@ void joinCreasesAtCorners(const TriangleMesh& mesh, const Topology& topo,
   for (int j : accepted) joined[j] = 1;
   for (size_t j = 0; j < joins.size(); ++j)
     if (!joined[j])
-      moveCrossingOntoCorner(mesh.positions[joins[j].vertex],
-                             std::max(2.0 * joins[j].reach, graph->spacing), graph);
+      moveCrossingOntoCorner(mesh.positions[joins[j].vertex], joins[j].crossing_radius, graph);
 }
 
 }  // namespace

@@ -77,6 +77,29 @@ double faceDistance(const TriangleMesh& mesh, const std::unordered_map<int, doub
   return d;
 }
 
+// The re-solved region is the pair's ellipse and this many rings of
+// vertices around it: only the vertices whose neighbours all lie in the
+// region are solved for, and where the mesh is coarse against the field's
+// scale the ellipse is a handful of vertices with hardly one free (lilium
+// at 2000 vertices: working edges near the pair's separation, 8 vertices
+// about a pair 0.6 scales apart, and the pair stayed). Over the 126 rows of
+// the shared models (0, 1, 2, 3 rings; and rings only while fewer than 16
+// vertices are free): see BENCHMARKS.md, session 28. Default 2.
+constexpr int kDipoleRings = 2;
+
+// `vertices` and `rings` rings of their neighbours, sorted.
+void growByRings(const VertexGraph& graph, int rings, std::vector<int>* vertices) {
+  std::sort(vertices->begin(), vertices->end());
+  for (int ring = 0; ring < rings; ++ring) {
+    std::vector<int> grown = *vertices;
+    for (int v : *vertices)
+      for (int k = graph.start[v]; k < graph.start[v + 1]; ++k) grown.push_back(graph.neighbour[k]);
+    std::sort(grown.begin(), grown.end());
+    grown.erase(std::unique(grown.begin(), grown.end()), grown.end());
+    *vertices = std::move(grown);
+  }
+}
+
 // A singularity with a partner closer than max_distance: a singularity of
 // the opposite index (face b), or else a free boundary (b = −1), through
 // which a singularity can leave. The vertices around the two (those whose
@@ -153,7 +176,7 @@ std::vector<Dipole> findDipoles(const TriangleMesh& mesh, const Topology& topolo
       const auto it = from_b.find(v);
       if (it != from_b.end() && da + it->second <= reach) dipole.vertices.push_back(v);
     }
-    std::sort(dipole.vertices.begin(), dipole.vertices.end());
+    growByRings(graph, kDipoleRings, &dipole.vertices);
     dipoles.push_back(std::move(dipole));
   }
   return dipoles;

@@ -117,6 +117,32 @@ TEST(Dipoles, ASingularityThatCloseToAFreeBoundaryLeaves) {
   }
 }
 
+TEST(Dipoles, APairCancelsWhereTheMeshIsCoarseAgainstTheScale) {
+  // A pair two edges apart on a grid of 1/12, cancelled within 0.2: the
+  // vertices whose distances to the two add up to their separation plus 0.2
+  // are a handful, and hardly one of them has all its neighbours among them
+  // (the re-solved region grows by rings). The pair is the field's own (a
+  // geometric feature the averaging keeps), so cancelDipoles runs directly
+  // on the flat grid: unit weights, no transport, the x axis as the basis.
+  const TriangleMesh mesh = shapes::grid(12);
+  const Topology topo(mesh);
+  const Vec3 p(5.0 / 12 + 0.01, 0.5 + 0.01, 0), q(7.0 / 12 + 0.01, 0.5 + 0.01, 0);
+  const PrincipalCurvature curvature = turningCurvature(mesh, {{p, 1}, {q, -1}});
+  CrossField field;
+  field.normals = curvature.normals;
+  field.directions = curvature.d1;
+  computeMatchingsAndSingularities(mesh, topo, &field);
+  ASSERT_EQ(field.singularities.size(), 2u);
+  FieldEnergy energy;
+  energy.weight.assign(topo.numEdges(), 1.0);
+  energy.transport_angle.assign(topo.numEdges(), 0.0);
+  energy.fixed.assign(mesh.numVertices(), 0);
+  const std::vector<Vec3> basis(mesh.numVertices(), Vec3::UnitX());
+  cancelDipoles(mesh, topo, energy, basis, 0.2, &field);
+  EXPECT_TRUE(field.singularities.empty());
+  EXPECT_LT(largestTurnDeg(mesh, field), 30.0);
+}
+
 TEST(Dipoles, TheLocalUpdateMatchesAFullPass) {
   const TriangleMesh mesh = shapes::grid(30);
   const Topology topo(mesh);

@@ -1003,8 +1003,9 @@ DenseLines DenseLineBuilder::build(double spacing) {
   // Levels needed: mean edge length halves per level.
   const double len0 = meanEdgeLength(mesh_, topology_);
   auto multiplier = [&](int level) {
-    return std::max(1, static_cast<int>(std::ceil(options_.min_edges_per_period * len0 /
-                                                  (std::pow(2.0, level) * spacing))));
+    return std::max(std::max(options_.min_multiplier, 1),
+                    static_cast<int>(std::ceil(options_.min_edges_per_period * len0 /
+                                               (std::pow(2.0, level) * spacing))));
   };
   auto fits = [&](int level, int budget) {
     return static_cast<double>(mesh_.numFaces()) * std::pow(4.0, level) <= budget;

@@ -190,6 +190,13 @@ struct DenseLinesOptions {
   // one, and on the real models it gave as many or more quads at 2000 vertices
   // (cheburashka 0.957 vs 0.938, suzanne 0.927 vs 0.890, fandisk 0.978 vs 0.976).
   int max_multiplier = 4;         // default 4
+  // The least m: with 2 the lines are a solve at twice the spacing with its
+  // frequency doubled, so each of that solve's cells is cut into four by the
+  // lines between (a singular triangle into three quads, a pentagon into
+  // five): the cells come nearly all quads (uniformly at 1000 vertices, the
+  // bunny 93.1 -> 98.5 %), and the pure quads (--quads-only) spend few
+  // midpoints on odd faces. Default 1.
+  int min_multiplier = 1;
   int hybrid_max_faces = 100000;  // default 100k
   int max_faces = 2000000;        // refinement stops before this many triangles; default 2M
   // Per edge of the builder's mesh: a crease edge (creases.h creaseEdgesOf):

@@ -431,39 +431,36 @@ constexpr int kUniformTriesBeforeTolerance = 3;
 constexpr double kUniformFailureShare = 0.1;
 constexpr double kUniformFailureStep = 1.03;
 
+// The pure quads' error is compared on this many samples per side (the
+// reported metrics take 20000): two structures of the same budget differ by
+// 5-35 % where the choice matters.
+constexpr int kChoiceSamples = 4000;
+
 }  // namespace
 
-void Pipeline::remeshUniform(const RemeshOptions& options) {
-  const int target = std::max(options.target_vertices, 4);
-  const double area = normalizedArea();
-  // A quad mesh of spacing s has about area / s² vertices.
-  const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
-  // The working mesh resolves the search's finer spacings (finer ones still
-  // multiply the frequency); it and the field's scale are rounded down to a
-  // power of √2, so that nearby targets share them and the result changes
-  // smoothly with the target.
-  auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
-  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0),
-               rounded(spacing0));
-  double ms_param = 0, ms_trace = 0, ms_extract = 0;
-  Candidate best;
-  InstalledGraph best_graph;
-  double best_spacing = spacing0;
+Pipeline::UniformSearch Pipeline::searchUniformSpacing(DenseLineBuilder& builder,
+                                                       const RemeshOptions& options,
+                                                       double spacing0, int target,
+                                                       double progress_from, double progress_to) {
+  UniformSearch search;
   bool have_best = false;
+  auto report = [&](const char* stage, double fraction) {
+    progress(stage, progress_from + (progress_to - progress_from) * fraction);
+  };
   // The curl correction makes the lines denser in places: the search starts
   // where its mean density predicts the target (the first try's count over
   // the target was 1.04-1.40 on the real meshes at 2000, and the density
   // predicts it within 1 % on most of them; holes and repairs add more).
-  double spacing = options.spacing > 0 ? spacing0 : spacing0 * std::sqrt(builder_->lineDensity());
+  double spacing = options.spacing > 0 ? spacing0 : spacing0 * std::sqrt(builder.lineDensity());
   std::vector<SpacingTry> tries;
   int fewest_replaced = std::numeric_limits<int>::max();
   const int max_tries = options.spacing > 0 ? 1 : 8;
   for (int it = 0; it < max_tries; ++it) {
-    progress("parameterization", static_cast<double>(it) / max_tries);
-    DenseLines dense = builder_->build(spacing);
-    ms_param += dense.parameterization_ms;
-    ms_trace += dense.tracing_ms;
-    progress("tracing", static_cast<double>(it + 1) / max_tries);
+    report("parameterization", static_cast<double>(it) / max_tries);
+    DenseLines dense = builder.build(spacing);
+    search.ms_param += dense.parameterization_ms;
+    search.ms_trace += dense.tracing_ms;
+    report("tracing", static_cast<double>(it + 1) / max_tries);
     const auto t = Clock::now();
     // The candidate reads the graph's members: install this one. Its repairs and the parts
     // left as their own triangles take this try's spacing: with the first one the truck's
@@ -472,18 +469,18 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     installGraph(std::move(dense));
     repair_edge_ = spacing;
     Candidate c = repairCandidate(dense_extraction_, {});
-    ms_extract += elapsedMs(t);
+    search.ms_extract += elapsedMs(t);
     const int v = c.vertices, c_replaced = c.replaced;
-    if (!have_best || betterCandidate(c, best, target)) {
-      best = std::move(c);
-      best_graph = takeGraph();  // the next try installs its own
-      best_spacing = spacing;
+    if (!have_best || betterCandidate(c, search.best, target)) {
+      search.best = std::move(c);
+      search.graph = takeGraph();  // the next try installs its own
+      search.spacing = spacing;
       have_best = true;
     }
-    progress("extraction", static_cast<double>(it + 1) / max_tries);
+    report("extraction", static_cast<double>(it + 1) / max_tries);
     const double tolerance =
         it + 1 >= kUniformTriesBeforeTolerance ? kTargetTolerance : kUniformSearchTolerance;
-    if (best.valid && std::abs(best.vertices - target) <= tolerance * target) break;
+    if (search.best.valid && std::abs(search.best.vertices - target) <= tolerance * target) break;
     // A try that lost a part the tries before it kept (no line set closed it
     // at this spacing) and whose count falls far below what the last try's
     // density predicts says nothing of the lines' count: the search steps
@@ -506,6 +503,69 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
                                  kMaxUniformSpacing * spacing0);
     if (spacing <= 0) break;  // it would repeat a try (at the search's bound, say)
   }
+  return search;
+}
+
+double Pipeline::pureQuadError(const Candidate& candidate) {
+  std::vector<char> flags = candidate.extraction.repaired;
+  flags.resize(candidate.extraction.mesh.numFaces(), 0);
+  QuadSplitOptions split;
+  split.surface = &normalized_;
+  split.surface_tree = &inputTree();
+  const PolygonMesh quads = makePureQuads(candidate.extraction.mesh, &flags, split);
+  QualityOptions quality;
+  quality.distance.samples_per_side = kChoiceSamples;
+  return measureQuality(normalized_, inputTree(), quads, quality).distance.rms;
+}
+
+void Pipeline::remeshUniform(const RemeshOptions& options) {
+  const int target = std::max(options.target_vertices, 4);
+  const double area = normalizedArea();
+  // A quad mesh of spacing s has about area / s² vertices.
+  const double spacing0 = options.spacing > 0 ? options.spacing : std::sqrt(area / target);
+  // The working mesh resolves the search's finer spacings (finer ones still
+  // multiply the frequency); it and the field's scale are rounded down to a
+  // power of √2, so that nearby targets share them and the result changes
+  // smoothly with the target.
+  auto rounded = [](double x) { return std::pow(2.0, std::floor(2.0 * std::log2(x)) / 2.0); };
+  computeField(options, rounded(0.7 * spacing0), rounded(options.field_scale * spacing0),
+               rounded(spacing0));
+  // Pure quads: the lines as solved, and the lines of a solve at twice the
+  // spacing with its frequency doubled (DenseLinesOptions::min_multiplier),
+  // whose cells are nearly all quads already; each searched for the target
+  // on its own, and the one whose pure quads lie nearer the input kept. The
+  // doubled lines spend few midpoints on odd faces (the bunny at 1000: RMS
+  // 1.20 -> 1.06 x the quad-dominant mesh's) but cannot follow features
+  // between one and two spacings (the plate with holes at 1000: 0.93 ->
+  // 1.36 x): neither alone is within 10 % everywhere (BENCHMARKS.md,
+  // session 28).
+  const bool both = options.quads_only;
+  UniformSearch search =
+      searchUniformSpacing(*builder_, options, spacing0, target, 0.0, both ? 0.5 : 1.0);
+  double ms_param = search.ms_param, ms_trace = search.ms_trace, ms_extract = search.ms_extract;
+  if (both) {
+    DenseLinesOptions doubled_options = denseOptions(1.0);
+    doubled_options.min_multiplier = 2;
+    auto doubled = std::make_unique<DenseLineBuilder>(working_.mesh, *working_topology_, field_,
+                                                      doubled_options, &working_.face_origin);
+    UniformSearch other = searchUniformSpacing(*doubled, options, spacing0, target, 0.5, 1.0);
+    ms_param += other.ms_param;
+    ms_trace += other.ms_trace;
+    ms_extract += other.ms_extract;
+    // The input's topology, the budget's tolerance and fewer parts left as
+    // triangles first, then the error (not the count within the tolerance).
+    auto rank = [&](const Candidate& c) {
+      const bool near = std::abs(c.vertices - target) <= kTargetTolerance * target;
+      return std::make_tuple(!c.valid, !near, c.replaced);
+    };
+    const bool other_better = rank(other.best) != rank(search.best)
+                                  ? rank(other.best) < rank(search.best)
+                                  : pureQuadError(other.best) < pureQuadError(search.best);
+    if (other_better) {
+      search = std::move(other);
+      builder_ = std::move(doubled);  // the kept graph lies on its meshes
+    }
+  }
   startInputTree();  // the metrics need it
   stats_.timings_ms.erase("elimination");
   progress("parameterization", 1.0);
@@ -514,10 +574,10 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
   stats_.timings_ms["parameterization"] = ms_param;
   stats_.timings_ms["tracing"] = ms_trace;
   stats_.timings_ms["extraction"] = ms_extract;
-  restoreGraph(std::move(best_graph));
-  repair_edge_ = best_spacing;
-  stats_.dense.spacing = best_spacing;
-  setResult(std::move(best), options.spacing > 0 ? 0 : target);
+  restoreGraph(std::move(search.graph));
+  repair_edge_ = search.spacing;
+  stats_.dense.spacing = search.spacing;
+  setResult(std::move(search.best), options.spacing > 0 ? 0 : target);
 }
 
 // A removal may not open a gap wider than kMaxAnisotropicGap spacings of a

@@ -223,6 +223,21 @@ class Pipeline {
   };
   InstalledGraph takeGraph();
   void restoreGraph(InstalledGraph&& installed);
+  /// One spacing search of remeshUniform over `builder`'s lines: its best
+  /// try, kept aside, and what its stages took. Progress runs from
+  /// progress_from to progress_to.
+  struct UniformSearch {
+    Candidate best;
+    InstalledGraph graph;
+    double spacing = 0;
+    double ms_param = 0, ms_trace = 0, ms_extract = 0;
+  };
+  UniformSearch searchUniformSpacing(DenseLineBuilder& builder, const RemeshOptions& options,
+                                     double spacing0, int target, double progress_from,
+                                     double progress_to);
+  /// The two-sided RMS distance (sampled coarsely) of a candidate's pure
+  /// quads from the input: the uniform pure quads choose by it.
+  double pureQuadError(const Candidate& candidate);
   /// The valid extraction of an elimination prefix closest to `target` vertices.
   void extractForTarget(int target);
   /// The best candidate of the sequence for the target (prefix search and

@@ -20,18 +20,22 @@
 
 namespace {
 
-// Models whose --quads-only RMS at 2000 vertices anisotropically is more
-// than 10 % above the quad-dominant one (BENCHMARKS.md): printed as SHORT
-// and asserted only when strict. The plane with holes 1.19 and cheburashka
-// 1.12 (1.04 before the field cancelled the pairs its coarse working mesh
-// had kept, session 28: its quad-dominant RMS fell by 1 %, the pure quads'
-// rose by 7 %); the truck (1.10) and the scorpion (1.07) are within now but
-// have been above. The pure quads' own quad-dominant mesh is coarser by
-// their midpoints (10 % of the vertices anisotropically); most odd faces
-// are the flat triangles where eliminated pieces of lines end. Before
-// session 17 seven models were above: the x-end idler 1.31, the truck
-// 1.35, the scorpion 1.14, the tray, the bunny, the lily and cheburashka.
-bool shortOnQuadsOnlyRms(const std::string& file) {
+// Rows whose --quads-only RMS is more than 10 % above the quad-dominant
+// one (BENCHMARKS.md): printed as SHORT and asserted only when strict.
+// Anisotropically at 2000: the plane with holes 1.19 and cheburashka 1.12
+// (1.04 before the field cancelled the pairs its coarse working mesh had
+// kept, session 28: its quad-dominant RMS fell by 1 %, the pure quads' rose
+// by 7 %); the truck (1.10) and the scorpion (1.07) are within now but have
+// been above. The pure quads' own quad-dominant mesh is coarser by their
+// midpoints (10 % of the vertices anisotropically); most odd faces are the
+// flat triangles where eliminated pieces of lines end. Uniformly at 1000:
+// cheburashka 1.10; with the lines as solved alone, before session 28, 11
+// of the 21 were above (spot 1.20, the bunny 1.20, boot 1.14), and with the
+// doubled lines alone 4 (the plate with holes 1.36). Before session 17
+// seven models were above at 2000: the x-end idler 1.31, the truck 1.35,
+// the scorpion 1.14, the tray, the bunny, the lily and cheburashka.
+bool shortOnQuadsOnlyRms(const std::string& file, aq::RemeshMode mode) {
+  if (mode == aq::RemeshMode::Uniform) return file == "cheburashka.obj";
   for (const char* name : {"cheburashka.obj", "plane_holes.obj", "scorpion.obj", "truck.obj"})
     if (file == name) return true;
   return false;
@@ -57,7 +61,7 @@ void checkQuadsOnly(aq::Pipeline& pipeline, aq::RemeshOptions options, const std
   const aq::Statistics& pure = pipeline.statistics();
   const std::string what = file + " @" + std::to_string(options.target_vertices) + " quads-only";
   aq::test::expectPureQuads(pipeline, what);
-  const bool rms_short = shortOnQuadsOnlyRms(file);
+  const bool rms_short = shortOnQuadsOnlyRms(file, options.mode);
   std::printf("%s: %d vertices RMS %.5f, quad-dominant %d vertices RMS %.5f (%.2f)%s\n",
               what.c_str(), pure.output.vertices, pure.error.rms, dominant.output.vertices,
               dominant.error.rms, pure.error.rms / dominant.error.rms, rms_short ? "  SHORT" : "");
@@ -78,7 +82,8 @@ struct BudgetResult {
 };
 
 // One model at one budget in one mode: the checks of issue 15 (and 19's
-// quads-only at 2000 anisotropically).
+// quads-only at 2000 anisotropically and at 1000 uniformly, where the odd
+// faces cost the most).
 BudgetResult checkBudget(aq::Pipeline& pipeline, const std::string& file, aq::RemeshMode mode,
                          int target) {
   aq::RemeshOptions options;
@@ -109,7 +114,8 @@ BudgetResult checkBudget(aq::Pipeline& pipeline, const std::string& file, aq::Re
       what.c_str(), s.output.vertices, 100 * quads, s.singularities, s.output.repaired_cells,
       s.output.repaired_area_fraction, s.error.rms, repair_short ? "  SHORT" : "");
   const BudgetResult result{s.output.vertices, s.error.rms};
-  if (mode == aq::RemeshMode::Anisotropic && target == 2000)
+  if ((mode == aq::RemeshMode::Anisotropic && target == 2000) ||
+      (mode == aq::RemeshMode::Uniform && target == 1000))
     checkQuadsOnly(pipeline, options, file);
   return result;
 }

@@ -558,9 +558,11 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
       const bool near = std::abs(c.vertices - target) <= kTargetTolerance * target;
       return std::make_tuple(!c.valid, !near, c.replaced);
     };
-    const bool other_better = rank(other.best) != rank(search.best)
-                                  ? rank(other.best) < rank(search.best)
-                                  : pureQuadError(other.best) < pureQuadError(search.best);
+    // Neither valid: the input's triangles either way (setResult).
+    const bool other_better =
+        rank(other.best) != rank(search.best)
+            ? rank(other.best) < rank(search.best)
+            : search.best.valid && pureQuadError(other.best) < pureQuadError(search.best);
     if (other_better) {
       search = std::move(other);
       builder_ = std::move(doubled);  // the kept graph lies on its meshes

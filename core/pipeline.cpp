@@ -506,16 +506,21 @@ Pipeline::UniformSearch Pipeline::searchUniformSpacing(DenseLineBuilder& builder
   return search;
 }
 
-double Pipeline::pureQuadError(const Candidate& candidate) {
-  std::vector<char> flags = candidate.extraction.repaired;
-  flags.resize(candidate.extraction.mesh.numFaces(), 0);
+PolygonMesh Pipeline::pureQuadsOnInput(const PolygonMesh& mesh, std::vector<char>* flags) {
   QuadSplitOptions split;
   split.surface = &normalized_;
   split.surface_tree = &inputTree();
-  const PolygonMesh quads = makePureQuads(candidate.extraction.mesh, &flags, split);
-  QualityOptions quality;
-  quality.distance.samples_per_side = kChoiceSamples;
-  return measureQuality(normalized_, inputTree(), quads, quality).distance.rms;
+  return makePureQuads(mesh, flags, split);
+}
+
+double Pipeline::pureQuadError(const Candidate& candidate) {
+  std::vector<char> flags = candidate.extraction.repaired;
+  flags.resize(candidate.extraction.mesh.numFaces(), 0);
+  DistanceOptions distance;
+  distance.samples_per_side = kChoiceSamples;
+  return measureDistance(normalized_, inputTree(),
+                         pureQuadsOnInput(candidate.extraction.mesh, &flags), distance)
+      .rms;
 }
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
@@ -1034,10 +1039,7 @@ void Pipeline::splitResultIntoQuads(bool valid) {
   // The input triangles of a failed run stay as they are (the note says so).
   stats_.output.quads_only = options_.quads_only && valid;
   if (!stats_.output.quads_only) return;
-  QuadSplitOptions split;
-  split.surface = &normalized_;
-  split.surface_tree = &inputTree();
-  result_ = makePureQuads(result_, &repaired_faces_, split);
+  result_ = pureQuadsOnInput(result_, &repaired_faces_);
 }
 
 PolygonMesh Pipeline::normalizedResult() const {

@@ -235,6 +235,8 @@ class Pipeline {
   UniformSearch searchUniformSpacing(DenseLineBuilder& builder, const RemeshOptions& options,
                                      double spacing0, int target, double progress_from,
                                      double progress_to);
+  /// makePureQuads of a normalized mesh, new points on the input (the result's split).
+  PolygonMesh pureQuadsOnInput(const PolygonMesh& mesh, std::vector<char>* flags);
   /// The two-sided RMS distance (sampled coarsely) of a candidate's pure
   /// quads from the input: the uniform pure quads choose by it.
   double pureQuadError(const Candidate& candidate);

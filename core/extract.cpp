@@ -360,7 +360,7 @@ PolygonMesh replacementPart(const TriangleMesh& mesh, const std::vector<int>& tr
 
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, const LineGraph& graph,
                             const std::vector<int>& input_face, Extraction* ex, double coarsen_edge,
-                            PartReplacements* cache) {
+                            PartReplacements* replacements) {
   const int nc = topo.numComponents();
   if (nc == 0) return 0;
   const std::vector<int>& comp = topo.faceComponent();
@@ -394,25 +394,25 @@ int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topo, cons
     res.mesh.addFace(face);
     res.repaired.push_back(flags ? ex->repaired[f] : 0);
   }
-  PartReplacements local;
-  if (!cache) cache = &local;
-  if (cache->edge != coarsen_edge || static_cast<int>(cache->parts.size()) != nc) {
-    cache->edge = coarsen_edge;
-    cache->parts.assign(nc, PolygonMesh());
-    cache->made.assign(nc, 0);
+  PartReplacements local_cache;
+  PartReplacements::Parts& cache =
+      (replacements ? *replacements : local_cache).by_edge[coarsen_edge];
+  if (static_cast<int>(cache.parts.size()) != nc) {
+    cache.parts.assign(nc, PolygonMesh());
+    cache.made.assign(nc, 0);
   }
   std::vector<std::vector<int>> part_triangles;
   for (int c = 0; c < nc; ++c)
-    if (!ok[c] && !cache->made[c]) part_triangles.resize(nc);
+    if (!ok[c] && !cache.made[c]) part_triangles.resize(nc);
   for (int t = 0; t < mesh.numFaces() && !part_triangles.empty(); ++t)
-    if (!ok[comp[t]] && !cache->made[comp[t]]) part_triangles[comp[t]].push_back(t);
+    if (!ok[comp[t]] && !cache.made[comp[t]]) part_triangles[comp[t]].push_back(t);
   for (int c = 0; c < nc; ++c) {
     if (ok[c]) continue;
-    if (!cache->made[c]) {
-      cache->parts[c] = replacementPart(mesh, part_triangles[c], coarsen_edge);
-      cache->made[c] = 1;
+    if (!cache.made[c]) {
+      cache.parts[c] = replacementPart(mesh, part_triangles[c], coarsen_edge);
+      cache.made[c] = 1;
     }
-    const PolygonMesh& part = cache->parts[c];
+    const PolygonMesh& part = cache.parts[c];
     const int offset = res.mesh.numVertices();
     res.mesh.positions.insert(res.mesh.positions.end(), part.positions.begin(),
                               part.positions.end());

@@ -11,6 +11,7 @@
 // 1- and 2-gons collapse into edges (which keeps the Euler characteristic).
 #pragma once
 
+#include <map>
 #include <vector>
 
 #include "lines.h"
@@ -72,9 +73,13 @@ Extraction extractMesh(const LineGraph& graph, const std::vector<char>& keep = {
 /// (parts share no vertex, so each is coarsened on its own) and kept for
 /// the next extraction of the same search.
 struct PartReplacements {
-  double edge = 0;                 // the coarsen_edge they were made for
-  std::vector<PolygonMesh> parts;  // per component
-  std::vector<char> made;          // per component
+  struct Parts {
+    std::vector<PolygonMesh> parts;  // per component
+    std::vector<char> made;          // per component
+  };
+  // Per coarsen_edge: a search that comes back to an edge (the pure quads'
+  // eliminations, each with its own repair coarsening) makes a part once.
+  std::map<double, Parts> by_edge;
 };
 
 /// Per connected component of the input, checks that the extracted faces on
@@ -87,11 +92,11 @@ struct PartReplacements {
 /// result always has the input's topology, a part larger than a few cells
 /// comes back as quads, and a part far smaller than a cell costs a few
 /// vertices. `input_face` maps every face of the mesh the graph was traced
-/// on to the input face that contains it. `cache` (optional) keeps the
+/// on to the input face that contains it. `replacements` (optional) keeps the
 /// replacements between calls. Returns the number of replaced components.
 int replaceFailedComponents(const TriangleMesh& mesh, const Topology& topology,
                             const LineGraph& graph, const std::vector<int>& input_face,
                             Extraction* extraction, double coarsen_edge = 0.0,
-                            PartReplacements* cache = nullptr);
+                            PartReplacements* replacements = nullptr);
 
 }  // namespace aq

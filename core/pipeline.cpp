@@ -173,6 +173,8 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   graph_input_face_.clear();
   kept_lines_.clear();
   sequence_ = EliminationSequence();
+  eliminations_.clear();
+  installed_elimination_ = 0;
   quality_ = QualityReport();
   stats_.timings_ms["clean"] = elapsedMs(start);
   progress("clean", 1.0);
@@ -188,8 +190,11 @@ void Pipeline::remesh(const RemeshOptions& options, bool with_metrics) {
   stats_.output.target_vertices = options.target_vertices;
   stats_.timings_ms.erase("retarget");
   options_ = options;
+  replacements_.by_edge.clear();
   if (options.mode == RemeshMode::Uniform) {
     sequence_ = EliminationSequence();
+    eliminations_.clear();
+    installed_elimination_ = 0;
     remeshUniform(options);
   } else {
     remeshAnisotropic(options);
@@ -523,6 +528,19 @@ double Pipeline::pureQuadError(const Candidate& candidate) {
       .rms;
 }
 
+bool Pipeline::betterPureQuads(const Candidate& a, double* error_a, const Candidate& b,
+                               double* error_b, int target) {
+  auto rank = [target](const Candidate& c) {
+    const bool near = std::abs(c.vertices - target) <= kTargetTolerance * target;
+    return std::make_tuple(!c.valid, !near, c.replaced);
+  };
+  if (rank(a) != rank(b)) return rank(a) < rank(b);
+  if (!a.valid) return false;  // neither valid: the input's triangles either way (setResult)
+  if (*error_a < 0) *error_a = pureQuadError(a);
+  if (*error_b < 0) *error_b = pureQuadError(b);
+  return *error_a < *error_b;
+}
+
 void Pipeline::remeshUniform(const RemeshOptions& options) {
   const int target = std::max(options.target_vertices, 4);
   const double area = normalizedArea();
@@ -557,17 +575,9 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     ms_param += other.ms_param;
     ms_trace += other.ms_trace;
     ms_extract += other.ms_extract;
-    // The input's topology, the budget's tolerance and fewer parts left as
-    // triangles first, then the error (not the count within the tolerance).
-    auto rank = [&](const Candidate& c) {
-      const bool near = std::abs(c.vertices - target) <= kTargetTolerance * target;
-      return std::make_tuple(!c.valid, !near, c.replaced);
-    };
-    // Neither valid: the input's triangles either way (setResult).
+    double error = -1, other_error = -1;
     const bool other_better =
-        rank(other.best) != rank(search.best)
-            ? rank(other.best) < rank(search.best)
-            : search.best.valid && pureQuadError(other.best) < pureQuadError(search.best);
+        betterPureQuads(other.best, &other_error, search.best, &error, target);
     if (other_better) {
       search = std::move(other);
       builder_ = std::move(doubled);  // the kept graph lies on its meshes
@@ -667,16 +677,14 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   // 95.1 % without a T-junction cost; with it (EliminationOptions), 16 gives
   // RMS 0.860 ×, 1 row worse than uniform, 94.6 % quads (BENCHMARKS.md,
   // session 22).
-  const double piece_length =
-      options.quads_only ? options.quads_only_piece_length : options.line_piece_length;
-  if (piece_length > 0) cutLinesIntoPieces(&dense.graph, piece_length * output_spacing);
-
+  const std::vector<double> piece_lengths = options.quads_only
+                                                ? options.quads_only_piece_lengths
+                                                : std::vector<double>{options.line_piece_length};
   startInputTree();  // on a second thread during the bad-cell search and the elimination
   // The elimination's cell guard needs the dense cells and which are bad: that search counts
   // in its time (0.3 s on the boot at 2000).
   const auto start = Clock::now();
   progress("elimination", 0.0);
-  installGraph(std::move(dense));
   EliminationOptions eo;
   eo.alpha_n = options.alpha_n;
   eo.alpha_v = options.alpha_v;
@@ -686,11 +694,33 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
   eo.bad_cells = &cell_defects_.bad;
   eo.max_bad_area = kMaxBadCellArea * area / bucket;
   eo.bulge_cost = options.bulge_cost;
-  sequence_ = eliminateLines(graph_, eo, [this](double f) { progress("elimination", f); });
+  const int runs = std::max<int>(static_cast<int>(piece_lengths.size()), 1);
+  eliminations_.assign(runs, Elimination());
+  for (int run = 0; run < runs; ++run) {
+    DenseLines lines;
+    if (run + 1 < runs)
+      lines = dense;  // the next run cuts the same lines
+    else
+      lines = std::move(dense);
+    const double length = run < static_cast<int>(piece_lengths.size()) ? piece_lengths[run] : 0;
+    if (length > 0) cutLinesIntoPieces(&lines.graph, length * output_spacing);
+    installGraph(std::move(lines));  // eo's cells and bad cells are its
+    sequence_ = eliminateLines(
+        graph_, eo, [this, run, runs](double f) { progress("elimination", (run + f) / runs); });
+    if (run + 1 < runs) eliminations_[run] = {takeGraph(), std::move(sequence_)};
+  }
+  installed_elimination_ = runs - 1;
   progress("elimination", 1.0);
   stats_.timings_ms["elimination"] = elapsedMs(start);
   extractForTarget(target);
 }
+
+// Repairs of large regions (a budget far below the dense count on a part
+// with many holes) cost a good part of a second each: past this many
+// working meshes' worth of repaired pieces, a search takes the best it has,
+// and the pure quads try no other elimination (the truck at 1000: 3.4
+// working meshes in the first, 6.5 s; 26 s for all three).
+constexpr long long kAffordableRepairMeshes = 2;
 
 // Prefixes whose count is within this share of the wanted one are as good
 // (the search below stops within it): the fewest T-junctions win.
@@ -700,11 +730,9 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   const EliminationSequence& sequence = sequence_;
   const int nl = static_cast<int>(graph_.lines.size());
   const int last = static_cast<int>(sequence.order.size());
-  // Repairs of large regions (a budget far below the dense count on a part
-  // with many holes) cost a good part of a second each: past a few working
-  // meshes' worth of repaired pieces, the search takes the best it has.
   long long spent = 0;
-  const long long affordable_work = 2LL * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+  const long long affordable_work =
+      kAffordableRepairMeshes * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
   auto affordable = [&] { return spent < affordable_work; };
   // Each candidate is an extraction with its repairs (up to half a second on
   // a part with many holes): the progress moves, and a cancel is seen, after each.
@@ -712,6 +740,7 @@ Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
     Candidate c = extractCandidate(std::move(keep));
     spent += c.repair_work;
     ++extraction_candidates_;
+    extraction_work_ += c.repair_work;
     progress("extraction", extraction_candidates_ / (extraction_candidates_ + 4.0));
     return c;
   };
@@ -897,10 +926,7 @@ constexpr int kRepairCoarsenings = 3;
 constexpr double kRepairCoarsening = 1.5, kMaxRepairCoarsening = 2.25;
 }  // namespace
 
-void Pipeline::extractForTarget(int target) {
-  const auto start = Clock::now();
-  progress("extraction", 0.0);
-  extraction_candidates_ = 0;
+Pipeline::Candidate Pipeline::bestExtraction(int target) {
   repair_edge_ = std::sqrt(normalizedArea() / target);
   Candidate best = chooseExtraction(target);
   // The repairs' patches and the parts left as their own triangles are
@@ -936,6 +962,46 @@ void Pipeline::extractForTarget(int target) {
     best = std::move(coarser);
     if (3 * (excess - (best.vertices - target)) < excess) break;
   }
+  return best;
+}
+
+void Pipeline::installElimination(int index) {
+  if (index == installed_elimination_ || index >= static_cast<int>(eliminations_.size())) return;
+  eliminations_[installed_elimination_] = {takeGraph(), std::move(sequence_)};
+  restoreGraph(std::move(eliminations_[index].graph));
+  sequence_ = std::move(eliminations_[index].sequence);
+  eliminations_[index] = Elimination();
+  installed_elimination_ = index;
+}
+
+void Pipeline::extractForTarget(int target) {
+  const auto start = Clock::now();
+  progress("extraction", 0.0);
+  extraction_candidates_ = 0;
+  replacements_.by_edge.clear();  // made for this target's edges
+  extraction_work_ = 0;
+  // The pure quads' eliminations in their order, the first of equals kept:
+  // a retarget chooses as a fresh run does.
+  installElimination(0);
+  Candidate best = bestExtraction(target);
+  double best_edge = repair_edge_, best_error = -1;
+  int best_index = 0;
+  const long long affordable =
+      kAffordableRepairMeshes * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+  for (int index = 1;
+       index < static_cast<int>(eliminations_.size()) && extraction_work_ < affordable; ++index) {
+    installElimination(index);
+    Candidate other = bestExtraction(target);
+    double other_error = -1;
+    if (betterPureQuads(other, &other_error, best, &best_error, target)) {
+      best = std::move(other);
+      best_index = index;
+      best_edge = repair_edge_;
+      best_error = other_error;
+    }
+  }
+  installElimination(best_index);
+  repair_edge_ = best_edge;
   setResult(std::move(best), target);
   stats_.timings_ms["extraction"] = elapsedMs(start);
   progress("extraction", 1.0);

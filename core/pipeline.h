@@ -43,13 +43,16 @@ struct RemeshOptions {
   // this many spacings of a uniform mesh of the bucket's size long
   // (cutLinesIntoPieces, lines.h), not whole lines; 0 = whole lines. Default 16.
   double line_piece_length = 16.0;
-  // The same with quads_only. Pure quads join the odd faces by midpoints, so
-  // they need a deeper prefix; shorter pieces give it more to choose from:
-  // over the 63 anisotropic rows of the real meshes (pieces of 6, 8, 10, 12,
-  // 16, 24, 32), pure-quad RMS 1.066, 0.972, 0.969, 0.981, 1, 1.038, 1.066 ×,
-  // rows within 10 % of the quad-dominant RMS 84, 101, 104, 103, 93, 82, 67
-  // of 126 (BENCHMARKS.md, session 23). Default 10.
-  double quads_only_piece_length = 10.0;
+  // The same with quads_only, one elimination per length, and the
+  // extraction whose pure quads lie nearest the input is kept. Pure quads
+  // join the odd faces by midpoints, so they need a deeper prefix; shorter
+  // pieces give it more to choose from, and which prefix pays varies from
+  // row to row with where the lines are cut: over the 63 anisotropic rows of
+  // the real meshes, rows within 10 % of the quad-dominant RMS at 10, 11,
+  // 12, 14, 16 alone 56, 56, 60, 55, 54; the best of 10 and 16 61, of 10, 12
+  // and 16 63, RMS geometric mean 1.020 (10 alone) -> 0.990 (BENCHMARKS.md,
+  // sessions 23 and 29). Default {10, 12, 16}.
+  std::vector<double> quads_only_piece_lengths = {10.0, 12.0, 16.0};
   // Anisotropic: the price of joining bent cells in the elimination, per
   // dense arc length of their distance from a plane
   // (EliminationOptions::bulge_cost); 0 = none. Default 0.15.
@@ -240,7 +243,20 @@ class Pipeline {
   /// The two-sided RMS distance (sampled coarsely) of a candidate's pure
   /// quads from the input: the uniform pure quads choose by it.
   double pureQuadError(const Candidate& candidate);
-  /// The valid extraction of an elimination prefix closest to `target` vertices.
+  /// Whether candidate a's pure quads answer the target better than b's: the
+  /// input's topology, the budget's tolerance and fewer parts left as
+  /// triangles first, then their error (pureQuadError; *error_a and *error_b
+  /// cache it, negative while not measured).
+  bool betterPureQuads(const Candidate& a, double* error_a, const Candidate& b, double* error_b,
+                       int target);
+  /// Makes elimination slot `index` the installed one.
+  void installElimination(int index);
+  /// The valid extraction of an elimination prefix closest to `target`
+  /// vertices, the repairs coarsened where they hold the excess; sets
+  /// repair_edge_ to the edge it took.
+  Candidate bestExtraction(int target);
+  /// bestExtraction of the installed elimination, or of the best of the
+  /// pure quads' ones (installed), as the result.
   void extractForTarget(int target);
   /// The best candidate of the sequence for the target (prefix search and
   /// local refinement); changes no state.
@@ -297,10 +313,20 @@ class Pipeline {
   CellDefects cell_defects_;               // of graph_'s dense cells
   mutable PartReplacements replacements_;  // parts no line set closes, made once per search
   mutable int extraction_candidates_ = 0;  // extracted in this extractForTarget (its progress)
+  mutable long long extraction_work_ = 0;  // their repairs' work (CellRepairReport::work)
   double repair_edge_ = 0;                 // repaired cells' edge length: the output spacing
   Extraction dense_extraction_;            // of graph_ with every line (cells recorded)
   std::vector<char> kept_lines_;           // per line of graph_: kept in result_
   EliminationSequence sequence_;           // greedy order of the last anisotropic run
+  // The anisotropic pure quads' eliminations, one per piece length
+  // (quads_only_piece_lengths): slot installed_elimination_ is installed
+  // (graph_, sequence_ and what installGraph derives) and empty here.
+  struct Elimination {
+    InstalledGraph graph;
+    EliminationSequence sequence;
+  };
+  std::vector<Elimination> eliminations_;
+  int installed_elimination_ = 0;
   RemeshOptions options_;                  // options of the last remesh()
   std::optional<AabbTree> input_tree_;     // over normalized_, built once per load
   // Natively the tree is built on a second thread (startInputTree) while the

@@ -226,7 +226,7 @@ TEST(ReplaceFailedComponents, APartOfManyCellsComesBackAsQuads) {
   const double expected = 4 * M_PI * M_PI * 0.5 * 0.2 / (spacing * spacing);
   EXPECT_GT(part_vertices, 0.4 * expected);
   EXPECT_LT(part_vertices, 2.5 * expected);
-  EXPECT_EQ(cache.made[topo.faceComponent()[first_part_faces]], 1);
+  EXPECT_EQ(cache.by_edge.at(spacing).made[topo.faceComponent()[first_part_faces]], 1);
   Extraction again = run.extraction;
   replaceFailedComponents(m, topo, run.graph, input_face, &again, spacing, &cache);
   EXPECT_EQ(again.mesh.positions, replaced.mesh.positions);

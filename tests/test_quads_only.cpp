@@ -3,6 +3,7 @@
 // retargeting (the real models of ../shared/models: test_real_meshes.cpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -62,6 +63,67 @@ TEST(QuadsOnly, RetargetEqualsFreshRun) {
   EXPECT_TRUE(retargeted.statistics().metrics_pending);
   EXPECT_EQ(retargeted.statistics().output.quads, retargeted.statistics().output.faces);
   EXPECT_NEAR(retargeted.result().numVertices(), 1500, 75);
+}
+
+// Anisotropically the pure quads keep the best of one elimination per
+// piece length (RemeshOptions::quads_only_piece_lengths): the result is one
+// of them exactly, and none of the others lies nearer the input (the choice
+// measures 4000 samples a side, the report 20000: within 2 %).
+TEST(QuadsOnly, AnisotropicKeepsTheBestElimination) {
+  const aq::TriangleMesh ellipsoid = aq::shapes::ellipsoid(1.0, 0.6, 0.35, 4);
+  aq::RemeshOptions options;
+  options.quads_only = true;
+  options.target_vertices = 1100;
+  aq::Pipeline best;
+  best.loadSoup(ellipsoid, "ellipsoid");
+  best.remesh(options);
+  expectPureQuads(best, "best");
+  ASSERT_EQ(options.quads_only_piece_lengths.size(), 3u);
+  bool found = false;
+  double least_rms = 1e9, largest_rms = 0;
+  for (double length : options.quads_only_piece_lengths) {
+    aq::RemeshOptions single = options;
+    single.quads_only_piece_lengths = {length};
+    aq::Pipeline p;
+    p.loadSoup(ellipsoid, "ellipsoid");
+    p.remesh(single);
+    least_rms = std::min(least_rms, p.statistics().error.rms);
+    largest_rms = std::max(largest_rms, p.statistics().error.rms);
+    if (p.result().indices == best.result().indices &&
+        p.result().positions == best.result().positions) {
+      found = true;
+      // Its lines are the ones installed (the page's layers, the next retarget).
+      EXPECT_EQ(best.statistics().dense.pieces, p.statistics().dense.pieces) << length;
+      EXPECT_EQ(best.statistics().eliminated_lines, p.statistics().eliminated_lines) << length;
+      EXPECT_EQ(best.keptLines(), p.keptLines()) << length;
+    }
+  }
+  EXPECT_TRUE(found);
+  EXPECT_LE(best.statistics().error.rms, 1.02 * least_rms);
+  EXPECT_GT(largest_rms, 1.02 * least_rms);  // the choice matters here
+}
+
+// Within a bucket a retarget re-extracts every elimination and chooses as a
+// fresh run does, whichever was installed.
+TEST(QuadsOnly, RetargetWithinTheBucketEqualsFreshRun) {
+  const aq::TriangleMesh ellipsoid = aq::shapes::ellipsoid(1.0, 0.6, 0.35, 4);
+  aq::RemeshOptions options;
+  options.quads_only = true;
+  options.target_vertices = 1500;
+  aq::Pipeline retargeted, fresh;
+  retargeted.loadSoup(ellipsoid, "ellipsoid");
+  fresh.loadSoup(ellipsoid, "ellipsoid");
+  retargeted.remesh(options);
+  const aq::PolygonMesh first = retargeted.result();
+  EXPECT_FALSE(retargeted.retarget(1100));  // a re-extraction, not a remesh
+  options.target_vertices = 1100;
+  fresh.remesh(options);
+  expectPureQuads(retargeted, "retargeted");
+  EXPECT_EQ(retargeted.result().indices, fresh.result().indices);
+  EXPECT_EQ(retargeted.result().positions, fresh.result().positions);
+  EXPECT_FALSE(retargeted.retarget(1500));
+  EXPECT_EQ(retargeted.result().indices, first.indices);
+  EXPECT_EQ(retargeted.result().positions, first.positions);
 }
 
 TEST(QuadsOnly, MeshWithBoundary) {

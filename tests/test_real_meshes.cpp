@@ -22,23 +22,19 @@ namespace {
 
 // Rows whose --quads-only RMS is more than 10 % above the quad-dominant
 // one (BENCHMARKS.md): printed as SHORT and asserted only when strict.
-// Anisotropically at 2000: the plane with holes 1.19 and cheburashka 1.12
-// (1.04 before the field cancelled the pairs its coarse working mesh had
-// kept, session 28: its quad-dominant RMS fell by 1 %, the pure quads' rose
-// by 7 %); the truck (1.10) and the scorpion (1.07) are within now but have
-// been above. The pure quads' own quad-dominant mesh is coarser by their
-// midpoints (10 % of the vertices anisotropically); most odd faces are the
-// flat triangles where eliminated pieces of lines end. Uniformly at 1000:
-// cheburashka 1.10; with the lines as solved alone, before session 28, 11
-// of the 21 were above (spot 1.20, the bunny 1.20, boot 1.14), and with the
-// doubled lines alone 4 (the plate with holes 1.36). Before session 17
-// seven models were above at 2000: the x-end idler 1.31, the truck 1.35,
-// the scorpion 1.14, the tray, the bunny, the lily and cheburashka.
+// Uniformly at 1000: cheburashka 1.10; with the lines as solved alone,
+// before session 28, 11 of the 21 were above (spot 1.20, the bunny 1.20,
+// boot 1.14), and with the doubled lines alone 4 (the plate with holes
+// 1.36). Anisotropically at 2000 none, since the pure quads keep the best
+// of three eliminations (session 29); with pieces of 10 alone the plane
+// with holes was at 1.19 and cheburashka at 1.12. The pure quads' own
+// quad-dominant mesh is coarser by their midpoints (10 % of the vertices
+// anisotropically); most odd faces are the flat triangles where eliminated
+// pieces of lines end. Before session 17 seven models were above at 2000:
+// the x-end idler 1.31, the truck 1.35, the scorpion 1.14, the tray, the
+// bunny, the lily and cheburashka.
 bool shortOnQuadsOnlyRms(const std::string& file, aq::RemeshMode mode) {
-  if (mode == aq::RemeshMode::Uniform) return file == "cheburashka.obj";
-  for (const char* name : {"cheburashka.obj", "plane_holes.obj", "scorpion.obj", "truck.obj"})
-    if (file == name) return true;
-  return false;
+  return mode == aq::RemeshMode::Uniform && file == "cheburashka.obj";
 }
 
 // Rows whose repaired share is at the bound or above (BENCHMARKS.md):

@@ -719,7 +719,7 @@ void Pipeline::remeshAnisotropic(const RemeshOptions& options) {
 // with many holes) cost a good part of a second each: past this many
 // working meshes' worth of repaired pieces, a search takes the best it has,
 // and the pure quads try no other elimination (the truck at 1000: 3.4
-// working meshes in the first, 6.5 s; 26 s for all three).
+// working meshes in the first, 5 s; 26 s for all three).
 constexpr long long kAffordableRepairMeshes = 2;
 
 // Prefixes whose count is within this share of the wanted one are as good

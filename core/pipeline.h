@@ -50,9 +50,11 @@ struct RemeshOptions {
   // row to row with where the lines are cut: over the 63 anisotropic rows of
   // the real meshes, rows within 10 % of the quad-dominant RMS at 10, 11,
   // 12, 14, 16 alone 56, 56, 60, 55, 54; the best of 10 and 16 61, of 10, 12
-  // and 16 63, RMS geometric mean 1.020 (10 alone) -> 0.990 (BENCHMARKS.md,
-  // sessions 23 and 29). Default {10, 12, 16}.
-  std::vector<double> quads_only_piece_lengths = {10.0, 12.0, 16.0};
+  // and 16 63, RMS geometric mean 1.020 (10 alone) -> 0.991 (BENCHMARKS.md,
+  // sessions 23 and 29). The first is the best alone: where its repairs are
+  // too costly to try the others (Pipeline::extractForTarget), it stands.
+  // Default {12, 10, 16}.
+  std::vector<double> quads_only_piece_lengths = {12.0, 10.0, 16.0};
   // Anisotropic: the price of joining bent cells in the elimination, per
   // dense arc length of their distance from a plane
   // (EliminationOptions::bulge_cost); 0 = none. Default 0.15.

@@ -518,27 +518,26 @@ PolygonMesh Pipeline::pureQuadsOnInput(const PolygonMesh& mesh, std::vector<char
   return makePureQuads(mesh, flags, split);
 }
 
-double Pipeline::pureQuadError(const Candidate& candidate) {
-  std::vector<char> flags = candidate.extraction.repaired;
-  flags.resize(candidate.extraction.mesh.numFaces(), 0);
+double Pipeline::pureQuadError(Candidate* candidate) {
+  if (candidate->pure_quad_error >= 0) return candidate->pure_quad_error;
+  candidate->pure_quad_flags = candidate->extraction.repaired;
+  candidate->pure_quad_flags.resize(candidate->extraction.mesh.numFaces(), 0);
+  candidate->pure_quads = pureQuadsOnInput(candidate->extraction.mesh, &candidate->pure_quad_flags);
   DistanceOptions distance;
   distance.samples_per_side = kChoiceSamples;
-  return measureDistance(normalized_, inputTree(),
-                         pureQuadsOnInput(candidate.extraction.mesh, &flags), distance)
-      .rms;
+  candidate->pure_quad_error =
+      measureDistance(normalized_, inputTree(), candidate->pure_quads, distance).rms;
+  return candidate->pure_quad_error;
 }
 
-bool Pipeline::betterPureQuads(const Candidate& a, double* error_a, const Candidate& b,
-                               double* error_b, int target) {
+bool Pipeline::betterPureQuads(Candidate* a, Candidate* b, int target) {
   auto rank = [target](const Candidate& c) {
     const bool near = std::abs(c.vertices - target) <= kTargetTolerance * target;
     return std::make_tuple(!c.valid, !near, c.replaced);
   };
-  if (rank(a) != rank(b)) return rank(a) < rank(b);
-  if (!a.valid) return false;  // neither valid: the input's triangles either way (setResult)
-  if (*error_a < 0) *error_a = pureQuadError(a);
-  if (*error_b < 0) *error_b = pureQuadError(b);
-  return *error_a < *error_b;
+  if (rank(*a) != rank(*b)) return rank(*a) < rank(*b);
+  if (!a->valid) return false;  // neither valid: the input's triangles either way (setResult)
+  return pureQuadError(a) < pureQuadError(b);
 }
 
 void Pipeline::remeshUniform(const RemeshOptions& options) {
@@ -575,10 +574,7 @@ void Pipeline::remeshUniform(const RemeshOptions& options) {
     ms_param += other.ms_param;
     ms_trace += other.ms_trace;
     ms_extract += other.ms_extract;
-    double error = -1, other_error = -1;
-    const bool other_better =
-        betterPureQuads(other.best, &other_error, search.best, &error, target);
-    if (other_better) {
+    if (betterPureQuads(&other.best, &search.best, target)) {
       search = std::move(other);
       builder_ = std::move(doubled);  // the kept graph lies on its meshes
     }
@@ -726,13 +722,16 @@ constexpr long long kAffordableRepairMeshes = 2;
 // (the search below stops within it): the fewest T-junctions win.
 constexpr double kPrefixWindow = 0.025;
 
+long long Pipeline::affordableRepairWork() const {
+  return kAffordableRepairMeshes * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+}
+
 Pipeline::Candidate Pipeline::chooseExtraction(int target, int start) const {
   const EliminationSequence& sequence = sequence_;
   const int nl = static_cast<int>(graph_.lines.size());
   const int last = static_cast<int>(sequence.order.size());
   long long spent = 0;
-  const long long affordable_work =
-      kAffordableRepairMeshes * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+  const long long affordable_work = affordableRepairWork();
   auto affordable = [&] { return spent < affordable_work; };
   // Each candidate is an extraction with its repairs (up to half a second on
   // a part with many holes): the progress moves, and a cancel is seen, after each.
@@ -984,20 +983,17 @@ void Pipeline::extractForTarget(int target) {
   // a retarget chooses as a fresh run does.
   installElimination(0);
   Candidate best = bestExtraction(target);
-  double best_edge = repair_edge_, best_error = -1;
+  double best_edge = repair_edge_;
   int best_index = 0;
-  const long long affordable =
-      kAffordableRepairMeshes * std::max(graph_mesh_ ? graph_mesh_->numFaces() : 0, 1);
+  const long long affordable = affordableRepairWork();
   for (int index = 1;
        index < static_cast<int>(eliminations_.size()) && extraction_work_ < affordable; ++index) {
     installElimination(index);
     Candidate other = bestExtraction(target);
-    double other_error = -1;
-    if (betterPureQuads(other, &other_error, best, &best_error, target)) {
+    if (betterPureQuads(&other, &best, target)) {
       best = std::move(other);
       best_index = index;
       best_edge = repair_edge_;
-      best_error = other_error;
     }
   }
   installElimination(best_index);
@@ -1019,7 +1015,7 @@ void Pipeline::setResult(Candidate&& best, int target) {
   result_ = std::move(best.extraction.mesh);
   repaired_faces_ = std::move(best.extraction.repaired);
   repaired_faces_.resize(result_.numFaces(), 0);
-  splitResultIntoQuads(best.valid);
+  splitResultIntoQuads(&best);
   for (Vec3& p : result_.positions) p = denormalize(p);
   fillOutputStatistics();
   stats_.output.repaired_cells = best.valid ? best.repaired_cells : 0;
@@ -1101,10 +1097,15 @@ int Pipeline::budgetCount(const PolygonMesh& mesh) const {
   return options_.quads_only ? pureQuadVertexCount(mesh) : mesh.numVertices();
 }
 
-void Pipeline::splitResultIntoQuads(bool valid) {
+void Pipeline::splitResultIntoQuads(Candidate* best) {
   // The input triangles of a failed run stay as they are (the note says so).
-  stats_.output.quads_only = options_.quads_only && valid;
+  stats_.output.quads_only = options_.quads_only && best->valid;
   if (!stats_.output.quads_only) return;
+  if (best->pure_quad_error >= 0) {  // made by the choice from this very mesh
+    result_ = std::move(best->pure_quads);
+    repaired_faces_ = std::move(best->pure_quad_flags);
+    return;
+  }
   result_ = pureQuadsOnInput(result_, &repaired_faces_);
 }
 

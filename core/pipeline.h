@@ -204,6 +204,12 @@ class Pipeline {
     bool valid = false;  // the input's topology
     int repaired_cells = 0;
     double repaired_area = 0;
+    // With --quads-only, once measured (pureQuadError): the pure quads of the
+    // extraction (normalized units), their repaired flags and their error;
+    // the result reuses them.
+    PolygonMesh pure_quads;
+    std::vector<char> pure_quad_flags;
+    double pure_quad_error = -1;  // -1: not measured
     int replaced = 0;           // parts left as input triangles
     long long repair_work = 0;  // what its repair cost (CellRepairReport::work)
   };
@@ -243,14 +249,16 @@ class Pipeline {
   /// makePureQuads of a normalized mesh, new points on the input (the result's split).
   PolygonMesh pureQuadsOnInput(const PolygonMesh& mesh, std::vector<char>* flags);
   /// The two-sided RMS distance (sampled coarsely) of a candidate's pure
-  /// quads from the input: the uniform pure quads choose by it.
-  double pureQuadError(const Candidate& candidate);
+  /// quads from the input, the pure quads kept in the candidate: both modes'
+  /// pure quads choose by it.
+  double pureQuadError(Candidate* candidate);
   /// Whether candidate a's pure quads answer the target better than b's: the
   /// input's topology, the budget's tolerance and fewer parts left as
-  /// triangles first, then their error (pureQuadError; *error_a and *error_b
-  /// cache it, negative while not measured).
-  bool betterPureQuads(const Candidate& a, double* error_a, const Candidate& b, double* error_b,
-                       int target);
+  /// triangles first, then their error (pureQuadError, measured once per candidate).
+  bool betterPureQuads(Candidate* a, Candidate* b, int target);
+  /// The bound on the repairs' work of one search for a target
+  /// (CellRepairReport::work): kAffordableRepairMeshes working meshes.
+  long long affordableRepairWork() const;
   /// Makes elimination slot `index` the installed one.
   void installElimination(int index);
   /// The valid extraction of an elimination prefix closest to `target`
@@ -275,8 +283,9 @@ class Pipeline {
   int budgetCount(const PolygonMesh& mesh) const;
   /// Makes result_ (normalized units) pure quads with --quads-only when it
   /// is a valid extraction (not the input-triangle fallback); the repaired
-  /// flags follow the pieces.
-  void splitResultIntoQuads(bool valid);
+  /// flags follow the pieces. `best`'s pure quads are taken where the choice
+  /// made them already.
+  void splitResultIntoQuads(Candidate* best);
   /// result_ in the normalized units the metrics use.
   PolygonMesh normalizedResult() const;
   /// Quad counts, valences and corner angles only (cheap).

@@ -32,8 +32,9 @@ int CollapsibleMesh::resolve(int v) const {
   return root;
 }
 
-std::vector<int> CollapsibleMesh::around(int v) const {
-  std::vector<int> out;
+void CollapsibleMesh::around(int v, std::vector<int>* ring) const {
+  std::vector<int>& out = *ring;
+  out.clear();
   for (int t : incident_[v]) {
     if (!alive_[t]) continue;
     for (int k = 0; k < 3; ++k)
@@ -44,7 +45,6 @@ std::vector<int> CollapsibleMesh::around(int v) const {
   }
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
 }
 
 int CollapsibleMesh::edgeTriangles(const std::vector<int>& ring, int u) const {
@@ -61,7 +61,8 @@ int CollapsibleMesh::edgeTriangles(const std::vector<int>& ring, int u) const {
 // A border edge at v: a neighbour that only one of v's triangles holds. The ring is walked
 // once (each triangle's distinct corners, sorted), not once per neighbour.
 bool CollapsibleMesh::onBorder(int v, const std::vector<int>& ring) const {
-  std::vector<int> held;
+  std::vector<int>& held = held_;
+  held.clear();
   for (int t : ring) {
     std::array<int, 3> r{resolve(tris_[t][0]), resolve(tris_[t][1]), resolve(tris_[t][2])};
     for (int k = 0; k < 3; ++k) {
@@ -80,27 +81,34 @@ bool CollapsibleMesh::onBorder(int v, const std::vector<int>& ring) const {
   return false;
 }
 
-std::vector<int> CollapsibleMesh::cornersOf(const std::vector<int>& ring) const {
-  std::vector<int> out;
+void CollapsibleMesh::cornersOf(const std::vector<int>& ring, std::vector<int>* corners) const {
+  std::vector<int>& out = *corners;
+  out.clear();
   for (int t : ring)
     for (int k = 0; k < 3; ++k) out.push_back(resolve(tris_[t][k]));
   std::sort(out.begin(), out.end());
   out.erase(std::unique(out.begin(), out.end()), out.end());
-  return out;
 }
 
 bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine,
                                double max_deviation) {
   u = resolve(u), v = resolve(v);
   if (u == v) return true;
-  const std::vector<int> ring_u = around(u);
+  // Scratch rings and corner lists: a coarsening tries hundreds of
+  // thousands of collapses, and allocating these each time was a tenth of
+  // the whole run on the truck.
+  std::vector<int>& ring_u = ring_u_;
+  around(u, &ring_u);
   const int shared = edgeTriangles(ring_u, v);
   if (shared == 0 || (border_only && shared != 1)) return false;
   // A border vertex moves only along the border.
   if (shared != 1 && onBorder(u, ring_u)) return false;
   // Link condition: the common neighbours are the edge's opposite corners.
-  const std::vector<int> ring_v = around(v);
-  const std::vector<int> nu = cornersOf(ring_u), nv = cornersOf(ring_v);
+  std::vector<int>& ring_v = ring_v_;
+  around(v, &ring_v);
+  std::vector<int>&nu = corners_u_, &nv = corners_v_;
+  cornersOf(ring_u, &nu);
+  cornersOf(ring_v, &nv);
   int common = 0;
   for (int x : nu)
     if (x != u && x != v && std::binary_search(nv.begin(), nv.end(), x)) ++common;
@@ -134,7 +142,8 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
       return has_u && has_v;
     };
     auto keepsATriangle = [&](int w) {
-      for (int t : around(w))
+      around(w, &ring_w_);
+      for (int t : ring_w_)
         if (!dying(t)) return true;
       return false;
     };
@@ -193,13 +202,13 @@ bool CollapsibleMesh::collapse(int u, int v, bool border_only, double min_cosine
   // v's list holds only its living triangles: a vertex that takes in many
   // collapses (coarsening far past the mesh's edges) keeps a list of its
   // degree, not of everything it absorbed.
-  std::vector<int> star = ring_v;
+  std::vector<int>& star = incident_[v];
+  star.assign(ring_v.begin(), ring_v.end());
   for (int t : ring_u)
     if (alive_[t]) star.push_back(t);
   star.erase(std::remove_if(star.begin(), star.end(), [&](int t) { return !alive_[t]; }), star.end());
   std::sort(star.begin(), star.end());
   star.erase(std::unique(star.begin(), star.end()), star.end());
-  incident_[v] = std::move(star);
   std::vector<int>().swap(incident_[u]);
   return true;
 }
@@ -222,8 +231,10 @@ void CollapsibleMesh::coarsen(double target_edge, const std::vector<char>& pinne
   };
   // After u went into v only the edges at v changed: they are pushed again
   // (all edges around v would make the queue grow with v's degree squared).
+  std::vector<int> ring;
   auto pushAround = [&](int v) {
-    for (int t : around(v))
+    around(v, &ring);
+    for (int t : ring)
       for (int k = 0; k < 3; ++k)
         if (resolve(tris_[t][k]) == v) {
           push(v, resolve(tris_[t][(k + 1) % 3]));

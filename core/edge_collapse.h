@@ -47,12 +47,13 @@ class CollapsibleMesh {
   const std::vector<Vec3>& positions() const { return positions_; }
 
  private:
-  std::vector<int> around(int v) const;
+  /// v's living triangles, sorted.
+  void around(int v, std::vector<int>* ring) const;
   /// Of v's triangles `ring` (around(v)): how many hold u; whether an edge at v has one.
   int edgeTriangles(const std::vector<int>& ring, int u) const;
   bool onBorder(int v, const std::vector<int>& ring) const;
   /// The distinct corners of the triangles `ring`, sorted.
-  std::vector<int> cornersOf(const std::vector<int>& ring) const;
+  void cornersOf(const std::vector<int>& ring, std::vector<int>* corners) const;
 
   std::vector<Vec3> positions_;
   std::vector<std::array<int, 3>> tris_;
@@ -60,6 +61,8 @@ class CollapsibleMesh {
   std::vector<double> deviation_;  // per vertex: how far the points it took in may lie off it
   std::vector<std::vector<int>> incident_;
   mutable std::vector<int> merged_;  // path-compressed by resolve()
+  // Scratch of collapse() (no allocation per try).
+  mutable std::vector<int> ring_u_, ring_v_, ring_w_, corners_u_, corners_v_, held_;
 };
 
 }  // namespace aq

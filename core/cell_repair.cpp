@@ -1054,21 +1054,37 @@ class PatchBuilder {
   // A cycle whose pieces the flood reaches bounds the same region (the inner
   // cycle of a cell around a hole): it joins the set.
   bool collectPieces(std::vector<char>* set) {
-    std::unordered_map<int, Arrangement> cut;
-    std::unordered_map<int, std::unordered_map<long long, int>> side_piece;
+    // Each triangle's arrangement, cut once: a deque keeps the references
+    // handed out while others are added, a per-face index finds them, and a
+    // piece is found by its side in its few pieces (the hash maps of before,
+    // rebuilt for every patch, cost a tenth of the repairs on the truck).
+    std::deque<Arrangement> cut;
+    arrangement_of_.resize(mesh_.numFaces(), -1);
+    std::vector<int> arranged;
+    struct Reset {
+      std::vector<int>& index;
+      std::vector<int>& faces;
+      ~Reset() {
+        for (int t : faces) index[t] = -1;
+      }
+    } reset{arrangement_of_, arranged};
     bool ok = true;
     auto arrangement = [&](int t) -> const Arrangement& {
-      auto found = cut.find(t);
-      if (found != cut.end()) return found->second;
-      Arrangement& arr = cut[t];
+      if (arrangement_of_[t] >= 0) return cut[arrangement_of_[t]];
+      arrangement_of_[t] = static_cast<int>(cut.size());
+      arranged.push_back(t);
+      Arrangement& arr = cut.emplace_back();
       cutTriangleInto(g_, mesh_, topo_, cells_, index_, t, chordsIn(g_, cells_, index_, t),
                       scratch_, arr);
       ok = ok && (arr.ok || arr.whole);
-      auto& sides = side_piece[t];
-      for (int p = 0; p < static_cast<int>(arr.pieces.size()); ++p)
-        for (const auto& [edge, gap] : arr.pieces[p].sides)
-          sides[(static_cast<long long>(edge) << 24) | gap] = p;
       return arr;
+    };
+    // The piece of an arrangement with side (edge, gap) (the last that has it), or -1.
+    auto pieceWithSide = [](const Arrangement& arr, int edge, int gap) {
+      for (int p = static_cast<int>(arr.pieces.size()) - 1; p >= 0; --p)
+        for (const auto& side : arr.pieces[p].sides)
+          if (side.first == edge && side.second == gap) return p;
+      return -1;
     };
     std::deque<std::pair<int, int>> queue;  // (triangle, piece)
     std::unordered_set<long long> seen;
@@ -1123,14 +1139,12 @@ class PatchBuilder {
         const int tw = topo_.twin(h);
         if (tw < 0) continue;
         const int other = Topology::face(h) == t ? Topology::face(tw) : Topology::face(h);
-        arrangement(other);
-        const auto& sides = side_piece[other];
-        auto it = sides.find((static_cast<long long>(edge) << 24) | gap);
-        if (it == sides.end()) {
+        const int other_piece = pieceWithSide(arrangement(other), edge, gap);
+        if (other_piece < 0) {
           ok = false;
           break;
         }
-        push(other, it->second);
+        push(other, other_piece);
       }
       std::vector<int> ring;
       std::vector<Vec2> xy;
@@ -1214,6 +1228,7 @@ class PatchBuilder {
   std::unordered_map<long long, int> point_index_;
   std::vector<std::array<int, 3>> tris_;  // the pieces' triangles over points_
   CutScratch scratch_;                    // cutting buffers, reused for every triangle
+  std::vector<int> arrangement_of_;       // collectPieces: per face, its arrangement or -1
 };
 
 // Adds the faces of the part that share a vertex with the set.

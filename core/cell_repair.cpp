@@ -1060,14 +1060,7 @@ class PatchBuilder {
     // rebuilt for every patch, cost a tenth of the repairs on the truck).
     std::deque<Arrangement> cut;
     arrangement_of_.resize(mesh_.numFaces(), -1);
-    std::vector<int> arranged;
-    struct Reset {
-      std::vector<int>& index;
-      std::vector<int>& faces;
-      ~Reset() {
-        for (int t : faces) index[t] = -1;
-      }
-    } reset{arrangement_of_, arranged};
+    std::vector<int> arranged;  // the faces to reset in arrangement_of_ at the end
     bool ok = true;
     auto arrangement = [&](int t) -> const Arrangement& {
       if (arrangement_of_[t] >= 0) return cut[arrangement_of_[t]];
@@ -1158,6 +1151,7 @@ class PatchBuilder {
       for (const auto& tr : earClipping(xy))
         tris_.push_back({ring[tr[0]], ring[tr[1]], ring[tr[2]]});
     }
+    for (int t : arranged) arrangement_of_[t] = -1;
     return ok;
   }
 

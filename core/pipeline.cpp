@@ -172,9 +172,7 @@ void Pipeline::finishLoad(const TriangleMesh& soup, const CleanOptions& clean_op
   graph_topology_ = nullptr;
   graph_input_face_.clear();
   kept_lines_.clear();
-  sequence_ = EliminationSequence();
-  eliminations_.clear();
-  installed_elimination_ = 0;
+  forgetEliminations();
   quality_ = QualityReport();
   stats_.timings_ms["clean"] = elapsedMs(start);
   progress("clean", 1.0);
@@ -192,9 +190,7 @@ void Pipeline::remesh(const RemeshOptions& options, bool with_metrics) {
   options_ = options;
   replacements_.by_edge.clear();
   if (options.mode == RemeshMode::Uniform) {
-    sequence_ = EliminationSequence();
-    eliminations_.clear();
-    installed_elimination_ = 0;
+    forgetEliminations();
     remeshUniform(options);
   } else {
     remeshAnisotropic(options);
@@ -962,6 +958,12 @@ Pipeline::Candidate Pipeline::bestExtraction(int target) {
     if (3 * (excess - (best.vertices - target)) < excess) break;
   }
   return best;
+}
+
+void Pipeline::forgetEliminations() {
+  sequence_ = EliminationSequence();
+  eliminations_.clear();
+  installed_elimination_ = 0;
 }
 
 void Pipeline::installElimination(int index) {

@@ -261,6 +261,8 @@ class Pipeline {
   long long affordableRepairWork() const;
   /// Makes elimination slot `index` the installed one.
   void installElimination(int index);
+  /// No elimination kept (a new mesh, or the uniform mode, which has none).
+  void forgetEliminations();
   /// The valid extraction of an elimination prefix closest to `target`
   /// vertices, the repairs coarsened where they hold the excess; sets
   /// repair_edge_ to the edge it took.
